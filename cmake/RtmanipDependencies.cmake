@@ -4,7 +4,7 @@ macro(rtmanip_require pkg debian)
   find_package(${pkg} ${ARGN} QUIET)
   if(NOT ${pkg}_FOUND)
     message(FATAL_ERROR
-      "rtmanip: ${pkg} was not found. Install it with:\n"
+      "rtmanip: ${pkg} was not found (${${pkg}_NOT_FOUND_MESSAGE}). Install it with:\n"
       "    apt-get install ${debian}\n"
       "(or run scripts/setup.sh, which installs every missing dependency).")
   endif()

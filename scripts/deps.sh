@@ -3,7 +3,9 @@
 set -euo pipefail
 PKGS=(cmake ninja-build g++ libeigen3-dev libsundials-dev libnlopt-dev libnlopt-cxx-dev
       libgtest-dev libbenchmark-dev libyaml-cpp-dev libcli11-dev nlohmann-json3-dev
-      python3-matplotlib)
+      python3-matplotlib
+      clang-14 libclang-rt-14-dev libomp-14-dev
+      gcc-arm-none-eabi binutils-arm-none-eabi libnewlib-arm-none-eabi libstdc++-arm-none-eabi-newlib)
 missing=()
 for p in "${PKGS[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")

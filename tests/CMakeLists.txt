@@ -62,6 +62,9 @@ add_test(NAME packaging_find_package
     -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/consumer_work
     -DGENERATOR=${CMAKE_GENERATOR}
     -DBUILD_REFERENCE=$<IF:$<TARGET_EXISTS:rtmanip_reference>,ON,OFF>
+    -DCONSUMER_CXX_COMPILER=${CMAKE_CXX_COMPILER}
+    "-DCONSUMER_CXX_FLAGS=${CMAKE_CXX_FLAGS}"
+    "-DCONSUMER_LINKER_FLAGS=${CMAKE_EXE_LINKER_FLAGS}"
     -P ${CMAKE_CURRENT_SOURCE_DIR}/consumer/run_consumer.cmake)
 set_tests_properties(packaging_find_package PROPERTIES LABELS packaging TIMEOUT 600)
 

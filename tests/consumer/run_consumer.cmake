@@ -12,6 +12,11 @@ endfunction()
 run(${CMAKE_COMMAND} --install ${RTMANIP_BINARY_DIR} --prefix ${WORK_DIR}/prefix)
 run(${CMAKE_COMMAND} -S ${CONSUMER_SOURCE_DIR} -B ${WORK_DIR}/build -G ${GENERATOR}
     -DCMAKE_PREFIX_PATH=${WORK_DIR}/prefix -DUSE_REFERENCE=${BUILD_REFERENCE}
-    -DCMAKE_BUILD_TYPE=Release)
+    -DCMAKE_BUILD_TYPE=Release
+    # The same compiler and flags as the installed build (a sanitized build installs
+    # sanitized libraries, which the consumer must link the same way).
+    -DCMAKE_CXX_COMPILER=${CONSUMER_CXX_COMPILER}
+    "-DCMAKE_CXX_FLAGS=${CONSUMER_CXX_FLAGS}"
+    "-DCMAKE_EXE_LINKER_FLAGS=${CONSUMER_LINKER_FLAGS}")
 run(${CMAKE_COMMAND} --build ${WORK_DIR}/build)
 run(${WORK_DIR}/build/consumer)
