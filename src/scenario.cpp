@@ -353,7 +353,8 @@ struct ScenarioLoader {
     const std::string& seg = segs[i];
     const bool last = i + 1 == segs.size();
     if (node.IsSequence()) {
-      if (!is_index(seg) || std::stoul(seg) >= node.size()) {
+      // At most 9 digits, so the number fits whatever it is (std::stoul would throw).
+      if (!is_index(seg) || seg.size() > 9 || std::stoul(seg) >= node.size()) {
         throw ScenarioError(file, 0, full, "--set: '" + seg + "' is not an index of that list");
       }
       const std::size_t idx = std::stoul(seg);

@@ -131,6 +131,17 @@ TEST(Scenario, OverridesReplaceCreateAndIndex) {
   EXPECT_EQ(capture([&] { (void)load_scenario_text(kDoc, "d.yaml", {parse_override("name.x=1")}); }).key(), "name.x");
 }
 
+// Found by fuzz_scenario (tests/fuzz/corpus/finding_set_index_overflow.yaml): a list index
+// too large for an unsigned long made std::stoul throw std::out_of_range past the loader.
+TEST(Scenario, HugeOverrideIndexIsAScenarioError) {
+  const auto e = capture([&] {
+    (void)load_scenario_text(kDoc, "d.yaml",
+                             {parse_override("model.gains.99999999999999999999=1")});
+  });
+  EXPECT_EQ(e.key(), "model.gains.99999999999999999999");
+  EXPECT_NE(std::string(e.what()).find("not an index"), std::string::npos);
+}
+
 TEST(Output, CsvHasHeaderAndFullPrecision) {
   Table t;
   t.columns = {"t_s", "x_m"};
