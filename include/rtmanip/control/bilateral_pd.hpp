@@ -26,6 +26,7 @@
 #include <cmath>
 
 #include "rtmanip/core/fault.hpp"
+#include "rtmanip/core/sample_monitor.hpp"
 #include "rtmanip/core/types.hpp"
 #include "rtmanip/models/tendon_master_slave.hpp"
 
@@ -74,6 +75,13 @@ class BilateralPd {
     e_prev_ = Scalar(0);
     pending_dt_ = Scalar(0);
     have_prev_ = false;
+    monitor_.reset();
+  }
+
+  /// Dropout and jitter checks (rtmanip/core/sample_monitor.hpp); both off by default.
+  void set_sample_checks(const SampleChecks<Scalar>& checks) noexcept { monitor_.configure(checks); }
+  [[nodiscard]] const SampleChecks<Scalar>& sample_checks() const noexcept {
+    return monitor_.checks();
   }
 
   [[nodiscard]] Command step(const Measurement& y, const Reference& r) noexcept {
@@ -91,6 +99,13 @@ class BilateralPd {
                         (differenced || (std::isfinite(y(2)) && std::isfinite(y(3))));
     if (!finite) {
       faults_.hold(Fault::non_finite_input);
+      pending_dt_ += dt;
+      return u_;
+    }
+    const auto sample = monitor_.check(y, dt, h_);
+    if (any(sample.report)) faults_.raise(sample.report);
+    if (sample.hold) {
+      faults_.hold(Fault::stale_measurement);
       pending_dt_ += dt;
       return u_;
     }
@@ -133,6 +148,7 @@ class BilateralPd {
   Scalar e_prev_ = Scalar(0);
   Scalar pending_dt_ = Scalar(0);
   bool have_prev_ = false;
+  SampleMonitor<Scalar, 4> monitor_;
 };
 
 }  // namespace rtmanip

@@ -39,6 +39,7 @@
 
 #include "rtmanip/core/fault.hpp"
 #include "rtmanip/core/plant.hpp"
+#include "rtmanip/core/sample_monitor.hpp"
 #include "rtmanip/core/types.hpp"
 
 namespace rtmanip {
@@ -226,6 +227,13 @@ class FeedbackLinearizationController {
     u_.setZero();
     e_.setZero();
     faults_.clear();
+    monitor_.reset();
+  }
+
+  /// Dropout and jitter checks (rtmanip/core/sample_monitor.hpp); both off by default.
+  void set_sample_checks(const SampleChecks<Scalar>& checks) noexcept { monitor_.configure(checks); }
+  [[nodiscard]] const SampleChecks<Scalar>& sample_checks() const noexcept {
+    return monitor_.checks();
   }
 
   [[nodiscard]] Command step(const Measurement& y, const Reference& r) noexcept {
@@ -287,6 +295,13 @@ class FeedbackLinearizationController {
       faults_.hold(res.fault);
       return u_;
     }
+    const auto sample = monitor_.check(y, dt, h_);
+    if (any(sample.report)) faults_.raise(sample.report);
+    if (sample.hold) {
+      faults_.hold(Fault::stale_measurement);
+      return u_;
+    }
+
     if (res.saturated) faults_.raise(Fault::saturated);
     e_ = res.e;
     u_ = res.u;
@@ -310,6 +325,7 @@ class FeedbackLinearizationController {
   Command u_;
   ErrorState e_;
   FaultStatus faults_;
+  SampleMonitor<Scalar, 4 * N> monitor_;
 };
 
 /// r(t + t0): lets a run be split at a discontinuity of the reference (each piece then

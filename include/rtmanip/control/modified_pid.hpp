@@ -32,6 +32,7 @@
 #include <limits>
 
 #include "rtmanip/core/fault.hpp"
+#include "rtmanip/core/sample_monitor.hpp"
 #include "rtmanip/core/types.hpp"
 
 namespace rtmanip {
@@ -130,6 +131,12 @@ class ModifiedPid {
       faults_.hold(Fault::solver);
       return hold();
     }
+    const auto sample = monitor_.check(y, dt, h_);
+    if (any(sample.report)) faults_.raise(sample.report);
+    if (sample.hold) {
+      faults_.hold(Fault::stale_measurement);
+      return hold();
+    }
     const Scalar yk = y(0), rk = r(0);
     const Scalar y_prev = bumpless_ ? yk : y_prev_;
     const Scalar prop = p_.kp * (p_.b * rk - yk);  // eq. (20)
@@ -185,6 +192,11 @@ class ModifiedPid {
   [[nodiscard]] const FaultStatus& faults() const noexcept { return faults_; }
   [[nodiscard]] Scalar sample_time() const noexcept { return h_; }
   [[nodiscard]] const Params& params() const noexcept { return p_; }
+  /// Dropout and jitter checks (rtmanip/core/sample_monitor.hpp); both off by default.
+  void set_sample_checks(const SampleChecks<Scalar>& checks) noexcept { monitor_.configure(checks); }
+  [[nodiscard]] const SampleChecks<Scalar>& sample_checks() const noexcept {
+    return monitor_.checks();
+  }
 
  private:
   void clear_state() noexcept {
@@ -195,6 +207,7 @@ class ModifiedPid {
     bumpless_ = false;
     u_start_ = Scalar(0);
     faults_.clear();
+    monitor_.reset();
   }
 
   [[nodiscard]] Command hold() const noexcept {
@@ -214,6 +227,7 @@ class ModifiedPid {
   Scalar u_start_ = Scalar(0);
   Terms last_{};
   FaultStatus faults_;
+  SampleMonitor<Scalar, 1> monitor_;
 };
 
 }  // namespace rtmanip

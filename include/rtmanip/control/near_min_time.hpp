@@ -48,6 +48,7 @@
 #include "rtmanip/core/fault.hpp"
 #include "rtmanip/core/linear_control.hpp"
 #include "rtmanip/core/plant.hpp"
+#include "rtmanip/core/sample_monitor.hpp"
 #include "rtmanip/core/types.hpp"
 #include "rtmanip/models/dh_arm.hpp"
 
@@ -212,6 +213,13 @@ class NearMinTimeController {
     evaluations_ = 0;
     saturated_samples_ = 0;
     faults_.clear();
+    monitor_.reset();
+  }
+
+  /// Dropout and jitter checks (rtmanip/core/sample_monitor.hpp); both off by default.
+  void set_sample_checks(const SampleChecks<Scalar>& checks) noexcept { monitor_.configure(checks); }
+  [[nodiscard]] const SampleChecks<Scalar>& sample_checks() const noexcept {
+    return monitor_.checks();
   }
 
   [[nodiscard]] Command step(const Measurement& x, const Reference& r) noexcept {
@@ -234,6 +242,12 @@ class NearMinTimeController {
     }
     if (!x.allFinite() || !r.allFinite()) {
       faults_.hold(Fault::non_finite_input);
+      return u_;
+    }
+    const auto sample = monitor_.check(x, dt, design_.sample_time);
+    if (any(sample.report)) faults_.raise(sample.report);
+    if (sample.hold) {
+      faults_.hold(Fault::stale_measurement);
       return u_;
     }
     const Measurement dx = x - r;
@@ -381,6 +395,7 @@ class NearMinTimeController {
   int evaluations_ = 0;
   long saturated_samples_ = 0;
   FaultStatus faults_;
+  SampleMonitor<Scalar, kStates> monitor_;
 };
 
 /// Rise time of seed 003, Table 3 (errata): the time at which every joint angle has first

@@ -8,6 +8,7 @@
 #include <cmath>
 
 #include "rtmanip/core/fault.hpp"
+#include "rtmanip/core/sample_monitor.hpp"
 #include "rtmanip/core/types.hpp"
 
 namespace rtmanip {
@@ -41,6 +42,13 @@ class PdController {
   void reset() noexcept {
     u_.setZero();
     faults_.clear();
+    monitor_.reset();
+  }
+
+  /// Dropout and jitter checks (rtmanip/core/sample_monitor.hpp); both off by default.
+  void set_sample_checks(const SampleChecks<Scalar>& checks) noexcept { monitor_.configure(checks); }
+  [[nodiscard]] const SampleChecks<Scalar>& sample_checks() const noexcept {
+    return monitor_.checks();
   }
 
   /// One update at the nominal sample time.
@@ -58,6 +66,12 @@ class PdController {
     }
     if (!y.allFinite() || !r.allFinite()) {
       faults_.hold(Fault::non_finite_input);
+      return u_;
+    }
+    const auto sample = monitor_.check(y, dt, h_);
+    if (any(sample.report)) faults_.raise(sample.report);
+    if (sample.hold) {
+      faults_.hold(Fault::stale_measurement);
       return u_;
     }
     Command u = gains_.kp.cwiseProduct(r - y.template head<N>()) -
@@ -83,6 +97,7 @@ class PdController {
   Scalar h_;
   Command u_;
   FaultStatus faults_;
+  SampleMonitor<Scalar, 2 * N> monitor_;
 };
 
 }  // namespace rtmanip
