@@ -46,6 +46,8 @@ if(RTMANIP_BUILD_REFERENCE)
   rtmanip_set_warnings(rtmanip_reference)
 endif()
 
+include(RtmanipCApi)
+
 if(RTMANIP_BUILD_APPS AND RTMANIP_BUILD_REFERENCE)
   add_subdirectory(apps)
 endif()

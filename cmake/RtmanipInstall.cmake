@@ -2,7 +2,7 @@ include(CMakePackageConfigHelpers)
 set(RTMANIP_CMAKE_DIR ${CMAKE_INSTALL_LIBDIR}/cmake/rtmanip)
 
 install(DIRECTORY include/rtmanip DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
-set(_rtmanip_targets rtmanip_core)
+set(_rtmanip_targets rtmanip_core rtmanip_c)
 if(TARGET rtmanip_reference)
   list(APPEND _rtmanip_targets rtmanip_reference)
 endif()

@@ -7,6 +7,7 @@
 #include <rtmanip/core/integrators.hpp>
 #include <rtmanip/core/simulate.hpp>
 #include <rtmanip/models/pendulum.hpp>
+#include <rtmanip/c/rtmanip.h>
 #ifdef CONSUMER_USES_REFERENCE
 #include <rtmanip/reference/version.hpp>
 #endif
@@ -33,5 +34,15 @@ int main() {
 #ifdef CONSUMER_USES_REFERENCE
   std::printf("consumer: linked rtmanip::reference %s\n", rtmanip::reference::version());
 #endif
-  return err < 1e-6 ? 0 : 1;
+  // The C API from the installed rtmanip::c: one proportional step, u = kp (b r - y).
+  rtmanip_modified_pid_params cp;
+  rtmanip_modified_pid_default_params(&cp);
+  cp.kp = 2.0;
+  rtmanip_modified_pid_storage storage;
+  rtmanip_status status = RTMANIP_OK;
+  rtmanip_modified_pid* cpid =
+      rtmanip_modified_pid_create(&storage, sizeof storage, &cp, 1e-3, &status);
+  const double cu = cpid != nullptr ? rtmanip_modified_pid_step(cpid, 0.25, 1.0) : 0.0;
+  std::printf("consumer: rtmanip::c PID step u = %.6f (expected 1.5)\n", cu);
+  return err < 1e-6 && status == RTMANIP_OK && std::abs(cu - 1.5) < 1e-12 ? 0 : 1;
 }
