@@ -1,11 +1,35 @@
 # Google Benchmark programs (not part of ctest). Each bench/bench_*.cpp is one program.
+#
+# Every program links the global allocation counter of tests/support/alloc_counter.cpp (a
+# replacement of operator new; it needs only Eigen) and bench/support/malloc_counter.cpp so
+# that the per-call benchmarks (bench/support/per_call.hpp) report allocations per call.
+# bench/support/malloc_counter.cpp counts the C allocation calls (Eigen's allocator uses
+# std::malloc, not operator new) through the GNU linker's --wrap.
+add_library(rtmanip_bench_support OBJECT ${PROJECT_SOURCE_DIR}/tests/support/alloc_counter.cpp
+  ${CMAKE_CURRENT_SOURCE_DIR}/support/malloc_counter.cpp)
+target_link_options(rtmanip_bench_support PUBLIC
+  "LINKER:--wrap=malloc,--wrap=calloc,--wrap=realloc,--wrap=aligned_alloc"
+  "LINKER:--wrap=posix_memalign,--wrap=memalign")
+target_link_libraries(rtmanip_bench_support PUBLIC rtmanip_core)
+target_include_directories(rtmanip_bench_support PUBLIC
+  ${PROJECT_SOURCE_DIR}/tests/support ${CMAKE_CURRENT_SOURCE_DIR})
+# Eigen asserts (in builds with assertions) if it allocates while allocations are forbidden.
+target_compile_definitions(rtmanip_bench_support PUBLIC EIGEN_RUNTIME_NO_MALLOC)
+
 file(GLOB RTMANIP_BENCH_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/bench_*.cpp)
 foreach(src ${RTMANIP_BENCH_SOURCES})
   get_filename_component(stem ${src} NAME_WE)
   add_executable(${stem} ${src})
-  target_link_libraries(${stem} PRIVATE rtmanip_core benchmark::benchmark)
+  target_link_libraries(${stem} PRIVATE rtmanip_bench_support rtmanip_core benchmark::benchmark)
   if(TARGET rtmanip_reference)
     target_link_libraries(${stem} PRIVATE rtmanip_reference)
   endif()
   rtmanip_set_warnings(${stem})
 endforeach()
+
+# The rtmanip side of the peer comparison (bench/peers/run.sh): prints JSON timings.
+if(TARGET rtmanip_reference)
+  add_executable(bench_peers_rtmanip ${CMAKE_CURRENT_SOURCE_DIR}/peers/bench_peers_rtmanip.cpp)
+  target_link_libraries(bench_peers_rtmanip PRIVATE rtmanip_core rtmanip_reference)
+  rtmanip_set_warnings(bench_peers_rtmanip)
+endif()

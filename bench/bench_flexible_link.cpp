@@ -1,6 +1,7 @@
 // Speed of the flexible-link model and controller (seed 000): ns per derivative() for
-// N = 1..4, ns per ModifiedPid::step, and simulated seconds per wall second of the
-// 0 -> 45 deg position-control scenario under RK4 at 1 ms and under CVODE.
+// N = 1..4 (nonlinear model and the linearized plant of eq. (27)), ns per ModifiedPid::step
+// (per-call benchmarks, bench/support/per_call.hpp), and simulated seconds per wall second
+// of the 0 -> 45 deg position-control scenario under RK4 at 1 ms and under CVODE.
 #include <benchmark/benchmark.h>
 
 #include <chrono>
@@ -12,6 +13,7 @@
 #include "rtmanip/models/flexible_link.hpp"
 #include "rtmanip/reference/cvode.hpp"
 #include "rtmanip/reference/flexible_modes.hpp"
+#include "support/per_call.hpp"
 
 namespace {
 
@@ -27,16 +29,41 @@ void BM_Derivative(benchmark::State& state) {
   typename rtmanip::FlexibleLink<N>::State x = rtmanip::FlexibleLink<N>::State::Constant(0.01);
   x(0) = 0.4;
   const typename rtmanip::FlexibleLink<N>::Input u(0.5);
-  for (auto _ : state) {
+  rtmanip::bench::per_call(state, [&] {
     benchmark::DoNotOptimize(x);
     auto dx = plant.derivative(0.0, x, u);
     benchmark::DoNotOptimize(dx);
-  }
+  });
 }
-BENCHMARK(BM_Derivative<1>);
-BENCHMARK(BM_Derivative<2>);
-BENCHMARK(BM_Derivative<3>);
-BENCHMARK(BM_Derivative<4>);
+BENCHMARK(BM_Derivative<1>)->Name(rtmanip::bench::per_call_name("FlexibleLink<1>::derivative"));
+BENCHMARK(BM_Derivative<2>)->Name(rtmanip::bench::per_call_name("FlexibleLink<2>::derivative"));
+BENCHMARK(BM_Derivative<3>)->Name(rtmanip::bench::per_call_name("FlexibleLink<3>::derivative"));
+BENCHMARK(BM_Derivative<4>)->Name(rtmanip::bench::per_call_name("FlexibleLink<4>::derivative"));
+
+// The linearized plant about the hanging equilibrium (theta = 0, zero torque).
+template <int N>
+void BM_LinearizedDerivative(benchmark::State& state) {
+  const auto nonlinear = link<N>();
+  const auto lin = nonlinear.linearize_at(rtmanip::FlexibleLink<N>::Coordinates::Zero(), 0.0);
+  if (!lin.ok) {
+    state.SkipWithError(lin.error);
+    return;
+  }
+  const rtmanip::FlexibleLinkLinearized<N> plant(lin);
+  typename rtmanip::FlexibleLinkLinearized<N>::State x =
+      rtmanip::FlexibleLinkLinearized<N>::State::Constant(0.01);
+  x(0) = 0.4;
+  const typename rtmanip::FlexibleLinkLinearized<N>::Input u(0.5);
+  rtmanip::bench::per_call(state, [&] {
+    benchmark::DoNotOptimize(x);
+    auto dx = plant.derivative(0.0, x, u);
+    benchmark::DoNotOptimize(dx);
+  });
+}
+BENCHMARK(BM_LinearizedDerivative<1>)
+    ->Name(rtmanip::bench::per_call_name("FlexibleLinkLinearized<1>::derivative"));
+BENCHMARK(BM_LinearizedDerivative<4>)
+    ->Name(rtmanip::bench::per_call_name("FlexibleLinkLinearized<4>::derivative"));
 
 rtmanip::ModifiedPidParams<double> paper_gains() {
   rtmanip::ModifiedPidParams<double> g;
@@ -52,14 +79,14 @@ void BM_ModifiedPidStep(benchmark::State& state) {
   rtmanip::ModifiedPid<double> pid(paper_gains(), 1e-3);
   rtmanip::Vector<double, 1> y(0.0);
   const rtmanip::Vector<double, 1> r(std::numbers::pi / 4);
-  for (auto _ : state) {
+  rtmanip::bench::per_call(state, [&] {
     y(0) += 1e-7;
     benchmark::DoNotOptimize(y);
     auto u = pid.step(y, r);
     benchmark::DoNotOptimize(u);
-  }
+  });
 }
-BENCHMARK(BM_ModifiedPidStep);
+BENCHMARK(BM_ModifiedPidStep)->Name(rtmanip::bench::per_call_name("ModifiedPid<double>::step"));
 
 /// The 0 -> 45 deg scenario (2 modes, paper shortening, 10 s at h = 1 ms); the counter
 /// sim_s_per_wall_s is simulated time over wall time.

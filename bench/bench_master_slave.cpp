@@ -1,5 +1,7 @@
-// Master-slave teleoperator: cost of derivative() and BilateralPd::step, and simulated
-// seconds per wall second for the contact scenario (RK4 and CVODE) and simulation 1.
+// Master-slave teleoperator: cost of derivative() (in contact, and in the prescribed-motion
+// mode), of the single tendon joint's derivative() and of BilateralPd::step (per-call
+// benchmarks, bench/support/per_call.hpp), and simulated seconds per wall second for the
+// contact scenario (RK4 and CVODE) and simulation 1.
 #include <benchmark/benchmark.h>
 
 #include "rtmanip/control/bilateral_pd.hpp"
@@ -7,12 +9,15 @@
 #include "rtmanip/core/simulate.hpp"
 #include "rtmanip/models/tendon_master_slave.hpp"
 #include "rtmanip/reference/cvode.hpp"
+#include "support/per_call.hpp"
 
 namespace {
 using namespace rtmanip;
 using Plant = TendonMasterSlave<double>;
 using Ref = Vector<double, 0>;
 constexpr double kDeg = 3.14159265358979323846 / 180;
+using rtmanip::bench::per_call;
+using rtmanip::bench::per_call_name;
 
 Plant contact_plant() {
   MasterSlaveParams<double> p;
@@ -36,24 +41,46 @@ void BM_Derivative(benchmark::State& state) {
   Plant::State x = Plant::State::Constant(0.01);
   x(3) = 0.2;  // in contact
   const Plant::Input u(0.1, -0.2);
-  for (auto _ : state) {
+  per_call(state, [&] {
     benchmark::DoNotOptimize(x);
     Plant::State dx = plant.derivative(0.0, x, u);
     benchmark::DoNotOptimize(dx);
-  }
+  });
 }
-BENCHMARK(BM_Derivative);
+BENCHMARK(BM_Derivative)->Name(per_call_name("TendonMasterSlave<double>::derivative/contact"));
+
+// Prescribed operator motion (simulation 3): theta1(t) from the filtered step.
+void BM_DerivativePrescribed(benchmark::State& state) {
+  MasterSlaveParams<double> p;
+  OperatorParams<double> op;
+  op.mode = OperatorMode::prescribed_motion;
+  op.step_amplitude = 10 * kDeg;
+  op.filter_bandwidth_hz = 2.0;
+  op.filter_order = 2;
+  const Plant plant(p, op);
+  Plant::State x = Plant::State::Constant(0.01);
+  const Plant::Input u(0.1, -0.2);
+  double t = 0.3;
+  per_call(state, [&] {
+    benchmark::DoNotOptimize(x);
+    benchmark::DoNotOptimize(t);
+    Plant::State dx = plant.derivative(t, x, u);
+    benchmark::DoNotOptimize(dx);
+  });
+}
+BENCHMARK(BM_DerivativePrescribed)
+    ->Name(per_call_name("TendonMasterSlave<double>::derivative/prescribed_motion"));
 
 void BM_TendonJointDerivative(benchmark::State& state) {
   const TendonJoint<double> j{TendonJointParams<double>{}};
   TendonJoint<double>::State x = TendonJoint<double>::State::Constant(0.01);
-  for (auto _ : state) {
+  per_call(state, [&] {
     benchmark::DoNotOptimize(x);
     auto dx = j.derivative(0.0, x, TendonJoint<double>::Input::Constant(0.1));
     benchmark::DoNotOptimize(dx);
-  }
+  });
 }
-BENCHMARK(BM_TendonJointDerivative);
+BENCHMARK(BM_TendonJointDerivative)->Name(per_call_name("TendonJoint<double>::derivative"));
 
 template <RateSource R>
 void BM_BilateralPdStep(benchmark::State& state) {
@@ -61,15 +88,17 @@ void BM_BilateralPdStep(benchmark::State& state) {
   g.rates = R;
   BilateralPd<double> pd(g, 1e-4);
   BilateralPd<double>::Measurement y(0.1, 0.09, 0.5, 0.4);
-  for (auto _ : state) {
+  per_call(state, [&] {
     benchmark::DoNotOptimize(y);
     auto u = pd.step(y, Ref());
     benchmark::DoNotOptimize(u);
     y(1) += 1e-9;
-  }
+  });
 }
-BENCHMARK(BM_BilateralPdStep<RateSource::measured>);
-BENCHMARK(BM_BilateralPdStep<RateSource::differenced>);
+BENCHMARK(BM_BilateralPdStep<RateSource::measured>)
+    ->Name(per_call_name("BilateralPd<double>::step/measured_rates"));
+BENCHMARK(BM_BilateralPdStep<RateSource::differenced>)
+    ->Name(per_call_name("BilateralPd<double>::step/differenced_rates"));
 
 // Contact scenario, 1 simulated second per iteration (the paper's gains need h = 0.1 ms).
 void BM_ContactRk4(benchmark::State& state) {

@@ -1,5 +1,6 @@
-// Seed 003: cost of the 3-link DH dynamics (RNEA, mass matrix, forward dynamics) and of one
-// near-minimum-time controller step including the eta search; simulated seconds per wall
+// Seed 003: cost of the 3-link DH dynamics (RNEA, mass matrix, forward dynamics, Coriolis
+// matrix, derivative()) and of one near-minimum-time controller step including the eta
+// search (per-call benchmarks, bench/support/per_call.hpp); simulated seconds per wall
 // second for case A under RK4.
 #include <benchmark/benchmark.h>
 
@@ -8,6 +9,7 @@
 #include "rtmanip/control/near_min_time.hpp"
 #include "rtmanip/core/integrators.hpp"
 #include "rtmanip/core/simulate.hpp"
+#include "support/per_call.hpp"
 
 namespace {
 using namespace rtmanip;
@@ -15,6 +17,8 @@ using Arm = DhArm<3>;
 using X = Eigen::Matrix<double, 6, 1>;
 using Ctl = NearMinTimeController<double, 3>;
 constexpr double kDeg = M_PI / 180.0;
+using rtmanip::bench::per_call;
+using rtmanip::bench::per_call_name;
 
 const Arm& arm() {
   static const Arm a(paper_three_link_params<double>());
@@ -33,43 +37,60 @@ NearMinTimeParams<double, 3> params() {
 
 void BM_Rnea(benchmark::State& st) {
   Eigen::Vector3d q(0.1, 0.2, 0.3), qd(0.4, -0.5, 0.6), qdd(1.0, 2.0, -3.0);
-  for (auto _ : st) {
+  (void)arm();
+  per_call(st, [&] {
     benchmark::DoNotOptimize(q);
     auto tau = arm().inverse_dynamics(q, qd, qdd);
     benchmark::DoNotOptimize(tau);
-  }
+  });
 }
-BENCHMARK(BM_Rnea);
+BENCHMARK(BM_Rnea)->Name(per_call_name("DhArm<3>::inverse_dynamics (RNEA)"));
 
 void BM_MassMatrix(benchmark::State& st) {
   Eigen::Vector3d q(0.1, 0.2, 0.3);
-  for (auto _ : st) {
+  (void)arm();
+  per_call(st, [&] {
     benchmark::DoNotOptimize(q);
     auto M = arm().mass_matrix(q);
     benchmark::DoNotOptimize(M);
-  }
+  });
 }
-BENCHMARK(BM_MassMatrix);
+BENCHMARK(BM_MassMatrix)->Name(per_call_name("DhArm<3>::mass_matrix"));
 
 void BM_ForwardDynamics(benchmark::State& st) {
   Eigen::Vector3d q(0.1, 0.2, 0.3), qd(0.4, -0.5, 0.6), u(10.0, 50.0, 20.0);
-  for (auto _ : st) {
+  (void)arm();
+  per_call(st, [&] {
     benchmark::DoNotOptimize(q);
     auto qdd = arm().forward_dynamics(q, qd, u);
     benchmark::DoNotOptimize(qdd);
-  }
+  });
 }
-BENCHMARK(BM_ForwardDynamics);
+BENCHMARK(BM_ForwardDynamics)->Name(per_call_name("DhArm<3>::forward_dynamics"));
 
 void BM_CoriolisMatrix(benchmark::State& st) {
   Eigen::Vector3d q(0.1, 0.2, 0.3), qd(0.4, -0.5, 0.6);
-  for (auto _ : st) {
+  (void)arm();
+  per_call(st, [&] {
     benchmark::DoNotOptimize(q);
     auto C = arm().coriolis_matrix(q, qd);
     benchmark::DoNotOptimize(C);
-  }
+  });
 }
-BENCHMARK(BM_CoriolisMatrix);
+BENCHMARK(BM_CoriolisMatrix)->Name(per_call_name("DhArm<3>::coriolis_matrix"));
+
+void BM_Derivative(benchmark::State& st) {
+  (void)arm();
+  X x;
+  x << 0.1, 0.2, 0.3, 0.4, -0.5, 0.6;
+  const Eigen::Vector3d u(10.0, 50.0, 20.0);
+  per_call(st, [&] {
+    benchmark::DoNotOptimize(x);
+    X dx = arm().derivative(0.0, x, u);
+    benchmark::DoNotOptimize(dx);
+  });
+}
+BENCHMARK(BM_Derivative)->Name(per_call_name("DhArm<3>::derivative"));
 
 X advance_state(const X& x, const Eigen::Vector3d& u) {
   X y = x;
@@ -124,18 +145,19 @@ void BM_ControllerStepMean(benchmark::State& st) {
   const auto& tr = trajectory();
   std::size_t k = 0;
   long evals = 0, steps = 0;
-  for (auto _ : st) {
+  per_call(st, [&] {
     const std::size_t c = static_cast<std::size_t>(tr.designs[k] - designs().data());
     auto u = ctls[c].step(tr.states[k], tr.targets[k]);
     benchmark::DoNotOptimize(u);
     evals += ctls[c].evaluations();
     ++steps;
     if (++k == tr.states.size()) k = 0;
-  }
+  });
   st.counters["evaluations_per_step"] =
       benchmark::Counter(static_cast<double>(evals) / static_cast<double>(steps));
 }
-BENCHMARK(BM_ControllerStepMean);
+BENCHMARK(BM_ControllerStepMean)
+    ->Name(per_call_name("NearMinTimeController<double,3>::step/mean_over_trajectories"));
 
 // The recorded state that needed the most evaluations (the worst case met in practice).
 void BM_ControllerStepWorstRecorded(benchmark::State& st) {
@@ -151,14 +173,15 @@ void BM_ControllerStepWorstRecorded(benchmark::State& st) {
     }
   }
   Ctl ctl(*tr.designs[worst], params());
-  for (auto _ : st) {
+  per_call(st, [&] {
     auto u = ctl.step(tr.states[worst], tr.targets[worst]);
     benchmark::DoNotOptimize(u);
-  }
+  });
   st.counters["evaluations"] = most;
   st.counters["bound"] = params().max_evaluations();
 }
-BENCHMARK(BM_ControllerStepWorstRecorded);
+BENCHMARK(BM_ControllerStepWorstRecorded)
+    ->Name(per_call_name("NearMinTimeController<double,3>::step/worst_recorded"));
 
 // The cost of one evaluation of U(eta): a state with no feasible grid pole (eta_max tiny)
 // runs the whole scan, 1 + scan_points evaluations, then clips. The worst-case step is
@@ -169,18 +192,22 @@ void BM_ControllerEvaluationCost(benchmark::State& st) {
   Ctl ctl(designs()[0], p);
   const X x0 = case_a_x0();
   long evals = 0, steps = 0;
-  for (auto _ : st) {
+  per_call(st, [&] {
     auto u = ctl.step(x0, designs()[0].x_f);
     benchmark::DoNotOptimize(u);
     evals += ctl.evaluations();
     ++steps;
-  }
-  st.counters["evaluations"] = static_cast<double>(evals) / static_cast<double>(steps);
-  st.counters["ns_per_evaluation"] = benchmark::Counter(
-      static_cast<double>(evals), benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
+  });
+  const double per_step = static_cast<double>(evals) / static_cast<double>(steps);
+  st.counters["evaluations"] = per_step;
+  // CPU time per evaluation (the timed calls only).
+  st.counters["ns_per_evaluation"] =
+      benchmark::Counter(per_step * static_cast<double>(st.iterations()),
+                         benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
   st.counters["bound_evaluations"] = params().max_evaluations();
 }
-BENCHMARK(BM_ControllerEvaluationCost);
+BENCHMARK(BM_ControllerEvaluationCost)
+    ->Name(per_call_name("NearMinTimeController<double,3>::step/full_scan_then_clip"));
 
 void BM_SimulateCaseARk4(benchmark::State& st) {
   const auto& d = designs()[0];

@@ -1,0 +1,148 @@
+// Pinocchio's C++ API on the 3-link arm of bench_peers_rtmanip, so that the arm dynamics are
+// also compared compiled code against compiled code (the Python bindings add a per-call
+// cost). Built by bench/peers/run.sh against the headers of the pip package `pin` (not by
+// CMake: the package lives in the script's virtual environment).
+//
+// stdin (whitespace-separated numbers, written by peers.py from rtmanip's parameters):
+//   n_links; per link: a alpha d theta_offset mass com(3) inertia_com(3x3, row major);
+//   gravity(3); n_checks; per check: q(3) qd(3) qdd(3) u(3)
+// stdout: JSON with, per check, the mass matrix, RNEA, gravity and ABA results, and the
+// CPU time per call (best of 5 repetitions) of rnea, crba and aba.
+#include <time.h>
+
+#include <algorithm>
+#include <cstdio>
+#include <iostream>
+#include <string>
+#include <vector>
+
+#include <pinocchio/algorithm/aba.hpp>
+#include <pinocchio/algorithm/crba.hpp>
+#include <pinocchio/algorithm/rnea.hpp>
+#include <pinocchio/multibody.hpp>
+
+namespace {
+
+double thread_cpu_seconds() {
+  timespec ts{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+  return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
+}
+
+template <class F>
+double best_seconds_per_call(long calls, F&& f) {
+  std::vector<double> t;
+  for (int r = 0; r < 5; ++r) {
+    const double t0 = thread_cpu_seconds();
+    for (long i = 0; i < calls; ++i) f();
+    t.push_back((thread_cpu_seconds() - t0) / static_cast<double>(calls));
+  }
+  return *std::min_element(t.begin(), t.end());
+}
+
+std::string num(double v) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.17g", v);
+  return buf;
+}
+std::string json(const Eigen::MatrixXd& m) {
+  std::string s = "[";
+  for (Eigen::Index i = 0; i < m.rows(); ++i) {
+    if (m.cols() == 1) {
+      s += (i ? ", " : "") + num(m(i, 0));
+      continue;
+    }
+    s += i ? ", [" : "[";
+    for (Eigen::Index j = 0; j < m.cols(); ++j) s += (j ? ", " : "") + num(m(i, j));
+    s += "]";
+  }
+  return s + "]";
+}
+
+Eigen::Matrix3d rot_x(double a) {
+  return Eigen::AngleAxisd(a, Eigen::Vector3d::UnitX()).toRotationMatrix();
+}
+Eigen::Matrix3d rot_z(double a) {
+  return Eigen::AngleAxisd(a, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+}
+
+}  // namespace
+
+int main() {
+  int n = 0;
+  if (!(std::cin >> n) || n < 1) {
+    std::fprintf(stderr, "pinocchio_cpp: bad input\n");
+    return 1;
+  }
+  pinocchio::Model model;
+  pinocchio::JointIndex parent = 0;
+  pinocchio::SE3 distal = pinocchio::SE3::Identity();
+  for (int i = 0; i < n; ++i) {
+    double a, alpha, d, offset, mass;
+    Eigen::Vector3d com;
+    Eigen::Matrix3d inertia;
+    std::cin >> a >> alpha >> d >> offset >> mass >> com(0) >> com(1) >> com(2);
+    for (int r = 0; r < 3; ++r)
+      for (int c = 0; c < 3; ++c) std::cin >> inertia(r, c);
+    // Standard DH: the joint turns about z_{i-1}; link i's frame is
+    // Rot_z(q + offset) Trans_z(d) Trans_x(a) Rot_x(alpha) from frame i-1.
+    const pinocchio::SE3 placement = distal * pinocchio::SE3(rot_z(offset), Eigen::Vector3d::Zero());
+    const auto jid = model.addJoint(parent, pinocchio::JointModelRZ(), placement,
+                                    "joint" + std::to_string(i + 1));
+    const Eigen::Matrix3d rx = rot_x(alpha);
+    const Eigen::Vector3d p(a, 0.0, d);
+    model.appendBodyToJoint(
+        jid, pinocchio::Inertia(mass, p + rx * com, rx * inertia * rx.transpose()),
+        pinocchio::SE3::Identity());
+    distal = pinocchio::SE3(rx, p);
+    parent = jid;
+  }
+  Eigen::Vector3d g;
+  std::cin >> g(0) >> g(1) >> g(2);
+  model.gravity = pinocchio::Motion(g, Eigen::Vector3d::Zero());
+  pinocchio::Data data(model);
+
+  int checks = 0;
+  std::cin >> checks;
+  std::string out = "{\"checks\": [";
+  for (int c = 0; c < checks; ++c) {
+    Eigen::VectorXd q(n), qd(n), qdd(n), u(n);
+    for (auto* v : {&q, &qd, &qdd, &u})
+      for (int i = 0; i < n; ++i) std::cin >> (*v)(i);
+    if (!std::cin) {
+      std::fprintf(stderr, "pinocchio_cpp: bad input\n");
+      return 1;
+    }
+    Eigen::MatrixXd m = pinocchio::crba(model, data, q);
+    m.triangularView<Eigen::StrictlyLower>() = m.transpose().triangularView<Eigen::StrictlyLower>();
+    const Eigen::VectorXd tau = pinocchio::rnea(model, data, q, qd, qdd);
+    const Eigen::VectorXd grav = pinocchio::computeGeneralizedGravity(model, data, q);
+    const Eigen::VectorXd acc = pinocchio::aba(model, data, q, qd, u);
+    out += std::string(c ? ", " : "") + "{\"mass_matrix\": " + json(m) + ", \"rnea\": " + json(tau) +
+           ", \"gravity\": " + json(grav) + ", \"forward_dynamics\": " + json(acc) + "}";
+  }
+
+  Eigen::VectorXd q(n), qd(n), qdd(n), u(n);
+  q << 0.1, 0.2, 0.3;
+  qd << 0.4, -0.5, 0.6;
+  qdd << 1.0, 2.0, -3.0;
+  u << 10.0, 50.0, 20.0;
+  double sink = 0.0;
+  const long calls = 200000;
+  const double t_rnea = best_seconds_per_call(calls, [&] {
+    q(0) += 1e-9;
+    sink += pinocchio::rnea(model, data, q, qd, qdd)(0);
+  });
+  const double t_crba = best_seconds_per_call(calls, [&] {
+    q(0) += 1e-9;
+    sink += pinocchio::crba(model, data, q)(0, 0);
+  });
+  const double t_aba = best_seconds_per_call(calls, [&] {
+    q(0) += 1e-9;
+    sink += pinocchio::aba(model, data, q, qd, u)(0);
+  });
+  out += "], \"time_s\": {\"rnea\": " + num(t_rnea) + ", \"mass_matrix\": " + num(t_crba) +
+         ", \"forward_dynamics\": " + num(t_aba) + "}, \"sink\": " + num(sink) + "}";
+  std::printf("%s\n", out.c_str());
+  return 0;
+}

@@ -1,0 +1,49 @@
+#!/bin/sh
+# Peer comparison: times the same work in rtmanip and in numpy, python-control, scipy and
+# Pinocchio (Python and C++) in one run, prints the ratios and writes
+# <build-dir>/peers/results.{json,md}. Not part of ctest; exits non-zero on any failure.
+#
+# Usage: bench/peers/run.sh [build-dir]       (default build/release, a configured build)
+# Environment: REPETITIONS (default 5), PYTHON (default python3), CXX (default c++).
+#
+# It builds the bench_peers_rtmanip target, creates a virtual environment in
+# <build-dir>/peers-venv on first use (pip install numpy scipy control pin), compiles
+# bench/peers/pinocchio_cpp.cpp against the headers of the pin package, and runs
+# bench/peers/peers.py.
+set -eu
+here=$(CDPATH= cd -- "$(dirname -- "$0")" && pwd)
+build=${1:-build/release}
+[ -f "$build/CMakeCache.txt" ] || { echo "run.sh: $build is not a configured CMake build" >&2; exit 2; }
+build=$(CDPATH= cd -- "$build" && pwd)
+python=${PYTHON:-python3}
+cxx=${CXX:-c++}
+venv="$build/peers-venv"
+out="$build/peers"
+mkdir -p "$out"
+
+cmake --build "$build" --target bench_peers_rtmanip
+
+if ! "$venv/bin/python" -c "import numpy, scipy, control, pinocchio" 2>/dev/null; then
+  echo "run.sh: creating $venv"
+  "$python" -m venv "$venv"
+  "$venv/bin/python" -m pip install --disable-pip-version-check -q numpy scipy control pin
+fi
+
+site=$("$venv/bin/python" -c "import sysconfig; print(sysconfig.get_paths()['purelib'])")
+prefix="$site/cmeel.prefix"
+[ -d "$prefix/include/pinocchio" ] || { echo "run.sh: no Pinocchio headers in $prefix" >&2; exit 1; }
+eigen=$(pkg-config --cflags eigen3 2>/dev/null || echo -I/usr/include/eigen3)
+exe="$out/pinocchio_cpp"
+if [ ! -x "$exe" ] || [ "$here/pinocchio_cpp.cpp" -nt "$exe" ]; then
+  echo "run.sh: compiling $exe (header-only Pinocchio, takes a minute or two)"
+  # The definitions are those of Pinocchio's exported CMake target; -O3 -DNDEBUG as rtmanip's
+  # Release build.
+  # shellcheck disable=SC2086
+  "$cxx" -std=c++17 -O3 -DNDEBUG -I"$prefix/include" $eigen \
+    -DBOOST_MPL_LIMIT_LIST_SIZE=30 -DBOOST_MPL_LIMIT_VECTOR_SIZE=30 \
+    -DBOOST_MPL_CFG_NO_PREPROCESSED_HEADERS -DBOOST_FUSION_INVOKE_MAX_ARITY=12 \
+    "$here/pinocchio_cpp.cpp" -o "$exe"
+fi
+
+"$venv/bin/python" "$here/peers.py" --rtmanip "$build/bench/bench_peers_rtmanip" \
+  --pinocchio-cpp "$exe" --out "$out" --repetitions "${REPETITIONS:-5}"
