@@ -225,6 +225,29 @@ TEST(FeedbackLinearization, SteadyStateErrorUnderParameterErrorMatchesPrediction
   }
 }
 
+TEST(FeedbackLinearization, StaticErrorDoesNotDependOnTheTorqueConstant) {
+  // At rest D = L M / (N K_T) and P = R G / (N K_T) (eq. 2-4), so the static error
+  // k1 e1 = D_c^-1 (P - P_c) keeps K_T only through the ratio K_T,c / K_T = 1 - delta:
+  // no choice of the garbled K_T makes it small. The reflected rotor inertia, in M, does
+  // change it (the control that this comparison can fail).
+  const ParameterErrorSigns signs{-1, -1, -1, -1, -1, -1, -1};
+  const TrajD traj = paper_trajectory();
+  const auto static_error = [&](double kt, double j_rotor) {
+    ArmatureArmParams<double> p;
+    p.torque_constant.setConstant(kt);
+    p.rotor_inertia.setConstant(j_rotor);
+    const ModelD est(scaled_parameters(p, 0.05, signs));
+    return predicted_static_error(ModelD(p), est, Gains{}, traj.q_final);
+  };
+  const Vec3d base = static_error(0.19, 2e-4);
+  for (double kt : {0.261, 0.5, 1.0}) {
+    EXPECT_LT((static_error(kt, 2e-4) - base).cwiseAbs().maxCoeff(), 1e-9) << "K_T " << kt;
+  }
+  EXPECT_GT((static_error(0.19, 4e-4) - base).cwiseAbs().maxCoeff(), 1e-3);
+  std::printf("static error at delta 5 %%, no payload: (%.3f %.3f %.3f) deg for every K_T\n",
+              base(0) * kDeg, base(1) * kDeg, base(2) * kDeg);
+}
+
 TEST(FeedbackLinearization, OverestimatedResistiveDropDestabilises) {
   // The law feeds R_c i_c back; if the estimate over-states R M / K_T the loop sees a
   // negative armature resistance and diverges even at a few percent (see docs).
