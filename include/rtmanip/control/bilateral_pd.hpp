@@ -102,10 +102,7 @@ class BilateralPd {
       pending_dt_ += dt;
       return u_;
     }
-    const auto sample = monitor_.check(y, dt, h_);
-    if (any(sample.report)) faults_.raise(sample.report);
-    if (sample.hold) {
-      faults_.hold(Fault::stale_measurement);
+    if (monitor_.holds(faults_, y, dt, h_)) {
       pending_dt_ += dt;
       return u_;
     }

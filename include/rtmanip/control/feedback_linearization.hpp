@@ -290,18 +290,17 @@ class FeedbackLinearizationController {
       faults_.hold(Fault::bad_sample_time);
       return u_;
     }
+    if (!y.allFinite() || !r.allFinite()) {
+      faults_.hold(Fault::non_finite_input);
+      return u_;
+    }
+    // A stale sample is held before the law is evaluated, not after.
+    if (monitor_.holds(faults_, y, dt, h_)) return u_;
     const LawResult res = evaluate(y, r);
     if (any(res.fault)) {
       faults_.hold(res.fault);
       return u_;
     }
-    const auto sample = monitor_.check(y, dt, h_);
-    if (any(sample.report)) faults_.raise(sample.report);
-    if (sample.hold) {
-      faults_.hold(Fault::stale_measurement);
-      return u_;
-    }
-
     if (res.saturated) faults_.raise(Fault::saturated);
     e_ = res.e;
     u_ = res.u;

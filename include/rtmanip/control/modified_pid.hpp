@@ -131,12 +131,7 @@ class ModifiedPid {
       faults_.hold(Fault::solver);
       return hold();
     }
-    const auto sample = monitor_.check(y, dt, h_);
-    if (any(sample.report)) faults_.raise(sample.report);
-    if (sample.hold) {
-      faults_.hold(Fault::stale_measurement);
-      return hold();
-    }
+    if (monitor_.holds(faults_, y, dt, h_)) return hold();
     const Scalar yk = y(0), rk = r(0);
     const Scalar y_prev = bumpless_ ? yk : y_prev_;
     const Scalar prop = p_.kp * (p_.b * rk - yk);  // eq. (20)

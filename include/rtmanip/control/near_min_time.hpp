@@ -244,12 +244,7 @@ class NearMinTimeController {
       faults_.hold(Fault::non_finite_input);
       return u_;
     }
-    const auto sample = monitor_.check(x, dt, design_.sample_time);
-    if (any(sample.report)) faults_.raise(sample.report);
-    if (sample.hold) {
-      faults_.hold(Fault::stale_measurement);
-      return u_;
-    }
+    if (monitor_.holds(faults_, x, dt, design_.sample_time)) return u_;
     const Measurement dx = x - r;
     // w_p = K_p dX, so that U(eta) = U_f - sum_p eta^p w_p (eq. (6) with K(eta), eq. (13)).
     const int deg = design_.deadbeat.degree;

@@ -68,12 +68,7 @@ class PdController {
       faults_.hold(Fault::non_finite_input);
       return u_;
     }
-    const auto sample = monitor_.check(y, dt, h_);
-    if (any(sample.report)) faults_.raise(sample.report);
-    if (sample.hold) {
-      faults_.hold(Fault::stale_measurement);
-      return u_;
-    }
+    if (monitor_.holds(faults_, y, dt, h_)) return u_;
     Command u = gains_.kp.cwiseProduct(r - y.template head<N>()) -
                 gains_.kd.cwiseProduct(y.template tail<N>()) + gains_.feedforward;
     for (int i = 0; i < N; ++i) {
