@@ -228,6 +228,15 @@ TEST_F(Cli, BadSetValueNamesTheKeyAndTheOption) {
   EXPECT_EQ(output_files(), 0u);
 }
 
+TEST_F(Cli, OversizedSetIndexIsBadInput) {
+  // Found by fuzz_scenario: the index used to escape the loader as std::out_of_range.
+  const auto f = write("good.yaml", kGood);
+  const CliRun r = rtmanip("run '" + f.string() +
+                           "' --out out --set model.extra=[1,2] --set model.extra.99999999999999999999=1");
+  expect_bad_input(r, "good.yaml", "", "model.extra.99999999999999999999", "not an index");
+  EXPECT_EQ(output_files(), 0u);
+}
+
 TEST_F(Cli, YamlSyntaxErrorNamesTheLine) {
   const auto f = write("bad.yaml", replace_line(kGood, 13, "  kp: [40.0"));
   const CliRun r = rtmanip("run '" + f.string() + "' --out out");

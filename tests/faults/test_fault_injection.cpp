@@ -97,8 +97,7 @@ void expect_recovered(const Rig<P, C, RefFn>& rig, const Record& faulty, const R
 }
 
 template <class P, class C, class RefFn>
-void check_nan(const Rig<P, C, RefFn>& rig) {
-  const Record clean = nominal(rig);
+void check_nan(const Rig<P, C, RefFn>& rig, const Record& clean) {
   FaultPlan<double, P::kInputs> plan;
   plan.add(InjectedFault::nan_measurement, rig.first, rig.last);
   C c = rig.make();
@@ -116,8 +115,7 @@ void check_nan(const Rig<P, C, RefFn>& rig) {
 }
 
 template <class P, class C, class RefFn>
-void check_dropout(const Rig<P, C, RefFn>& rig) {
-  const Record clean = nominal(rig);
+void check_dropout(const Rig<P, C, RefFn>& rig, const Record& clean) {
   FaultPlan<double, P::kInputs> plan;
   plan.add(InjectedFault::dropout, rig.first, rig.last);
   C c = rig.make();
@@ -139,14 +137,12 @@ void check_dropout(const Rig<P, C, RefFn>& rig) {
   expect_recovered(rig, r, clean, "dropout");
   // Off by default: the same dropout goes unnoticed (and is then only a delay).
   C quiet = rig.make();
-  const Record q = run(rig, quiet, plan);
+  (void)run(rig, quiet, plan);
   EXPECT_FALSE(has(quiet.faults().latched, Fault::stale_measurement)) << rig.name;
-  (void)q;
 }
 
 template <class P, class C, class RefFn>
-void check_jitter(const Rig<P, C, RefFn>& rig) {
-  const Record clean = nominal(rig);
+void check_jitter(const Rig<P, C, RefFn>& rig, const Record& clean) {
   // A longer window than the others, so that the +-20 % range is sampled.
   FaultPlan<double, P::kInputs> plan;
   plan.add(InjectedFault::jitter, rig.first,
@@ -179,8 +175,7 @@ void check_jitter(const Rig<P, C, RefFn>& rig) {
 /// and the controller is told the same limit: the actuator can hold the final state but
 /// not deliver the transient.
 template <class P, class C, class RefFn>
-void check_saturation(const Rig<P, C, RefFn>& rig, double fraction) {
-  const Record clean = nominal(rig);
+void check_saturation(const Rig<P, C, RefFn>& rig, const Record& clean, double fraction) {
   Eigen::VectorXd peak = Eigen::VectorXd::Zero(P::kInputs);
   for (const auto& u : clean.u) peak = peak.cwiseMax(u.cwiseAbs());
   const Eigen::VectorXd hold = clean.u.back().cwiseAbs();
@@ -208,21 +203,22 @@ void check_saturation(const Rig<P, C, RefFn>& rig, double fraction) {
 
 template <class R>
 void check_all(const R& rig, double saturation_fraction) {
+  const Record clean = nominal(rig);
   {
     SCOPED_TRACE("NaN");
-    check_nan(rig);
+    check_nan(rig, clean);
   }
   {
     SCOPED_TRACE("dropout");
-    check_dropout(rig);
+    check_dropout(rig, clean);
   }
   {
     SCOPED_TRACE("jitter");
-    check_jitter(rig);
+    check_jitter(rig, clean);
   }
   {
     SCOPED_TRACE("saturation");
-    check_saturation(rig, saturation_fraction);
+    check_saturation(rig, clean, saturation_fraction);
   }
 }
 
