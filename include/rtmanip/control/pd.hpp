@@ -66,13 +66,7 @@ class PdController {
     if (guard_.holds(faults_, configured_, dt, h_, y.allFinite() && r.allFinite(), y)) return u_;
     Command u = gains_.kp.cwiseProduct(r - y.template head<N>()) -
                 gains_.kd.cwiseProduct(y.template tail<N>()) + gains_.feedforward;
-    for (int i = 0; i < N; ++i) {
-      const Scalar lim = gains_.u_max(i);
-      if (lim > Scalar(0) && std::abs(u(i)) > lim) {
-        u(i) = std::copysign(lim, u(i));
-        faults_.raise(Fault::saturated);
-      }
-    }
+    clip_command(u, gains_.u_max, faults_);
     u_ = u;
     return u_;
   }

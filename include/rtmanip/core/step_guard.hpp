@@ -6,11 +6,26 @@
 //   3. a NaN or Inf among the inputs the law reads holds and raises Fault::non_finite_input;
 //   4. the sample-stream checks of SampleMonitor (dropout, jitter; off by default).
 // A step that holds leaves the controller state untouched.
+#include <cmath>
+
 #include "rtmanip/core/fault.hpp"
 #include "rtmanip/core/sample_monitor.hpp"
 #include "rtmanip/core/types.hpp"
 
 namespace rtmanip {
+
+/// Clips each command u_i to [-u_max_i, u_max_i] where u_max_i > 0 (0: no limit), raising
+/// Fault::saturated when one was clipped.
+template <class Scalar, int N>
+void clip_command(Vector<Scalar, N>& u, const Vector<Scalar, N>& u_max, FaultStatus& faults) noexcept {
+  for (int i = 0; i < N; ++i) {
+    const Scalar lim = u_max(i);
+    if (lim > Scalar(0) && std::abs(u(i)) > lim) {
+      u(i) = std::copysign(lim, u(i));
+      faults.raise(Fault::saturated);
+    }
+  }
+}
 
 template <class Scalar, int M>
 class StepGuard {
