@@ -123,14 +123,12 @@ struct NearMinTimeDesign {
   }
 };
 
-/// Linearises any plant about (X_f, U_f), discretises with a ZOH at period T and builds the
-/// shifted deadbeat family. X_f must be an equilibrium under U_f.
+namespace detail {
+/// The design from a linearization about (X_f, U_f) (eqs. (4), (5), (11)-(13)).
 template <Plant P>
-  requires(P::kInputs <= P::kStates)
-[[nodiscard]] NearMinTimeDesign<typename P::Scalar, P::kInputs, P::kStates> design_near_min_time(
-    const P& plant, const typename P::State& x_f, const typename P::Input& u_f,
-    typename P::Scalar T,
-    typename P::Scalar rel_step = default_rel_step<typename P::Scalar>()) noexcept {
+[[nodiscard]] NearMinTimeDesign<typename P::Scalar, P::kInputs, P::kStates> design_from_linearization(
+    const Linearization<P>& lin, const typename P::State& x_f, const typename P::Input& u_f,
+    typename P::Scalar T) noexcept {
   using S = typename P::Scalar;
   constexpr int N = P::kInputs;
   NearMinTimeDesign<S, N, P::kStates> d;
@@ -145,7 +143,6 @@ template <Plant P>
     d.error = "near_min_time: the final state X_f and torque U_f must be finite";
     return d;
   }
-  const auto lin = linearize(plant, S(0), x_f, u_f, rel_step);  // eq. (4)
   if (!lin.ok) {
     d.error = lin.error;
     return d;
@@ -174,6 +171,29 @@ template <Plant P>
   d.ok = true;
   return d;
 }
+}  // namespace detail
+
+/// Linearises any plant about (X_f, U_f) by central differences (eq. (4)), discretises with
+/// a ZOH at period T and builds the shifted deadbeat family. X_f must be an equilibrium
+/// under U_f.
+template <Plant P>
+  requires(P::kInputs <= P::kStates)
+[[nodiscard]] NearMinTimeDesign<typename P::Scalar, P::kInputs, P::kStates> design_near_min_time(
+    const P& plant, const typename P::State& x_f, const typename P::Input& u_f,
+    typename P::Scalar T,
+    typename P::Scalar rel_step = default_rel_step<typename P::Scalar>()) noexcept {
+  using S = typename P::Scalar;
+  if (!valid_sample_time(T) || !x_f.allFinite() || !u_f.allFinite())
+    return detail::design_from_linearization<P>(Linearization<P>{}, x_f, u_f, T);
+  return detail::design_from_linearization<P>(linearize(plant, S(0), x_f, u_f, rel_step), x_f, u_f, T);
+}
+
+/// A plant that gives the exact linearization at a rest state [q, 0] under its holding input
+/// (an arm: rest_linearization(q), core/linear_control.hpp).
+template <class P>
+concept RestLinearizablePlant = EquilibriumPlant<P> && requires(const P& p, const JointVectorOf<P>& q) {
+  { p.rest_linearization(q) } -> std::same_as<Linearization<P>>;
+};
 
 /// For a plant that offers an equilibrium at a joint target (an arm: X_f = [q_f, 0] with
 /// U_f = g(q_f)): the design at that equilibrium, with the joint velocities read through
@@ -196,7 +216,14 @@ template <EquilibriumPlant P>
     d.error = eq.error;
     return d;
   }
-  auto d = design_near_min_time(plant, eq.x, eq.u, T, rel_step);
+  // An exact linearization where the plant offers one (rel_step is then unused), else
+  // central differences.
+  NearMinTimeDesign<S, N, P::kStates> d;
+  if constexpr (RestLinearizablePlant<P>) {
+    d = detail::design_from_linearization<P>(plant.rest_linearization(q_f), eq.x, eq.u, T);
+  } else {
+    d = design_near_min_time(plant, eq.x, eq.u, T, rel_step);
+  }
   // joint_state() selects [q, q_dot] of the actuated joints: find each velocity's index.
   for (int i = 0; i < N; ++i) {
     d.velocity_index[static_cast<std::size_t>(i)] = -1;

@@ -49,6 +49,19 @@ struct EquilibriumPoint {
 template <class P>
 using Equilibrium = EquilibriumPoint<typename P::Scalar, P::kStates, P::kInputs>;
 
+/// An arm's rest state [q, 0] with its holding input u (ok when both are finite).
+template <class Scalar, int N>
+[[nodiscard]] EquilibriumPoint<Scalar, 2 * N, N> rest_equilibrium(const Vector<Scalar, N>& q,
+                                                                  const Vector<Scalar, N>& u,
+                                                                  const char* error) noexcept {
+  EquilibriumPoint<Scalar, 2 * N, N> e;
+  e.x << q, Vector<Scalar, N>::Zero();
+  e.u = u;
+  e.ok = q.allFinite() && u.allFinite();
+  if (!e.ok) e.error = error;
+  return e;
+}
+
 template <class P>
 concept EquilibriumPlant = JointStatePlant<P> && requires(const P& p, const JointVectorOf<P>& q) {
   { p.equilibrium(q) } -> std::same_as<Equilibrium<P>>;

@@ -191,6 +191,30 @@ constexpr T value_of(T x) noexcept {
 
 namespace Eigen {
 template <class T>
+struct NumTraits<rtmanip::Dual<T>>;
+}  // namespace Eigen
+
+namespace rtmanip {
+
+/// The N x N Jacobian of f: R^N -> R^N at q, exact to round-off, by N forward-mode passes:
+/// f takes and returns Eigen::Matrix<Dual<S>, N, 1> (column k: the passes' dual parts with
+/// the seed e_k).
+template <int N, class S, class F>
+[[nodiscard]] Eigen::Matrix<S, N, N> dual_jacobian(F&& f, const Eigen::Matrix<S, N, 1>& q) noexcept {
+  Eigen::Matrix<S, N, N> J;
+  for (int k = 0; k < N; ++k) {
+    Eigen::Matrix<Dual<S>, N, 1> qk;
+    for (int i = 0; i < N; ++i) qk(i) = Dual<S>(q(i), i == k ? S(1) : S(0));
+    const Eigen::Matrix<Dual<S>, N, 1> y = f(qk);
+    for (int i = 0; i < N; ++i) J(i, k) = y(i).b;
+  }
+  return J;
+}
+
+}  // namespace rtmanip
+
+namespace Eigen {
+template <class T>
 struct NumTraits<rtmanip::Dual<T>> : NumTraits<T> {
   using Real = rtmanip::Dual<T>;
   using NonInteger = rtmanip::Dual<T>;

@@ -3,12 +3,16 @@
 //
 //   linearize(plant, t, x0, u0)      central-difference Jacobians about any point, keeping
 //                                    the affine term f0 = f(t, x0, u0)
+//   rest_linearization(plant, q, M, dg_dq, damping)
+//                                    the exact Jacobians of an arm at rest under its
+//                                    holding torque, from M, dg/dq and the damping
 //   controllability_matrix(A, B)     [B, AB, ..., A^(N-1) B]  (N x N*M, fixed size)
 //   controllability_rank(A, B, tol)  numerical rank from its singular values
 //   ackermann(A, B, poles)           SISO pole placement u = -K x (refuses MIMO)
 //   lyapunov_continuous(A, Q)        A^T P + P A + Q = 0 for small dense systems
 //
 // All but lyapunov_continuous are fixed-size and allocation-free.
+#include <Eigen/Cholesky>
 #include <Eigen/LU>
 #include <Eigen/SVD>
 
@@ -108,6 +112,38 @@ template <Plant P>
   return lin;
 }
 
+
+/// The exact linearization of a mechanical plant x = [q, q'], x' = [q', M(q)^-1 (u - h)] with
+/// h(q, q') = C(q, q') q' + g(q) + tau_f(q'), at the rest state [q, 0] under its holding input
+/// u = g(q) (tau_f(0) = 0): the Coriolis terms are quadratic in q' and the derivative of
+/// M^-1 multiplies u - h = 0, so
+///     A = [0, I; -M^-1 dg/dq, -M^-1 D],   B = [0; M^-1],   D = d tau_f/dq' at q' = 0.
+/// The plant supplies M(q), dg/dq (e.g. by dual numbers) and D; f0 is its own derivative at
+/// the point (zero up to round-off at an equilibrium).
+template <Plant P, class Joint, class JointMatrix>
+[[nodiscard]] Linearization<P> rest_linearization(const P& plant, const Joint& q, const JointMatrix& M,
+                                                  const JointMatrix& dg_dq, const Joint& damping,
+                                                  const typename P::Input& u_hold) noexcept {
+  constexpr int N = P::kInputs;
+  static_assert(P::kStates == 2 * N, "a mechanical state [q, q']");
+  using S = typename P::Scalar;
+  Linearization<P> lin;
+  lin.x0 << q, Joint::Zero();
+  lin.u0 = u_hold;
+  lin.A.setZero();
+  lin.B.setZero();
+  const Eigen::LDLT<JointMatrix> ldlt(M);
+  lin.A.template topRightCorner<N, N>().setIdentity();
+  lin.A.template bottomLeftCorner<N, N>() = -ldlt.solve(dg_dq);
+  lin.A.template bottomRightCorner<N, N>() = -ldlt.solve(JointMatrix(damping.asDiagonal()));
+  lin.B.template bottomRows<N>() = ldlt.solve(JointMatrix::Identity());
+  lin.f0 = plant.derivative(S(0), lin.x0, lin.u0);
+  if (ldlt.info() != Eigen::Success || !lin.A.allFinite() || !lin.B.allFinite() || !lin.f0.allFinite()) {
+    lin.ok = false;
+    lin.error = "rest_linearization: the mass matrix is singular or a term is not finite at q";
+  }
+  return lin;
+}
 // ---------------------------------------------------------------------------------------
 // Controllability
 

@@ -33,6 +33,8 @@
 #include <Eigen/Eigenvalues>
 
 #include "rtmanip/core/concepts.hpp"
+#include "rtmanip/core/dual.hpp"
+#include "rtmanip/core/linear_control.hpp"
 #include "rtmanip/core/plant.hpp"
 #include "rtmanip/core/validation.hpp"
 
@@ -126,8 +128,10 @@ class DhArm : public PlantTypes<ScalarT, 2 * N, N, 2 * N> {
   explicit DhArm(const Params& p) noexcept : p_(p) {
     for (int i = 0; i < N; ++i) {
       const auto& l = p_.links[static_cast<std::size_t>(i)];
-      ca_[idx(i)] = std::cos(l.alpha);
-      sa_[idx(i)] = std::sin(l.alpha);
+      using std::cos;  // and Dual's, by argument-dependent lookup
+      using std::sin;
+      ca_[idx(i)] = cos(l.alpha);
+      sa_[idx(i)] = sin(l.alpha);
       // Origin of frame i seen from origin i-1, in frame-i coordinates: R_i^T (a c, a s, d).
       pstar_[idx(i)] = Vec3(l.a, l.d * sa_[idx(i)], l.d * ca_[idx(i)]);
     }
@@ -147,12 +151,32 @@ class DhArm : public PlantTypes<ScalarT, 2 * N, N, 2 * N> {
   [[nodiscard]] State joint_state(const State& x) const noexcept { return x; }
   /// The rest state [q, 0] and its holding torque g(q).
   [[nodiscard]] EquilibriumPoint<Scalar, 2 * N, N> equilibrium(const Joint& q) const noexcept {
-    EquilibriumPoint<Scalar, 2 * N, N> e;
-    e.x << q, Joint::Zero();
-    e.u = gravity(q);
-    e.ok = q.allFinite() && e.u.allFinite();
-    if (!e.ok) e.error = "near_min_time: the final state X_f and torque U_f must be finite";
-    return e;
+    return rest_equilibrium<Scalar, N>(q, gravity(q),
+                                       "near_min_time: the final state X_f and torque U_f must be finite");
+  }
+
+  /// The exact linearization of derivative() at the rest state [q, 0] under the holding
+  /// torque g(q) (core/linear_control.hpp, rest_linearization; no friction): dg/dq by one
+  /// pass of gravity() per joint on dual numbers. Design time; the near-minimum-time design
+  /// uses it instead of finite differences.
+  [[nodiscard]] auto rest_linearization(const Joint& q) const noexcept {
+    using D = Dual<Scalar>;
+    DhArmParams<N, D> pd;
+    for (std::size_t i = 0; i < static_cast<std::size_t>(N); ++i) {
+      const auto& l = p_.links[i];
+      auto& o = pd.links[i];
+      o.a = D(l.a);
+      o.alpha = D(l.alpha);
+      o.d = D(l.d);
+      o.theta_offset = D(l.theta_offset);
+      o.mass = D(l.mass);
+      o.com = l.com.template cast<D>();
+      o.inertia_com = l.inertia_com.template cast<D>();
+    }
+    pd.gravity = p_.gravity.template cast<D>();
+    const DhArm<N, D> dual(pd);
+    const JointMatrix dg = dual_jacobian<N>([&](const Vector<D, N>& qk) { return dual.gravity(qk); }, q);
+    return rtmanip::rest_linearization(*this, q, mass_matrix(q), dg, Joint(Joint::Zero()), gravity(q));
   }
 
   // ---- Dynamics ---------------------------------------------------------------------------
@@ -267,8 +291,10 @@ class DhArm : public PlantTypes<ScalarT, 2 * N, N, 2 * N> {
   }
   void rotations(const Joint& q, std::array<Mat3, N>& R) const noexcept {
     for (int i = 0; i < N; ++i) {
+      using std::cos;
+      using std::sin;
       const Scalar th = q(i) + p_.links[idx(i)].theta_offset;
-      R[idx(i)] = rotation(std::cos(th), std::sin(th), ca_[idx(i)], sa_[idx(i)]);
+      R[idx(i)] = rotation(cos(th), sin(th), ca_[idx(i)], sa_[idx(i)]);
     }
   }
 

@@ -54,6 +54,9 @@
 #include <limits>
 #include <type_traits>
 
+#include "rtmanip/core/concepts.hpp"
+#include "rtmanip/core/dual.hpp"
+#include "rtmanip/core/linear_control.hpp"
 #include "rtmanip/core/plant.hpp"
 #include "rtmanip/core/types.hpp"
 
@@ -1328,6 +1331,29 @@ class SerialArmPlant : public PlantTypes<ScalarT, 2 * N, N, 2 * N> {
     return dx;
   }
   [[nodiscard]] Output output(Scalar /*t*/, const State& x) const noexcept { return x; }
+
+  // ---- what the plant offers a controller (core/concepts.hpp) ----------------------------
+  [[nodiscard]] State joint_state(const State& x) const noexcept { return x; }
+  /// The rest state [q, 0] and its holding torque g(q) (friction vanishes at rest).
+  [[nodiscard]] EquilibriumPoint<Scalar, 2 * N, N> equilibrium(const Joint& q) const noexcept {
+    return rest_equilibrium<Scalar, N>(q, gravity(q), "serial arm: no finite holding torque at that q");
+  }
+
+  /// The exact linearization of derivative() at the rest state [q, 0] under the holding
+  /// torque g(q) (core/linear_control.hpp, rest_linearization): dg/dq by one dual-number
+  /// gravity pass per joint, the damping d tau_f/dq' = viscous + coulomb / width at q' = 0.
+  /// Design time (a dual copy of the model on the stack); the near-minimum-time design uses
+  /// it instead of finite differences.
+  [[nodiscard]] auto rest_linearization(const Joint& q) const noexcept {
+    using D = Dual<Scalar>;
+    const SerialArmModel<N, D> dual = model_.template cast<D>();
+    SerialArmData<N, D> dd;
+    const JointMatrix dg = dual_jacobian<N>(
+        [&](const Vector<D, N>& qk) { return Vector<D, N>(rtmanip::gravity(dual, dd, qk)); }, q);
+    const Joint damping = model_.viscous_friction() +
+                          model_.coulomb_friction().cwiseQuotient(model_.coulomb_width());
+    return rtmanip::rest_linearization(*this, q, mass_matrix(q), dg, damping, gravity(q));
+  }
 
   // ---- dynamics in joint space -------------------------------------------------------
   /// tau for the motion (q, q', q''), friction included.
