@@ -57,6 +57,7 @@
 #include "rtmanip/core/plant.hpp"
 #include "rtmanip/core/types.hpp"
 #include "rtmanip/core/validation.hpp"
+#include "rtmanip/models/parameter_error.hpp"
 
 namespace rtmanip {
 
@@ -103,18 +104,6 @@ struct ArmatureArmParams {
         require(pos(gear_ratio), "gear_ratio", "must be > 0"),
         require(nonneg(joint_damping), "joint_damping_n_m_s_rad", "must be >= 0"));
   }
-};
-
-/// Signs of the relative parameter errors of an estimated model, one per parameter group
-/// (+1: the estimate is (1 + delta) times the true value, -1: (1 - delta), 0: exact).
-struct ParameterErrorSigns {
-  int masses = 1;      ///< m2, m3 and the payload
-  int lengths = 1;     ///< L2, L3
-  int resistance = 1;  ///< R
-  int inductance = 1;  ///< L
-  int back_emf = 1;    ///< K_e
-  int torque_constant = 1;  ///< K_T
-  int rotor_inertia = 1;    ///< J_rotor
 };
 
 /// The estimated model of section IV: every mass, length and motor constant scaled by

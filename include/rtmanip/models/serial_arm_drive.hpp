@@ -25,8 +25,10 @@
 #include <cmath>
 #include <cstddef>
 
+#include "rtmanip/core/concepts.hpp"
 #include "rtmanip/core/dual.hpp"
 #include "rtmanip/core/plant.hpp"
+#include "rtmanip/models/parameter_error.hpp"
 #include "rtmanip/models/serial_arm.hpp"
 
 namespace rtmanip {
@@ -184,6 +186,34 @@ class DrivenSerialArmDynamics {
     return out;
   }
 
+  /// The controller's estimate under a relative parameter error (seed 001, section IV, on
+  /// any arm): link masses and inertia tensors scaled by (1 + s_m delta); link lengths
+  /// (joint placements, centres of mass, the tip) by (1 + s_l delta), with the tensors by
+  /// its square (a body scaled in size); R, L, K_e, K_T and the rotor inertia (with the
+  /// arm's own armature, a reflected rotor inertia) each by its sign. Gear ratios, axes,
+  /// friction and gravity are taken as exactly known. Design time (copies the model).
+  [[nodiscard]] DrivenSerialArmDynamics perturbed(Scalar delta,
+                                                  const ParameterErrorSigns& signs) const noexcept {
+    const auto f = [delta](int sign) { return Scalar(1) + static_cast<Scalar>(sign) * delta; };
+    const Scalar fm = f(signs.masses), fl = f(signs.lengths), fj = f(signs.rotor_inertia);
+    SerialArmSpec<N, Scalar> spec = arm_.spec();
+    for (auto& j : spec.joints) {
+      j.placement.p *= fl;
+      j.link.mass *= fm;
+      j.link.com *= fl;
+      j.link.inertia *= fm * fl * fl;
+      j.armature *= fj;
+    }
+    spec.tip.p *= fl;
+    Drives d = drives_;
+    d.resistance *= f(signs.resistance);
+    d.inductance *= f(signs.inductance);
+    d.back_emf *= f(signs.back_emf);
+    d.torque_constant *= f(signs.torque_constant);
+    d.rotor_inertia *= fj;
+    return DrivenSerialArmDynamics(Model(spec), d);
+  }
+
   // ---- energies -------------------------------------------------------------------------
   /// Links and rotors, 1/2 q'^T M q' (J).
   [[nodiscard]] Scalar kinetic_energy(const Vec& q, const Vec& qd) const noexcept {
@@ -262,6 +292,24 @@ class DrivenSerialArm : public PlantTypes<ScalarT, 3 * N, N, 4 * N>,
     State x;
     x << q, qd, current;
     return x;
+  }
+
+  // ---- what the plant offers a controller (core/concepts.hpp) ------------------------------
+  // The joint state, the holding voltage and the third-order drive model. No equilibrium():
+  // a linearization of the 3N-state arm (near-minimum-time design) is not offered.
+  [[nodiscard]] Vector<Scalar, 2 * N> joint_state(const State& x) const noexcept {
+    return x.template head<2 * N>();
+  }
+  /// The armature voltage R i that holds the arm at rest at q (i' = 0 at rest).
+  [[nodiscard]] Vec gravity(const Vec& q) const noexcept {
+    return this->drives().resistance.cwiseProduct(this->armature_current(q, Vec::Zero(), Vec::Zero()));
+  }
+  /// The third-order model (eq. 2-4) that the feedback-linearising law inverts.
+  [[nodiscard]] const Dynamics& drive_model() const noexcept { return *this; }
+  /// The controller's estimate under a relative parameter error (Dynamics::perturbed).
+  [[nodiscard]] Dynamics perturbed_drive_model(Scalar delta,
+                                               const ParameterErrorSigns& signs) const noexcept {
+    return this->perturbed(delta, signs);
   }
 };
 
