@@ -7,6 +7,7 @@
 //   rtmanip rt [SCENARIO.yaml] [--duration S] [--priority P] [--cpu C] [--udp PORT]
 //              [--overrun skip|catch_up] [--json] [--out DIR] [--set key.path=value]...
 //   rtmanip tune SCENARIO.yaml [--json] [--out DIR] [--set key.path=value]... [--check]
+//   rtmanip dynamics SCENARIO.yaml [--json] [--set key.path=value]...
 //   rtmanip list [--json]
 //
 // Exit codes: 0 success; 2 bad input (scenario or command line), with one message naming
@@ -139,6 +140,30 @@ int execute(const std::string& command, const CommonArgs& a, const std::string& 
     }
     for (const auto& p : written) std::cout << "wrote " << p.string() << "\n";
   }
+  return kOk;
+}
+
+/// rtmanip dynamics: the whole scenario is checked as for run, then the model's joint-space
+/// dynamics at its initial state are printed.
+int dynamics(const CommonArgs& a) {
+  const io::Scenario sc = load(a, "");
+  (void)cli::prepare_closed_loop(sc, a.options);  // throws ScenarioError
+  sc.finish();
+  const cli::PreparedModel model = cli::build_model(sc, a.options);
+  json d = cli::joint_space_dynamics(sc, model);
+  if (a.json) {
+    d["command"] = "dynamics";
+    d["scenario"] = sc.name;
+    d["file"] = sc.file;
+    d["model"] = model.display;
+    std::cout << d.dump(2) << "\n";
+    return kOk;
+  }
+  std::cout << "scenario " << sc.name << " (" << sc.file << "): " << model.display << "\n";
+  for (const char* k : {"joint_names", "q", "qdot", "gravity_torque", "bias_torque", "free_acceleration"})
+    std::cout << "  " << k << " = " << d[k].dump() << "\n";
+  std::cout << "  mass_matrix =\n";
+  for (const auto& row : d["mass_matrix"]) std::cout << "    " << row.dump() << "\n";
   return kOk;
 }
 
@@ -300,6 +325,13 @@ int main(int argc, char** argv) {
   auto* tune = app.add_subcommand("tune", "tune the values named in the scenario's tune: block (NLopt)");
   add_common(tune, tune_args, true);
 
+  CommonArgs dynamics_args;
+  auto* dyn = app.add_subcommand("dynamics", "mass matrix, gravity and bias torques, free acceleration at the initial state");
+  dyn->add_option("scenario", dynamics_args.scenario, "scenario YAML file (path, or relative to the config directory)")
+      ->required();
+  dyn->add_flag("--json", dynamics_args.json, "print one JSON object on stdout");
+  dyn->add_option("--set", dynamics_args.sets, "override a scenario value: key.path=value (repeatable)");
+
   auto* list = app.add_subcommand("list", "list the models, controllers, compatible pairs and scenarios");
   list->add_flag("--json", list_json, "print JSON");
 
@@ -321,6 +353,7 @@ int main(int argc, char** argv) {
     if (*analyze) return execute("analyze", analyze_args, "");
     if (*rt) return execute("rt", rt_args, "");
     if (*tune) return execute("tune", tune_args, "");
+    if (*dyn) return dynamics(dynamics_args);
   } catch (const io::ScenarioError& e) {
     std::cerr << "rtmanip: error: " << e.what() << "\n";
     return kBadInput;

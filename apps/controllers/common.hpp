@@ -77,6 +77,14 @@ struct ValueAndRate {
   }
 };
 template <int N>
+struct ValueRateAcceleration {
+  Vector<double, 3 * N> operator()(const ReferenceValue<double, N>& r) const noexcept {
+    Vector<double, 3 * N> v;
+    v << r.value, r.rate, r.acceleration;
+    return v;
+  }
+};
+template <int N>
 struct NoReference {
   Vector<double, 0> operator()(const ReferenceValue<double, N>&) const noexcept { return {}; }
 };

@@ -21,27 +21,27 @@ int read_sign(const io::Params& p, const char* key) {
 }
 }  // namespace
 
-FeedbackLinearizationSetup<3> read_feedback_linearization(const io::Params& c) {
-  using Vec3 = Vector<double, 3>;
-  FeedbackLinearizationSetup<3> s;
+template <int N>
+FeedbackLinearizationSetup<N> read_feedback_linearization(const io::Params& c) {
+  FeedbackLinearizationSetup<N> s;
   const bool has_k = c.has("k1") || c.has("k2") || c.has("k3");
   const bool has_poles = c.has("poles_real");
   if (has_k && has_poles) c.fail("poles_real", "give either k1/k2/k3 or poles_real/poles_imag");
   if (has_poles) {
     const auto re = c.numbers("poles_real", 3);
     const auto im = c.numbers("poles_imag", {0.0, 0.0, 0.0}, 3);
-    std::array<std::array<std::complex<double>, 3>, 3> poles{};
+    std::array<std::array<std::complex<double>, 3>, N> poles{};
     for (auto& j : poles)
       for (std::size_t i = 0; i < 3; ++i) j[i] = {re[i], im[i]};
-    const auto res = gains_from_poles<double, 3>(poles);
+    const auto res = gains_from_poles<double, N>(poles);
     if (!res.ok) c.fail("poles_real", res.error);
     s.gains = res.gains;
   } else {
-    s.gains.k1 = read_vector<3>(c, "k1", Vec3(s.gains.k1));
-    s.gains.k2 = read_vector<3>(c, "k2", Vec3(s.gains.k2));
-    s.gains.k3 = read_vector<3>(c, "k3", Vec3(s.gains.k3));
+    s.gains.k1 = per_joint<N>(c, "k1", s.gains.k1(0));
+    s.gains.k2 = per_joint<N>(c, "k2", s.gains.k2(0));
+    s.gains.k3 = per_joint<N>(c, "k3", s.gains.k3(0));
   }
-  s.gains.voltage_limit = read_vector<3>(c, "voltage_limit_v", Vec3::Zero());
+  s.gains.voltage_limit = per_joint<N>(c, "voltage_limit_v", 0.0);
   if (const Validation v = s.gains.validate(); !v.ok)
     c.fail(std::string(v.key) == "voltage_limit" ? "voltage_limit_v" : v.key, v.message);
   s.source = c.choice("acceleration_source", {"measured", "from_current"}, "measured") == "measured"
@@ -62,6 +62,10 @@ FeedbackLinearizationSetup<3> read_feedback_linearization(const io::Params& c) {
   return s;
 }
 
+// For the seed 001 experiments (apps/experiments/armature_arm.cpp); the entry below
+// instantiates the others it needs.
+template FeedbackLinearizationSetup<3> read_feedback_linearization<3>(const io::Params&);
+
 namespace {
 
 using N = Needs<Capability::third_order_drive>;
@@ -81,27 +85,23 @@ std::unique_ptr<Job> prepare_job(const RunSpec& spec) {
   return visit_plant<N>(spec, [&](const auto& plant) -> std::unique_ptr<Job> {
     using P = std::decay_t<decltype(plant)>;
     constexpr int NJ = P::kInputs;
-    if constexpr (NJ != 3) {
-      refuse(spec, Capability::third_order_drive);
-    } else {
-      const FeedbackLinearizationSetup<3> s = read_feedback_linearization(c);
-      const auto estimate = plant.perturbed_drive_model(s.delta, s.signs);
-      using Ctl = FeedbackLinearizationController<std::decay_t<decltype(estimate)>>;
-      Ctl ctl(estimate, s.gains, spec.loop.sample_time, s.source);
-      ctl.set_sample_checks(read_sample_checks(c));
-      if (s.analog && spec.options.live.enabled)
-        c.fail("implementation", "rtmanip rt runs a sampled controller: set implementation: sampled "
-                                 "(the analog law is the h -> 0 limit and has no period)");
-      if (s.analog) {
-        return make_job([spec, plant, ctl](io::OutputSet& out) {
-          return run_analog(spec, plant, ctl, FullReference<NJ>{}, out, "feedback_linearization");
-        });
-      }
-      return make_job([spec, plant, ctl](io::OutputSet& out) mutable {
-        return run_closed_loop(spec, plant, ctl, PlantOutput{}, FullReference<NJ>{}, out,
-                               NoControllerReport{}, "feedback_linearization");
+    const FeedbackLinearizationSetup<NJ> s = read_feedback_linearization<NJ>(c);
+    const auto estimate = plant.perturbed_drive_model(s.delta, s.signs);
+    using Ctl = FeedbackLinearizationController<std::decay_t<decltype(estimate)>>;
+    Ctl ctl(estimate, s.gains, spec.loop.sample_time, s.source);
+    ctl.set_sample_checks(read_sample_checks(c));
+    if (s.analog && spec.options.live.enabled)
+      c.fail("implementation", "rtmanip rt runs a sampled controller: set implementation: sampled "
+                               "(the analog law is the h -> 0 limit and has no period)");
+    if (s.analog) {
+      return make_job([spec, plant, ctl](io::OutputSet& out) {
+        return run_analog(spec, plant, ctl, FullReference<NJ>{}, out, "feedback_linearization");
       });
     }
+    return make_job([spec, plant, ctl](io::OutputSet& out) mutable {
+      return run_closed_loop(spec, plant, ctl, PlantOutput{}, FullReference<NJ>{}, out,
+                             NoControllerReport{}, "feedback_linearization");
+    });
   });
 }
 

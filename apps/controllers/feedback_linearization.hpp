@@ -16,8 +16,10 @@ struct FeedbackLinearizationSetup {
   ParameterErrorSigns signs;
 };
 
-/// k1, k2, k3 (per joint) or poles_real / poles_imag (Theorem 4.1), voltage_limit_v,
-/// acceleration_source, implementation, parameter_error, error_signs.
-FeedbackLinearizationSetup<3> read_feedback_linearization(const io::Params& controller);
+/// k1, k2, k3 (per joint; a number broadcasts) or poles_real / poles_imag (Theorem 4.1, one
+/// triple for every joint), voltage_limit_v, acceleration_source, implementation,
+/// parameter_error, error_signs.
+template <int N>
+FeedbackLinearizationSetup<N> read_feedback_linearization(const io::Params& controller);
 
 }  // namespace rtmanip::cli

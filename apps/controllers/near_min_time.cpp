@@ -114,7 +114,8 @@ std::unique_ptr<Job> prepare_job(const RunSpec& spec) {
       for (int j = 0; j < NJ; ++j) u_max(j) = keys.u_max[static_cast<std::size_t>(j)];
     } else if constexpr (EffortLimitedPlant<P>) {
       u_max = plant.effort_limit();
-      if (!(u_max.array() > 0.0).all()) c.fail("u_max", "the model declares no effort limit: give u_max");
+      if (!(u_max.array() > 0.0).all() || !u_max.allFinite())
+        c.fail("u_max", "the model declares no (finite) effort limit on every joint: give u_max");
     } else {
       c.fail("u_max", "near_min_time needs input limits: give u_max (" + spec.model().type +
                           " declares none)");

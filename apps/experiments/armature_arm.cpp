@@ -107,7 +107,7 @@ std::unique_ptr<Job> prepare_analyze(const io::Scenario& sc, const Options& opt)
   (void)prepare_closed_loop(sc, opt);  // checks every key of the scenario itself
   if (auto t1 = sc.root.optional_child("table1")) (void)read_table1_cases(*t1);
   const ArmatureArmParams<double> params = read_armature_arm_params(sc.model);
-  const FeedbackLinearizationSetup<3> cs = read_feedback_linearization(sc.controller);
+  const FeedbackLinearizationSetup<3> cs = read_feedback_linearization<3>(sc.controller);
   const ArmatureAnalysis an = read_armature_analysis(sc);
   // The trajectory the Lyapunov condition is evaluated along: the reference.
   const Vec3 q0 = read_vector<3>(sc.model, "q0_rad", Vec3(0.0, 1.0, 0.1));

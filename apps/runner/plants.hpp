@@ -10,7 +10,22 @@
 #include "rtmanip/models/dh_arm.hpp"
 #include "rtmanip/models/flexible_link.hpp"
 #include "rtmanip/models/pendulum.hpp"
+#include "rtmanip/models/serial_arm.hpp"
+#include "rtmanip/models/serial_arm_drive.hpp"
 #include "rtmanip/models/tendon_master_slave.hpp"
+
+// The serial_arm entry's plants (apps/models/serial_arm.cpp): torque-driven arms of 1..7
+// joints, and voltage-driven arms (drives:) of the joint counts listed here only: 3 (the
+// seed 001 class), 6 and 7 (UR5- and Panda-class). Every alternative costs every controller
+// entry one more instantiation of its loop (compile time, docs/serial_arm.md).
+#define RTMANIP_SERIAL_ARMS(X)                                                          \
+  X(::rtmanip::SerialArmPlant<1>) X(::rtmanip::SerialArmPlant<2>)                       \
+  X(::rtmanip::SerialArmPlant<3>) X(::rtmanip::SerialArmPlant<4>)                       \
+  X(::rtmanip::SerialArmPlant<5>) X(::rtmanip::SerialArmPlant<6>)                       \
+  X(::rtmanip::SerialArmPlant<7>)
+#define RTMANIP_DRIVEN_SERIAL_ARMS(X)                                                   \
+  X(::rtmanip::DrivenSerialArm<3>) X(::rtmanip::DrivenSerialArm<6>)                     \
+  X(::rtmanip::DrivenSerialArm<7>)
 
 // X(type) for every plant; the types are spelled in namespace rtmanip.
 #define RTMANIP_PLANTS(X)                                                               \
@@ -21,7 +36,8 @@
   X(::rtmanip::FlexibleLinkLinearized<3>) X(::rtmanip::FlexibleLinkLinearized<4>)       \
   X(::rtmanip::ArmatureArm<double>)                                                     \
   X(::rtmanip::TendonMasterSlave<double>)                                               \
-  X(::rtmanip::DhArm<3, double>)
+  X(::rtmanip::DhArm<3, double>)                                                        \
+  RTMANIP_SERIAL_ARMS(X) RTMANIP_DRIVEN_SERIAL_ARMS(X)
 
 namespace rtmanip::cli {
 

@@ -245,12 +245,16 @@ std::unique_ptr<Job> prepare(const std::string& command, const io::Scenario& sc,
   return prepare_closed_loop(sc, opt);
 }
 
-std::unique_ptr<Job> prepare_closed_loop(const io::Scenario& sc, const Options& opt) {
+PreparedModel build_model(const io::Scenario& sc, const Options& opt) {
   const ModelEntry* me = find_model(sc.model_type);
   if (me == nullptr)
     sc.model.fail("type", "unknown model type '" + sc.model_type + "' (known: " + known_models() + ")");
+  return me->prepare(sc, opt);
+}
+
+std::unique_ptr<Job> prepare_closed_loop(const io::Scenario& sc, const Options& opt) {
   if (sc.root.has("experiment")) (void)sc.root.text("experiment");
-  const auto model_ptr = std::make_shared<const PreparedModel>(me->prepare(sc, opt));
+  const auto model_ptr = std::make_shared<const PreparedModel>(build_model(sc, opt));
   const PreparedModel& model = *model_ptr;
   const std::string ctype = sc.controller_type.empty() ? "none" : sc.controller_type;
   const ControllerEntry* ce = find_controller(ctype);

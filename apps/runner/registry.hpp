@@ -210,6 +210,15 @@ bool register_experiment(ExperimentEntry e);
 std::unique_ptr<Job> prepare(const std::string& command, const io::Scenario& scenario,
                              const Options& options);
 
+/// The model entry's prepare phase alone: the scenario's model: block, built.
+PreparedModel build_model(const io::Scenario& scenario, const Options& options);
+
+/// rtmanip dynamics: at the model's initial state, the joint names, the mass matrix (list
+/// of rows), the gravity torque g(q), the bias torque C(q, q') q' + g(q) and the free
+/// acceleration (q'' under zero joint torque). Refuses (at model.type) a model without
+/// joint-space dynamics. Torque-level terms for a voltage-driven arm (rotors included).
+nlohmann::json joint_space_dynamics(const io::Scenario& scenario, const PreparedModel& model);
+
 /// The closed-loop run of a scenario (model entry + controller entry, no experiment).
 std::unique_ptr<Job> prepare_closed_loop(const io::Scenario& scenario, const Options& options);
 

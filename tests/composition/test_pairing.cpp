@@ -41,6 +41,16 @@ const std::map<std::string, std::string> kModels = {
      "       gyration_radius_sq_m2: [82.0644e-3, 81.9353e-3, 1.4000e-3]}\n"
      "  initial_q_deg: [-7.7, -24.8, 73.55]\n"
      "reference: {type: constant, value: [0.0, 0.0, 1.5707963267948966]}\n"},
+    {"serial_arm",
+     "model:\n"
+     "  type: serial_arm\n"
+     "  dh:\n"
+     "    - {a_m: 0.3, alpha_rad: 1.5707963267948966, mass_kg: 2.0, com_m: [-0.15, 0, 0],\n"
+     "       inertia_kg_m2: [0.01, 0.02, 0.02, 0, 0, 0], effort_limit: 200}\n"
+     "    - {a_m: 0.25, alpha_rad: 0, mass_kg: 1.5, com_m: [-0.12, 0, 0],\n"
+     "       inertia_kg_m2: [0.005, 0.01, 0.01, 0, 0, 0], effort_limit: 200}\n"
+     "  initial_q: [0.1, 0.2]\n"
+     "reference: {type: cycloid, to: [0.3, 0.5], duration_s: 0.1}\n"},
 };
 
 const std::map<std::string, std::string> kControllers = {
@@ -51,6 +61,7 @@ const std::map<std::string, std::string> kControllers = {
     {"bilateral_pd", "controller: {type: bilateral_pd, kp: 1.0, kd: 0.05, alpha: 0.1}\n"},
     {"feedback_linearization", "controller: {type: feedback_linearization, implementation: sampled}\n"},
     {"near_min_time", "controller: {type: near_min_time, u_max: 200.0}\n"},
+    {"computed_torque", "controller: {type: computed_torque, kp: 100.0, kd: 20.0}\n"},
 };
 
 // Refused pairs: (model, controller) -> the capability the message must name.
@@ -64,6 +75,11 @@ const std::map<std::pair<std::string, std::string>, std::string> kRefused = {
     {{"dh_arm", "feedback_linearization"}, "a third-order drive model"},
     {{"master_slave", "feedback_linearization"}, "a third-order drive model"},
     {{"master_slave", "near_min_time"}, "a linearization"},
+    {{"serial_arm", "bilateral_pd"}, "a master-slave pair"},
+    {{"serial_arm", "feedback_linearization"}, "a third-order drive model"},
+    {{"flexible_link", "computed_torque"}, "inverse dynamics"},
+    {{"armature_arm", "computed_torque"}, "inverse dynamics"},
+    {{"master_slave", "computed_torque"}, "inverse dynamics"},
 };
 
 std::string scenario(const std::string& model, const std::string& controller) {
@@ -71,6 +87,8 @@ std::string scenario(const std::string& model, const std::string& controller) {
   // near_min_time steers to a constant target: the trajectory's end for the armature arm.
   if (model == "armature_arm" && controller == "near_min_time")
     body = "model: {type: armature_arm}\nreference: {type: constant, value: [0.2, 0.9, 0.3]}\n";
+  if (model == "serial_arm" && controller == "near_min_time")
+    body.replace(body.find("{type: cycloid"), std::string::npos, "{type: constant, value: [0.3, 0.5]}\n");
   // near_min_time's deadbeat at 1 ms is numerically uncontrollable for the 6-state link
   // (config/combos/flexible_link_near_min_time.yaml): it runs at its own period.
   const std::string period = controller == "near_min_time" ? "0.05" : "0.001";

@@ -108,6 +108,27 @@ TEST(DrivenSerialArm, Seed001FeedbackLinearizationLawMatches) {
   }
 }
 
+TEST(DrivenSerialArm, PerturbedEstimateIsTheSeed001EstimatedModel) {
+  // DrivenSerialArmDynamics::perturbed (the general estimate) of the seed 001 arm against the
+  // arm built from the closed form's estimated parameters (scaled_parameters): the same
+  // third-order terms, for each parameter group alone and all together.
+  const auto p = params_with(2.0, 1.0);
+  const ParameterErrorSigns cases[] = {{-1, 0, 0, 0, 0, 0, 0}, {0, 1, 0, 0, 0, 0, 0}, {0, 0, -1, 0, 0, 0, 0},
+                                       {0, 0, 0, 1, 0, 0, 0},  {0, 0, 0, 0, -1, 0, 0}, {0, 0, 0, 0, 0, 1, 0},
+                                       {0, 0, 0, 0, 0, 0, -1}, {-1, -1, -1, -1, -1, -1, -1}};
+  Random<3> rnd;
+  for (const ParameterErrorSigns& signs : cases) {
+    const GenModel perturbed = seed001_arm(p).perturbed(0.05, signs);
+    const GenModel expected = seed001_arm(scaled_parameters(p, 0.05, signs));
+    for (int k = 0; k < 10; ++k) {
+      const Vec3 q = rnd(1.5), qd = rnd(1.0), qdd = rnd(2.0);
+      const auto a = perturbed.third_order_terms(q, qd, qdd), b = expected.third_order_terms(q, qd, qdd);
+      EXPECT_LT(rel(a.d, b.d), 1e-12);
+      EXPECT_LT(rel(a.p, b.p), 1e-12);
+    }
+  }
+}
+
 // ---- Table 1 of seed 001 on both models ---------------------------------------------------
 
 struct Summary {
