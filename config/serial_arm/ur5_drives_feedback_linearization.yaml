@@ -43,9 +43,14 @@ reference:
 controller:
   type: feedback_linearization
   implementation: analog
-  k1: 1000.0     # 1/s^3 (Table 1's gains)
-  k2: 300.0      # 1/s^2
-  k3: 10.0       # 1/s
+  # (s + 100)^3: a triple pole at -100 rad/s (Theorem 4.1's placement, chosen for these
+  # drives). Table 1's gains (k1 = 1000, k2 = 300, k3 = 10, slowest pole -3.6 rad/s) leave
+  # this arm nearly stalled under the 5 % error (final error 0.53 rad at the base): the
+  # error's forcing term scales with the drive's K_b N K_T N / (L M), of order 1e4 rad/s^3
+  # here against k1 = 1000 (docs/serial_arm.md).
+  k1: 1.0e6      # 1/s^3
+  k2: 3.0e4      # 1/s^2
+  k3: 300.0      # 1/s
   acceleration_source: measured
   parameter_error: 0.05
   error_signs: {masses: -1, lengths: -1, resistance: -1, inductance: -1, back_emf: -1,

@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -194,6 +195,83 @@ TEST_F(SerialArmCli, DynamicsRefusesAModelWithoutJointSpaceDynamics) {
   EXPECT_EQ(r.code, 2) << r.err;
   EXPECT_NE(r.err.find("model.type"), std::string::npos) << r.err;
   EXPECT_NE(r.err.find("rtmanip dynamics needs"), std::string::npos) << r.err;
+}
+
+// ---- The shipped scenarios: what they compute ---------------------------------------------
+// No paper gives figures for these arms: the values pinned here are what rtmanip computes
+// (docs/serial_arm.md lists them), each beside a physical check that does not depend on the
+// pin. The pins are relative 1e-6: the runs are deterministic, and the sanitized -O1 build
+// and the -O3 release build differ only in rounding (FMA contraction, instruction order).
+
+struct Pinned {
+  const char* file;
+  double max_abs_error, max_abs_command, overshoot_percent, settling_time_s, rise_time_ms;
+  int fault_samples;
+};
+
+double final_error_norm(const json& m) {
+  double e = 0.0;
+  for (const auto& v : m["final_error"]) e = std::max(e, std::abs(v.get<double>()));
+  return e;
+}
+
+void expect_rel(const json& v, double pinned, const char* what, const char* file) {
+  ASSERT_TRUE(v.is_number()) << file << " " << what << ": " << v.dump();
+  EXPECT_NEAR(v.get<double>(), pinned, 1e-6 * std::max(1.0, std::abs(pinned))) << file << " " << what;
+}
+
+TEST_F(SerialArmCli, ShippedScenariosComputeWhatTheDocsState) {
+  const Pinned pins[] = {
+      {"ur5_pid_gravity", 0.6, 150.0, 26.66450416850075, 0.8887695366012841, -1.0, 35},
+      {"ur5_computed_torque", 1.215425309908369e-05, 38.84239483417081, 0.0, 1.7294755840718496, -1.0, 0},
+      {"ur5_near_min_time", 0.6, 149.99999999985084, 2.0939978723182318, 0.23114090977677074,
+       205.6563030392573, 0},
+      {"ur5_drives_feedback_linearization", 0.024414165889863615, 7.648189069221784, 0.187274803275983,
+       1.7811142307352998, -1.0, 0},
+      {"panda_pid_gravity", 0.5559999999999998, 87.0, 54.21183381208643, 0.9832593218381113, -1.0, 22},
+      {"panda_computed_torque", 2.629058248326821e-05, 18.802982771155342, 0.0, 1.7062785098859299, -1.0, 0},
+      {"panda_near_min_time", 0.5559999999999998, 86.99999999961835, 18.482326280150517,
+       0.2122088023179811, 179.793681086936, 0},
+  };
+  for (const Pinned& p : pins) {
+    const std::string file = std::string("serial_arm/") + p.file + ".yaml";
+    const CliRun r = run_cli("run '" + config(file) + "' --json --out out", dir_);
+    ASSERT_EQ(r.code, 0) << p.file << ": " << r.err;
+    const json m = json::parse(r.out)["metrics"];
+    expect_rel(m["max_abs_error"], p.max_abs_error, "max_abs_error", p.file);
+    expect_rel(m["max_abs_command"], p.max_abs_command, "max_abs_command", p.file);
+    expect_rel(m["overshoot_percent"], p.overshoot_percent, "overshoot_percent", p.file);
+    expect_rel(m["settling_time_s"], p.settling_time_s, "settling_time_s", p.file);
+    EXPECT_EQ(m["fault_samples"].get<int>(), p.fault_samples) << p.file;
+    const std::string name = p.file;
+    if (p.rise_time_ms > 0.0) {
+      expect_rel(m["rise_time_ms"], p.rise_time_ms, "rise_time_ms", p.file);
+      // Near-minimum-time rides the URDF's effort limits without passing them, and the
+      // deadbeat tail lands on X_f.
+      EXPECT_LE(m["max_torque_ratio"].get<double>(), 1.0 + 1e-9) << p.file;
+      EXPECT_GT(m["max_torque_ratio"].get<double>(), 0.999) << p.file;
+      EXPECT_EQ(m["saturated_samples"].get<int>(), 0) << p.file;
+      EXPECT_LT(m["final_state_error"].get<double>(), 1e-10) << p.file;
+    }
+    if (name.find("computed_torque") != std::string::npos) {
+      // The law inverts the exact model: only the 1 ms zero-order hold of a moving reference
+      // leaves an error, and none is left once the reference rests.
+      EXPECT_LT(m["max_abs_error"].get<double>(), 1e-4) << p.file;
+      EXPECT_LT(final_error_norm(m), 1e-10) << p.file;
+    }
+    if (name.find("pid_gravity") != std::string::npos) {
+      // Integral action with gravity compensation: no static error once the transient has
+      // left the torque limits (the fault samples are the saturated ones).
+      EXPECT_LT(final_error_norm(m), 1e-6) << p.file;
+      EXPECT_EQ(m["max_abs_command"].get<double>(), p.max_abs_command) << p.file << ": the limit";
+    }
+    if (name.find("feedback_linearization") != std::string::npos) {
+      // The plain law under 5 % error keeps a static error (no integral action), small
+      // against the 0.6..1.8 rad moves with the (s + 100)^3 design.
+      EXPECT_LT(final_error_norm(m), 2e-3) << p.file;
+      EXPECT_GT(final_error_norm(m), 1e-5) << p.file << ": a 5 % error leaves no static error?";
+    }
+  }
 }
 
 }  // namespace
