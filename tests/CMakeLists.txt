@@ -11,6 +11,17 @@ target_include_directories(rtmanip_test_support PUBLIC ${CMAKE_CURRENT_SOURCE_DI
 # Eigen asserts if it allocates while allocations are forbidden (see alloc_counter.hpp).
 target_compile_definitions(rtmanip_test_support PUBLIC EIGEN_RUNTIME_NO_MALLOC)
 
+# Extra compile options for the test programs, e.g. -O0 in the asan preset: most programs
+# compile for far longer than they run, and the suite's build is the bulk of CI. The
+# programs in RTMANIP_TESTS_KEEP_OPTIMIZED run long simulations and keep the build's level.
+set(RTMANIP_TEST_COMPILE_OPTIONS "" CACHE STRING "Extra compile options for the test programs")
+# (measured: each ran for 10 s or more of the suite's time at -O0 under the sanitizers).
+set(RTMANIP_TESTS_KEEP_OPTIMIZED
+  armature_arm_test_controller armature_arm_test_integral armature_arm_test_lyapunov
+  embedded_float_vs_double faults_test_fault_injection flexible_link_test_model
+  flexible_link_test_position_control master_slave_test_simulation serial_arm_test_algorithms
+  serial_arm_test_computed_torque serial_arm_test_dh serial_arm_test_drive)
+
 # rtmanip_add_gtest(<name> <sources...> [LIBS <libs...>] [LABELS <labels...>])
 function(rtmanip_add_gtest name)
   cmake_parse_arguments(ARG "" "" "LIBS;LABELS" ${ARGN})
@@ -20,6 +31,9 @@ function(rtmanip_add_gtest name)
     RTMANIP_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
     RTMANIP_BINARY_DIR="${PROJECT_BINARY_DIR}")
   rtmanip_set_warnings(${name})
+  if(RTMANIP_TEST_COMPILE_OPTIONS AND NOT name IN_LIST RTMANIP_TESTS_KEEP_OPTIMIZED)
+    target_compile_options(${name} PRIVATE ${RTMANIP_TEST_COMPILE_OPTIONS})
+  endif()
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES LABELS "${ARG_LABELS}")
 endfunction()
 

@@ -73,7 +73,8 @@ const std::string kUrdfScenario =
     "  type: serial_arm\n"        // 3
     "  urdf: arm.urdf\n"          // 4
     "controller: {type: none}\n"  // 5
-    "duration_s: 0.01\n";         // 6
+    "duration_s: 0.01\n"          // 6
+    "sample_time_s: 0.001\n";     // 7
 
 struct Refusal {
   std::string what, body, element, reason;
