@@ -4,8 +4,8 @@
 //
 //   - Simulated plant (the default): rt::SimulatedPlant advances the scenario's model with
 //     its fixed-step integrator between deadlines, in the loop thread. The hardware hands
-//     the loop the full state; MeasuredController applies the controller's measurement
-//     projection (the same Measure as rtmanip run), so that the telemetry the drain thread
+//     the loop the full state; the controller entry's EntryControl applies the controller's
+//     measurement projection (the same Measure as rtmanip run), so that the telemetry the drain thread
 //     receives carries the state and the RunRecorder computes the same metrics and writes
 //     the same time series as rtmanip run. With no skipped sample the trajectory is the one
 //     rtmanip run computes, bit for bit (tests/cli/test_rt.cpp).
@@ -24,6 +24,7 @@
 #include <vector>
 
 #include "advance.hpp"
+#include "loop_control.hpp"
 #include "registry.hpp"
 #include "rtmanip/core/adapters.hpp"
 #include "rtmanip/rt/hardware.hpp"
@@ -52,30 +53,36 @@ class FixedStepAdvancer {
   AnyAdvancer<P> any_;
 };
 
-/// A controller that reads the plant's full state and hands the wrapped controller the
-/// measurement it was built for (Measure, as in rtmanip run), at the state's sample time.
-template <class C, class P, class Measure, class Hw>
-class MeasuredController {
+/// The clock of a live loop's controller: the sample the hardware is at, times h.
+template <class Hw>
+class HardwareClock {
  public:
-  using Reference = typename C::Reference;
-  MeasuredController(C& c, const P& plant, Measure m, const Hw& hw, double h) noexcept
-      : c_(c), plant_(plant), m_(m), hw_(hw), h_(h) {}
-  [[nodiscard]] auto step(const typename P::State& x, const Reference& r) noexcept {
-    return c_.step(m_(plant_, static_cast<double>(hw_.sample_index()) * h_, x), r);
-  }
-  void reset() noexcept { c_.reset(); }
-  [[nodiscard]] auto faults() const noexcept
-    requires requires(const C& c) { c.faults(); }
-  {
-    return c_.faults();
-  }
+  HardwareClock(const Hw& hw, double h) noexcept : hw_(&hw), h_(h) {}
+  double operator()() const noexcept { return static_cast<double>(hw_->sample_index()) * h_; }
+  void reset() noexcept {}
 
  private:
-  C& c_;
-  const P& plant_;
-  Measure m_;
-  const Hw& hw_;
+  const Hw* hw_;
   double h_;
+};
+
+/// A LoopControl stepped on a measurement received from outside (UdpHardware<double, NY, NU>).
+template <class P, int NY>
+class MeasuredControl {
+ public:
+  using Reference = ReferenceValue<double, P::kInputs>;
+  struct Faults {
+    Fault last = Fault::none;
+  };
+  explicit MeasuredControl(LoopControl<P>& c) noexcept : c_(c) {}
+  [[nodiscard]] typename P::Input step(const Vector<double, NY>& y, const Reference& r) noexcept {
+    return c_.step_measured(y.data(), r);
+  }
+  void reset() noexcept { c_.reset(); }
+  [[nodiscard]] Faults faults() const noexcept { return {c_.last_fault()}; }
+
+ private:
+  LoopControl<P>& c_;
 };
 
 inline rt::RtThreadOptions thread_options(const Options::Live& o) {
@@ -106,11 +113,11 @@ void add_live_report(Result& res, const rt::RtReport& rep, const Loop& loop, io:
   out.stage("rt_latency_histogram.csv", hist.str());
 }
 
-/// The closed loop live against the simulated plant.
-template <class P, class C, class Measure, class ToReference>
-Result run_live_simulated(const RunSpec& spec, const P& plant, C& controller, Measure measure,
-                          ToReference to_reference, io::OutputSet& out,
-                          const std::string& controller_name) {
+/// The closed loop live against the simulated plant. Compiled once per plant
+/// (RTMANIP_INSTANTIATE_RUN).
+template <class P>
+Result run_plant_live(const RunSpec& spec, const P& plant, LoopControl<P>& control, io::OutputSet& out,
+                      const std::string& controller_name) {
   using Full = ProjectedPlant<P, FullState>;
   using Hw = rt::SimulatedPlant<Full, FixedStepAdvancer<P>>;
   const LoopSettings& ls = spec.loop;
@@ -118,10 +125,10 @@ Result run_live_simulated(const RunSpec& spec, const P& plant, C& controller, Me
   RunRecorder<P> rec(spec, plant, out, {});
   const Full full(plant, FullState{});
   Hw hw(full, FixedStepAdvancer<P>(ls), rec.initial_state(), ls.sample_time);
-  MeasuredController<C, P, Measure, Hw> mc(controller, plant, measure, hw, ls.sample_time);
-  auto ref_fn = [&rec, &to_reference](double t) { return to_reference(rec.reference(t)); };
-  controller.reset();
-  rt::PeriodicLoop loop(hw, mc, ref_fn, ls.sample_time, loop_options(o));
+  FullStateControl<P, HardwareClock<Hw>> ctl(control, HardwareClock<Hw>(hw, ls.sample_time));
+  auto ref_fn = [&rec](double t) { return rec.reference(t); };
+  ctl.reset();
+  rt::PeriodicLoop loop(hw, ctl, ref_fn, ls.sample_time, loop_options(o));
   const long count = rt::samples_for_duration(ls.duration, ls.sample_time);
   rt::RtRunner runner(loop);
   // The drain thread records what the loop did: the state it read, the command it wrote.
@@ -138,11 +145,10 @@ Result run_live_simulated(const RunSpec& spec, const P& plant, C& controller, Me
   return res;
 }
 
-/// The controller live against a plant on the other end of a UDP socket.
-template <class P, class C, class Measure, class ToReference>
-Result run_live_udp(const RunSpec& spec, const P& plant, C& controller, Measure /*measure*/,
-                    ToReference to_reference, io::OutputSet& out, const std::string& controller_name) {
-  constexpr int NY = Measure::template outputs<P>;
+/// The controller live against a plant on the other end of a UDP socket, reading NY numbers.
+template <class P, int NY>
+Result run_plant_udp_reading(const RunSpec& spec, LoopControl<P>& control, io::OutputSet& out,
+                             const std::string& controller_name) {
   constexpr int NU = P::kInputs;
   using Hw = rt::UdpHardware<double, NY, NU>;
   const LoopSettings& ls = spec.loop;
@@ -152,11 +158,11 @@ Result run_live_udp(const RunSpec& spec, const P& plant, C& controller, Measure 
   uo.peer_port = static_cast<std::uint16_t>(o.udp_peer_port != 0 ? o.udp_peer_port : o.udp_port + 1);
   Hw hw(uo);
   if (!hw.ok()) throw std::runtime_error("rtmanip rt --udp: " + hw.error());
-  (void)plant;  // the plant is remote; the model gives only the shapes
   const ReferenceSignal<double, NU> signal = spec.reference.template as_signal<NU>();
-  auto ref_fn = [&signal, &to_reference](double t) { return to_reference(signal.at(t)); };
-  controller.reset();
-  rt::PeriodicLoop loop(hw, controller, ref_fn, ls.sample_time, loop_options(o));
+  auto ref_fn = [&signal](double t) { return signal.at(t); };
+  MeasuredControl<P, NY> ctl(control);
+  ctl.reset();
+  rt::PeriodicLoop loop(hw, ctl, ref_fn, ls.sample_time, loop_options(o));
   std::vector<std::string> cols{"k", "t_s"};
   for (int i = 0; i < NY; ++i) cols.push_back("y" + std::to_string(i));
   for (int i = 0; i < NU; ++i) cols.push_back("u" + std::to_string(i));
@@ -186,6 +192,24 @@ Result run_live_udp(const RunSpec& spec, const P& plant, C& controller, Measure 
   res.text = controller_name + " against the UDP plant at 127.0.0.1:" + std::to_string(uo.peer_port) + "\n";
   add_live_report(res, rep, loop, out);
   return res;
+}
+
+/// The controller live over UDP: the plant is remote, the model gives only the shapes; the
+/// measurement is what the controller reads (its outputs, joint state or full state).
+/// Compiled once per plant (RTMANIP_INSTANTIATE_RUN).
+template <class P>
+Result run_plant_udp(const RunSpec& spec, const P& /*plant*/, LoopControl<P>& control, io::OutputSet& out,
+                     const std::string& controller_name) {
+  const int ny = control.measurement_size();
+  if (ny == P::kStates) return run_plant_udp_reading<P, P::kStates>(spec, control, out, controller_name);
+  if constexpr (2 * P::kInputs != P::kStates) {
+    if (ny == 2 * P::kInputs) return run_plant_udp_reading<P, 2 * P::kInputs>(spec, control, out, controller_name);
+  }
+  if constexpr (P::kOutputs != P::kStates && P::kOutputs != 2 * P::kInputs) {
+    if (ny == P::kOutputs) return run_plant_udp_reading<P, P::kOutputs>(spec, control, out, controller_name);
+  }
+  throw std::logic_error("rtmanip rt --udp: a measurement of " + std::to_string(ny) +
+                         " numbers is neither the outputs, the joint state nor the state");
 }
 
 }  // namespace rtmanip::cli

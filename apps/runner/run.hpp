@@ -26,6 +26,7 @@
 #include <vector>
 
 #include "advance.hpp"
+#include "loop_control.hpp"
 #include "realtime.hpp"
 #include "registry.hpp"
 #include "reports.hpp"
@@ -290,29 +291,24 @@ Result RunRecorder<P>::finish(const State& x_final, const std::vector<reference:
   return res;
 }
 
-/// Runs one closed loop and returns its report. `to_reference` maps the reference value
-/// (ReferenceValue<double, kInputs>) to the controller's Reference; `Measure` picks what
-/// the controller reads (PlantOutput, JointState, FullState).
-template <class P, class C, class Measure, class ToReference, class CReport = NoControllerReport>
-Result run_closed_loop(const RunSpec& spec, const P& plant, C& controller, Measure measure,
-                       ToReference to_reference, io::OutputSet& out, CReport creport = {},
-                       const std::string& controller_name = "") {
-  if (spec.options.live.enabled) {  // rtmanip rt (realtime.hpp)
-    if (spec.options.live.udp_port != 0)
-      return run_live_udp(spec, plant, controller, measure, to_reference, out, controller_name);
-    return run_live_simulated(spec, plant, controller, measure, to_reference, out, controller_name);
-  }
-  using Proj = ProjectedPlant<P, Measure>;
+/// The sampled closed loop of one plant, its controller behind LoopControl: the reference
+/// at every sample, the command held over each period (ZOH) by the scenario's integrator,
+/// every sample recorded. Compiled once per plant (RTMANIP_INSTANTIATE_RUN).
+template <class P>
+Result run_plant_loop(const RunSpec& spec, const P& plant, LoopControl<P>& control, io::OutputSet& out,
+                      const std::string& controller_name) {
+  using Full = ProjectedPlant<P, FullState>;
+  using Control = FullStateControl<P, CountingClock>;
   const LoopSettings& ls = spec.loop;
-  RunRecorder<P> rec(spec, plant, out, creport.columns());
-  const Proj pp(plant, measure);
-  auto ref_fn = [&rec, &to_reference](double t) { return to_reference(rec.reference(t)); };
+  RunRecorder<P> rec(spec, plant, out, control.columns());
+  const Full full(plant, FullState{});
+  auto ref_fn = [&rec](double t) { return rec.reference(t); };
   const AnyAdvancer<P> advancer(ls);
-  controller.reset();
-  ClosedLoop loop(pp, controller, ref_fn, advancer, ls.sample_time, rec.initial_state());
-  using Ref = typename C::Reference;
-  auto sink = [&](const Sample<Proj, Ref>& s) {
-    creport.sample(controller, s.t, s.x, rec.joints(s.x), rec.controller_columns());
+  Control ctl(control, CountingClock(ls.sample_time));
+  ctl.reset();
+  ClosedLoop loop(full, ctl, ref_fn, advancer, ls.sample_time, rec.initial_state());
+  auto sink = [&](const Sample<Full, typename Control::Reference>& s) {
+    control.sample(s.t, s.x, rec.joints(s.x), rec.controller_columns());
     rec.record(s.k, s.t, s.x, s.u, s.fault);
   };
   const auto& probe = spec.options.loop_probe;
@@ -325,9 +321,26 @@ Result run_closed_loop(const RunSpec& spec, const P& plant, C& controller, Measu
   loop.sample(sink);
   Result res = rec.finish(loop.state(), loop.advancer().events(), loop.advancer().stats(), controller_name);
   std::ostringstream text;
-  creport.finish(controller, res.metrics, text);
+  control.finish(res.metrics, text);
   res.text += text.str();
   return res;
+}
+
+/// Runs one closed loop and returns its report. `to_reference` maps the reference value
+/// (ReferenceValue<double, kInputs>) to the controller's Reference; `Measure` picks what
+/// the controller reads (PlantOutput, JointState, FullState). Offline (rtmanip run), or
+/// live under rtmanip rt (realtime.hpp).
+template <class P, class C, class Measure, class ToReference, class CReport = NoControllerReport>
+Result run_closed_loop(const RunSpec& spec, const P& plant, C& controller, Measure measure,
+                       ToReference to_reference, io::OutputSet& out, CReport creport = {},
+                       const std::string& controller_name = "") {
+  EntryControl<P, C, Measure, ToReference, CReport> control(plant, controller, measure, to_reference,
+                                                            creport);
+  if (spec.options.live.enabled) {
+    if (spec.options.live.udp_port != 0) return run_plant_udp(spec, plant, control, out, controller_name);
+    return run_plant_live(spec, plant, control, out, controller_name);
+  }
+  return run_plant_loop(spec, plant, control, out, controller_name);
 }
 
 }  // namespace rtmanip::cli
@@ -405,11 +418,31 @@ Result run_analog(const RunSpec& spec, const P& plant, const C& controller, ToRe
 }  // namespace rtmanip::cli
 
 // Compiled once per plant, in the model entries (RTMANIP_INSTANTIATE_RUN).
-#define RTMANIP_EXTERN_RUN(...) extern template class rtmanip::cli::RunRecorder<__VA_ARGS__>;
+#define RTMANIP_EXTERN_RUN(...)                                                                     \
+  extern template class rtmanip::cli::RunRecorder<__VA_ARGS__>;                                     \
+  extern template rtmanip::cli::Result rtmanip::cli::run_plant_loop<__VA_ARGS__>(                   \
+      const rtmanip::cli::RunSpec&, const __VA_ARGS__&, rtmanip::cli::LoopControl<__VA_ARGS__>&,     \
+      rtmanip::io::OutputSet&, const std::string&);                                                  \
+  extern template rtmanip::cli::Result rtmanip::cli::run_plant_live<__VA_ARGS__>(                   \
+      const rtmanip::cli::RunSpec&, const __VA_ARGS__&, rtmanip::cli::LoopControl<__VA_ARGS__>&,     \
+      rtmanip::io::OutputSet&, const std::string&);                                                  \
+  extern template rtmanip::cli::Result rtmanip::cli::run_plant_udp<__VA_ARGS__>(                    \
+      const rtmanip::cli::RunSpec&, const __VA_ARGS__&, rtmanip::cli::LoopControl<__VA_ARGS__>&,     \
+      rtmanip::io::OutputSet&, const std::string&);
 RTMANIP_PLANTS(RTMANIP_EXTERN_RUN)
 #undef RTMANIP_EXTERN_RUN
 
-/// In a model entry: compile the runner's per-plant parts (integrators and recorder).
-#define RTMANIP_INSTANTIATE_RUN(...)                                  \
-  template class rtmanip::cli::AnyAdvancer<__VA_ARGS__>;              \
-  template class rtmanip::cli::RunRecorder<__VA_ARGS__>;
+/// In a model entry: compile the runner's per-plant parts (integrators, recorder and the
+/// loops: offline, live, live over UDP).
+#define RTMANIP_INSTANTIATE_RUN(...)                                                                \
+  template class rtmanip::cli::AnyAdvancer<__VA_ARGS__>;                                            \
+  template class rtmanip::cli::RunRecorder<__VA_ARGS__>;                                            \
+  template rtmanip::cli::Result rtmanip::cli::run_plant_loop<__VA_ARGS__>(                          \
+      const rtmanip::cli::RunSpec&, const __VA_ARGS__&, rtmanip::cli::LoopControl<__VA_ARGS__>&,     \
+      rtmanip::io::OutputSet&, const std::string&);                                                  \
+  template rtmanip::cli::Result rtmanip::cli::run_plant_live<__VA_ARGS__>(                          \
+      const rtmanip::cli::RunSpec&, const __VA_ARGS__&, rtmanip::cli::LoopControl<__VA_ARGS__>&,     \
+      rtmanip::io::OutputSet&, const std::string&);                                                  \
+  template rtmanip::cli::Result rtmanip::cli::run_plant_udp<__VA_ARGS__>(                           \
+      const rtmanip::cli::RunSpec&, const __VA_ARGS__&, rtmanip::cli::LoopControl<__VA_ARGS__>&,     \
+      rtmanip::io::OutputSet&, const std::string&);
