@@ -103,7 +103,4 @@ RTMANIP_INSTANTIATE_RUN(rtmanip::FlexibleLink<1>)
 RTMANIP_INSTANTIATE_RUN(rtmanip::FlexibleLink<2>)
 RTMANIP_INSTANTIATE_RUN(rtmanip::FlexibleLink<3>)
 RTMANIP_INSTANTIATE_RUN(rtmanip::FlexibleLink<4>)
-RTMANIP_INSTANTIATE_RUN(rtmanip::FlexibleLinkLinearized<1>)
-RTMANIP_INSTANTIATE_RUN(rtmanip::FlexibleLinkLinearized<2>)
-RTMANIP_INSTANTIATE_RUN(rtmanip::FlexibleLinkLinearized<3>)
-RTMANIP_INSTANTIATE_RUN(rtmanip::FlexibleLinkLinearized<4>)
+// The linearized plants' parts: flexible_link_linearized_run.cpp.

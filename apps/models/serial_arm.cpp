@@ -188,7 +188,4 @@ RTMANIP_REGISTER(model, ModelEntry{{"serial_arm",
 }  // namespace rtmanip::cli
 
 // The runner's per-plant parts (integrators, recorder), compiled here once per plant.
-#define RTMANIP_SERIAL_ARM_INSTANTIATE(...) RTMANIP_INSTANTIATE_RUN(__VA_ARGS__)
-RTMANIP_SERIAL_ARMS(RTMANIP_SERIAL_ARM_INSTANTIATE)
-RTMANIP_DRIVEN_SERIAL_ARMS(RTMANIP_SERIAL_ARM_INSTANTIATE)
-#undef RTMANIP_SERIAL_ARM_INSTANTIATE
+// The runner's per-plant parts for these plants: serial_arm_run_*.cpp.

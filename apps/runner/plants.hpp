@@ -27,8 +27,8 @@
   X(::rtmanip::DrivenSerialArm<3>) X(::rtmanip::DrivenSerialArm<6>)                     \
   X(::rtmanip::DrivenSerialArm<7>)
 
-// X(type) for every plant; the types are spelled in namespace rtmanip.
-#define RTMANIP_PLANTS(X)                                                               \
+// The papers' plants (pendulum, flexible link, armature arm, master-slave, DH arm).
+#define RTMANIP_PAPER_PLANTS(X)                                                         \
   X(::rtmanip::Pendulum<double>)                                                        \
   X(::rtmanip::FlexibleLink<1>) X(::rtmanip::FlexibleLink<2>)                           \
   X(::rtmanip::FlexibleLink<3>) X(::rtmanip::FlexibleLink<4>)                           \
@@ -36,8 +36,10 @@
   X(::rtmanip::FlexibleLinkLinearized<3>) X(::rtmanip::FlexibleLinkLinearized<4>)       \
   X(::rtmanip::ArmatureArm<double>)                                                     \
   X(::rtmanip::TendonMasterSlave<double>)                                               \
-  X(::rtmanip::DhArm<3, double>)                                                        \
-  RTMANIP_SERIAL_ARMS(X) RTMANIP_DRIVEN_SERIAL_ARMS(X)
+  X(::rtmanip::DhArm<3, double>)
+
+// X(type) for every plant; the types are spelled in namespace rtmanip.
+#define RTMANIP_PLANTS(X) RTMANIP_PAPER_PLANTS(X) RTMANIP_SERIAL_ARMS(X) RTMANIP_DRIVEN_SERIAL_ARMS(X)
 
 namespace rtmanip::cli {
 
