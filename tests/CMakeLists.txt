@@ -15,12 +15,13 @@ target_compile_definitions(rtmanip_test_support PUBLIC EIGEN_RUNTIME_NO_MALLOC)
 # compile for far longer than they run, and the suite's build is the bulk of CI. The
 # programs in RTMANIP_TESTS_KEEP_OPTIMIZED run long simulations and keep the build's level.
 set(RTMANIP_TEST_COMPILE_OPTIONS "" CACHE STRING "Extra compile options for the test programs")
-# (measured: each ran for 10 s or more of the suite's time at -O0 under the sanitizers).
+# (measured: each ran for 20 s or more of the suite's time at -O0 under the sanitizers;
+# serial_arm_test_algorithms, serial_arm_test_drive and armature_arm_test_integral ran
+# 12-15 s, less than the -O1 compile they save).
 set(RTMANIP_TESTS_KEEP_OPTIMIZED
-  armature_arm_test_controller armature_arm_test_integral armature_arm_test_lyapunov
-  embedded_float_vs_double faults_test_fault_injection flexible_link_test_model
-  flexible_link_test_position_control master_slave_test_simulation serial_arm_test_algorithms
-  serial_arm_test_computed_torque serial_arm_test_dh serial_arm_test_drive)
+  armature_arm_test_controller armature_arm_test_lyapunov embedded_float_vs_double
+  faults_test_fault_injection flexible_link_test_model flexible_link_test_position_control
+  master_slave_test_simulation serial_arm_test_computed_torque serial_arm_test_dh)
 
 # rtmanip_add_gtest(<name> <sources...> [LIBS <libs...>] [LABELS <labels...>])
 function(rtmanip_add_gtest name)
