@@ -1,10 +1,16 @@
-// Model entry `armature_arm`: the 3-link arm with armature-controlled DC motors of seed 001
-// (include/rtmanip/models/armature_arm.hpp), state [q, q', i], armature voltages in.
+// Model entry `armature_arm`: the 3-link arm with armature-controlled DC motors of seed 001,
+// state [q, q', i], armature voltages in. Its parameters are the paper's
+// (ArmatureArmParams, include/rtmanip/models/armature_arm.hpp); the plant is the general
+// serial arm with drives built from them (seed001_plant, models/serial_arm_seeds.hpp), the
+// same DrivenSerialArm<3> a three-joint `serial_arm` with `drives:` builds. The closed-form
+// ArmatureArm agrees with it to round-off (tests/serial_arm/test_drive.cpp) and is not
+// compiled into the command line.
 #include "models/armature_arm.hpp"
 
 #include "runner/registry.hpp"
 #include "runner/run.hpp"
 #include "runner/units.hpp"
+#include "rtmanip/models/serial_arm_seeds.hpp"
 
 namespace rtmanip::cli {
 
@@ -76,11 +82,11 @@ PreparedModel prepare_model(const io::Scenario& sc, const Options&) {
   using Vec3 = Vector<double, 3>;
   const io::Params& m = sc.model;
   const ArmatureArmParams<double> p = read_armature_arm_params(m);
-  const ArmatureArm<double> arm(p);
+  const DrivenSerialArm<3> arm = seed001_plant(p);
   const Vec3 q0 = read_vector<3>(m, "q0_rad", Vec3(0.0, 1.0, 0.1));
   const Vec3 qd0 = read_vector<3>(m, "qd0_rad_s", Vec3::Zero());
   const bool hold = m.choice("initial_current", {"hold", "zero"}, "hold") == "hold";
-  ArmatureArm<double>::State x0 = hold ? arm.holding_state(q0) : ArmatureArm<double>::State::Zero();
+  DrivenSerialArm<3>::State x0 = hold ? arm.holding_state(q0) : DrivenSerialArm<3>::State::Zero();
   x0.segment<3>(0) = q0;
   x0.segment<3>(3) = qd0;
   PreparedModel out;
@@ -104,10 +110,10 @@ RTMANIP_REGISTER(model, ModelEntry{{"armature_arm",
                                     3,
                                     {"armature voltage u1 (V)", "u2 (V)", "u3 (V)"},
                                     {"q1, q2, q3 (rad)"},
-                                    offered<ArmatureArm<double>>()},
+                                    offered<DrivenSerialArm<3>>()},
                                    prepare_model});
 
 }  // namespace rtmanip::cli
 
-// The runner's per-plant parts (integrators, recorder), compiled here once.
-RTMANIP_INSTANTIATE_RUN(rtmanip::ArmatureArm<double>)
+// The runner's parts for DrivenSerialArm<3> are compiled with the serial arms'
+// (apps/models/serial_arm_run_6_7_driven.cpp).

@@ -1,12 +1,15 @@
 #pragma once
-// What the seed 001 arm adds to every run on it: the joint errors in degrees (columns
-// e1_deg..e3_deg and the Table 1 metrics max_error_deg, final_error_deg, error_at_T_deg
+// The seed 001 arm's scenario sections (model parameters, paper:, analysis:, table1:) and
+// the report of every run on a voltage-driven arm: the joint errors in degrees (columns
+// e1_deg..eN_deg and the Table 1 metrics max_error_deg, final_error_deg, error_at_T_deg
 // with T the end of the reference trajectory) and the largest voltage.
 #include <algorithm>
+#include <string>
 
 #include "runner/reports.hpp"
 #include "runner/units.hpp"
 #include "rtmanip/models/armature_arm.hpp"
+#include "rtmanip/models/serial_arm_drive.hpp"
 
 namespace rtmanip::cli {
 
@@ -36,17 +39,26 @@ struct Table1Case {
 };
 std::vector<Table1Case> read_table1_cases(const io::Params& table1);
 
-template <>
-struct ModelReport<ArmatureArm<double>> {
-  using P = ArmatureArm<double>;
+/// What every run on a voltage-driven arm adds (the seed 001 arm of `armature_arm`, and a
+/// `serial_arm` with `drives:`): the joint errors in degrees as Table 1 gives them, columns
+/// e1_deg..eN_deg, metrics max_error_deg, final_error_deg, error_at_T_deg (T the end of the
+/// reference trajectory) and max_voltage_v.
+template <int N>
+struct ModelReport<DrivenSerialArm<N>> {
+  using P = DrivenSerialArm<N>;
+  using Vec = Vector<double, N>;
   explicit ModelReport(const RunSpec& spec)
-      : signal_(spec.reference.as_signal<3>()),
+      : signal_(spec.reference.as_signal<N>()),
         t_traj_(spec.reference.shape == ReferenceShape::constant ? 0.0
                                                                  : spec.reference.at + spec.reference.duration) {}
-  [[nodiscard]] std::vector<std::string> columns() const { return {"e1_deg", "e2_deg", "e3_deg"}; }
-  void sample(double t, const P::State& x, const P::Input& u, double* cols) {
-    const Vector<double, 3> e = (signal_(t) - x.segment<3>(0)) * kDegPerRad;
-    for (int j = 0; j < 3; ++j) cols[j] = e(j);
+  [[nodiscard]] std::vector<std::string> columns() const {
+    std::vector<std::string> c;
+    for (int j = 1; j <= N; ++j) c.push_back("e" + std::to_string(j) + "_deg");
+    return c;
+  }
+  void sample(double t, const typename P::State& x, const typename P::Input& u, double* cols) {
+    const Vec e = (signal_(t) - x.template segment<N>(0)) * kDegPerRad;
+    for (int j = 0; j < N; ++j) cols[j] = e(j);
     max_error_ = max_error_.cwiseMax(e.cwiseAbs());
     max_voltage_ = std::max(max_voltage_, u.cwiseAbs().maxCoeff());
     if (t <= t_traj_ + 1e-9) error_at_T_ = e;
@@ -62,11 +74,11 @@ struct ModelReport<ArmatureArm<double>> {
   }
 
  private:
-  ReferenceSignal<double, 3> signal_;
+  ReferenceSignal<double, N> signal_;
   double t_traj_;
-  Vector<double, 3> max_error_ = Vector<double, 3>::Zero();
-  Vector<double, 3> final_error_ = Vector<double, 3>::Zero();
-  Vector<double, 3> error_at_T_ = Vector<double, 3>::Zero();
+  Vec max_error_ = Vec::Zero();
+  Vec final_error_ = Vec::Zero();
+  Vec error_at_T_ = Vec::Zero();
   double max_voltage_ = 0.0;
 };
 

@@ -6,7 +6,6 @@
 // "no plant yet".
 #include <variant>
 
-#include "rtmanip/models/armature_arm.hpp"
 #include "rtmanip/models/dh_arm.hpp"
 #include "rtmanip/models/flexible_link.hpp"
 #include "rtmanip/models/pendulum.hpp"
@@ -27,14 +26,14 @@
   X(::rtmanip::DrivenSerialArm<3>) X(::rtmanip::DrivenSerialArm<6>)                     \
   X(::rtmanip::DrivenSerialArm<7>)
 
-// The papers' plants (pendulum, flexible link, armature arm, master-slave, DH arm).
+// The papers' plants (pendulum, flexible link, master-slave, DH arm); the seed 001 arm of
+// `armature_arm` is the DrivenSerialArm<3> above.
 #define RTMANIP_PAPER_PLANTS(X)                                                         \
   X(::rtmanip::Pendulum<double>)                                                        \
   X(::rtmanip::FlexibleLink<1>) X(::rtmanip::FlexibleLink<2>)                           \
   X(::rtmanip::FlexibleLink<3>) X(::rtmanip::FlexibleLink<4>)                           \
   X(::rtmanip::FlexibleLinkLinearized<1>) X(::rtmanip::FlexibleLinkLinearized<2>)       \
   X(::rtmanip::FlexibleLinkLinearized<3>) X(::rtmanip::FlexibleLinkLinearized<4>)       \
-  X(::rtmanip::ArmatureArm<double>)                                                     \
   X(::rtmanip::TendonMasterSlave<double>)                                               \
   X(::rtmanip::DhArm<3, double>)
 

@@ -1,5 +1,8 @@
 #pragma once
-// Closed-loop runs of the armature-driven arm shared by the armature_arm tests.
+// Closed-loop runs of the armature-driven arm shared by the armature_arm tests. The arm is
+// the general serial-arm model built from the seed 001 parameters (seed001_plant,
+// seed001_arm in rtmanip/models/serial_arm_seeds.hpp); the closed-form ArmatureArm is only
+// the oracle it is checked against (tests/serial_arm/test_drive.cpp, test_model.cpp).
 #include <algorithm>
 #include <cmath>
 #include <vector>
@@ -7,13 +10,13 @@
 #include "rtmanip/control/feedback_linearization.hpp"
 #include "rtmanip/core/integrators.hpp"
 #include "rtmanip/core/simulate.hpp"
-#include "rtmanip/models/armature_arm.hpp"
+#include "rtmanip/models/serial_arm_seeds.hpp"
 #include "rtmanip/reference/cvode.hpp"
 
 namespace rtmanip::test {
 
-using ArmD = ArmatureArm<double>;
-using ModelD = ArmatureArmDynamics<double>;
+using ArmD = DrivenSerialArm<3, double>;
+using ModelD = DrivenSerialArmDynamics<3, double>;
 using ControllerD = FeedbackLinearizationController<ModelD>;
 using TrajD = BlendedRampTrajectory<double, 3>;
 using Vec3d = Vector<double, 3>;

@@ -119,8 +119,8 @@ TEST(FeedbackLinearization, ExactModelTracksBelowMicroradianUnderCvode) {
   for (double payload : {0.0, 2.0}) {
     ArmatureArmParams<double> p;
     p.payload = payload;
-    const ArmD plant(p);
-    const ControllerD ctrl(ModelD(p), Gains{}, 0.01);
+    const ArmD plant = seed001_plant(p);
+    const ControllerD ctrl(seed001_arm(p), Gains{}, 0.01);
     const TrajD traj = paper_trajectory();
     // Started at rest, holding: e(0) = 0, so with an exact model e(t) = 0 for all t; what
     // remains is the CVODE error (rtol 1e-10).
@@ -134,9 +134,9 @@ TEST(FeedbackLinearization, ExactModelErrorFollowsTheLinearErrorDynamics) {
   // Start off the trajectory: e(t) = expm(A_c t) e(0) exactly (eqs. 3-8, 4-1), so after
   // the transient of the error dynamics the error is below 1e-6 rad.
   const ArmatureArmParams<double> p;
-  const ArmD plant(p);
+  const ArmD plant = seed001_plant(p);
   const Gains g;
-  const ControllerD ctrl(ModelD(p), g, 0.01);
+  const ControllerD ctrl(seed001_arm(p), g, 0.01);
   const TrajD traj = paper_trajectory();
   ArmD::State x0 = plant.holding_state(traj.q_initial + Vec3d(0.02, -0.01, 0.015));
   const Vector<double, 9> e0 =
@@ -156,9 +156,9 @@ TEST(FeedbackLinearization, ExactModelErrorFollowsTheLinearErrorDynamics) {
 
 TEST(FeedbackLinearization, CurrentBasedAccelerationEqualsMeasuredWithExactModel) {
   const ArmatureArmParams<double> p;
-  const ArmD plant(p);
-  ControllerD a(ModelD(p), Gains{}, 0.01, AccelerationSource::measured);
-  ControllerD b(ModelD(p), Gains{}, 0.01, AccelerationSource::from_current);
+  const ArmD plant = seed001_plant(p);
+  ControllerD a(seed001_arm(p), Gains{}, 0.01, AccelerationSource::measured);
+  ControllerD b(seed001_arm(p), Gains{}, 0.01, AccelerationSource::from_current);
   const TrajD traj = paper_trajectory();
   ArmD::State x = plant.holding_state(Vec3d(0.1, 0.8, 0.3));
   x.segment<3>(3) = Vec3d(0.2, -0.4, 0.6);
@@ -177,11 +177,11 @@ TEST(FeedbackLinearization, SampledErrorIsFirstOrderInTheSampleTime) {
   // With a zero-order-held voltage the linearisation is exact only at the sample instants;
   // the tracking error of the exact model shrinks like h (measured order ~ 1).
   const ArmatureArmParams<double> p;
-  const ArmD plant(p);
+  const ArmD plant = seed001_plant(p);
   const TrajD traj = paper_trajectory();
   std::vector<double> errs;
   for (double h : {1e-3, 5e-4, 2.5e-4}) {
-    ControllerD ctrl(ModelD(p), Gains{}, h);
+    ControllerD ctrl(seed001_arm(p), Gains{}, h);
     const RunSummary run = run_sampled(plant, ctrl, traj, holding_start(plant, traj), 2.0, h,
                                        closed_loop_cvode(1e-9, 1e-11));
     ASSERT_TRUE(run.finite);
@@ -204,13 +204,13 @@ TEST(FeedbackLinearization, SteadyStateErrorUnderParameterErrorMatchesPrediction
       p.payload = payload;
       ParameterErrorSigns signs;
       signs = ParameterErrorSigns{-1, -1, -1, -1, -1, -1, -1};
-      const ModelD est(scaled_parameters(p, delta, signs));
-      const ArmD plant(p);
+      const ModelD est = seed001_arm(scaled_parameters(p, delta, signs));
+      const ArmD plant = seed001_plant(p);
       const ControllerD ctrl(est, Gains{}, 0.01);
       const TrajD traj = paper_trajectory();
       const RunSummary run = run_analog(plant, ctrl, traj, holding_start(plant, traj), 32.0, 0.01);
       ASSERT_TRUE(run.finite);
-      const Vec3d predicted = predicted_static_error(ModelD(p), est, Gains{}, traj.q_final);
+      const Vec3d predicted = predicted_static_error(seed001_arm(p), est, Gains{}, traj.q_final);
       const Vec3d final_error = run.error.back();
       std::printf("delta %.2f payload %.0f kg: max |e| = (%.3f %.3f %.3f) deg, e(2 s) = (%.4f %.4f %.4f) deg, "
                   "e(32 s) = (%.4f %.4f %.4f) deg, predicted static (%.4f %.4f %.4f) deg\n",
@@ -236,8 +236,8 @@ TEST(FeedbackLinearization, StaticErrorDoesNotDependOnTheTorqueConstant) {
     ArmatureArmParams<double> p;
     p.torque_constant.setConstant(kt);
     p.rotor_inertia.setConstant(j_rotor);
-    const ModelD est(scaled_parameters(p, 0.05, signs));
-    return predicted_static_error(ModelD(p), est, Gains{}, traj.q_final);
+    const ModelD est = seed001_arm(scaled_parameters(p, 0.05, signs));
+    return predicted_static_error(seed001_arm(p), est, Gains{}, traj.q_final);
   };
   const Vec3d base = static_error(0.19, 2e-4);
   for (double kt : {0.261, 0.5, 1.0}) {
@@ -252,8 +252,8 @@ TEST(FeedbackLinearization, OverestimatedResistiveDropDestabilises) {
   // The law feeds R_c i_c back; if the estimate over-states R M / K_T the loop sees a
   // negative armature resistance and diverges even at a few percent (see docs).
   ArmatureArmParams<double> p;
-  const ModelD est(scaled_parameters(p, 0.05));  // every parameter +5 %
-  const ArmD plant(p);
+  const ModelD est = seed001_arm(scaled_parameters(p, 0.05));  // every parameter +5 %
+  const ArmD plant = seed001_plant(p);
   const ControllerD ctrl(est, Gains{}, 0.01);
   const TrajD traj = paper_trajectory();
   reference::CvodeOptions o = closed_loop_cvode(1e-8, 1e-10);
@@ -269,8 +269,8 @@ TEST(FeedbackLinearization, OverestimatedResistiveDropDestabilises) {
 
 TEST(FeedbackLinearization, FaultsHoldTheLastCommandAndLeaveTheStateAlone) {
   const ArmatureArmParams<double> p;
-  const ArmD plant(p);
-  ControllerD ctrl(ModelD(p), Gains{}, 0.01);
+  const ArmD plant = seed001_plant(p);
+  ControllerD ctrl(seed001_arm(p), Gains{}, 0.01);
   const TrajD traj = paper_trajectory();
   const ArmD::State x = plant.holding_state(traj.q_initial);
   const auto y = plant.output(0.0, x);
@@ -295,17 +295,17 @@ TEST(FeedbackLinearization, FaultsHoldTheLastCommandAndLeaveTheStateAlone) {
   EXPECT_TRUE(has(ctrl.faults().last, Fault::non_finite_input));
   EXPECT_EQ(ctrl.faults().count, 6u);
   // A valid step afterwards gives what a fresh controller gives.
-  ControllerD fresh(ModelD(p), Gains{}, 0.01);
+  ControllerD fresh(seed001_arm(p), Gains{}, 0.01);
   EXPECT_EQ(ctrl.step(y, r), fresh.step(y, r));
   EXPECT_FALSE(any(ctrl.faults().last));
 }
 
 TEST(FeedbackLinearization, VoltageLimitClipsAndFlags) {
   const ArmatureArmParams<double> p;
-  const ArmD plant(p);
+  const ArmD plant = seed001_plant(p);
   Gains g;
   g.voltage_limit = Vec3d::Constant(5.0);
-  ControllerD ctrl(ModelD(p), g, 0.01);
+  ControllerD ctrl(seed001_arm(p), g, 0.01);
   const TrajD traj = paper_trajectory();
   // Far from the reference: a large command, clipped to 5 V.
   const auto y = plant.output(0.0, plant.holding_state(Vec3d(1.0, 0.0, -1.0)));
@@ -317,9 +317,9 @@ TEST(FeedbackLinearization, VoltageLimitClipsAndFlags) {
 
 TEST(FeedbackLinearization, StepDoesNotAllocate) {
   const ArmatureArmParams<double> p;
-  const ArmD plant(p);
-  ControllerD ctrl(ModelD(p), Gains{}, 0.01);
-  ControllerD ctrl_i(ModelD(p), Gains{}, 0.01, AccelerationSource::from_current);
+  const ArmD plant = seed001_plant(p);
+  ControllerD ctrl(seed001_arm(p), Gains{}, 0.01);
+  ControllerD ctrl_i(seed001_arm(p), Gains{}, 0.01, AccelerationSource::from_current);
   const TrajD traj = paper_trajectory();
   const auto y = plant.output(0.0, plant.holding_state(traj.q_initial));
   Vec3d acc = Vec3d::Zero();
@@ -338,15 +338,15 @@ TEST(FeedbackLinearization, StepDoesNotAllocate) {
 
 TEST(FeedbackLinearization, FloatCompiles) {
   const ArmatureArmParams<float> p;
-  const ArmatureArm<float> plant(p);
-  FeedbackLinearizationController<ArmatureArmDynamics<float>> ctrl(
-      ArmatureArmDynamics<float>(p), FeedbackLinearizationGains<float, 3>{}, 0.01f);
+  const DrivenSerialArm<3, float> plant = seed001_plant(p);
+  FeedbackLinearizationController<DrivenSerialArmDynamics<3, float>> ctrl(
+      seed001_arm(p), FeedbackLinearizationGains<float, 3>{}, 0.01f);
   const BlendedRampTrajectory<float, 3> traj{Vector<float, 3>(0.f, 1.f, 0.1f),
                                              Vector<float, 3>(1.2f, -0.5f, 1.6f), 2.f};
   const auto u = ctrl.step(plant.output(0.f, plant.holding_state(traj.q_initial)), traj(0.2f));
   // The double controller on the same input.
-  const ArmD pd{ArmatureArmParams<double>{}};
-  ControllerD cd(ModelD(ArmatureArmParams<double>{}), Gains{}, 0.01);
+  const ArmD pd = seed001_plant(ArmatureArmParams<double>{});
+  ControllerD cd(seed001_arm(ArmatureArmParams<double>{}), Gains{}, 0.01);
   const auto ud = cd.step(pd.output(0.0, pd.holding_state(paper_trajectory().q_initial)),
                           paper_trajectory()(0.2));
   EXPECT_LT((u.cast<double>() - ud).cwiseAbs().maxCoeff(), 1e-3 * (1.0 + ud.cwiseAbs().maxCoeff()));

@@ -89,9 +89,9 @@ double slowest_rate(const ArmD& plant, const IControllerD& ctrl, const TrajD& tr
 /// k0 e0 = D_c^-1 (P - P_c) (what the plain law leaves as k1 e1).
 ILoop::State rest_point(const ArmatureArmParams<double>& p, const ModelD& est, const IGains& ig, const Vec3d& q_f) {
   ILoop::State rest = ILoop::State::Zero();
-  rest.head<9>() = ArmD(p).holding_state(q_f);
+  rest.head<9>() = seed001_plant(p).holding_state(q_f);
   const Vec3d z = Vec3d::Zero();
-  const auto t_true = ModelD(p).third_order_terms(q_f, z, z);
+  const auto t_true = seed001_arm(p).third_order_terms(q_f, z, z);
   const auto t_est = est.third_order_terms(q_f, z, z);
   rest.tail<3>() = t_est.d.lu().solve(t_true.p - t_est.p).cwiseQuotient(ig.k0);
   return rest;
@@ -168,14 +168,14 @@ TEST(IntegralAction, StaticErrorIsZeroWhereThePlainLawsEqualsItsClosedForm) {
   // rad (a factor 10 for the eigenvectors' conditioning and CVODE's tolerance).
   ArmatureArmParams<double> p;
   const ParameterErrorSigns signs{-1, -1, -1, -1, -1, -1, -1};
-  const ModelD est(scaled_parameters(p, 0.05, signs));
-  const ArmD plant(p);
+  const ModelD est = seed001_arm(scaled_parameters(p, 0.05, signs));
+  const ArmD plant = seed001_plant(p);
   const TrajD traj = paper_trajectory();
 
   const ControllerD plain(est, Gains{}, 0.01);
   const RunSummary pr = run_analog(plant, plain, traj, holding_start(plant, traj), 32.0, 0.01);
   ASSERT_TRUE(pr.finite);
-  const Vec3d predicted = predicted_static_error(ModelD(p), est, Gains{}, traj.q_final);
+  const Vec3d predicted = predicted_static_error(seed001_arm(p), est, Gains{}, traj.q_final);
   EXPECT_LT((pr.error.back() - predicted).cwiseAbs().maxCoeff(), 1e-6);
   EXPECT_GT(predicted.cwiseAbs().maxCoeff(), 0.1);  // the plain law's error is large
 
@@ -218,8 +218,8 @@ TEST(IntegralAction, Table1WithIntegralAction) {
       ArmatureArmParams<double> p;
       p.payload = payload;
       const ParameterErrorSigns signs{-1, -1, -1, -1, -1, -1, -1};
-      const ModelD est(scaled_parameters(p, delta, signs));
-      const ArmD plant(p);
+      const ModelD est = seed001_arm(scaled_parameters(p, delta, signs));
+      const ArmD plant = seed001_plant(p);
       const IControllerD ctrl(est, ig, 0.01);
       const double sigma = slowest_rate(plant, ctrl, traj, rest_point(p, est, ig, traj.q_final));
       EXPECT_GT(sigma, 0.0) << "delta " << delta << " payload " << payload;
@@ -228,7 +228,7 @@ TEST(IntegralAction, Table1WithIntegralAction) {
       Vec3d max2 = Vec3d::Zero();
       for (std::size_t k = 0; k < ir.t.size() && ir.t[k] <= 2.0 + 1e-9; ++k) max2 = max2.cwiseMax(ir.error[k].cwiseAbs());
       const Vec3d e2 = ir.error_at(2.0), e10 = ir.error.back();
-      const Vec3d plain_static = predicted_static_error(ModelD(p), est, Gains{}, traj.q_final);
+      const Vec3d plain_static = predicted_static_error(seed001_arm(p), est, Gains{}, traj.q_final);
       std::printf("table1 integral delta %.2f payload %.0f kg: slowest rate %.3f 1/s | max(0..2 s) %.3f %.3f %.3f deg | "
                   "e(2 s) %.4f %.4f %.4f deg | e(10 s) %.2e %.2e %.2e deg | plain static %.3f %.3f %.3f deg\n",
                   delta, payload, sigma, max2(0) * kDeg, max2(1) * kDeg, max2(2) * kDeg, e2(0) * kDeg, e2(1) * kDeg,
@@ -247,7 +247,7 @@ TEST(IntegralAction, AntiWindupFreezesAClippedJointDrivenFurtherIntoItsLimit) {
   const ArmatureArmParams<double> p;
   IGains g = paper_integral_gains();
   g.voltage_limit = Vec3d::Constant(1.0);
-  const IControllerD ctrl(ModelD(p), g, 0.01);
+  const IControllerD ctrl(seed001_arm(p), g, 0.01);
   IControllerD::LawResult law;
   law.e.setZero();
   law.e.head<3>() = Vec3d(0.1, -0.1, 0.1);
@@ -260,8 +260,8 @@ TEST(IntegralAction, AntiWindupFreezesAClippedJointDrivenFurtherIntoItsLimit) {
 
 TEST(IntegralAction, SampledStepAccumulatesTheTrapezoidOfE1AndDoesNotAllocate) {
   const ArmatureArmParams<double> p;
-  const ArmD plant(p);
-  IControllerD ctrl(ModelD(p), paper_integral_gains(), 0.01);
+  const ArmD plant = seed001_plant(p);
+  IControllerD ctrl(seed001_arm(p), paper_integral_gains(), 0.01);
   const TrajD traj = paper_trajectory();
   ArmD::State x = plant.holding_state(traj.q_initial);
   x(0) -= 0.01;  // e1 = +0.01 rad on joint 1, constant (the plant is not advanced)
@@ -281,10 +281,10 @@ TEST(IntegralAction, SampledStepAccumulatesTheTrapezoidOfE1AndDoesNotAllocate) {
 
 TEST(IntegralAction, FloatCompiles) {
   const ArmatureArmParams<float> p;
-  const ArmatureArm<float> plant(p);
+  const DrivenSerialArm<3, float> plant = seed001_plant(p);
   const FeedbackLinearizationGains<float, 3> g3;
   const auto g = integral_gains_with_pole<float, 3>(g3, Vector<float, 3>::Constant(3.6f));
-  IntegralFeedbackLinearizationController<ArmatureArmDynamics<float>> ctrl(ArmatureArmDynamics<float>(p), g, 0.01f);
+  IntegralFeedbackLinearizationController<DrivenSerialArmDynamics<3, float>> ctrl(seed001_arm(p), g, 0.01f);
   const BlendedRampTrajectory<float, 3> traj{Vector<float, 3>(0.f, 1.f, 0.1f), Vector<float, 3>(1.2f, -0.5f, 1.6f), 2.f};
   const auto u = ctrl.step(plant.output(0.f, plant.holding_state(traj.q_initial)), traj(0.2f));
   EXPECT_TRUE(u.allFinite());

@@ -90,7 +90,7 @@ TEST(Theorem42, MismatchOfTheArmModelHasTheExpectedForm) {
   // Only the inductance wrong by -delta: D_c = (1 - delta) D exactly, so Delta = delta I.
   const ArmatureArmParams<double> p;
   ParameterErrorSigns only_l{0, 0, 0, -1, 0, 0, 0};
-  const ModelD truth(p), est(scaled_parameters(p, 0.2, only_l));
+  const ModelD truth = seed001_arm(p), est = seed001_arm(scaled_parameters(p, 0.2, only_l));
   const auto d = inertia_mismatch_at(truth, est, Vec3d(0.3, 0.8, -0.4));
   EXPECT_LT((d - 0.2 * SquareMatrix<double, 3>::Identity()).cwiseAbs().maxCoeff(), 1e-12);
 }
@@ -100,7 +100,7 @@ Condition1Result<double> condition_over_run(const ArmatureArmParams<double>& p, 
                                             const ParameterErrorSigns& signs, double a,
                                             double b) {
   const Gains g;
-  const ModelD truth(p), est(scaled_parameters(p, delta, signs));
+  const ModelD truth = seed001_arm(p), est = seed001_arm(scaled_parameters(p, delta, signs));
   const TrajD traj = paper_trajectory();
   double eps = 0.0;
   SquareMatrix<double, 3> pattern = SquareMatrix<double, 3>::Zero();
@@ -155,10 +155,10 @@ TEST(Condition1, FailsWhereTheSimulatedLoopGoesUnstable) {
   // by simulating the nonlinear loop (not by assuming it), then check condition 1 there.
   const ArmatureArmParams<double> p;
   const ParameterErrorSigns only_l{0, 0, 0, -1, 0, 0, 0};
-  const ArmD plant(p);
+  const ArmD plant = seed001_plant(p);
   const TrajD traj = paper_trajectory();
   const auto grows = [&](double delta) {
-    const ControllerD ctrl(ModelD(scaled_parameters(p, delta, only_l)), Gains{}, 0.01);
+    const ControllerD ctrl(seed001_arm(scaled_parameters(p, delta, only_l)), Gains{}, 0.01);
     try {
       const RunSummary run = run_analog(plant, ctrl, traj, plant.holding_state(traj.q_initial),
                                         6.0, 0.01, closed_loop_cvode(1e-8, 1e-10));

@@ -1,6 +1,10 @@
-// Physics of the 3-link arm with armature-controlled DC motors (seed 001): the inertia
-// matrix, the Christoffel form, energy conservation, and the equivalence of the two state
-// forms ([q, q', i] and the third-order [q, q', q'']).
+// Physics of the 3-link arm with armature-controlled DC motors (seed 001). The checks that
+// hold for any model of the arm (inertia, energy conservation, the holding state, the
+// third-order terms, allocation, float) run on both models: the general serial arm the
+// command line and the other seed 001 tests use (seed001_plant, models/serial_arm_seeds.hpp)
+// and the closed-form ArmatureArm that is their oracle. The closed form's own parts (its
+// analytic partials, Christoffel form, third-order state form, parameter scaling) are
+// checked on it alone.
 #include <gtest/gtest.h>
 
 #include <Eigen/Eigenvalues>
@@ -12,6 +16,7 @@
 
 #include "alloc_counter.hpp"
 #include "rtmanip/models/armature_arm.hpp"
+#include "rtmanip/models/serial_arm_seeds.hpp"
 #include "rtmanip/reference/cvode.hpp"
 
 namespace {
@@ -20,11 +25,30 @@ using Arm = ArmatureArm<double>;
 using Arm3 = ArmatureArmThirdOrder<double>;
 using Vec3 = Vector<double, 3>;
 using Mat3 = SquareMatrix<double, 3>;
+using State9 = Vector<double, 9>;  // [q, q', i] in both models
 
 Vec3 random_q(std::mt19937& rng) {
   std::uniform_real_distribution<double> d(-3.1, 3.1);
   return Vec3(d(rng), d(rng), d(rng));
 }
+
+/// The two models of the seed 001 arm, for the typed tests.
+struct ClosedForm {
+  template <class S>
+  using Arm = ArmatureArm<S>;
+  template <class S>
+  static Arm<S> make(const ArmatureArmParams<S>& p) { return Arm<S>(p); }
+};
+struct General {
+  template <class S>
+  using Arm = DrivenSerialArm<3, S>;
+  template <class S>
+  static Arm<S> make(const ArmatureArmParams<S>& p) { return seed001_plant(p); }
+};
+template <class M>
+class Seed001ArmModel : public ::testing::Test {};
+using Seed001Models = ::testing::Types<General, ClosedForm>;
+TYPED_TEST_SUITE(Seed001ArmModel, Seed001Models);
 
 reference::CvodeOptions tight() {
   reference::CvodeOptions o;
@@ -34,12 +58,12 @@ reference::CvodeOptions tight() {
   return o;
 }
 
-TEST(ArmatureArmModel, InertiaIsSymmetricPositiveDefinite) {
+TYPED_TEST(Seed001ArmModel, InertiaIsSymmetricPositiveDefinite) {
   std::mt19937 rng(7);
   ArmatureArmParams<double> p;
   p.payload = 2.0;
   p.rotor_inertia.setZero();  // the link part alone must already be positive definite
-  const ArmatureArmDynamics<double> dyn(p);
+  const auto dyn = TypeParam::make(p);
   for (int n = 0; n < 2000; ++n) {
     Vec3 q = random_q(rng);
     if (n % 10 == 0) q(2) = 0.0;  // stretched arm
@@ -52,13 +76,15 @@ TEST(ArmatureArmModel, InertiaIsSymmetricPositiveDefinite) {
   }
 }
 
-TEST(ArmatureArmModel, InertiaMatchesKineticEnergyOfPointMasses) {
-  // Independent check of D(q): 1/2 sum m |v|^2 of the point masses from the tip and elbow
-  // positions differentiated numerically, against 1/2 q'^T D q'.
+TYPED_TEST(Seed001ArmModel, InertiaMatchesKineticEnergyOfPointMasses) {
+  // Independent check of D(q): 1/2 sum m |v|^2 of the point masses from the elbow and tip
+  // positions (written here: q2 the elevation of link 2, q3 that of link 3 relative to it)
+  // differentiated numerically, against 1/2 q'^T D q' without the rotors.
   std::mt19937 rng(3);
   ArmatureArmParams<double> p;
   p.payload = 2.0;
-  const ArmatureArmDynamics<double> dyn(p);
+  p.rotor_inertia.setZero();
+  const auto dyn = TypeParam::make(p);
   for (int n = 0; n < 50; ++n) {
     const Vec3 q = random_q(rng), qd = random_q(rng);
     const double eps = 1e-6;
@@ -66,11 +92,17 @@ TEST(ArmatureArmModel, InertiaMatchesKineticEnergyOfPointMasses) {
       const double r = p.link2_length * std::cos(qq(1));
       return Vec3(r * std::cos(qq(0)), r * std::sin(qq(0)), p.link2_length * std::sin(qq(1)));
     };
-    const Vec3 v_tip = (dyn.tip_position(q + eps * qd) - dyn.tip_position(q - eps * qd)) / (2 * eps);
+    const auto tip = [&](const Vec3& qq) {
+      const double r = p.link3_length * std::cos(qq(1) + qq(2));
+      return Vec3(elbow(qq) + Vec3(r * std::cos(qq(0)), r * std::sin(qq(0)),
+                                   p.link3_length * std::sin(qq(1) + qq(2))));
+    };
+    const Vec3 v_tip = (tip(q + eps * qd) - tip(q - eps * qd)) / (2 * eps);
     const Vec3 v_elbow = (elbow(q + eps * qd) - elbow(q - eps * qd)) / (2 * eps);
     const double t_points = 0.5 * p.mass2 * v_elbow.squaredNorm() +
                             0.5 * (p.mass3 + p.payload) * v_tip.squaredNorm();
-    const double t_model = 0.5 * qd.dot(dyn.link_inertia(q) * qd);
+    const double t_model = 0.5 * qd.dot(dyn.mass_matrix(q) * qd);
+    EXPECT_NEAR(t_model, dyn.kinetic_energy(q, qd), 1e-12 * (1.0 + t_points));
     // Central differences of smooth trig functions: error ~ eps^2 * |q'|^3.
     EXPECT_NEAR(t_model, t_points, 1e-7 * (1.0 + t_points));
   }
@@ -123,19 +155,20 @@ TEST(ArmatureArmModel, MassMatrixRateMinusTwoCoriolisIsSkew) {
 // --- energy conservation under CVODE (rtol = atol = 1e-12, checked to 1e-9 relative) ---
 
 // Relative drift of T + V (mechanical) or of T + V + 1/2 L i^2 (with_magnetic).
-double relative_energy_drift(const Arm& arm, const Arm::State& x0, double t_end,
+template <class A>
+double relative_energy_drift(const A& arm, const State9& x0, double t_end,
                              bool with_magnetic) {
-  const auto energy = [&](const Arm::State& x) {
+  const auto energy = [&](const State9& x) {
     const double mech = arm.kinetic_energy(x.segment<3>(0), x.segment<3>(3)) +
                         arm.potential_energy(x.segment<3>(0));
     return with_magnetic ? mech + arm.magnetic_energy(x.segment<3>(6)) : mech;
   };
   std::vector<double> times;
   for (int k = 0; k <= 200; ++k) times.push_back(t_end * k / 200.0);
-  const auto xs = reference::integrate_open_loop(arm, x0, Arm::Input::Zero(), times, tight());
+  const auto xs = reference::integrate_open_loop(arm, x0, A::Input::Zero(), times, tight());
   const double e0 = energy(x0);
   double worst = 0.0, scale = std::abs(e0);
-  for (const auto& x : xs) {
+  for (const State9& x : xs) {
     worst = std::max(worst, std::abs(energy(x) - e0));
     scale = std::max(scale, arm.kinetic_energy(x.segment<3>(0), x.segment<3>(3)));
   }
@@ -143,58 +176,58 @@ double relative_energy_drift(const Arm& arm, const Arm::State& x0, double t_end,
   return worst / scale;
 }
 
-TEST(ArmatureArmModel, KineticEnergyConservedWithoutTorqueAndGravity) {
+TYPED_TEST(Seed001ArmModel, KineticEnergyConservedWithoutTorqueAndGravity) {
   ArmatureArmParams<double> p;
   // Motors exert no torque: the arm coasts (the back-EMF still drives the decoupled
   // current, so only the mechanical energy T is conserved).
   p.torque_constant.setZero();
   p.gravity = 0.0;
   p.payload = 2.0;
-  const Arm arm(p);
-  Arm::State x0 = Arm::State::Zero();
+  const auto arm = TypeParam::make(p);
+  State9 x0 = State9::Zero();
   x0.segment<3>(0) = Vec3(0.2, 0.7, -1.1);
   x0.segment<3>(3) = Vec3(1.5, -2.0, 3.0);
   const double drift = relative_energy_drift(arm, x0, 5.0, false);
   EXPECT_LT(drift, 1e-9);
 }
 
-TEST(ArmatureArmModel, KineticPlusPotentialConservedWithGravity) {
+TYPED_TEST(Seed001ArmModel, KineticPlusPotentialConservedWithGravity) {
   ArmatureArmParams<double> p;
   p.torque_constant.setZero();
-  const Arm arm(p);
-  Arm::State x0 = Arm::State::Zero();
+  const auto arm = TypeParam::make(p);
+  State9 x0 = State9::Zero();
   x0.segment<3>(0) = Vec3(0.0, 1.0, 0.1);
   x0.segment<3>(3) = Vec3(0.5, 0.0, -1.0);
   EXPECT_LT(relative_energy_drift(arm, x0, 5.0, false), 1e-9);
 }
 
-TEST(ArmatureArmModel, ElectromechanicalEnergyConservedWithoutResistance) {
+TYPED_TEST(Seed001ArmModel, ElectromechanicalEnergyConservedWithoutResistance) {
   // K_T = K_e (SI, ideal motor), R = 0, no damping, u = 0: the motor exchanges energy
   // between the inductance and the arm, and T + V + 1/2 L i^2 is conserved.
   ArmatureArmParams<double> p;
   p.resistance.setZero();
-  const Arm arm(p);
-  Arm::State x0 = arm.holding_state(Vec3(0.0, 1.0, 0.1));
+  const auto arm = TypeParam::make(p);
+  State9 x0 = arm.holding_state(Vec3(0.0, 1.0, 0.1));
   x0.segment<3>(3) = Vec3(0.3, -0.2, 0.4);
   EXPECT_LT(relative_energy_drift(arm, x0, 1.0, true), 1e-9);
 }
 
-TEST(ArmatureArmModel, EnergyDriftDetectsAMismatchedTorqueConstant) {
+TYPED_TEST(Seed001ArmModel, EnergyDriftDetectsAMismatchedTorqueConstant) {
   // The same run with K_T != K_e creates energy: the check above is able to fail.
   ArmatureArmParams<double> p;
   p.resistance.setZero();
   p.torque_constant *= 1.01;
-  const Arm arm(p);
-  Arm::State x0 = arm.holding_state(Vec3(0.0, 1.0, 0.1));
+  const auto arm = TypeParam::make(p);
+  State9 x0 = arm.holding_state(Vec3(0.0, 1.0, 0.1));
   x0.segment<3>(3) = Vec3(0.3, -0.2, 0.4);
   EXPECT_GT(relative_energy_drift(arm, x0, 1.0, true), 1e-6);
 }
 
-TEST(ArmatureArmModel, HoldingStateIsAnEquilibrium) {
+TYPED_TEST(Seed001ArmModel, HoldingStateIsAnEquilibrium) {
   ArmatureArmParams<double> p;
   p.payload = 2.0;
-  const Arm arm(p);
-  const Arm::State x = arm.holding_state(Vec3(0.3, 1.0, 0.1));
+  const auto arm = TypeParam::make(p);
+  const State9 x = arm.holding_state(Vec3(0.3, 1.0, 0.1));
   // u = R i holds the current; the arm does not move.
   const Vec3 u = p.resistance.cwiseProduct(x.segment<3>(6));
   EXPECT_LT(arm.derivative(0.0, x, u).cwiseAbs().maxCoeff(), 1e-12);
@@ -202,25 +235,25 @@ TEST(ArmatureArmModel, HoldingStateIsAnEquilibrium) {
 
 // --- the two state forms ---
 
-TEST(ArmatureArmModel, ThirdOrderTermsReproduceTheCurrentForm) {
+TYPED_TEST(Seed001ArmModel, ThirdOrderTermsReproduceTheCurrentForm) {
   // At any state, q''' from the current form (d/dt of q'' along the flow, by central
   // differences in time) equals D3^-1 (u - P3).
   std::mt19937 rng(9);
   ArmatureArmParams<double> p;
   p.payload = 2.0;
   p.joint_damping = Vec3(0.5, 1.0, 0.2);
-  const Arm arm(p);
+  const auto arm = TypeParam::make(p);
   for (int n = 0; n < 50; ++n) {
-    Arm::State x;
+    State9 x;
     x.segment<3>(0) = random_q(rng);
     x.segment<3>(3) = random_q(rng);
     x.segment<3>(6) = 3.0 * random_q(rng);
     const Vec3 u = 10.0 * random_q(rng);
-    const auto qdd = [&](const Arm::State& s) {
+    const auto qdd = [&](const State9& s) {
       return arm.joint_acceleration(s.segment<3>(0), s.segment<3>(3), s.segment<3>(6));
     };
     const double dt = 1e-6;
-    const Arm::State f = arm.derivative(0.0, x, u);
+    const State9 f = arm.derivative(0.0, x, u);
     const Vec3 jerk_fd = (qdd(x + dt * f) - qdd(x - dt * f)) / (2 * dt);
     const auto terms = arm.third_order_terms(x.segment<3>(0), x.segment<3>(3), qdd(x));
     const Vec3 jerk = terms.d.lu().solve(u - terms.p);
@@ -268,32 +301,45 @@ TEST(ArmatureArmModel, ScaledParametersScaleEveryGroup) {
   EXPECT_DOUBLE_EQ(e.gear_ratio(1), p.gear_ratio(1));
 }
 
-TEST(ArmatureArmModel, DerivativeAndOutputDoNotAllocate) {
-  const Arm arm{ArmatureArmParams<double>{}};
-  const Arm3 arm3{ArmatureArmParams<double>{}};
-  const Arm::State x = arm.holding_state(Vec3(0.1, 0.9, 0.2));
-  const Arm::Input u(1.0, 2.0, 3.0);
-  Arm::State acc = Arm::State::Zero();
+TYPED_TEST(Seed001ArmModel, DerivativeAndOutputDoNotAllocate) {
+  const auto arm = TypeParam::make(ArmatureArmParams<double>{});
+  using Arm = std::decay_t<decltype(arm)>;
+  const typename Arm::State x = arm.holding_state(Vec3(0.1, 0.9, 0.2));
+  const typename Arm::Input u(1.0, 2.0, 3.0);
+  typename Arm::State acc = Arm::State::Zero();
   {
     test::AllocationCounter guard;
     acc += arm.derivative(0.0, x, u);
-    acc += arm3.derivative(0.0, x, u);
-    acc.head<3>() += arm.output(0.0, x).head<3>() + arm3.output(0.0, x).head<3>();
+    acc.template head<3>() += arm.output(0.0, x).template head<3>();
     EXPECT_EQ(guard.count(), 0u);
   }
   EXPECT_TRUE(acc.allFinite());
 }
 
-TEST(ArmatureArmModel, FloatCompilesAndAgrees) {
-  const ArmatureArm<float> armf{ArmatureArmParams<float>{}};
-  const Arm arm{ArmatureArmParams<double>{}};
-  const Arm::State x = arm.holding_state(Vec3(0.1, 0.9, 0.2));
+TEST(ArmatureArmModel, ThirdOrderFormDoesNotAllocate) {
+  const Arm3 arm3{ArmatureArmParams<double>{}};
+  const Arm::State x = Arm{ArmatureArmParams<double>{}}.holding_state(Vec3(0.1, 0.9, 0.2));
   const Arm::Input u(1.0, 2.0, 3.0);
-  const Arm::State dx = arm.derivative(0.0, x, u);
-  const ArmatureArm<float>::State dxf =
-      armf.derivative(0.0f, x.cast<float>(), u.cast<float>());
+  Arm::State acc = Arm::State::Zero();
+  {
+    test::AllocationCounter guard;
+    acc += arm3.derivative(0.0, x, u);
+    acc.head<3>() += arm3.output(0.0, x).head<3>();
+    EXPECT_EQ(guard.count(), 0u);
+  }
+  EXPECT_TRUE(acc.allFinite());
+}
+
+TYPED_TEST(Seed001ArmModel, FloatCompilesAndAgrees) {
+  const auto armf = TypeParam::make(ArmatureArmParams<float>{});
+  const auto arm = TypeParam::make(ArmatureArmParams<double>{});
+  using Arm = std::decay_t<decltype(arm)>;
+  const typename Arm::State x = arm.holding_state(Vec3(0.1, 0.9, 0.2));
+  const typename Arm::Input u(1.0, 2.0, 3.0);
+  const typename Arm::State dx = arm.derivative(0.0, x, u);
+  const auto dxf = armf.derivative(0.0f, x.template cast<float>(), u.template cast<float>());
   // float has ~1e-7 relative precision; the current rate divides by L = 4.8 mH.
-  EXPECT_LT((dxf.cast<double>() - dx).cwiseAbs().maxCoeff(), 1e-4 * dx.cwiseAbs().maxCoeff());
+  EXPECT_LT((dxf.template cast<double>() - dx).cwiseAbs().maxCoeff(), 1e-4 * dx.cwiseAbs().maxCoeff());
 }
 
 }  // namespace

@@ -5,8 +5,9 @@
 //       waist axis about a horizontal axis with q2 the elevation of link 2, elbow q3
 //       relative to link 2; point masses m2 at the elbow and m3 + payload at the tip;
 //       massless links; joint damping B as viscous friction; rotors N^2 J through the
-//       drives. DrivenSerialArm<3> built from it reproduces ArmatureArm and the
-//       feedback-linearising law (tests/serial_arm/test_drive.cpp).
+//       drives. DrivenSerialArm<3> built from it (seed001_plant) reproduces ArmatureArm and
+//       the feedback-linearising law (tests/serial_arm/test_drive.cpp); it is the model the
+//       command line and the seed 001 tests run on, ArmatureArm their closed-form oracle.
 //   The seed 003 arm: serial_arm_spec_from_dh_arm(paper_three_link_params()) in
 //       serial_arm_dh.hpp.
 #include "rtmanip/models/armature_arm.hpp"
@@ -53,6 +54,13 @@ template <class S>
 template <class S>
 [[nodiscard]] DrivenSerialArmDynamics<3, S> seed001_arm(const ArmatureArmParams<S>& p) noexcept {
   return DrivenSerialArmDynamics<3, S>(SerialArmModel<3, S>(seed001_arm_spec(p)), seed001_drives(p));
+}
+
+/// The seed 001 plant, state [q, q', i], armature voltages in: the model the `armature_arm`
+/// command-line entry and the seed 001 tests run on.
+template <class S>
+[[nodiscard]] DrivenSerialArm<3, S> seed001_plant(const ArmatureArmParams<S>& p) noexcept {
+  return DrivenSerialArm<3, S>(seed001_arm(p));
 }
 
 }  // namespace rtmanip
