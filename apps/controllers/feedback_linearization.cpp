@@ -59,6 +59,24 @@ FeedbackLinearizationSetup<N> read_feedback_linearization(const io::Params& c) {
     s.signs.torque_constant = read_sign(*e, "torque_constant");
     s.signs.rotor_inertia = read_sign(*e, "rotor_inertia");
   }
+  s.errors = DriveArmErrors<N, double>::from_groups(s.delta, s.signs);
+  if (auto e = c.optional_child("parameter_errors")) {
+    if (c.has("parameter_error") || c.has("error_signs"))
+      c.fail("parameter_errors", "give either parameter_errors or parameter_error/error_signs");
+    s.per_parameter = true;
+    const auto read = [&](const char* key, Vector<double, N>& v) {
+      v = per_joint<N>(*e, key, 0.0);
+      for (int j = 0; j < N; ++j)
+        if (!(std::abs(v(j)) < 1.0)) e->fail(key, "every error must lie in (-1, 1)");
+    };
+    read("masses", s.errors.mass);
+    read("lengths", s.errors.length);
+    read("resistance", s.errors.resistance);
+    read("inductance", s.errors.inductance);
+    read("back_emf", s.errors.back_emf);
+    read("torque_constant", s.errors.torque_constant);
+    read("rotor_inertia", s.errors.rotor_inertia);
+  }
   return s;
 }
 
@@ -86,7 +104,14 @@ std::unique_ptr<Job> prepare_job(const RunSpec& spec) {
     using P = std::decay_t<decltype(plant)>;
     constexpr int NJ = P::kInputs;
     const FeedbackLinearizationSetup<NJ> s = read_feedback_linearization<NJ>(c);
-    const auto estimate = plant.perturbed_drive_model(s.delta, s.signs);
+    const auto estimate = [&] {
+      if constexpr (requires { plant.drive_model().perturbed(s.errors); }) {
+        return plant.drive_model().perturbed(s.errors);
+      } else {
+        if (s.per_parameter) c.fail("parameter_errors", "this model takes parameter_error and error_signs only");
+        return plant.perturbed_drive_model(s.delta, s.signs);
+      }
+    }();
     using Ctl = FeedbackLinearizationController<std::decay_t<decltype(estimate)>>;
     Ctl ctl(estimate, s.gains, spec.loop.sample_time, s.source);
     ctl.set_sample_checks(read_sample_checks(c));

@@ -3,6 +3,7 @@
 // seed 001 experiments (Table 1, the Lyapunov analysis).
 #include "rtmanip/control/feedback_linearization.hpp"
 #include "rtmanip/models/armature_arm.hpp"
+#include "rtmanip/models/serial_arm_drive.hpp"
 #include "rtmanip/reference/scenario.hpp"
 
 namespace rtmanip::cli {
@@ -14,11 +15,16 @@ struct FeedbackLinearizationSetup {
   bool analog = true;  ///< implementation: analog | sampled
   double delta = 0.0;  ///< parameter_error
   ParameterErrorSigns signs;
+  /// The estimate's relative error of every parameter of every joint: from parameter_error
+  /// and error_signs, or given one by one in parameter_errors.
+  DriveArmErrors<N, double> errors;
+  bool per_parameter = false;  ///< parameter_errors: was given
 };
 
 /// k1, k2, k3 (per joint; a number broadcasts) or poles_real / poles_imag (Theorem 4.1, one
 /// triple for every joint), voltage_limit_v, acceleration_source, implementation,
-/// parameter_error, error_signs.
+/// parameter_error, error_signs, or instead parameter_errors: {masses, lengths, resistance,
+/// inductance, back_emf, torque_constant, rotor_inertia}, each a number or one per joint.
 template <int N>
 FeedbackLinearizationSetup<N> read_feedback_linearization(const io::Params& controller);
 

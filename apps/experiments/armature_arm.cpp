@@ -14,6 +14,7 @@
 #include "controllers/feedback_linearization.hpp"
 #include "models/armature_arm.hpp"
 #include "rtmanip/analysis/lyapunov_robustness.hpp"
+#include "rtmanip/models/serial_arm_seeds.hpp"
 #include "runner/registry.hpp"
 #include "runner/units.hpp"
 
@@ -108,14 +109,19 @@ std::unique_ptr<Job> prepare_analyze(const io::Scenario& sc, const Options& opt)
   if (auto t1 = sc.root.optional_child("table1")) (void)read_table1_cases(*t1);
   const ArmatureArmParams<double> params = read_armature_arm_params(sc.model);
   const FeedbackLinearizationSetup<3> cs = read_feedback_linearization<3>(sc.controller);
+  if (cs.per_parameter)
+    sc.controller.fail("parameter_errors", "analyze certifies one error delta over the parameter groups: "
+                                           "give parameter_error and error_signs");
   const ArmatureAnalysis an = read_armature_analysis(sc);
   // The trajectory the Lyapunov condition is evaluated along: the reference.
   const Vec3 q0 = read_vector<3>(sc.model, "q0_rad", Vec3(0.0, 1.0, 0.1));
   const ReferenceBlock ref = read_reference(sc, {q0(0), q0(1), q0(2)});
   const double T = ref.shape == ReferenceShape::constant ? sc.duration_s : ref.at + ref.duration;
   return make_job([params, cs, an, ref, T](io::OutputSet&) {
-    using Model = ArmatureArmDynamics<double>;
-    const Model truth(params);
+    // The general model of the arm, as `run` uses it; the estimate is the controller's
+    // (DrivenSerialArmDynamics::perturbed, as in the feedback_linearization entry).
+    using Model = DrivenSerialArmDynamics<3, double>;
+    const Model truth = seed001_arm(params);
     const FeedbackLinearizationGains<double, 3>& g = cs.gains;
     const double a = an.a, b = an.b;
     const ReferenceSignal<double, 3> traj = ref.as_signal<3>();
@@ -127,7 +133,7 @@ std::unique_ptr<Job> prepare_analyze(const io::Scenario& sc, const Options& opt)
     const double p_diff = num.ok ? (num.P - closed).cwiseAbs().maxCoeff()
                                  : std::numeric_limits<double>::quiet_NaN();
     const auto worst = [&](double delta, SquareMatrix<double, 3>* pattern) {
-      const Model est(scaled_parameters(params, delta, cs.signs));
+      const Model est = truth.perturbed(delta, cs.signs);
       SquareMatrix<double, 9> worst_h = SquareMatrix<double, 9>::Zero();
       double eps = -1.0;
       for (long k = 0; k < an.samples; ++k) {

@@ -85,6 +85,57 @@ TEST(DrivenSerialArm, Seed001ReproducesArmatureArmDerivativeAndOutput) {
   }
 }
 
+TEST(DrivenSerialArm, PerturbedEstimateIsTheArmOfThePerturbedParameters) {
+  // The estimate the controller entry builds (perturbed) against the seed 001 arm built from
+  // parameters perturbed by hand: by groups (seed 001's patterns) and parameter by parameter
+  // (to round-off: (m3 + payload)(1 + e) against m3 (1 + e) + payload (1 + e)) (joint 2's link is m2 at l2,
+  // joint 3's m3 + payload at l3, joint 1's link massless with nothing to scale).
+  const auto p = params_with(2.0, 1.0);
+  const GenModel truth = seed001_arm(p);
+  Random<9> rnd;
+  const ParameterErrorSigns signs{-1, 1, 0, -1, 1, -1, 1};
+  const GenModel by_group = truth.perturbed(0.07, signs);
+  const GenModel by_hand_group = seed001_arm(scaled_parameters(p, 0.07, signs));
+  DriveArmErrors<3> e;
+  e.mass << 0.3, -0.04, 0.06;
+  e.length << -0.2, 0.03, -0.05;
+  e.resistance << 0.01, -0.02, 0.09;
+  e.inductance << -0.08, 0.04, 0.02;
+  e.back_emf << 0.05, -0.06, 0.01;
+  e.torque_constant << -0.03, 0.07, -0.01;
+  e.rotor_inertia << 0.02, -0.09, 0.04;
+  ASSERT_TRUE(e.valid());
+  ArmatureArmParams<double> q = p;
+  q.mass2 *= 1 + e.mass(1);
+  q.mass3 *= 1 + e.mass(2);
+  q.payload *= 1 + e.mass(2);
+  q.link2_length *= 1 + e.length(1);
+  q.link3_length *= 1 + e.length(2);
+  q.resistance = q.resistance.cwiseProduct(Vec3::Ones() + e.resistance);
+  q.inductance = q.inductance.cwiseProduct(Vec3::Ones() + e.inductance);
+  q.back_emf = q.back_emf.cwiseProduct(Vec3::Ones() + e.back_emf);
+  q.torque_constant = q.torque_constant.cwiseProduct(Vec3::Ones() + e.torque_constant);
+  q.rotor_inertia = q.rotor_inertia.cwiseProduct(Vec3::Ones() + e.rotor_inertia);
+  const GenModel by_joint = truth.perturbed(e);
+  const GenModel by_hand_joint = seed001_arm(q);
+  double moved = 0.0;
+  for (int k = 0; k < 30; ++k) {
+    const Vector<double, 9> x = rnd(2.0);
+    const Vec3 qq = x.head<3>(), qd = x.segment<3>(3), qdd = x.tail<3>();
+    const auto a = by_group.third_order_terms(qq, qd, qdd), b = by_hand_group.third_order_terms(qq, qd, qdd);
+    EXPECT_LT(rel(a.d, b.d), 1e-14);
+    EXPECT_LT(rel(a.p, b.p), 1e-14);
+    const auto c = by_joint.third_order_terms(qq, qd, qdd), d = by_hand_joint.third_order_terms(qq, qd, qdd);
+    EXPECT_LT(rel(c.d, d.d), 1e-14);
+    EXPECT_LT(rel(c.p, d.p), 1e-14);
+    moved = std::max(moved, rel(c.p, truth.third_order_terms(qq, qd, qdd).p));
+  }
+  EXPECT_GT(moved, 1e-3);  // the errors do change the model
+  DriveArmErrors<3> bad = e;
+  bad.length(0) = -1.0;
+  EXPECT_FALSE(bad.valid());
+}
+
 TEST(DrivenSerialArm, Seed001FeedbackLinearizationLawMatches) {
   using CtlClosed = FeedbackLinearizationController<ClosedModel>;
   using CtlGen = FeedbackLinearizationController<GenModel>;

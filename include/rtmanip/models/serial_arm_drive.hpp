@@ -33,6 +33,40 @@
 
 namespace rtmanip {
 
+/// Relative errors of a controller's estimate of a driven arm, one per joint and parameter
+/// (0: exact; the estimate is (1 + error) times the true value). See
+/// DrivenSerialArmDynamics::perturbed for what each scales.
+template <int N, class S = double>
+struct DriveArmErrors {
+  using Vec = Vector<S, N>;
+  Vec mass = Vec::Zero();    ///< link i's mass and inertia tensor
+  Vec length = Vec::Zero();  ///< link i's size (centre of mass, tensor, the placement after it)
+  Vec resistance = Vec::Zero();
+  Vec inductance = Vec::Zero();
+  Vec back_emf = Vec::Zero();
+  Vec torque_constant = Vec::Zero();
+  Vec rotor_inertia = Vec::Zero();
+  /// Every joint's parameter of a group off by sign * delta (seed 001's patterns).
+  [[nodiscard]] static DriveArmErrors from_groups(S delta, const ParameterErrorSigns& g) noexcept {
+    const auto c = [delta](int sign) { return Vec::Constant(static_cast<S>(sign) * delta); };
+    DriveArmErrors e;
+    e.mass = c(g.masses);
+    e.length = c(g.lengths);
+    e.resistance = c(g.resistance);
+    e.inductance = c(g.inductance);
+    e.back_emf = c(g.back_emf);
+    e.torque_constant = c(g.torque_constant);
+    e.rotor_inertia = c(g.rotor_inertia);
+    return e;
+  }
+  /// Every error finite and in (-1, 1): each estimated parameter keeps its sign.
+  [[nodiscard]] bool valid() const noexcept {
+    for (const Vec* v : {&mass, &length, &resistance, &inductance, &back_emf, &torque_constant, &rotor_inertia})
+      if (!v->allFinite() || !(v->cwiseAbs().array() < S(1)).all()) return false;
+    return true;
+  }
+};
+
 /// One joint's drive (SI units).
 template <class S>
 struct JointDrive {
@@ -186,32 +220,41 @@ class DrivenSerialArmDynamics {
     return out;
   }
 
-  /// The controller's estimate under a relative parameter error (seed 001, section IV, on
-  /// any arm): link masses and inertia tensors scaled by (1 + s_m delta); link lengths
-  /// (joint placements, centres of mass, the tip) by (1 + s_l delta), with the tensors by
-  /// its square (a body scaled in size); R, L, K_e, K_T and the rotor inertia (with the
-  /// arm's own armature, a reflected rotor inertia) each by its sign. Gear ratios, axes,
-  /// friction and gravity are taken as exactly known. Design time (copies the model).
+  /// The controller's estimate under a relative error of each parameter of each joint
+  /// (DriveArmErrors: the estimate is (1 + error) times the true value). Link i's mass
+  /// error scales its mass and inertia tensor; its length error its centre of mass, its
+  /// tensor (by the square: a body scaled in size) and the placement that follows it (of
+  /// joint i+1, or the tip after the last link), with joint 1's placement from the base
+  /// going with link 1; the rotor-inertia error scales the drive's rotor and the joint's
+  /// own armature. Gear ratios, axes, friction and gravity are taken as exactly known.
+  /// Design time (copies the model).
+  [[nodiscard]] DrivenSerialArmDynamics perturbed(const DriveArmErrors<N, Scalar>& e) const noexcept {
+    const Vec one = Vec::Ones();
+    const Vec fm = one + e.mass, fl = one + e.length, fj = one + e.rotor_inertia;
+    SerialArmSpec<N, Scalar> spec = arm_.spec();
+    for (int i = 0; i < N; ++i) {
+      auto& j = spec.joints[static_cast<std::size_t>(i)];
+      j.placement.p *= fl(i == 0 ? 0 : i - 1);
+      j.link.mass *= fm(i);
+      j.link.com *= fl(i);
+      j.link.inertia *= fm(i) * fl(i) * fl(i);
+      j.armature *= fj(i);
+    }
+    spec.tip.p *= fl(N - 1);
+    Drives d = drives_;
+    d.resistance = d.resistance.cwiseProduct(one + e.resistance);
+    d.inductance = d.inductance.cwiseProduct(one + e.inductance);
+    d.back_emf = d.back_emf.cwiseProduct(one + e.back_emf);
+    d.torque_constant = d.torque_constant.cwiseProduct(one + e.torque_constant);
+    d.rotor_inertia = d.rotor_inertia.cwiseProduct(fj);
+    return DrivenSerialArmDynamics(Model(spec), d);
+  }
+
+  /// The controller's estimate under one relative error per parameter group (seed 001,
+  /// section IV, on any arm): every parameter of a group off by sign * delta.
   [[nodiscard]] DrivenSerialArmDynamics perturbed(Scalar delta,
                                                   const ParameterErrorSigns& signs) const noexcept {
-    const auto f = [delta](int sign) { return Scalar(1) + static_cast<Scalar>(sign) * delta; };
-    const Scalar fm = f(signs.masses), fl = f(signs.lengths), fj = f(signs.rotor_inertia);
-    SerialArmSpec<N, Scalar> spec = arm_.spec();
-    for (auto& j : spec.joints) {
-      j.placement.p *= fl;
-      j.link.mass *= fm;
-      j.link.com *= fl;
-      j.link.inertia *= fm * fl * fl;
-      j.armature *= fj;
-    }
-    spec.tip.p *= fl;
-    Drives d = drives_;
-    d.resistance *= f(signs.resistance);
-    d.inductance *= f(signs.inductance);
-    d.back_emf *= f(signs.back_emf);
-    d.torque_constant *= f(signs.torque_constant);
-    d.rotor_inertia *= fj;
-    return DrivenSerialArmDynamics(Model(spec), d);
+    return perturbed(DriveArmErrors<N, Scalar>::from_groups(delta, signs));
   }
 
   // ---- energies -------------------------------------------------------------------------
