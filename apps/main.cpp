@@ -7,6 +7,8 @@
 //   rtmanip rt [SCENARIO.yaml] [--duration S] [--priority P] [--cpu C] [--udp PORT]
 //              [--overrun skip|catch_up] [--json] [--out DIR] [--set key.path=value]...
 //   rtmanip tune SCENARIO.yaml [--json] [--out DIR] [--set key.path=value]... [--check]
+//   rtmanip sweep SCENARIO.yaml [--grid key=lo:hi:n]... [--random key=normal(mu,sigma)]...
+//                 [--samples N] [--seed S] [--jobs J] [--out results.csv] [--json] [--set ...]
 //   rtmanip list [--json]
 //
 // Exit codes: 0 success; 2 bad input (scenario or command line), with one message naming
@@ -17,10 +19,14 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <chrono>
+#include <cstdio>
+#include <thread>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <iostream>
+#include <mutex>
 #include <nlohmann/json.hpp>
 #include <sstream>
 #include <string>
@@ -31,7 +37,9 @@
 #include "rtmanip/reference/output.hpp"
 #include "rtmanip/reference/scenario.hpp"
 #include "rtmanip/reference/solver_error.hpp"
+#include "runner/command.hpp"
 #include "runner/registry.hpp"
+#include "runner/sweep.hpp"
 
 namespace fs = std::filesystem;
 using nlohmann::json;
@@ -87,17 +95,12 @@ io::Scenario load(const CommonArgs& a, const std::string& fallback_file) {
 }
 
 int execute(const std::string& command, const CommonArgs& a, const std::string& fallback_file) {
-  const io::Scenario sc = load(a, fallback_file);
   cli::Options opt = a.options;
   opt.integrator = a.integrator;
   opt.progress = command != "rt" && !a.json && ::isatty(STDERR_FILENO) == 1;
   opt.live.enabled = command == "rt";
-  // rt runs the closed loop of a model entry and a controller entry, never an experiment.
-  std::unique_ptr<cli::Job> job = command == "tune" ? cli::prepare_tune(sc, opt)
-                                  : command == "rt" ? cli::prepare_closed_loop(sc, opt)
-                                                    : cli::prepare(command, sc, opt);  // throws ScenarioError
-  if (command != "tune" && sc.root.has("tune")) (void)cli::read_tune(sc);  // checked, then unused
-  sc.finish();                                                      // rejects keys nobody read
+  const cli::PreparedCommand prepared = cli::prepare_command(command, load(a, fallback_file), opt);  // throws ScenarioError
+  const io::Scenario& sc = prepared.scenario;
   if (a.check) {
     std::cout << sc.file << ": ok (" << command << ", model " << sc.model_type << ", controller "
               << (sc.controller_type.empty() ? "none" : sc.controller_type) << ")\n";
@@ -109,28 +112,11 @@ int execute(const std::string& command, const CommonArgs& a, const std::string& 
     throw io::ScenarioError("--out", 0, "", e.what());
   }
   io::OutputSet files(a.out);
-  cli::Result result = job->execute(files);
+  cli::Result result = prepared.job->execute(files);
   const auto written = files.commit();
 
   if (a.json) {
-    json j;
-    j["command"] = command;
-    j["scenario"] = sc.name;
-    j["file"] = sc.file;
-    j["description"] = sc.description;
-    j["model"] = result.model.empty() ? sc.model_type : result.model;
-    j["controller"] = result.controller.empty()
-                          ? (sc.controller_type.empty() ? "none" : sc.controller_type)
-                          : result.controller;
-    j["sample_time_s"] = sc.sample_time_s;
-    j["duration_s"] = sc.duration_s;
-    j["integrator"] = opt.integrator.empty() ? sc.integrator : opt.integrator;
-    j["metrics"] = result.metrics;
-    json outputs = json::array();
-    for (const auto& p : written) outputs.push_back(p.string());
-    j["outputs"] = outputs;
-    for (auto it = result.extra.begin(); it != result.extra.end(); ++it) j[it.key()] = it.value();
-    std::cout << j.dump(2) << "\n";
+    std::cout << cli::report_json(prepared, result, written).dump(2) << "\n";
   } else {
     std::cout << "scenario " << sc.name << " (" << sc.file << ")\n";
     if (!result.text.empty()) std::cout << result.text;
@@ -138,6 +124,77 @@ int execute(const std::string& command, const CommonArgs& a, const std::string& 
       std::cout << "  " << it.key() << " = " << it.value().dump() << "\n";
     }
     for (const auto& p : written) std::cout << "wrote " << p.string() << "\n";
+  }
+  return kOk;
+}
+
+struct SweepArgs {
+  CommonArgs common;
+  std::vector<std::string> grid, random;
+  long samples = 0;
+  unsigned long long seed = 1;
+  int jobs = 0;  ///< 0: every core
+};
+
+/// rtmanip sweep: the plan checked (exit 2) before any run, the samples on a thread pool, one
+/// CSV row per sample written atomically.
+int sweep(const SweepArgs& s) {
+  const CommonArgs& a = s.common;
+  cli::Options opt = a.options;
+  opt.integrator = a.integrator;
+  const io::Scenario sc = load(a, "");
+  std::vector<cli::SweepAxis> axes;
+  for (const auto& g : s.grid) axes.push_back(cli::parse_grid(g));
+  for (const auto& r : s.random) axes.push_back(cli::parse_random(r));
+  (void)cli::prepare_command("run", sc, opt);  // the scenario itself, every key read
+  const std::vector<cli::SweepSample> samples = cli::plan_sweep(sc, axes, s.samples, s.seed, opt);
+  const fs::path out = a.out.empty() || a.out == "out" ? fs::path("out") / (sc.name + "_sweep.csv") : fs::path(a.out);
+  std::error_code ec;
+  if (fs::is_directory(out, ec)) throw io::ScenarioError("--out", 0, "", "'" + out.string() + "' is a directory; give the CSV file");
+  try {
+    io::prepare_output_directory(out.has_parent_path() ? out.parent_path() : fs::path("."));
+  } catch (const std::invalid_argument& e) {
+    throw io::ScenarioError("--out", 0, "", e.what());
+  }
+  const int jobs = s.jobs > 0 ? s.jobs : std::max(1, static_cast<int>(std::thread::hardware_concurrency()));
+  if (a.check) {
+    std::cout << sc.file << ": ok (sweep, " << samples.size() << " samples, model " << sc.model_type
+              << ", controller " << (sc.controller_type.empty() ? "none" : sc.controller_type) << ")\n";
+    return kOk;
+  }
+  const bool bar = !a.json && ::isatty(STDERR_FILENO) == 1;
+  const auto start = std::chrono::steady_clock::now();
+  const long total = static_cast<long>(samples.size());
+  const auto progress = [&](long done, long failed) {
+    if (!bar) return;
+    const double el = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    const double eta = done > 0 ? el * static_cast<double>(total - done) / static_cast<double>(done) : 0.0;
+    const int width = 30;
+    const int fill = static_cast<int>(width * done / std::max(1L, total));
+    std::fprintf(stderr, "\r  [%s%s] %ld / %ld samples, %ld failed, ETA %.0f s ",
+                 std::string(static_cast<std::size_t>(fill), '#').c_str(),
+                 std::string(static_cast<std::size_t>(width - fill), '.').c_str(), done, total, failed, eta);
+    if (done == total) std::fputs("\r\033[K", stderr);
+    std::fflush(stderr);
+  };
+  const std::vector<cli::SampleOutcome> outcomes = cli::run_sweep(sc, samples, opt, jobs, progress);
+  io::write_file_atomic(out, cli::sweep_csv(axes, samples, outcomes));
+  long failed = 0;
+  for (const auto& o : outcomes) failed += o.error.empty() ? 0 : 1;
+  const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  if (a.json) {
+    json axes_json = json::array();
+    for (const auto& x : axes) axes_json.push_back({{"option", x.option}, {"axis", x.text}});
+    std::cout << json{{"command", "sweep"}, {"scenario", sc.name}, {"file", sc.file},
+                      {"axes", axes_json}, {"samples", total}, {"failed", failed},
+                      {"jobs", jobs}, {"seed", s.seed}, {"seconds", seconds},
+                      {"columns", cli::metric_columns(outcomes)}, {"outputs", json::array({out.string()})}}
+                     .dump(2)
+              << "\n";
+  } else {
+    std::cout << "sweep " << sc.name << " (" << sc.file << "): " << total << " samples on " << jobs
+              << " threads in " << seconds << " s, " << failed << " failed\n"
+              << "wrote " << out.string() << "\n";
   }
   return kOk;
 }
@@ -257,7 +314,11 @@ int main(int argc, char** argv) {
   // key reference in docs/scenarios.md is complete uses it).
   if (const char* f = std::getenv("RTMANIP_KEY_LOG"); f != nullptr && *f != '\0') {
     static std::ofstream log(f, std::ios::app);
-    io::set_key_log([](const std::string& k) { log << k << '\n'; });
+    static std::mutex log_mutex;  // a sweep reads keys on several threads
+    io::set_key_log([](const std::string& k) {
+      const std::lock_guard<std::mutex> lock(log_mutex);
+      log << k << '\n';
+    });
   }
   CLI::App app{"rtmanip: real-time control of robot manipulators - any model with any controller"};
   app.require_subcommand(1);
@@ -300,6 +361,19 @@ int main(int argc, char** argv) {
   auto* tune = app.add_subcommand("tune", "tune the values named in the scenario's tune: block (NLopt)");
   add_common(tune, tune_args, true);
 
+  SweepArgs sweep_args;
+  auto* sw = app.add_subcommand("sweep", "run a scenario over a grid or random samples of its values (CSV)");
+  add_common(sw, sweep_args.common, true);
+  sw->get_option("--out")->description("the CSV file (default out/<name>_sweep.csv)");
+  sw->add_option("--grid", sweep_args.grid, "key.path=lo:hi:n: n values from lo to hi (repeatable)");
+  sw->add_option("--random", sweep_args.random,
+                 "key.path=normal(mu,sigma) | uniform(lo,hi) | relative(delta) (repeatable)");
+  sw->add_option("--samples", sweep_args.samples, "random draws (per grid point)")->check(CLI::PositiveNumber);
+  sw->add_option("--seed", sweep_args.seed, "seed of the random draws (default 1)");
+  sw->add_option("--jobs,-j", sweep_args.jobs, "threads (default: every core)")->check(CLI::PositiveNumber);
+  sw->add_option("--integrator", sweep_args.common.integrator, "integrator: euler|heun|rk4|semi_implicit_euler|cvode")
+      ->check(CLI::IsMember(io::integrator_names()));
+
   auto* list = app.add_subcommand("list", "list the models, controllers, compatible pairs and scenarios");
   list->add_flag("--json", list_json, "print JSON");
 
@@ -321,6 +395,7 @@ int main(int argc, char** argv) {
     if (*analyze) return execute("analyze", analyze_args, "");
     if (*rt) return execute("rt", rt_args, "");
     if (*tune) return execute("tune", tune_args, "");
+    if (*sw) return sweep(sweep_args);
   } catch (const io::ScenarioError& e) {
     std::cerr << "rtmanip: error: " << e.what() << "\n";
     return kBadInput;

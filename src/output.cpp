@@ -138,12 +138,16 @@ CsvStream::CsvStream(const std::filesystem::path& tmp, std::vector<std::string> 
   std::fputs(head.c_str(), file_);
 }
 
+CsvStream::CsvStream(std::vector<std::string> columns, std::vector<double>* values)
+    : columns_(std::move(columns)), memory_(values) {}
+
 CsvStream::~CsvStream() {
   if (file_ != nullptr) std::fclose(file_);
 }
 
 void CsvStream::write_row(const double* values, std::size_t n) {
   ++rows_;
+  if (memory_ != nullptr) memory_->insert(memory_->end(), values, values + n);
   if (file_ == nullptr) return;
   char buf[32];
   for (std::size_t i = 0; i < n; ++i) {
@@ -163,6 +167,7 @@ void CsvStream::close() {
 }
 
 OutputSet::OutputSet(std::filesystem::path directory) : dir_(std::move(directory)) {}
+OutputSet::OutputSet(InMemory) : in_memory_(true) {}
 
 OutputSet::~OutputSet() {
   for (auto& e : entries_) {
@@ -175,6 +180,15 @@ OutputSet::~OutputSet() {
 }
 
 CsvStream& OutputSet::stream(const std::string& file_name, std::vector<std::string> columns) {
+  if (in_memory_) {
+    Entry e;
+    e.memory = std::make_unique<MemoryOutput>();
+    e.memory->file_name = file_name;
+    e.memory->columns = columns;
+    entries_.push_back(std::move(e));
+    entries_.back().stream.reset(new CsvStream(std::move(columns), &entries_.back().memory->values));
+    return *entries_.back().stream;
+  }
   if (dir_.empty()) {
     Entry e;
     entries_.push_back(std::move(e));
@@ -191,6 +205,14 @@ CsvStream& OutputSet::stream(const std::string& file_name, std::vector<std::stri
 }
 
 void OutputSet::stage(const std::string& file_name, const std::string& contents) {
+  if (in_memory_) {
+    Entry e;
+    e.memory = std::make_unique<MemoryOutput>();
+    e.memory->file_name = file_name;
+    e.memory->text = contents;
+    entries_.push_back(std::move(e));
+    return;
+  }
   if (dir_.empty()) return;
   Entry e;
   e.final_path = dir_ / file_name;
@@ -205,6 +227,7 @@ void OutputSet::stage(const std::string& file_name, const std::string& contents)
 }
 
 std::vector<std::filesystem::path> OutputSet::commit() {
+  if (in_memory_) return {};  // kept for take_memory()
   for (auto& e : entries_)
     if (e.stream) e.stream->close();
   std::vector<std::filesystem::path> done;
@@ -219,6 +242,17 @@ std::vector<std::filesystem::path> OutputSet::commit() {
   }
   entries_.clear();
   return done;
+}
+
+std::vector<MemoryOutput> OutputSet::take_memory() {
+  std::vector<MemoryOutput> out;
+  for (auto& e : entries_) {
+    if (!e.memory) continue;
+    if (e.stream) e.memory->rows = e.stream->rows();
+    out.push_back(std::move(*e.memory));
+  }
+  entries_.clear();
+  return out;
 }
 
 std::string to_csv(const Table& table) {

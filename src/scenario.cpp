@@ -546,6 +546,36 @@ std::string scenario_yaml(const Scenario& scenario, const std::vector<Override>&
   return std::string(out.c_str()) + "\n";
 }
 
+std::optional<double> number_at(const Scenario& scenario, const std::string& path) {
+  YAML::Node root;
+  try {
+    root = YAML::Load(scenario.source);
+  } catch (const YAML::Exception&) {
+    return std::nullopt;
+  }
+  ScenarioLoader::apply(root, scenario.file, scenario.overrides, nullptr);
+  YAML::Node n = root;
+  for (const std::string& seg : ScenarioLoader::split(path)) {
+    if (n.IsSequence()) {
+      if (!ScenarioLoader::is_index(seg) || seg.size() > 9 || std::stoul(seg) >= n.size()) return std::nullopt;
+      n.reset(n[std::stoul(seg)]);  // rebinds the handle (operator= would write through it)
+    } else if (n.IsMap()) {
+      const YAML::Node next = n[seg];
+      if (!next.IsDefined()) return std::nullopt;
+      n.reset(next);
+    } else {
+      return std::nullopt;
+    }
+  }
+  if (!n.IsScalar()) return std::nullopt;
+  try {
+    const double v = n.as<double>();
+    if (std::isfinite(v)) return v;
+  } catch (const YAML::Exception&) {
+  }
+  return std::nullopt;
+}
+
 std::string override_number(double v) {
   char buf[40];
   std::snprintf(buf, sizeof buf, "%.17g", v);

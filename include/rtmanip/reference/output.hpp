@@ -49,12 +49,25 @@ class CsvStream {
  private:
   friend class OutputSet;
   CsvStream(const std::filesystem::path& tmp, std::vector<std::string> columns);
+  /// In memory: every row appended to `values` (row-major), nothing written.
+  CsvStream(std::vector<std::string> columns, std::vector<double>* values);
   void close();  ///< flushes and closes; throws std::runtime_error on a write error
   std::filesystem::path tmp_;
   std::vector<std::string> columns_;
   std::FILE* file_ = nullptr;
   std::vector<char> buffer_;
+  std::vector<double>* memory_ = nullptr;
   long rows_ = 0;
+};
+
+/// What an in-memory OutputSet kept of one output: a streamed table (columns and row-major
+/// values, the numbers the CSV file would hold) or a staged file's text.
+struct MemoryOutput {
+  std::string file_name;
+  std::vector<std::string> columns;  ///< empty for a staged file
+  std::vector<double> values;        ///< rows * columns.size(), row-major
+  long rows = 0;
+  std::string text;                  ///< a staged file's contents
 };
 
 /// The outputs of one command: streamed CSV files and small staged ones, all written to
@@ -65,6 +78,10 @@ class OutputSet {
  public:
   /// An empty directory makes a discarding set: streams count rows and write nothing.
   explicit OutputSet(std::filesystem::path directory);
+  /// An in-memory set: streams keep their rows and staged files their text (in_memory()),
+  /// no file is written. Memory then grows with the run's length.
+  struct InMemory {};
+  explicit OutputSet(InMemory);
   OutputSet(const OutputSet&) = delete;
   OutputSet& operator=(const OutputSet&) = delete;
   ~OutputSet();
@@ -75,14 +92,18 @@ class OutputSet {
   /// Renames every file into place, in the order opened. Returns the final paths.
   std::vector<std::filesystem::path> commit();
   [[nodiscard]] const std::filesystem::path& directory() const noexcept { return dir_; }
+  /// An in-memory set: what was streamed and staged, in the order opened (moved out).
+  [[nodiscard]] std::vector<MemoryOutput> take_memory();
 
  private:
   struct Entry {
     std::filesystem::path tmp, final_path;
     std::unique_ptr<CsvStream> stream;  ///< null for a staged file
     int slot = -1;                      ///< in the signal-cleanup table
+    std::unique_ptr<MemoryOutput> memory;  ///< an in-memory set's copy
   };
   std::filesystem::path dir_;
+  bool in_memory_ = false;
   std::vector<Entry> entries_;
 };
 

@@ -133,6 +133,11 @@ struct Scenario {
 [[nodiscard]] std::string scenario_yaml(const Scenario& scenario, const std::vector<Override>& more,
                                         const std::vector<std::string>& drop = {});
 
+/// The number at a dotted path (a list item by its index, e.g. "controller.kp.0") of the
+/// scenario's document with its overrides applied; nullopt where there is none (the key is
+/// absent, its value is not a finite number). A sweep reads a relative error's nominal here.
+[[nodiscard]] std::optional<double> number_at(const Scenario& scenario, const std::string& path);
+
 /// A number as override text that reads back to the same double (17 digits).
 [[nodiscard]] std::string override_number(double v);
 /// A list of numbers as override text, e.g. "[0.1, 0.2]".
