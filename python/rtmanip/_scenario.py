@@ -1,0 +1,148 @@
+"""Scenarios, results, models and the low-level closed loop."""
+from __future__ import annotations
+
+import json
+import os
+from collections.abc import Mapping, Sequence
+from pathlib import Path
+
+import numpy as np
+
+from . import _core
+
+
+def value_text(v) -> str:
+    """An override value as the text `--set key=value` would carry (parsed as YAML)."""
+    if isinstance(v, (bool, np.bool_)):
+        return "true" if v else "false"
+    if isinstance(v, (int, np.integer)):
+        return str(int(v))
+    if isinstance(v, (float, np.floating)):
+        return _core.format_number(float(v))
+    if isinstance(v, str):
+        return v
+    if isinstance(v, (Sequence, np.ndarray)):
+        return "[" + ", ".join(value_text(x) for x in v) + "]"
+    raise TypeError(f"cannot give {type(v).__name__} {v!r} as a scenario value")
+
+
+def _overrides(set) -> list[tuple[str, str]]:
+    if set is None:
+        return []
+    if isinstance(set, Mapping):
+        return [(str(k), value_text(v)) for k, v in set.items()]
+    return [(str(k), value_text(v)) for k, v in set]
+
+
+class Scenario:
+    """A scenario checked as `rtmanip run --check` checks it: its YAML text, the name it
+    reports as its file, and the overrides applied (in order). Cheap to pickle: it ships
+    as text, which is how a sweep sends it to Dask workers."""
+
+    def __init__(self, text: str, file: str, overrides=(), integrator: str | None = None):
+        self.text = text
+        self.file = file
+        self.overrides = list(overrides)
+        self.integrator = integrator or ""
+        info = _core.check(self.text, self.file, self.overrides, self.integrator)
+        (self.name, self.description, self.model_type, self.controller_type,
+         self.sample_time_s, self.duration_s, self.integrator_used) = info
+
+    def with_overrides(self, set) -> "Scenario":
+        """The same scenario with more overrides applied after its own."""
+        return Scenario(self.text, self.file, self.overrides + _overrides(set), self.integrator)
+
+    def run(self, integrator: str | None = None, timeseries: bool = True) -> "Result":
+        """Runs the closed loop (or the paper experiment) as `rtmanip run` does, in memory.
+        Raises ScenarioError for bad input, SolverError when a solver fails."""
+        report, outputs = _core.run(self.text, self.file, self.overrides,
+                                    integrator if integrator is not None else self.integrator,
+                                    timeseries)
+        return Result(json.loads(report), outputs)
+
+    def model(self) -> "_core.Model":
+        """The scenario's model, built by its model entry."""
+        return _core.model(self.text, self.file, self.overrides)
+
+    def __repr__(self) -> str:
+        return (f"Scenario({self.name!r}, file={self.file!r}, model={self.model_type!r}, "
+                f"controller={self.controller_type!r}, overrides={self.overrides!r})")
+
+    def __getstate__(self):
+        return {"text": self.text, "file": self.file, "overrides": self.overrides,
+                "integrator": self.integrator}
+
+    def __setstate__(self, s):
+        self.__init__(s["text"], s["file"], s["overrides"], s["integrator"])
+
+
+class Result:
+    """One run: ``report`` is the object `rtmanip run --json` prints (``outputs`` empty),
+    ``metrics`` its metrics, ``timeseries`` the CSV's columns as float64 arrays."""
+
+    def __init__(self, report: dict, outputs):
+        self.report = report
+        self.metrics: dict = report["metrics"]
+        self.tables: dict[str, dict[str, np.ndarray]] = {}
+        self.files: dict[str, str] = {}
+        for file_name, columns, values, text in outputs:
+            if columns:
+                self.tables[file_name] = {c: np.ascontiguousarray(values[:, i]) for i, c in enumerate(columns)}
+            else:
+                self.files[file_name] = text
+        name = f"{report['scenario']}_timeseries.csv"
+        self.timeseries: dict[str, np.ndarray] = self.tables.get(name, {})
+
+    def to_pandas(self, table: str | None = None):
+        """The time series (or another table the run streamed) as a pandas DataFrame."""
+        import pandas as pd
+        return pd.DataFrame(self.timeseries if table is None else self.tables[table])
+
+    def __repr__(self) -> str:
+        return f"Result({self.report['scenario']!r}, metrics={self.metrics!r})"
+
+
+def _config_candidates(path: str) -> list[Path]:
+    out = [Path(path)]
+    env = os.environ.get("RTMANIP_CONFIG_DIR")
+    if env:
+        out.append(Path(env) / path)
+    return out
+
+
+def load(path, set=None, integrator: str | None = None) -> Scenario:
+    """Loads a scenario file with `--set`-style overrides, e.g. set={"model.mass": 2.0}.
+    A relative path not found is looked up in $RTMANIP_CONFIG_DIR, as the CLI does."""
+    for p in _config_candidates(str(path)):
+        if p.is_file():
+            return Scenario(p.read_text(), str(p), _overrides(set), integrator)
+    if Path(path).is_dir():
+        raise _core.ScenarioError(f"{path}: (file): is a directory, not a scenario file")
+    raise _core.ScenarioError(f"{path}: (file): no such scenario file")
+
+
+def loads(text: str, set=None, name: str = "<string>", integrator: str | None = None) -> Scenario:
+    """A scenario from YAML text; `name` is its file in messages."""
+    return Scenario(text, name, _overrides(set), integrator)
+
+
+def model(type: str, **params) -> "_core.Model":
+    """A model built by its model entry from the keys of a scenario's model: block, e.g.
+    rtmanip.model("pendulum", mass=1.0, length=0.5)."""
+    doc = {"name": "model", "sample_time_s": 0.001, "duration_s": 1.0, "model": {"type": type, **params}}
+    return _core.model(json.dumps(doc), f"model({type})", [])
+
+
+def simulate(model, controller, reference, h: float, n: int, x0=None, integrator: str = "rk4",
+             substeps: int = 1) -> dict:
+    """The C++ closed loop (core/simulate.hpp) of a model and a controller measuring the joint
+    state: n samples of period h with the command held between them, plus the final one.
+    `reference` is [q_d, q_d'] (constant) or one row per sample (n + 1 rows). Returns
+    {"t", "x", "u", "r", "faults"} as float64 arrays."""
+    ref = np.asarray(reference, dtype=np.float64)
+    if ref.ndim == 1:
+        ref = ref.reshape(1, -1)
+    t, x, u, r, f = _core.simulate(model, controller, np.ascontiguousarray(ref), float(h), int(n),
+                                   None if x0 is None else np.asarray(x0, dtype=np.float64),
+                                   integrator, int(substeps))
+    return {"t": t[:, 0], "x": x, "u": u, "r": r, "faults": f[:, 0].astype(np.uint32)}

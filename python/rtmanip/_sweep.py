@@ -1,0 +1,227 @@
+"""Parameter sweeps: the samples of `rtmanip sweep` (grid, random) and one engine that runs
+them on a C++ thread pool (the default), a local process pool, or a Dask cluster."""
+from __future__ import annotations
+
+import itertools
+import os
+import sys
+import time
+from collections.abc import Mapping
+from typing import NamedTuple
+
+from . import _core
+from ._scenario import Scenario, value_text
+
+
+class Distribution(NamedTuple):
+    kind: str  # normal | uniform | relative
+    a: float
+    b: float = 0.0
+
+
+def normal(mu: float, sigma: float) -> Distribution:
+    """A normal draw (`--random key=normal(mu,sigma)`)."""
+    if not sigma >= 0:
+        raise ValueError("normal(mu, sigma): sigma must be >= 0")
+    return Distribution("normal", float(mu), float(sigma))
+
+
+def uniform(lo: float, hi: float) -> Distribution:
+    """A uniform draw on [lo, hi) (`--random key=uniform(lo,hi)`)."""
+    if not lo < hi:
+        raise ValueError("uniform(lo, hi) needs lo < hi")
+    return Distribution("uniform", float(lo), float(hi))
+
+
+def relative(delta: float) -> Distribution:
+    """The scenario's value times 1 + u, u uniform on [-delta, delta) (`relative(delta)`)."""
+    if not 0 <= delta < 1:
+        raise ValueError("relative(delta) needs 0 <= delta < 1")
+    return Distribution("relative", float(delta))
+
+
+def _pandas():
+    import pandas as pd
+    return pd
+
+
+def grid(axes: Mapping) -> "pandas.DataFrame":
+    """The Cartesian product of the axes (the last varies fastest), as `--grid key=lo:hi:n`:
+    each value is (lo, hi, n) or a list of values."""
+    keys, values = [], []
+    for key, spec in axes.items():
+        keys.append(key)
+        if isinstance(spec, tuple) and len(spec) == 3:
+            lo, hi, n = spec
+            kind, k, a, b, n = _core.parse_axis("grid", f"{key}={value_text(float(lo))}:{value_text(float(hi))}:{int(n)}")
+            values.append([v[0] for v in _core.make_samples([(kind, k, a, b, n)], [0.0], 0, 0)])
+        else:
+            values.append([float(v) for v in spec])
+    rows = list(itertools.product(*values))
+    return _pandas().DataFrame(rows, columns=keys)
+
+
+def random(dists: Mapping, n: int, seed: int = 1, scenario: Scenario | None = None) -> "pandas.DataFrame":
+    """n random samples, as `--random ... --samples n --seed seed` draws them (the same
+    values for the same seed). A relative() axis reads its nominal value from `scenario`."""
+    axes, nominal = [], []
+    for key, d in dists.items():
+        if not isinstance(d, Distribution):
+            raise TypeError(f"{key}: give rtmanip.normal(), uniform() or relative()")
+        nom = 0.0
+        if d.kind == "relative":
+            if scenario is None:
+                raise ValueError(f"{key}: relative() needs scenario= for its nominal value")
+            v = _core.number_at(scenario.text, scenario.file, scenario.overrides, key)
+            if v is None:
+                raise _core.ScenarioError(f"{scenario.file}: {key}: relative(delta) needs a number at {key}")
+            nom = v
+        axes.append((d.kind, key, d.a, d.b, 0))
+        nominal.append(nom)
+    rows = _core.make_samples(axes, nominal, int(n), int(seed))
+    return _pandas().DataFrame(rows, columns=list(dists.keys()))
+
+
+def _sample_dicts(samples) -> tuple[list[str], list[dict]]:
+    pd = _pandas()
+    if isinstance(samples, pd.DataFrame):
+        keys = [str(c) for c in samples.columns]
+        dicts = [dict(zip(keys, row)) for row in samples.itertuples(index=False, name=None)]
+    else:
+        dicts = [dict(s) for s in samples]
+        keys = list(dict.fromkeys(k for s in dicts for k in s))
+    return keys, dicts
+
+
+def _texts(sample: dict) -> list[tuple[str, str]]:
+    return [(k, value_text(v)) for k, v in sample.items()]
+
+
+def run_payload(payload, sample):
+    """One sample on a worker: the scenario as text, the sample's overrides; returns
+    ([(metric, value)], error). Every failure is the error text, never an exception."""
+    text, file, overrides, integrator = payload
+    try:
+        return _core.run_sample(text, file, overrides, sample, integrator)
+    except Exception as e:  # noqa: BLE001 - a failed sample is a row, not a lost sweep
+        return [], f"{type(e).__name__}: {e}"
+
+
+class _Bar:
+    def __init__(self, total: int, enabled: bool):
+        self.total, self.start, self.enabled = total, time.monotonic(), enabled and sys.stderr.isatty()
+
+    def __call__(self, done: int, failed: int):
+        if not self.enabled:
+            return
+        el = time.monotonic() - self.start
+        eta = el * (self.total - done) / done if done else 0.0
+        fill = int(30 * done / max(1, self.total))
+        sys.stderr.write(f"\r  [{'#' * fill}{'.' * (30 - fill)}] {done} / {self.total} samples, "
+                         f"{failed} failed, ETA {eta:.0f} s ")
+        if done == self.total:
+            sys.stderr.write("\r\033[K")
+        sys.stderr.flush()
+
+
+def sweep(scenario: Scenario, samples, client=None, progress: bool = True, jobs: int | None = None,
+          pool: str = "threads", integrator: str | None = None) -> "pandas.DataFrame":
+    """Runs the scenario once per sample (a list of override dicts, or a DataFrame whose
+    columns are keys) and returns one row per sample: sample, the overrides, every metric
+    (nested ones flattened as `final_error.0`), error (None when the run succeeded).
+
+    - client=None: locally, on `jobs` workers (default: every core), C++ threads
+      (pool="threads") or worker processes (pool="processes");
+    - client=a dask.distributed.Client: on that cluster; the scenario ships as text plus
+      overrides, workers import rtmanip, results come back in sample order.
+
+    The same sample gives bit-identical metrics whichever way it runs, and the same as
+    `rtmanip run --set ... --json`."""
+    keys, dicts = _sample_dicts(samples)
+    integ = integrator if integrator is not None else scenario.integrator
+    texts = [_texts(s) for s in dicts]
+    payload = (scenario.text, scenario.file, scenario.overrides, integ)
+    _check_keys(scenario, keys, dicts, integ)
+    bar = _Bar(len(dicts), progress)
+    jobs = jobs or os.cpu_count() or 1
+    if client is not None:
+        rows = _dask(client, payload, texts, bar)
+    elif pool == "threads":
+        rows = _core.sweep(scenario.text, scenario.file, scenario.overrides, texts, integ, int(jobs),
+                           bar if bar.enabled else None)
+    elif pool == "processes":
+        rows = _processes(payload, texts, int(jobs), bar)
+    else:
+        raise ValueError("pool: threads or processes")
+    return frame(keys, dicts, rows)
+
+
+def _check_keys(scenario: Scenario, keys, dicts, integrator):
+    """A key the scenario does not read is bad input (ScenarioError) before any run."""
+    if not dicts:
+        return
+    first = {}
+    for d in dicts:
+        for k, v in d.items():
+            first.setdefault(k, v)
+    try:
+        _core.check(scenario.text, scenario.file, scenario.overrides + _texts(first), integrator)
+    except _core.ScenarioError as e:
+        if e.key in keys and "unknown key" in str(e):
+            raise
+
+
+def _processes(payload, texts, jobs, bar):
+    from concurrent.futures import ProcessPoolExecutor
+    import multiprocessing as mp
+    ctx = mp.get_context("spawn")  # no fork of a process that may hold C++ threads
+    rows = [None] * len(texts)
+    with ProcessPoolExecutor(max_workers=jobs, mp_context=ctx) as ex:
+        futs = {ex.submit(run_payload, payload, t): i for i, t in enumerate(texts)}
+        from concurrent.futures import as_completed
+        failed = 0
+        for done, f in enumerate(as_completed(futs), 1):
+            rows[futs[f]] = f.result()
+            failed += 1 if rows[futs[f]][1] else 0
+            bar(done, failed)
+    return rows
+
+
+def _dask(client, payload, texts, bar):
+    from distributed import as_completed
+    remote = client.scatter(payload, broadcast=True)
+    futures = [client.submit(run_payload, remote, t, pure=False) for t in texts]
+    if bar.enabled:
+        failed = 0
+        for done, _ in enumerate(as_completed(futures), 1):
+            bar(done, failed)
+    else:
+        from distributed import wait
+        wait(futures)
+    rows = [None] * len(futures)
+    ok = [i for i, f in enumerate(futures) if f.status == "finished"]
+    for i, r in zip(ok, client.gather([futures[i] for i in ok])):
+        rows[i] = r
+    for i, f in enumerate(futures):
+        if rows[i] is None:  # the task itself failed (e.g. a worker died)
+            rows[i] = ([], f"{type(f.exception()).__name__}: {f.exception()}")
+    return rows
+
+
+def frame(keys, dicts, rows):
+    """The sweep's DataFrame: sample, the keys, the metrics in the order first met, error."""
+    pd = _pandas()
+    metric_cols: dict[str, None] = {}
+    for metrics, _ in rows:
+        for k, _v in metrics:
+            metric_cols.setdefault(k, None)
+    data = {"sample": list(range(len(dicts)))}
+    for k in keys:
+        data[k] = [d.get(k) for d in dicts]
+    for c in metric_cols:
+        data[c] = [None] * len(rows)
+    for i, (metrics, _) in enumerate(rows):
+        for k, v in metrics:
+            data[k][i] = v
+    data["error"] = [err or None for _, err in rows]
+    return pd.DataFrame(data)

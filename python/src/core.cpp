@@ -1,0 +1,615 @@
+// rtmanip._core: the Python module. It binds the command line's registries and runner
+// (apps/runner): a scenario is prepared and run exactly as `rtmanip run` does
+// (runner/command.hpp), swept as `rtmanip sweep` does (runner/sweep.hpp); a model is built
+// by its model entry; the PID controller is the header-only JointPid. The GIL is released
+// while C++ runs. Pure-Python API: python/rtmanip/__init__.py.
+#include <nanobind/eigen/dense.h>
+#include <nanobind/nanobind.h>
+#include <nanobind/ndarray.h>
+#include <nanobind/stl/function.h>
+#include <nanobind/stl/optional.h>
+#include <nanobind/stl/pair.h>
+#include <nanobind/stl/shared_ptr.h>
+#include <nanobind/stl/string.h>
+#include <nanobind/stl/tuple.h>
+#include <nanobind/stl/vector.h>
+
+#include <memory>
+#include <optional>
+#include <stdexcept>
+#include <string>
+#include <tuple>
+#include <utility>
+#include <variant>
+#include <vector>
+
+#include "rtmanip/control/pid.hpp"
+#include "rtmanip/reference/scenario.hpp"
+#include "rtmanip/reference/solver_error.hpp"
+#include "runner/advance.hpp"
+#include "runner/command.hpp"
+#include "runner/run.hpp"
+#include "runner/sweep.hpp"
+
+namespace nb = nanobind;
+using namespace nb::literals;
+using namespace rtmanip;
+
+namespace {
+
+using Overrides = std::vector<std::pair<std::string, std::string>>;
+using Vec = Eigen::VectorXd;
+using VecRef = Eigen::Ref<const Eigen::VectorXd>;
+
+PyObject* scenario_error_type = nullptr;
+PyObject* solver_error_type = nullptr;
+
+std::vector<io::Override> to_overrides(const Overrides& o) {
+  std::vector<io::Override> out;
+  for (const auto& [k, v] : o) out.push_back(io::parse_override(k + "=" + v));
+  return out;
+}
+
+io::Scenario load(const std::string& text, const std::string& file, const Overrides& o) {
+  return io::load_scenario_text(text, file, to_overrides(o));
+}
+
+cli::Options options(const std::string& integrator) {
+  cli::Options opt;
+  if (!integrator.empty()) {
+    const auto& names = io::integrator_names();
+    if (std::find(names.begin(), names.end(), integrator) == names.end())
+      throw io::ScenarioError("integrator=", 0, "", "must be one of euler, heun, rk4, semi_implicit_euler, cvode; got '" + integrator + "'");
+  }
+  opt.integrator = integrator;
+  return opt;
+}
+
+/// A JSON scalar as a Python object.
+nb::object scalar(const nlohmann::json& v) {
+  if (v.is_boolean()) return nb::bool_(v.get<bool>());
+  if (v.is_number_integer()) return nb::int_(v.get<long long>());
+  if (v.is_number_unsigned()) return nb::int_(static_cast<long long>(v.get<unsigned long long>()));
+  if (v.is_number()) return nb::float_(v.get<double>());
+  if (v.is_string()) return nb::str(v.get<std::string>().c_str());
+  return nb::none();
+}
+
+nb::list flat_row(const std::vector<std::pair<std::string, nlohmann::json>>& m) {
+  nb::list row;
+  for (const auto& [k, v] : m) row.append(nb::make_tuple(k, scalar(v)));
+  return row;
+}
+
+/// A row-major table as a (rows, cols) float64 array that owns its data.
+nb::ndarray<nb::numpy, double, nb::ndim<2>> table_array(std::vector<double>&& values, std::size_t rows, std::size_t cols) {
+  auto* data = new std::vector<double>(std::move(values));
+  nb::capsule owner(data, [](void* p) noexcept { delete static_cast<std::vector<double>*>(p); });
+  return nb::ndarray<nb::numpy, double, nb::ndim<2>>(data->data(), {rows, cols}, owner);
+}
+
+// ----------------------------------------------------------------------------------------
+// Models, as their model entries build them.
+
+struct Model {
+  std::shared_ptr<const cli::PreparedModel> m;
+
+  template <class F>
+  decltype(auto) visit(F&& f) const {
+    return std::visit(
+        [&](const auto& p) -> decltype(auto) {
+          using P = std::decay_t<decltype(p)>;
+          if constexpr (std::is_same_v<P, std::monostate>) {
+            throw std::logic_error("the model entry built no plant");
+            return f(Pendulum<double>({1.0, 1.0, 0.0, 9.81}));  // never reached; fixes the type
+          } else {
+            return f(p);
+          }
+        },
+        m->plant);
+  }
+};
+
+template <int N>
+Vector<double, N> fixed(const VecRef& v, const char* what) {
+  if (v.size() != N)
+    throw nb::value_error((std::string(what) + ": expected " + std::to_string(N) + " values, got " +
+                           std::to_string(v.size())).c_str());
+  return Vector<double, N>(v);
+}
+
+[[noreturn]] void lacks(const Model& m, const char* what) {
+  throw nb::type_error(("model " + m.m->type + " has no " + what).c_str());
+}
+
+Model make_model(const std::string& text, const std::string& file, const Overrides& o) {
+  const io::Scenario sc = load(text, file, o);
+  const cli::ModelEntry* e = cli::find_model(sc.model_type);
+  if (e == nullptr) sc.model.fail("type", "unknown model type '" + sc.model_type + "'");
+  return Model{std::make_shared<const cli::PreparedModel>(e->prepare(sc, cli::Options{}))};
+}
+
+// ----------------------------------------------------------------------------------------
+// The PID controller (include/rtmanip/control/pid.hpp) for 1 to 6 joints.
+
+template <int N>
+using Pid = JointPid<double, N>;
+
+class PyPid {
+ public:
+  using Any = std::variant<Pid<1>, Pid<2>, Pid<3>, Pid<4>, Pid<5>, Pid<6>>;
+
+  PyPid(const std::vector<double>& kp, const std::vector<double>& ki, const std::vector<double>& kd,
+        double h, const std::vector<double>& u_max, const std::vector<double>& feedforward,
+        const std::string& anti_windup, const std::vector<double>& tracking_time)
+      : pid_(make(kp, ki, kd, h, u_max, feedforward, anti_windup, tracking_time)) {}
+
+  [[nodiscard]] int joints() const { return std::visit([](const auto& c) { return static_cast<int>(c.last_command().size()); }, pid_); }
+
+  Vec step(const VecRef& y, const VecRef& r) {
+    return std::visit(
+        [&](auto& c) -> Vec {
+          using C = std::decay_t<decltype(c)>;
+          constexpr int M = C::Measurement::RowsAtCompileTime;
+          return c.step(fixed<M>(y, "y"), fixed<M>(r, "r"));
+        },
+        pid_);
+  }
+  Vec step_dt(const VecRef& y, const VecRef& r, double dt) {
+    return std::visit(
+        [&](auto& c) -> Vec {
+          using C = std::decay_t<decltype(c)>;
+          constexpr int M = C::Measurement::RowsAtCompileTime;
+          return c.step(fixed<M>(y, "y"), fixed<M>(r, "r"), dt);
+        },
+        pid_);
+  }
+  void reset() {
+    std::visit([](auto& c) { c.reset(); }, pid_);
+  }
+  [[nodiscard]] FaultStatus faults() const {
+    return std::visit([](const auto& c) { return c.faults(); }, pid_);
+  }
+  [[nodiscard]] Vec integral() const {
+    return std::visit([](const auto& c) -> Vec { return c.integral(); }, pid_);
+  }
+  [[nodiscard]] double sample_time() const {
+    return std::visit([](const auto& c) { return c.sample_time(); }, pid_);
+  }
+  Any& any() { return pid_; }
+
+ private:
+  template <int N>
+  static Vector<double, N> per_joint(const std::vector<double>& v, const char* key, double fallback) {
+    Vector<double, N> out = Vector<double, N>::Constant(fallback);
+    if (v.size() == 1) out.setConstant(v[0]);
+    else if (v.size() == static_cast<std::size_t>(N))
+      for (int i = 0; i < N; ++i) out(i) = v[static_cast<std::size_t>(i)];
+    else if (!v.empty())
+      throw nb::value_error((std::string(key) + ": expected 1 or " + std::to_string(N) + " values").c_str());
+    return out;
+  }
+  template <int N>
+  static Any build(const std::vector<double>& kp, const std::vector<double>& ki, const std::vector<double>& kd,
+                   double h, const std::vector<double>& u_max, const std::vector<double>& ff,
+                   PidAntiWindup aw, const std::vector<double>& tt) {
+    PidGains<double, N> g;
+    g.kp = per_joint<N>(kp, "kp", 0.0);
+    g.ki = per_joint<N>(ki, "ki", 0.0);
+    g.kd = per_joint<N>(kd, "kd", 0.0);
+    g.u_max = per_joint<N>(u_max, "u_max", 0.0);
+    g.feedforward = per_joint<N>(ff, "feedforward", 0.0);
+    g.tracking_time = per_joint<N>(tt, "tracking_time", 1.0);
+    g.anti_windup = aw;
+    if (const Validation v = g.validate(); !v.ok) throw nb::value_error((std::string(v.key) + ": " + v.message).c_str());
+    if (!valid_sample_time(h)) throw nb::value_error("h: the sample time must be finite and > 0");
+    return Any(std::in_place_type<Pid<N>>, g, h);
+  }
+  static Any make(const std::vector<double>& kp, const std::vector<double>& ki, const std::vector<double>& kd,
+                  double h, const std::vector<double>& u_max, const std::vector<double>& ff,
+                  const std::string& anti_windup, const std::vector<double>& tt) {
+    std::size_t n = 1;
+    for (const auto* v : {&kp, &ki, &kd, &u_max, &ff, &tt})
+      if (v->size() > 1) {
+        if (n > 1 && v->size() != n) throw nb::value_error("per-joint gains of different lengths");
+        n = v->size();
+      }
+    const PidAntiWindup aw = anti_windup == "none"          ? PidAntiWindup::none
+                             : anti_windup == "conditional" ? PidAntiWindup::conditional
+                             : anti_windup == "back_calculation"
+                                 ? PidAntiWindup::back_calculation
+                                 : throw nb::value_error("anti_windup: none, conditional or back_calculation");
+    switch (n) {
+      case 1: return build<1>(kp, ki, kd, h, u_max, ff, aw, tt);
+      case 2: return build<2>(kp, ki, kd, h, u_max, ff, aw, tt);
+      case 3: return build<3>(kp, ki, kd, h, u_max, ff, aw, tt);
+      case 4: return build<4>(kp, ki, kd, h, u_max, ff, aw, tt);
+      case 5: return build<5>(kp, ki, kd, h, u_max, ff, aw, tt);
+      case 6: return build<6>(kp, ki, kd, h, u_max, ff, aw, tt);
+      default: throw nb::value_error("PID: 1 to 6 joints");
+    }
+  }
+  Any pid_;
+};
+
+nb::list fault_names(Fault f) {
+  static const std::pair<Fault, const char*> names[] = {
+      {Fault::bad_sample_time, "bad_sample_time"},     {Fault::non_finite_input, "non_finite_input"},
+      {Fault::saturated, "saturated"},                 {Fault::solver, "solver"},
+      {Fault::stale_measurement, "stale_measurement"}, {Fault::sample_time_jitter, "sample_time_jitter"},
+      {Fault::invalid_parameters, "invalid_parameters"}};
+  nb::list out;
+  for (const auto& [bit, name] : names)
+    if (has(f, bit)) out.append(name);
+  return out;
+}
+
+// ----------------------------------------------------------------------------------------
+// simulate(model, controller, reference, h, n): the C++ closed loop (core/simulate.hpp)
+// of a model entry's plant and a PID measuring the joint state [q, q'].
+
+struct SimOut {
+  std::vector<double> t, x, u, r;
+  std::vector<double> faults;
+  long rows = 0;
+  int nx = 0, nu = 0, nr = 0;
+};
+
+SimOut simulate_pid(const Model& model, PyPid& pid, const Eigen::MatrixXd& reference, double h, long n,
+                    const std::optional<Vec>& x0_in, const std::string& integrator, int substeps) {
+  if (n < 0) throw nb::value_error("n must be >= 0");
+  cli::LoopSettings ls;
+  ls.integrator = integrator;
+  ls.substeps = substeps;
+  ls.sample_time = h;
+  ls.samples = n;
+  const auto& names = io::integrator_names();
+  if (std::find(names.begin(), names.end(), integrator) == names.end())
+    throw nb::value_error(("integrator: unknown '" + integrator + "'").c_str());
+  if (!valid_sample_time(h)) throw nb::value_error("h: must be finite and > 0");
+  if (substeps < 1) throw nb::value_error("substeps: must be >= 1");
+  SimOut out;
+  model.visit([&](const auto& plant) {
+    using P = std::decay_t<decltype(plant)>;
+    if constexpr (!JointStatePlant<P>) {
+      lacks(model, "joint state for a PID");
+    } else {
+      constexpr int NJ = P::kInputs;
+      std::visit(
+          [&](auto& ctl) {
+            using C = std::decay_t<decltype(ctl)>;
+            constexpr int M = C::Measurement::RowsAtCompileTime;
+            if constexpr (M != 2 * NJ) {
+              throw nb::value_error(("the PID has " + std::to_string(M / 2) + " joints, model " + model.m->type +
+                                     " " + std::to_string(NJ))
+                                        .c_str());
+            } else {
+              using Ref = typename C::Reference;
+              if (reference.cols() != M || (reference.rows() != 1 && reference.rows() != n + 1))
+                throw nb::value_error(("reference: expected shape (" + std::to_string(M) + ",) or (n + 1, " +
+                                       std::to_string(M) + ") for [q_d, q_d']")
+                                          .c_str());
+              typename P::State x0 = model.m->x0;
+              if (x0_in) {
+                if (x0_in->size() != P::kStates)
+                  throw nb::value_error(("x0: expected " + std::to_string(P::kStates) + " values").c_str());
+                x0 = *x0_in;
+              }
+              if (integrator == "semi_implicit_euler" && !MechanicalPlant<P>)
+                throw nb::value_error("semi_implicit_euler needs a mechanical plant (state [q, q_dot])");
+              out.nx = P::kStates;
+              out.nu = NJ;
+              out.nr = M;
+              const auto rows = static_cast<std::size_t>(n + 1);
+              out.t.resize(rows);
+              out.x.resize(rows * P::kStates);
+              out.u.resize(rows * NJ);
+              out.r.resize(rows * M);
+              out.faults.resize(rows);
+              const Eigen::MatrixXd ref = reference;
+              const bool constant = ref.rows() == 1;
+              auto ref_fn = [&ref, constant, h](double t) -> Ref {
+                const long k = constant ? 0 : std::lround(t / h);
+                return ref.row(k).transpose();
+              };
+              using Proj = ProjectedPlant<P, JointState>;
+              const Proj pp(plant, JointState{});
+              const cli::AnyAdvancer<P> advancer(ls);
+              nb::gil_scoped_release release;
+              auto sink = [&](const Sample<Proj, Ref>& s) {
+                const auto k = static_cast<std::size_t>(s.k);
+                if (k >= rows) return;
+                out.t[k] = s.t;
+                for (int i = 0; i < P::kStates; ++i) out.x[k * P::kStates + static_cast<std::size_t>(i)] = s.x(i);
+                for (int i = 0; i < NJ; ++i) out.u[k * NJ + static_cast<std::size_t>(i)] = s.u(i);
+                for (int i = 0; i < M; ++i) out.r[k * M + static_cast<std::size_t>(i)] = s.r(i);
+                out.faults[k] = static_cast<double>(static_cast<unsigned>(s.fault));
+              };
+              (void)simulate(pp, ctl, ref_fn, advancer, h, x0, n, sink);
+              out.rows = n + 1;
+            }
+          },
+          pid.any());
+    }
+    return 0;
+  });
+  return out;
+}
+
+}  // namespace
+
+NB_MODULE(_core, m) {
+  m.doc() = "rtmanip's C++ core: scenarios run as `rtmanip run` runs them, sweeps, models, controllers";
+  nb::set_leak_warnings(false);
+
+  scenario_error_type = PyErr_NewExceptionWithDoc(
+      "rtmanip._core.ScenarioError",
+      "A bad scenario or override: the message holds file:line: key as on the command line; "
+      "attributes file, line (0 if unknown) and key.",
+      PyExc_ValueError, nullptr);
+  solver_error_type = PyErr_NewExceptionWithDoc(
+      "rtmanip._core.SolverError", "A numerical solver failed (CVODE, NLopt): attributes solver and where.",
+      PyExc_RuntimeError, nullptr);
+  m.attr("ScenarioError") = nb::handle(scenario_error_type);
+  m.attr("SolverError") = nb::handle(solver_error_type);
+  nb::register_exception_translator([](const std::exception_ptr& p, void*) {
+    try {
+      std::rethrow_exception(p);
+    } catch (const io::ScenarioError& e) {
+      nb::object inst = nb::handle(scenario_error_type)(e.what());
+      inst.attr("file") = e.file();
+      inst.attr("line") = e.line();
+      inst.attr("key") = e.key();
+      PyErr_SetObject(scenario_error_type, inst.ptr());
+    } catch (const reference::SolverError& e) {
+      nb::object inst = nb::handle(solver_error_type)(e.what());
+      inst.attr("solver") = e.solver();
+      inst.attr("where") = e.where();
+      PyErr_SetObject(solver_error_type, inst.ptr());
+    }
+  });
+
+  m.def(
+      "check",
+      [](const std::string& text, const std::string& file, const Overrides& o, const std::string& integrator) {
+        std::tuple<std::string, std::string, std::string, std::string, double, double, std::string> info;
+        {
+          nb::gil_scoped_release release;
+          const cli::PreparedCommand p = cli::prepare_command("run", load(text, file, o), options(integrator));
+          const io::Scenario& sc = p.scenario;
+          info = {sc.name, sc.description, sc.model_type, sc.controller_type.empty() ? "none" : sc.controller_type,
+                  sc.sample_time_s, sc.duration_s, integrator.empty() ? sc.integrator : integrator};
+        }
+        return info;
+      },
+      "text"_a, "file"_a, "overrides"_a, "integrator"_a = "",
+      "Prepares the scenario as `rtmanip run --check` does: (name, description, model, controller, "
+      "sample_time_s, duration_s, integrator). Raises ScenarioError.");
+
+  m.def(
+      "run",
+      [](const std::string& text, const std::string& file, const Overrides& o, const std::string& integrator,
+         bool keep_outputs, const std::string& command) {
+        cli::MemoryRun r;
+        {
+          nb::gil_scoped_release release;
+          const cli::PreparedCommand p = cli::prepare_command(command, load(text, file, o), options(integrator));
+          r = cli::run_in_memory(p, keep_outputs);
+        }
+        nb::list outputs;
+        for (auto& t : r.outputs) {
+          const std::size_t rows = static_cast<std::size_t>(t.rows), cols = t.columns.size();
+          outputs.append(nb::make_tuple(t.file_name, t.columns, table_array(std::move(t.values), rows, cols), t.text));
+        }
+        return nb::make_tuple(r.report.dump(), outputs);
+      },
+      "text"_a, "file"_a, "overrides"_a, "integrator"_a = "", "keep_outputs"_a = true, "command"_a = "run",
+      "Runs the scenario as `rtmanip <command>` does, in memory: (the --json report as text, "
+      "[(file_name, columns, values (rows, columns), text)]). Raises ScenarioError, SolverError.");
+
+  m.def(
+      "run_sample",
+      [](const std::string& text, const std::string& file, const Overrides& o, const Overrides& sample,
+         const std::string& integrator) {
+        cli::SampleOutcome out;
+        {
+          nb::gil_scoped_release release;
+          const io::Scenario sc = load(text, file, o);
+          out = cli::run_sample(sc, to_overrides(sample), options(integrator));
+        }
+        return nb::make_tuple(flat_row(out.metrics), out.error);
+      },
+      "text"_a, "file"_a, "overrides"_a, "sample"_a, "integrator"_a = "",
+      "One sweep sample as `rtmanip sweep` runs it: ([(metric, value)], error). A failure is the error text.");
+
+  m.def(
+      "sweep",
+      [](const std::string& text, const std::string& file, const Overrides& o, const std::vector<Overrides>& samples,
+         const std::string& integrator, int jobs, std::function<void(long, long)> progress) {
+        std::vector<cli::SampleOutcome> outcomes;
+        {
+          nb::gil_scoped_release release;
+          const io::Scenario sc = load(text, file, o);
+          std::vector<cli::SweepSample> plan;
+          for (const auto& s : samples) plan.push_back({to_overrides(s), {}});
+          const auto report = [&progress](long done, long failed) {
+            if (!progress) return;
+            nb::gil_scoped_acquire acquire;
+            progress(done, failed);
+          };
+          outcomes = cli::run_sweep(sc, plan, options(integrator), std::max(1, jobs), report);
+        }
+        nb::list rows;
+        for (const auto& out : outcomes) rows.append(nb::make_tuple(flat_row(out.metrics), out.error));
+        return rows;
+      },
+      "text"_a, "file"_a, "overrides"_a, "samples"_a, "integrator"_a = "", "jobs"_a = 1,
+      "progress"_a = nb::none(),
+      "Runs every sample on a C++ thread pool of `jobs` threads: [([(metric, value)], error)] in sample order.");
+
+  m.def(
+      "make_samples",
+      [](const std::vector<std::tuple<std::string, std::string, double, double, long>>& axes,
+         const std::vector<double>& nominal, long samples, unsigned long long seed) {
+        std::vector<cli::SweepAxis> ax;
+        for (const auto& [kind, key, a, b, n] : axes) {
+          cli::SweepAxis x;
+          x.key = key;
+          x.kind = kind == "grid"      ? cli::SweepAxis::Kind::grid
+                   : kind == "normal"  ? cli::SweepAxis::Kind::normal
+                   : kind == "uniform" ? cli::SweepAxis::Kind::uniform
+                   : kind == "relative" ? cli::SweepAxis::Kind::relative
+                                        : throw nb::value_error(("unknown axis kind " + kind).c_str());
+          x.a = a;
+          x.b = b;
+          x.n = n;
+          ax.push_back(x);
+        }
+        if (nominal.size() != ax.size()) throw nb::value_error("one nominal value per axis");
+        std::vector<std::vector<double>> values;
+        for (const auto& s : cli::make_samples(ax, nominal, samples, seed)) values.push_back(s.values);
+        return values;
+      },
+      "axes"_a, "nominal"_a, "samples"_a, "seed"_a,
+      "The sample values of `rtmanip sweep` for axes (kind, key, a, b, n): one list per sample.");
+
+  m.def("parse_axis", [](const std::string& option, const std::string& text) {
+    const cli::SweepAxis a = option == "grid" ? cli::parse_grid(text) : cli::parse_random(text);
+    const char* kind = a.kind == cli::SweepAxis::Kind::grid     ? "grid"
+                       : a.kind == cli::SweepAxis::Kind::normal ? "normal"
+                       : a.kind == cli::SweepAxis::Kind::uniform ? "uniform"
+                                                                 : "relative";
+    return std::make_tuple(std::string(kind), a.key, a.a, a.b, a.n);
+  }, "option"_a, "text"_a, "An axis as `rtmanip sweep --grid/--random` reads it: (kind, key, a, b, n).");
+
+  m.def(
+      "number_at",
+      [](const std::string& text, const std::string& file, const Overrides& o, const std::string& key) {
+        return io::number_at(load(text, file, o), key);
+      },
+      "text"_a, "file"_a, "overrides"_a, "key"_a, "The number at a dotted key of the scenario, or None.");
+
+  m.def("format_number", &io::override_number, "v"_a, "A number as override text (17 significant digits).");
+
+  // ---- models ----
+  nb::class_<Model>(m, "Model", "A plant as its model entry builds it from a scenario's model: block.")
+      .def_prop_ro("type", [](const Model& s) { return s.m->type; })
+      .def_prop_ro("name", [](const Model& s) { return s.m->display; })
+      .def_prop_ro("x0", [](const Model& s) { return Vec(s.m->x0); })
+      .def_prop_ro("state_columns", [](const Model& s) { return s.m->state_columns; })
+      .def_prop_ro("input_columns", [](const Model& s) { return s.m->input_columns; })
+      .def_prop_ro("joint_names", [](const Model& s) { return s.m->joint_names; })
+      .def_prop_ro("n_states", [](const Model& s) { return s.visit([](const auto& p) { return std::decay_t<decltype(p)>::kStates; }); })
+      .def_prop_ro("n_inputs", [](const Model& s) { return s.visit([](const auto& p) { return std::decay_t<decltype(p)>::kInputs; }); })
+      .def_prop_ro("n_outputs", [](const Model& s) { return s.visit([](const auto& p) { return std::decay_t<decltype(p)>::kOutputs; }); })
+      .def("derivative",
+           [](const Model& s, double t, const VecRef& x, const VecRef& u) {
+             return s.visit([&](const auto& p) -> Vec {
+               using P = std::decay_t<decltype(p)>;
+               return p.derivative(t, fixed<P::kStates>(x, "x"), fixed<P::kInputs>(u, "u"));
+             });
+           },
+           "t"_a, "x"_a, "u"_a, "dx/dt = f(t, x, u)")
+      .def("output",
+           [](const Model& s, double t, const VecRef& x) {
+             return s.visit([&](const auto& p) -> Vec {
+               using P = std::decay_t<decltype(p)>;
+               return p.output(t, fixed<P::kStates>(x, "x"));
+             });
+           },
+           "t"_a, "x"_a, "y = h(t, x)")
+      .def("joint_state",
+           [](const Model& s, const VecRef& x) {
+             return s.visit([&](const auto& p) -> Vec {
+               using P = std::decay_t<decltype(p)>;
+               if constexpr (JointStatePlant<P>) return p.joint_state(fixed<P::kStates>(x, "x"));
+               else lacks(s, "joint_state");
+             });
+           },
+           "x"_a, "[q, q'] of the actuated joints")
+      .def("gravity",
+           [](const Model& s, const VecRef& q) {
+             return s.visit([&](const auto& p) -> Vec {
+               using P = std::decay_t<decltype(p)>;
+               if constexpr (GravityPlant<P>) return p.gravity(fixed<P::kInputs>(q, "q"));
+               else lacks(s, "gravity");
+             });
+           },
+           "q"_a, "g(q): the input that holds the joints still at q")
+      .def("mass_matrix",
+           [](const Model& s, const VecRef& q) {
+             return s.visit([&](const auto& p) -> Eigen::MatrixXd {
+               using P = std::decay_t<decltype(p)>;
+               if constexpr (InverseDynamicsPlant<P>) return p.mass_matrix(fixed<P::kInputs>(q, "q"));
+               else lacks(s, "mass_matrix");
+             });
+           },
+           "q"_a, "M(q)")
+      .def("bias",
+           [](const Model& s, const VecRef& q, const VecRef& qd) {
+             return s.visit([&](const auto& p) -> Vec {
+               using P = std::decay_t<decltype(p)>;
+               if constexpr (InverseDynamicsPlant<P>)
+                 return p.bias(fixed<P::kInputs>(q, "q"), fixed<P::kInputs>(qd, "qd"));
+               else lacks(s, "bias");
+             });
+           },
+           "q"_a, "qd"_a, "C(q, q') q' + g(q)")
+      .def("rnea",
+           [](const Model& s, const VecRef& q, const VecRef& qd, const VecRef& qdd) {
+             return s.visit([&](const auto& p) -> Vec {
+               using P = std::decay_t<decltype(p)>;
+               if constexpr (InverseDynamicsPlant<P>) {
+                 const auto qv = fixed<P::kInputs>(q, "q"), qdv = fixed<P::kInputs>(qd, "qd"),
+                            qddv = fixed<P::kInputs>(qdd, "qdd");
+                 if constexpr (requires { p.inverse_dynamics(qv, qdv, qddv); })
+                   return p.inverse_dynamics(qv, qdv, qddv);
+                 else
+                   return Vec(p.mass_matrix(qv) * qddv + p.bias(qv, qdv));
+               } else {
+                 lacks(s, "rnea (inverse dynamics)");
+               }
+             });
+           },
+           "q"_a, "qd"_a, "qdd"_a, "the joint inputs for the motion (q, q', q''): M(q) q'' + C(q, q') q' + g(q)");
+
+  m.def(
+      "model",
+      [](const std::string& text, const std::string& file, const Overrides& o) { return make_model(text, file, o); },
+      "text"_a, "file"_a, "overrides"_a, "The model of a scenario, built by its model entry.");
+
+  // ---- controllers ----
+  nb::class_<PyPid>(m, "PID",
+                    "Per-joint PID (include/rtmanip/control/pid.hpp): u = Kp e + I + Kd (q_d' - q') + u_ff, "
+                    "clipped to u_max, anti-windup; y = [q, q'], r = [q_d, q_d'].")
+      .def(nb::init<const std::vector<double>&, const std::vector<double>&, const std::vector<double>&, double,
+                    const std::vector<double>&, const std::vector<double>&, const std::string&,
+                    const std::vector<double>&>(),
+           "kp"_a, "ki"_a, "kd"_a, "h"_a, "u_max"_a, "feedforward"_a, "anti_windup"_a, "tracking_time"_a)
+      .def("step", &PyPid::step, "y"_a, "r"_a, "One sample: the command u.")
+      .def("step", &PyPid::step_dt, "y"_a, "r"_a, "dt"_a, "One sample after a measured dt.")
+      .def("reset", &PyPid::reset)
+      .def_prop_ro("joints", &PyPid::joints)
+      .def_prop_ro("h", &PyPid::sample_time)
+      .def_prop_ro("integral", &PyPid::integral)
+      .def_prop_ro("faults", [](const PyPid& c) { return fault_names(c.faults().last); },
+                   "the faults the last step raised (names)")
+      .def_prop_ro("latched_faults", [](const PyPid& c) { return fault_names(c.faults().latched); })
+      .def_prop_ro("fault_count", [](const PyPid& c) { return c.faults().count; });
+
+  m.def(
+      "simulate",
+      [](const Model& model, PyPid& pid, const Eigen::MatrixXd& reference, double h, long n,
+         std::optional<Vec> x0, const std::string& integrator, int substeps) {
+        SimOut s = simulate_pid(model, pid, reference, h, n, x0, integrator, substeps);
+        const auto rows = static_cast<std::size_t>(s.rows);
+        return nb::make_tuple(table_array(std::move(s.t), rows, 1),
+                              table_array(std::move(s.x), rows, static_cast<std::size_t>(s.nx)),
+                              table_array(std::move(s.u), rows, static_cast<std::size_t>(s.nu)),
+                              table_array(std::move(s.r), rows, static_cast<std::size_t>(s.nr)),
+                              table_array(std::move(s.faults), rows, 1));
+      },
+      "model"_a, "controller"_a, "reference"_a, "h"_a, "n"_a, "x0"_a = nb::none(), "integrator"_a = "rk4",
+      "substeps"_a = 1,
+      "The C++ closed loop of the model and the PID: (t, x, u, r, faults) over n + 1 samples.");
+}

@@ -1,0 +1,110 @@
+"""The controller objects step exactly like hand-computed PID samples; the models are their
+C++ model entries; simulate() is the runner's loop."""
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+import rtmanip
+from rtmanip.controllers import PD, PID
+
+# Dyadic numbers: every product and sum below is exact in binary, so the hand computation
+# and the C++ controller must agree to the last bit.
+KP, KI, KD, H = 2.0, 0.5, 0.25, 0.125
+
+
+def test_pid_steps_like_the_law_by_hand():
+    c = PID(KP, KI, KD, h=H)
+    integral = 0.0
+    for q, qd, r, rd in [(0.0, 0.0, 1.0, 0.0), (0.25, 0.5, 1.0, 0.0), (0.5, 1.0, 1.0, 0.5), (1.5, -0.5, 1.0, 0.0)]:
+        e = r - q
+        u = KP * e + integral + KD * (rd - qd)
+        integral += KI * H * e
+        got = c.step(np.array([q, qd]), np.array([r, rd]))
+        assert got.tolist() == [u]
+        assert c.integral.tolist() == [integral]
+        assert c.faults == []
+    c.reset()
+    assert c.integral.tolist() == [0.0]
+    assert c.step(np.array([0.0, 0.0]), np.array([1.0, 0.0])).tolist() == [KP * 1.0]
+
+
+def test_pid_saturates_with_conditional_anti_windup_per_joint():
+    c = PID([KP, 8.0], KI, 0.0, h=H, u_max=[0.0, 1.0])
+    # joint 1: v = 8 * 0.5 = 4 > 1: clipped, and the error pushes outward, so I holds.
+    u = c.step(np.array([0.0, 0.0, 0.0, 0.0]), np.array([0.5, 0.5, 0.0, 0.0]))
+    assert u.tolist() == [KP * 0.5, 1.0]
+    assert c.integral.tolist() == [KI * H * 0.5, 0.0]
+    assert c.faults == ["saturated"] and c.latched_faults == ["saturated"]
+    u = c.step(np.array([0.5, 0.5, 0.0, 0.0]), np.array([0.5, 0.5, 0.0, 0.0]))
+    assert u.tolist() == [KI * H * 0.5, 0.0]
+    assert c.faults == [] and c.latched_faults == ["saturated"]
+
+
+def test_pd_and_bad_input_hold_the_last_command():
+    c = PD(KP, KD, h=H)
+    u = c.step(np.array([0.5, 1.0]), np.array([1.0, 0.0]))
+    assert u.tolist() == [KP * 0.5 - KD * 1.0]
+    held = c.step(np.array([np.nan, 0.0]), np.array([1.0, 0.0]))
+    assert held.tolist() == u.tolist()
+    assert c.faults == ["non_finite_input"] and c.fault_count == 1
+    assert c.step(np.array([0.5, 1.0]), np.array([1.0, 0.0]), 0.0).tolist() == u.tolist()
+    assert "bad_sample_time" in c.faults
+    with pytest.raises(ValueError, match="expected 2 values"):
+        c.step(np.zeros(3), np.zeros(2))
+    with pytest.raises(ValueError, match="kp"):
+        PID(-1.0)
+
+
+def test_models_are_their_entries():
+    m = rtmanip.model("pendulum", mass=2.0, length=0.5, damping=0.25)
+    assert (m.type, m.n_states, m.n_inputs) == ("pendulum", 2, 1)
+    x, u = np.array([0.5, 1.5]), np.array([0.75])
+    ml2 = 2.0 * 0.5 * 0.5
+    want = (0.75 - 0.25 * 1.5 - 2.0 * 9.81 * 0.5 * math.sin(0.5)) / ml2
+    assert m.derivative(0.0, x, u).tolist() == [1.5, want]
+    assert m.gravity(np.array([0.5])).tolist() == [2.0 * 9.81 * 0.5 * math.sin(0.5)]
+    q, qd, qdd = np.array([0.5]), np.array([1.5]), np.array([-2.0])
+    assert m.rnea(q, qd, qdd)[0] == pytest.approx(ml2 * -2.0 + 0.25 * 1.5 + 2.0 * 9.81 * 0.5 * math.sin(0.5), rel=1e-15)
+    with pytest.raises(rtmanip.ScenarioError) as e:
+        rtmanip.model("pendulum", mass=-1.0, length=0.5)
+    assert e.value.key == "model.mass"
+
+
+def test_the_dh_arm_inverse_dynamics(pendulum_file):
+    from conftest import CONFIG
+    arm = rtmanip.load(CONFIG / "combos/dh_arm_pid_gravity.yaml").model()
+    q, qd, qdd = np.array([0.1, -0.4, 1.2]), np.array([0.3, 2.0, -1.0]), np.array([1.0, -0.5, 2.0])
+    tau = arm.rnea(q, qd, qdd)
+    np.testing.assert_allclose(tau, arm.mass_matrix(q) @ qdd + arm.bias(q, qd), rtol=1e-12, atol=1e-12)
+    np.testing.assert_array_equal(arm.rnea(q, np.zeros(3), np.zeros(3)), arm.gravity(q))
+    M = arm.mass_matrix(q)
+    np.testing.assert_allclose(M, M.T, rtol=1e-14, atol=1e-14)
+    assert np.all(np.linalg.eigvalsh(M) > 0)
+    with pytest.raises(TypeError, match="has no mass_matrix"):
+        rtmanip.load(CONFIG / "master_slave/sim1.yaml").model().mass_matrix(np.zeros(2))
+
+
+def test_simulate_is_the_runners_loop(pendulum_file):
+    text = """\
+name: sim
+sample_time_s: 0.01
+duration_s: 2.0
+integrator: rk4
+model: {type: pendulum, mass: 1.0, length: 0.5, damping: 0.05}
+reference: {type: constant, value: [0.8]}
+controller: {type: pid, kp: 40.0, ki: 5.0, kd: 3.0, u_max: 6.0}
+"""
+    res = rtmanip.loads(text).run()
+    m = rtmanip.model("pendulum", mass=1.0, length=0.5, damping=0.05)
+    c = PID(40.0, 5.0, 3.0, h=0.01, u_max=6.0)
+    out = rtmanip.simulate(m, c, [0.8, 0.0], h=0.01, n=200)
+    ts = res.timeseries
+    np.testing.assert_array_equal(out["t"], ts["t_s"])
+    np.testing.assert_array_equal(out["x"][:, 0], ts["theta_rad"])
+    np.testing.assert_array_equal(out["x"][:, 1], ts["omega_rad_per_s"])
+    np.testing.assert_array_equal(out["u"][:, 0], ts["torque_Nm"])
+    np.testing.assert_array_equal(out["faults"], ts["faults"])
+    assert out["faults"].max() == 4  # saturated at the start

@@ -1,0 +1,82 @@
+"""rtmanip.sweep: the same DataFrame serially, on C++ threads, on worker processes and on a
+Dask LocalCluster; the rows of `rtmanip sweep`; a failed sample is a row with its error."""
+from __future__ import annotations
+
+import pandas as pd
+import pytest
+
+import rtmanip
+
+
+@pytest.fixture
+def scenario(pendulum_file):
+    return rtmanip.load(pendulum_file)
+
+
+def samples():
+    g = rtmanip.grid({"controller.kp": (20.0, 80.0, 3), "controller.kd": [2.0, 4.0]})
+    return g
+
+
+def test_grid_and_random_are_the_clis_samples(cli, pendulum_file, scenario):
+    code, _, err = cli("sweep", str(pendulum_file), "--grid", "controller.kp=20:80:3", "--grid",
+                       "controller.kd=2:4:2", "--jobs", "2", "--out", "g.csv")
+    assert code == 0, err
+    g = pd.read_csv(cli.cwd / "g.csv")
+    pd.testing.assert_frame_equal(samples(), g[["controller.kp", "controller.kd"]].astype(float), check_exact=True)
+    mine = rtmanip.sweep(scenario, samples(), progress=False)
+    cols = [c for c in g.columns if c != "error"]
+    pd.testing.assert_frame_equal(mine[cols].astype(float), g[cols].astype(float), check_exact=True)
+
+    code, _, err = cli("sweep", str(pendulum_file), "--random", "model.mass=relative(0.1)", "--random",
+                       "controller.kp=normal(40,4)", "--samples", "5", "--seed", "9", "--out", "r.csv")
+    assert code == 0, err
+    r = pd.read_csv(cli.cwd / "r.csv")
+    mine = rtmanip.random({"model.mass": rtmanip.relative(0.1), "controller.kp": rtmanip.normal(40, 4)},
+                          5, seed=9, scenario=scenario)
+    pd.testing.assert_frame_equal(mine, r[["model.mass", "controller.kp"]], check_exact=True)
+
+
+def test_threads_processes_and_serial_agree(scenario):
+    serial = rtmanip.sweep(scenario, samples(), jobs=1, progress=False)
+    threads = rtmanip.sweep(scenario, samples(), jobs=2, progress=False)
+    procs = rtmanip.sweep(scenario, samples().to_dict("records"), jobs=2, pool="processes", progress=False)
+    pd.testing.assert_frame_equal(serial, threads, check_exact=True)
+    pd.testing.assert_frame_equal(serial, procs, check_exact=True)
+    assert serial["error"].isna().all()
+    assert len(serial) == 6 and serial["ise"].nunique() == 6
+    # each row is Scenario.run with the sample's overrides
+    row = serial.iloc[4]
+    one = scenario.with_overrides({"controller.kp": row["controller.kp"], "controller.kd": row["controller.kd"]})
+    assert one.run(timeseries=False).metrics["ise"] == row["ise"]
+
+
+def test_a_failed_sample_is_a_row_with_its_error(scenario):
+    df = rtmanip.sweep(scenario, [{"model.mass": 1.0}, {"model.mass": -1.0}, {"model.mass": 0.5},
+                                  {"model.mass": 1.0, "integrator": "cvode", "cvode.max_steps": 1}],
+                       jobs=2, progress=False)
+    assert list(df["error"].isna()) == [True, False, True, False]
+    assert "p.yaml: model.mass: must be > 0, got -1" in df.loc[1, "error"]
+    assert df.loc[3, "error"].startswith("solver failed: CVODE")
+    assert df.loc[0, "ise"] > 0 and df.loc[2, "ise"] > 0
+    assert pd.isna(df.loc[1, "ise"])
+
+
+def test_a_key_the_scenario_does_not_read_is_bad_input(scenario):
+    with pytest.raises(rtmanip.ScenarioError) as e:
+        rtmanip.sweep(scenario, [{"controller.kq": 1.0}], progress=False)
+    assert e.value.key == "controller.kq"
+    assert "unknown key" in str(e.value)
+
+
+def test_a_dask_local_cluster_gives_the_serial_frame(scenario):
+    distributed = pytest.importorskip("distributed")
+    failing = samples().to_dict("records") + [{"model.mass": -2.0}]
+    serial = rtmanip.sweep(scenario, failing, jobs=1, progress=False)
+    with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True, host="127.0.0.1",
+                                  dashboard_address=None) as cluster, distributed.Client(cluster) as client:
+        on_dask = rtmanip.sweep(scenario, failing, client=client, progress=False)
+        workers = client.run(lambda: __import__("os").getpid())
+    assert len(set(workers.values())) == 2
+    pd.testing.assert_frame_equal(serial, on_dask, check_exact=True)
+    assert on_dask["error"].notna().tolist() == [False] * 6 + [True]
