@@ -52,12 +52,13 @@ class Scenario:
         """The same scenario with more overrides applied after its own."""
         return Scenario(self.text, self.file, self.overrides + _overrides(set), self.integrator)
 
-    def run(self, integrator: str | None = None, timeseries: bool = True) -> "Result":
-        """Runs the closed loop (or the paper experiment) as `rtmanip run` does, in memory.
-        Raises ScenarioError for bad input, SolverError when a solver fails."""
+    def run(self, integrator: str | None = None, timeseries: bool = True, command: str = "run") -> "Result":
+        """Runs the closed loop (or the paper experiment) as `rtmanip run` does, in memory;
+        command="analyze" or "modes" as those commands do. Raises ScenarioError for bad
+        input, SolverError when a solver fails."""
         report, outputs = _core.run(self.text, self.file, self.overrides,
                                     integrator if integrator is not None else self.integrator,
-                                    timeseries)
+                                    timeseries, command)
         return Result(json.loads(report), outputs)
 
     def model(self) -> "_core.Model":

@@ -71,3 +71,12 @@ def test_overrides_are_the_clis_set(cli, pendulum_file):
     assert got.report["integrator"] == "heun"
     base = rtmanip.load(pendulum_file).run(timeseries=False)
     assert base.metrics != got.metrics
+
+
+def test_analyze_equals_the_cli(cli):
+    path = str(CONFIG / "armature_arm/table1_err5_payload0.yaml")
+    code, out, err = cli("analyze", path, "--json", "--out", str(cli.cwd / "out"))
+    assert code == 0, err
+    got = rtmanip.load(path).run(command="analyze", timeseries=False)
+    assert got.metrics == json.loads(out)["metrics"]
+    assert got.report["command"] == "analyze"
