@@ -1,0 +1,88 @@
+"""Seed 001 Monte Carlo: for delta = 1 ... 10 %, random parameter-error patterns of the
+controller's model of the armature-driven arm, beside the Lyapunov certificate of
+`rtmanip analyze` (max_certified_uncertainty, epsilon_bound); the empirical worst max error
+over the move and worst final error against delta. Writes docs/img/seed001_monte_carlo.png.
+
+A pattern draws, independently for each parameter group the feedback_linearization entry
+takes (masses, lengths, resistance, inductance, back_emf, torque_constant, rotor_inertia), a
+sign in {-1, 0, +1}: that group of the controller's model is off by -delta, 0 or +delta
+(controller.parameter_error, controller.error_signs). The entry takes one error per group,
+not one per parameter, so the patterns are the 3^7 corners, edges and centre of the
++-delta box of the groups rather than points inside it.
+
+    python examples/monte_carlo_seed001.py [--samples 500] [--jobs 2] [--client tcp://host:8786]
+"""
+from __future__ import annotations
+
+import argparse
+from pathlib import Path
+
+import numpy as np
+
+import rtmanip
+
+ROOT = Path(__file__).resolve().parents[1]
+SCENARIO = ROOT / "config/armature_arm/table1_err5_payload0.yaml"
+
+
+GROUPS = ["masses", "lengths", "resistance", "inductance", "back_emf", "torque_constant", "rotor_inertia"]
+
+
+def patterns(n: int, seed: int):
+    """n sign patterns, each group's sign uniform on {-1, 0, +1}."""
+    u = rtmanip.random({f"controller.error_signs.{g}": rtmanip.uniform(-1.5, 1.5) for g in GROUPS}, n, seed=seed)
+    return u.round().astype(int).clip(-1, 1)
+
+
+def certificate():
+    """`rtmanip analyze` of the scenario: the Lyapunov robustness bound."""
+    return rtmanip.load(SCENARIO).run(command="analyze", timeseries=False).metrics
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--samples", type=int, default=500, help="error patterns per delta")
+    ap.add_argument("--jobs", type=int, default=None)
+    ap.add_argument("--client", default=None)
+    ap.add_argument("--out", default=str(ROOT / "docs/img/seed001_monte_carlo.png"))
+    a = ap.parse_args()
+    base = rtmanip.load(SCENARIO, set={"record_every": 200})
+    client = None
+    if a.client:
+        from dask.distributed import Client
+        client = Client(a.client)
+    deltas = np.arange(1, 11) / 100.0
+    worst_max, worst_final = [], []
+    for i, d in enumerate(deltas):
+        sc = base.with_overrides({"controller.parameter_error": float(d)})
+        df = rtmanip.sweep(sc, patterns(a.samples, 100 + i), client=client, jobs=a.jobs, progress=False)
+        ok = df[df.error.isna()]
+        worst_max.append(ok["max_abs_error"].max())
+        worst_final.append(ok[[c for c in ok.columns if c.startswith("final_error.")]].abs().to_numpy().max())
+        print(f"delta {d:.0%}: {len(ok)}/{len(df)} runs, worst max |e| {worst_max[-1]:.3e} rad, "
+              f"worst final |e| {worst_final[-1]:.3e} rad")
+    cert = certificate()
+
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    fig, ax = plt.subplots(figsize=(8, 5), constrained_layout=True)
+    ax.semilogy(deltas * 100, worst_max, "o-", label="worst max |e| over the move (rad)")
+    ax.semilogy(deltas * 100, worst_final, "s-", label="worst final |e| (rad)")
+    if cert:
+        if "epsilon_bound" in cert:
+            ax.axhline(float(np.max(cert["epsilon_bound"])), color="C3", ls="--", label="certificate epsilon_bound")
+        if "max_certified_uncertainty" in cert:
+            ax.axvline(100 * float(np.min(cert["max_certified_uncertainty"])), color="C2", ls=":",
+                       label="max_certified_uncertainty")
+    ax.set_xlabel("parameter error delta (%)")
+    ax.set_ylabel("error (rad)")
+    ax.set_title(f"Seed 001, feedback linearization: {a.samples} random group-error patterns per delta")
+    ax.grid(True, which="both", alpha=0.3)
+    ax.legend()
+    fig.savefig(a.out, dpi=110)
+    print(f"wrote {a.out}")
+
+
+if __name__ == "__main__":
+    main()
