@@ -165,9 +165,12 @@ int sweep(const SweepArgs& s) {
   const bool bar = !a.json && ::isatty(STDERR_FILENO) == 1;
   const auto start = std::chrono::steady_clock::now();
   const long total = static_cast<long>(samples.size());
+  double shown = -1.0;
   const auto progress = [&](long done, long failed) {
     if (!bar) return;
     const double el = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    if (done < total && el - shown < 0.2) return;  // at most five updates a second
+    shown = el;
     const double eta = done > 0 ? el * static_cast<double>(total - done) / static_cast<double>(done) : 0.0;
     const int width = 30;
     const int fill = static_cast<int>(width * done / std::max(1L, total));
