@@ -108,3 +108,32 @@ controller: {type: pid, kp: 40.0, ki: 5.0, kd: 3.0, u_max: 6.0}
     np.testing.assert_array_equal(out["u"][:, 0], ts["torque_Nm"])
     np.testing.assert_array_equal(out["faults"], ts["faults"])
     assert out["faults"].max() == 4  # saturated at the start
+
+
+def test_the_gil_is_released_while_cpp_runs(pendulum_file):
+    """A Python thread keeps running while another runs a scenario: with the GIL held the
+    main loop below would stop for the whole run (one gap as long as the run)."""
+    import threading
+    import time
+    sc = rtmanip.load(pendulum_file, set={"duration_s": 100.0})
+    done = threading.Event()
+    times = {}
+
+    def work():
+        times["start"] = time.perf_counter()
+        sc.run(timeseries=False)
+        times["end"] = time.perf_counter()
+        done.set()
+
+    t = threading.Thread(target=work)
+    last, gap = time.perf_counter(), 0.0
+    t.start()  # with the GIL held by the run, this would not return before the run ends
+    while True:
+        now = time.perf_counter()
+        gap, last = max(gap, now - last), now
+        if done.is_set():
+            break
+    t.join()
+    run = times["end"] - times["start"]
+    assert run > 0.1
+    assert gap < run / 4, (gap, run)
