@@ -115,7 +115,10 @@ def test_the_gil_is_released_while_cpp_runs(pendulum_file):
     main loop below would stop for the whole run (one gap as long as the run)."""
     import threading
     import time
-    sc = rtmanip.load(pendulum_file, set={"duration_s": 100.0})
+    t0 = time.perf_counter()
+    rtmanip.load(pendulum_file, set={"duration_s": 10.0}).run(timeseries=False)
+    per_s = (time.perf_counter() - t0) / 10.0  # wall time per simulated second, this build
+    sc = rtmanip.load(pendulum_file, set={"duration_s": min(5e4, max(10.0, 0.5 / per_s))})  # a run of ~0.5 s
     done = threading.Event()
     times = {}
 
