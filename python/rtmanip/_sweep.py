@@ -189,7 +189,9 @@ def _processes(payload, texts, jobs, bar):
 
 def _dask(client, payload, texts, bar):
     from distributed import as_completed
-    remote = client.scatter(payload, broadcast=True)
+    # One object (a tuple would scatter item by item), under a fresh key: scattering the
+    # same content again under its hash key hangs a second sweep on the same client.
+    [remote] = client.scatter([payload], broadcast=True, hash=False)
     futures = [client.submit(run_payload, remote, t, pure=False) for t in texts]
     if bar.enabled:
         failed = 0

@@ -76,7 +76,9 @@ def test_a_dask_local_cluster_gives_the_serial_frame(scenario):
     with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True, host="127.0.0.1",
                                   dashboard_address=None) as cluster, distributed.Client(cluster) as client:
         on_dask = rtmanip.sweep(scenario, failing, client=client, progress=False)
+        again = rtmanip.sweep(scenario, failing, client=client, progress=False)  # the same client twice
         workers = client.run(lambda: __import__("os").getpid())
     assert len(set(workers.values())) == 2
     pd.testing.assert_frame_equal(serial, on_dask, check_exact=True)
+    pd.testing.assert_frame_equal(serial, again, check_exact=True)
     assert on_dask["error"].notna().tolist() == [False] * 6 + [True]
