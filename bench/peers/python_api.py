@@ -2,7 +2,9 @@
 through Scenario.run against the same loop written with numpy (RK4, PD + feed-forward on
 the pendulum of config/pendulum/pd_step.yaml) and python-control's forced_response of its
 linearization; the call overhead of controller.step; sweep throughput (runs per second)
-serially, on 2 C++ threads, on 2 worker processes and on a 2-worker Dask LocalCluster.
+serially, on 2 C++ threads, on 2 worker processes and on a 2-worker Dask LocalCluster
+(samples: the seed 000 flexible link scenario, 10 s at 1 ms; a process pool is started per
+sweep, so its rate includes that start).
 Prints one JSON object. Run it against a Release module (pip install ./python).
 
     python bench/peers/python_api.py [--repetitions 5] [--sweep-samples 40]
@@ -80,8 +82,9 @@ def main():
     n = 100000
     out["controller_step_us"] = best(lambda: [c.step(y, r) for _ in range(n)], 3) / n * 1e6
 
-    samples = rtmanip.grid({"controller.kp": (20.0, 80.0, a.sweep_samples)})
-    sw = rtmanip.load(ROOT / "config/pendulum/pd_step.yaml")
+    # Sweep samples of a realistic size: the seed 000 flexible link, 10 s at 1 ms (RK4).
+    samples = rtmanip.grid({"controller.kp": (0.5, 1.5, a.sweep_samples)})
+    sw = rtmanip.load(ROOT / "config/flexible_link/position_pid.yaml")
     rates = {}
     for name, kw in [("serial", {"jobs": 1}), ("threads_2", {"jobs": 2}), ("processes_2", {"jobs": 2, "pool": "processes"})]:
         rates[name] = a.sweep_samples / best(lambda: rtmanip.sweep(sw, samples, progress=False, **kw), 3)

@@ -187,26 +187,35 @@ def _processes(payload, texts, jobs, bar):
     return rows
 
 
+def run_chunk(payload, samples):
+    """Consecutive samples in one Dask task (fewer, larger tasks: less scheduling per run)."""
+    return [run_payload(payload, s) for s in samples]
+
+
 def _dask(client, payload, texts, bar):
-    from distributed import as_completed
+    from distributed import as_completed, wait
     # One object (a tuple would scatter item by item), under a fresh key: scattering the
     # same content again under its hash key hangs a second sweep on the same client.
     [remote] = client.scatter([payload], broadcast=True, hash=False)
-    futures = [client.submit(run_payload, remote, t, pure=False) for t in texts]
+    workers = max(1, len(client.scheduler_info().get("workers", {})))
+    size = max(1, -(-len(texts) // (8 * workers)))  # about 8 tasks per worker
+    chunks = [texts[i:i + size] for i in range(0, len(texts), size)]
+    futures = [client.submit(run_chunk, remote, c, pure=False) for c in chunks]
     if bar.enabled:
-        failed = 0
-        for done, _ in enumerate(as_completed(futures), 1):
-            bar(done, failed)
+        done = 0
+        for f in as_completed(futures):
+            done += len(chunks[futures.index(f)])
+            bar(done, 0)
     else:
-        from distributed import wait
         wait(futures)
-    rows = [None] * len(futures)
+    rows = []
     ok = [i for i, f in enumerate(futures) if f.status == "finished"]
-    for i, r in zip(ok, client.gather([futures[i] for i in ok])):
-        rows[i] = r
+    results = dict(zip(ok, client.gather([futures[i] for i in ok])))
     for i, f in enumerate(futures):
-        if rows[i] is None:  # the task itself failed (e.g. a worker died)
-            rows[i] = ([], f"{type(f.exception()).__name__}: {f.exception()}")
+        if i in results:
+            rows += results[i]
+        else:  # the task itself failed (e.g. its worker died): every sample of it is an error row
+            rows += [([], f"{type(f.exception()).__name__}: {f.exception()}")] * len(chunks[i])
     return rows
 
 

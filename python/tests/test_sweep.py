@@ -73,12 +73,14 @@ def test_a_dask_local_cluster_gives_the_serial_frame(scenario):
     distributed = pytest.importorskip("distributed")
     failing = samples().to_dict("records") + [{"model.mass": -2.0}]
     serial = rtmanip.sweep(scenario, failing, jobs=1, progress=False)
+    many = rtmanip.grid({"controller.kp": (20.0, 80.0, 20), "controller.kd": [2.0, 4.0]})  # tasks of 3 samples
+    many_serial = rtmanip.sweep(scenario, many, jobs=1, progress=False)
     with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True, host="127.0.0.1",
                                   dashboard_address=None) as cluster, distributed.Client(cluster) as client:
         on_dask = rtmanip.sweep(scenario, failing, client=client, progress=False)
-        again = rtmanip.sweep(scenario, failing, client=client, progress=False)  # the same client twice
+        again = rtmanip.sweep(scenario, many, client=client, progress=False)  # the same client again
         workers = client.run(lambda: __import__("os").getpid())
     assert len(set(workers.values())) == 2
     pd.testing.assert_frame_equal(serial, on_dask, check_exact=True)
-    pd.testing.assert_frame_equal(serial, again, check_exact=True)
+    pd.testing.assert_frame_equal(many_serial, again, check_exact=True)
     assert on_dask["error"].notna().tolist() == [False] * 6 + [True]
