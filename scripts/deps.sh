@@ -1,11 +1,12 @@
 #!/usr/bin/env bash
 # Installs the Debian 12 packages rtmanip needs, but only those that are missing.
 #   scripts/deps.sh cli   what building and running the command line needs (README command 1)
-#   scripts/deps.sh       everything: also the tests, benchmarks, sanitizers, Arm cross
-#                         toolchain and plotting (README command 2), and the Python
-#                         environment .venv (nanobind, scikit-build-core, numpy, pandas,
-#                         pytest, dask[distributed]; matplotlib and python-control for
-#                         examples/ and bench/peers) from the package index
+#   scripts/deps.sh       everything the test suite needs: also the tests, benchmarks,
+#                         sanitizers, Arm cross toolchain and plotting (README command 2),
+#                         and the Python environment .venv (nanobind, scikit-build-core,
+#                         numpy, pandas, pytest, dask[distributed]) from the package index
+#   scripts/deps.sh examples   the same, and matplotlib and python-control in .venv for
+#                         examples/ and bench/peers
 set -euo pipefail
 CLI_PKGS=(cmake ninja-build g++ libeigen3-dev libsundials-dev libnlopt-dev libnlopt-cxx-dev
           libyaml-cpp-dev libcli11-dev nlohmann-json3-dev liburdfdom-dev)
@@ -31,13 +32,18 @@ if [ "${1:-all}" = "cli" ]; then exit 0; fi
 
 # The Python side (python/, docs/python.md): a virtual environment in the repository with
 # the build and test packages from the package index; Debian's packages stay for C++.
-PY_PKGS=(nanobind scikit-build-core numpy pandas pytest "dask[distributed]" matplotlib control)
+PY_PKGS=(nanobind scikit-build-core numpy pandas pytest "dask[distributed]")
+PY_IMPORTS="nanobind, scikit_build_core, numpy, pandas, pytest, distributed"
+if [ "${1:-all}" = "examples" ]; then
+  PY_PKGS+=(matplotlib control)
+  PY_IMPORTS="$PY_IMPORTS, matplotlib, control"
+fi
 VENV="$(cd "$(dirname "$0")/.." && pwd)/.venv"
 if [ ! -x "$VENV/bin/python" ]; then
   echo "rtmanip: creating the Python environment $VENV"
   python3 -m venv "$VENV"
 fi
-if ! "$VENV/bin/python" -c "import nanobind, scikit_build_core, numpy, pandas, pytest, distributed, matplotlib, control" 2>/dev/null; then
+if ! "$VENV/bin/python" -c "import $PY_IMPORTS" 2>/dev/null; then
   echo "rtmanip: installing Python packages into $VENV: ${PY_PKGS[*]}"
   "$VENV/bin/python" -m pip install -q --disable-pip-version-check "${PY_PKGS[@]}"
 fi
