@@ -303,10 +303,10 @@ TEST(ArmatureArmModel, ScaledParametersScaleEveryGroup) {
 
 TYPED_TEST(Seed001ArmModel, DerivativeAndOutputDoNotAllocate) {
   const auto arm = TypeParam::make(ArmatureArmParams<double>{});
-  using Arm = std::decay_t<decltype(arm)>;
-  const typename Arm::State x = arm.holding_state(Vec3(0.1, 0.9, 0.2));
-  const typename Arm::Input u(1.0, 2.0, 3.0);
-  typename Arm::State acc = Arm::State::Zero();
+  using A = std::decay_t<decltype(arm)>;
+  const typename A::State x = arm.holding_state(Vec3(0.1, 0.9, 0.2));
+  const typename A::Input u(1.0, 2.0, 3.0);
+  typename A::State acc = A::State::Zero();
   {
     test::AllocationCounter guard;
     acc += arm.derivative(0.0, x, u);
@@ -333,10 +333,10 @@ TEST(ArmatureArmModel, ThirdOrderFormDoesNotAllocate) {
 TYPED_TEST(Seed001ArmModel, FloatCompilesAndAgrees) {
   const auto armf = TypeParam::make(ArmatureArmParams<float>{});
   const auto arm = TypeParam::make(ArmatureArmParams<double>{});
-  using Arm = std::decay_t<decltype(arm)>;
-  const typename Arm::State x = arm.holding_state(Vec3(0.1, 0.9, 0.2));
-  const typename Arm::Input u(1.0, 2.0, 3.0);
-  const typename Arm::State dx = arm.derivative(0.0, x, u);
+  using A = std::decay_t<decltype(arm)>;
+  const typename A::State x = arm.holding_state(Vec3(0.1, 0.9, 0.2));
+  const typename A::Input u(1.0, 2.0, 3.0);
+  const typename A::State dx = arm.derivative(0.0, x, u);
   const auto dxf = armf.derivative(0.0f, x.template cast<float>(), u.template cast<float>());
   // float has ~1e-7 relative precision; the current rate divides by L = 4.8 mH.
   EXPECT_LT((dxf.template cast<double>() - dx).cwiseAbs().maxCoeff(), 1e-4 * dx.cwiseAbs().maxCoeff());
