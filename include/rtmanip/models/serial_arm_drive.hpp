@@ -338,14 +338,24 @@ class DrivenSerialArm : public PlantTypes<ScalarT, 3 * N, N, 4 * N>,
   }
 
   // ---- what the plant offers a controller (core/concepts.hpp) ------------------------------
-  // The joint state, the holding voltage and the third-order drive model. No equilibrium():
-  // a linearization of the 3N-state arm (near-minimum-time design) is not offered.
+  // The joint state, the holding voltage, the rest equilibrium (a linearization of the
+  // 3N-state arm by central differences, for the near-minimum-time design) and the
+  // third-order drive model.
   [[nodiscard]] Vector<Scalar, 2 * N> joint_state(const State& x) const noexcept {
     return x.template head<2 * N>();
   }
   /// The armature voltage R i that holds the arm at rest at q (i' = 0 at rest).
   [[nodiscard]] Vec gravity(const Vec& q) const noexcept {
     return this->drives().resistance.cwiseProduct(this->armature_current(q, Vec::Zero(), Vec::Zero()));
+  }
+  /// At rest at q, held there by the voltage R i.
+  [[nodiscard]] EquilibriumPoint<Scalar, 3 * N, N> equilibrium(const Vec& q) const noexcept {
+    EquilibriumPoint<Scalar, 3 * N, N> e;
+    e.x = holding_state(q);
+    e.u = gravity(q);
+    e.ok = e.x.allFinite() && e.u.allFinite();
+    if (!e.ok) e.error = "driven serial arm: no finite holding state at that q";
+    return e;
   }
   /// The third-order model (eq. 2-4) that the feedback-linearising law inverts.
   [[nodiscard]] const Dynamics& drive_model() const noexcept { return *this; }
