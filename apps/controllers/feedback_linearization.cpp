@@ -115,6 +115,9 @@ std::unique_ptr<Job> prepare_job(const RunSpec& spec) {
     using Ctl = FeedbackLinearizationController<std::decay_t<decltype(estimate)>>;
     Ctl ctl(estimate, s.gains, spec.loop.sample_time, s.source);
     ctl.set_sample_checks(read_sample_checks(c));
+    if (s.analog && spec.options.hand_out)
+      c.fail("implementation", "a controller object steps at its sample time: set implementation: sampled "
+                               "(the analog law is the h -> 0 limit and has no period)");
     if (s.analog && spec.options.live.enabled)
       c.fail("implementation", "rtmanip rt runs a sampled controller: set implementation: sampled "
                                "(the analog law is the h -> 0 limit and has no period)");

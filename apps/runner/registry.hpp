@@ -31,6 +31,8 @@
 
 namespace rtmanip::cli {
 
+class ExternalController;  // runner/external_control.hpp
+
 /// What a command produced: reported metrics and text; files go through the OutputSet.
 struct Result {
   std::string model;       ///< model name for the report
@@ -52,6 +54,10 @@ struct Options {
   /// after its last: between the two, every sample (controller, plant, integrator,
   /// recording) must allocate nothing (tests/composition/test_pairing.cpp counts it).
   std::function<void(bool)> loop_probe;
+  /// Set: a sampled closed loop is not run; its controller entry hands its controller to
+  /// this function instead (runner/external_control.hpp) and its job returns an empty
+  /// Result.
+  std::function<void(std::unique_ptr<ExternalController>)> hand_out;
   /// rtmanip rt: run the closed loop live, on a periodic real-time thread (realtime.hpp).
   struct Live {
     bool enabled = false;

@@ -26,6 +26,7 @@
 #include <vector>
 
 #include "advance.hpp"
+#include "external_control.hpp"
 #include "loop_control.hpp"
 #include "realtime.hpp"
 #include "registry.hpp"
@@ -334,6 +335,11 @@ template <class P, class C, class Measure, class ToReference, class CReport = No
 Result run_closed_loop(const RunSpec& spec, const P& plant, C& controller, Measure measure,
                        ToReference to_reference, io::OutputSet& out, CReport creport = {},
                        const std::string& controller_name = "") {
+  if (spec.options.hand_out) {
+    spec.options.hand_out(std::make_unique<OwnedExternalController<P, C, Measure, ToReference, CReport>>(
+        plant, controller, measure, to_reference, creport));
+    return Result{};
+  }
   EntryControl<P, C, Measure, ToReference, CReport> control(plant, controller, measure, to_reference,
                                                             creport);
   if (spec.options.live.enabled) {

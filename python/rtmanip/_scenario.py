@@ -65,6 +65,15 @@ class Scenario:
         """The scenario's model, built by its model entry."""
         return _core.model(self.text, self.file, self.overrides)
 
+    def controller(self) -> "_core.Controller":
+        """The scenario's controller as its controller entry builds it for `rtmanip run`
+        (the same gains, limits, estimate and sample checks), to step from a Python loop or a
+        hardware script: ``u = c.step(y, r)`` with y the measurement (``c.measurement_size``
+        values: what the entry reads, e.g. [q, q'] for pd/pid, the plant output for
+        feedback_linearization) and r the reference value per joint, optionally followed by
+        its rate, acceleration and jerk; ``c.reset()``, ``c.faults``. Raises ScenarioError."""
+        return _core.controller(self.text, self.file, self.overrides)
+
     def __repr__(self) -> str:
         return (f"Scenario({self.name!r}, file={self.file!r}, model={self.model_type!r}, "
                 f"controller={self.controller_type!r}, overrides={self.overrides!r})")

@@ -28,6 +28,7 @@
 #include "rtmanip/reference/solver_error.hpp"
 #include "runner/advance.hpp"
 #include "runner/command.hpp"
+#include "runner/external_control.hpp"
 #include "runner/run.hpp"
 #include "runner/sweep.hpp"
 
@@ -86,6 +87,51 @@ nb::ndarray<nb::numpy, double, nb::ndim<2>> table_array(std::vector<double>&& va
   auto* data = new std::vector<double>(std::move(values));
   nb::capsule owner(data, [](void* p) noexcept { delete static_cast<std::vector<double>*>(p); });
   return nb::ndarray<nb::numpy, double, nb::ndim<2>>(data->data(), {rows, cols}, owner);
+}
+
+// ----------------------------------------------------------------------------------------
+// A scenario's controller, as its controller entry builds it for `rtmanip run` (Options::
+// hand_out), stepped from Python.
+
+struct PyController {
+  std::shared_ptr<cli::ExternalController> c;
+  std::string type;
+  double h = 0.0;
+
+  Vec step(const VecRef& y, const VecRef& r) {
+    const int ny = c->measurement_size(), nj = c->inputs();
+    if (y.size() != ny)
+      throw nb::value_error((type + ".step: y has " + std::to_string(y.size()) + " values, the measurement " +
+                             std::to_string(ny)).c_str());
+    if (r.size() == 0 || r.size() > 4 * nj || r.size() % nj != 0)
+      throw nb::value_error((type + ".step: r is the reference value of " + std::to_string(nj) +
+                             " joints, optionally followed by its rate, acceleration and jerk (" +
+                             std::to_string(nj) + ", " + std::to_string(2 * nj) + ", " + std::to_string(3 * nj) +
+                             " or " + std::to_string(4 * nj) + " values); got " + std::to_string(r.size())).c_str());
+    Vec rr = Vec::Zero(4 * nj);
+    rr.head(r.size()) = r;
+    Vec u(nj);
+    const Vec yy = y;
+    c->step(yy.data(), rr.data(), u.data());
+    return u;
+  }
+};
+
+PyController make_controller(const std::string& text, const std::string& file, const Overrides& o) {
+  std::unique_ptr<cli::ExternalController> got;
+  cli::Options opt;
+  opt.hand_out = [&got](std::unique_ptr<cli::ExternalController> c) {
+    if (!got) got = std::move(c);
+  };
+  const cli::PreparedCommand p = cli::prepare_command("run", load(text, file, o), opt);
+  io::OutputSet discard{std::filesystem::path()};
+  (void)p.job->execute(discard);
+  const io::Scenario& sc = p.scenario;
+  if (!got)
+    throw io::ScenarioError(sc.file, 0, "controller.type",
+                            "the scenario's command runs no sampled closed loop to take a controller from");
+  return PyController{std::shared_ptr<cli::ExternalController>(std::move(got)),
+                      sc.controller_type.empty() ? "none" : sc.controller_type, sc.sample_time_s};
 }
 
 // ----------------------------------------------------------------------------------------
@@ -596,6 +642,30 @@ NB_MODULE(_core, m) {
                    "the faults the last step raised (names)")
       .def_prop_ro("latched_faults", [](const PyPid& c) { return fault_names(c.faults().latched); })
       .def_prop_ro("fault_count", [](const PyPid& c) { return c.faults().count; });
+
+  nb::class_<PyController>(m, "Controller",
+                           "A scenario's controller as its controller entry builds it for `rtmanip run`: the "
+                           "same law, gains, limits, estimate and sample checks.")
+      .def("step", &PyController::step, "y"_a, "r"_a,
+           "One sample: the command u from the measurement y (measurement_size values, the entry's "
+           "layout) and the reference r (the value per joint, optionally followed by its rate, "
+           "acceleration and jerk). A NaN or stale sample holds the last command and raises a fault.")
+      .def("reset", [](PyController& c) { c.c->reset(); })
+      .def_prop_ro("type", [](const PyController& c) { return c.type; })
+      .def_prop_ro("h", [](const PyController& c) { return c.h; }, "the sample time (s)")
+      .def_prop_ro("measurement_size", [](const PyController& c) { return c.c->measurement_size(); })
+      .def_prop_ro("inputs", [](const PyController& c) { return c.c->inputs(); })
+      .def_prop_ro("faults", [](const PyController& c) { return fault_names(c.c->last_fault()); },
+                   "the faults the last step raised (names)");
+
+  m.def(
+      "controller",
+      [](const std::string& text, const std::string& file, const Overrides& o) {
+        nb::gil_scoped_release release;
+        return make_controller(text, file, o);
+      },
+      "text"_a, "file"_a, "overrides"_a,
+      "The scenario's controller, built by its controller entry for its model. Raises ScenarioError.");
 
   m.def(
       "simulate",

@@ -8,6 +8,7 @@ import numpy as np
 import pytest
 
 import rtmanip
+from conftest import CONFIG
 from rtmanip.controllers import PD, PID
 
 # Dyadic numbers: every product and sum below is exact in binary, so the hand computation
@@ -140,3 +141,51 @@ def test_the_gil_is_released_while_cpp_runs(pendulum_file):
     run = times["end"] - times["start"]
     assert run > 0.1
     assert gap < run / 4, (gap, run)
+
+
+# ---- a scenario's controller, as its controller entry builds it --------------------------
+
+def test_scenario_controller_steps_like_the_run_it_comes_from():
+    # The pd entry's controller of config/pendulum/pd_step.yaml, stepped on the run's own
+    # recorded measurements [theta, omega] and reference (constant: rate 0), gives the run's
+    # recorded torque at every sample, to the last bit; the first by hand: kp r + u_ff.
+    sc = rtmanip.load(CONFIG / "pendulum/pd_step.yaml", set={"duration_s": 0.5})
+    ts = sc.run().timeseries
+    c = sc.controller()
+    assert (c.type, c.h, c.measurement_size, c.inputs) == ("pd", 0.001, 2, 1)
+    u = np.array([c.step(np.array([q, w]), np.array([r, 0.0]))[0]
+                  for q, w, r in zip(ts["theta_rad"], ts["omega_rad_per_s"], ts["theta_ref_rad"])])
+    assert u[0] == 40.0 * 0.8 + 3.5186
+    assert np.array_equal(u, ts["torque_Nm"])
+    assert c.faults == []
+
+
+def test_scenario_controller_holds_its_command_on_a_nan_and_says_so():
+    c = rtmanip.load(CONFIG / "pendulum/pd_step.yaml").controller()
+    u0 = c.step(np.array([0.1, 0.0]), np.array([0.8]))
+    assert c.step(np.array([math.nan, 0.0]), np.array([0.8])).tolist() == u0.tolist()
+    assert c.faults == ["non_finite_input"]
+    c.reset()
+    assert c.step(np.array([0.1, 0.0]), np.array([0.8])).tolist() == u0.tolist()
+    assert c.faults == []
+
+
+def test_scenario_controller_refuses_wrong_sizes_and_the_analog_law():
+    c = rtmanip.load(CONFIG / "pendulum/pd_step.yaml").controller()
+    with pytest.raises(ValueError, match="measurement"):
+        c.step(np.array([0.1]), np.array([0.8]))
+    with pytest.raises(ValueError, match="reference value"):
+        c.step(np.array([0.1, 0.0]), np.zeros(5))
+    with pytest.raises(rtmanip.ScenarioError, match="implementation"):
+        rtmanip.load(CONFIG / "armature_arm/table1_err5_payload0.yaml").controller()
+
+
+def test_feedback_linearization_controller_of_a_sampled_scenario():
+    # The seed 001 sampled law: y = [q, q', q'', i] (12), r = [q_d, q_d', q_d'', q_d'''].
+    c = rtmanip.load(CONFIG / "armature_arm/sampled_1ms_exact.yaml").controller()
+    assert (c.measurement_size, c.inputs) == (12, 3)
+    model = rtmanip.load(CONFIG / "armature_arm/sampled_1ms_exact.yaml").model()
+    y = model.output(0.0, model.x0)
+    u = c.step(y, np.concatenate([y[:3], np.zeros(9)]))
+    # At rest on the reference with the exact model the law is the holding voltage R i.
+    assert np.allclose(u, 1.6 * model.x0[6:9], rtol=1e-12, atol=1e-12)
