@@ -3,12 +3,12 @@ controller's model of the armature-driven arm, beside the Lyapunov certificate o
 `rtmanip analyze` (max_certified_uncertainty, epsilon_bound); the empirical worst max error
 over the move and worst final error against delta. Writes docs/img/seed001_monte_carlo.png.
 
-A pattern draws, independently for each parameter group the feedback_linearization entry
-takes (masses, lengths, resistance, inductance, back_emf, torque_constant, rotor_inertia), a
-sign in {-1, 0, +1}: that group of the controller's model is off by -delta, 0 or +delta
-(controller.parameter_error, controller.error_signs). The entry takes one error per group,
-not one per parameter, so the patterns are the 3^7 corners, edges and centre of the
-+-delta box of the groups rather than points inside it.
+A pattern draws every mass, length and motor constant of the controller's model
+independently and uniformly within +-delta (controller.parameter_errors of
+config/armature_arm/errors_by_joint.yaml, one entry per parameter and joint): m2, m3 (with
+the payload), l2, l3, and R, L, K_e, K_T and J_rotor of each of the three drives, 19
+parameters. The certificate is the one `analyze` gives for the paper's pattern (every
+group -delta), the only pattern it takes.
 
     python examples/monte_carlo_seed001.py [--samples 500] [--jobs 2] [--client tcp://host:8786]
 """
@@ -22,21 +22,27 @@ import numpy as np
 import rtmanip
 
 ROOT = Path(__file__).resolve().parents[1]
-SCENARIO = ROOT / "config/armature_arm/table1_err5_payload0.yaml"
+SCENARIO = ROOT / "config/armature_arm/errors_by_joint.yaml"
+CERTIFIED = ROOT / "config/armature_arm/table1_err5_payload0.yaml"
+
+# (group, joint) of every parameter drawn; joint 1's link is massless and has no length.
+PARAMETERS = [("masses", 1), ("masses", 2), ("lengths", 1), ("lengths", 2)] + [
+    (g, j) for g in ["resistance", "inductance", "back_emf", "torque_constant", "rotor_inertia"] for j in range(3)
+]
+ZERO = {f"controller.parameter_errors.{g}.{j}": 0.0
+        for g in ["masses", "lengths", "resistance", "inductance", "back_emf", "torque_constant", "rotor_inertia"]
+        for j in range(3)}
 
 
-GROUPS = ["masses", "lengths", "resistance", "inductance", "back_emf", "torque_constant", "rotor_inertia"]
-
-
-def patterns(n: int, seed: int):
-    """n sign patterns, each group's sign uniform on {-1, 0, +1}."""
-    u = rtmanip.random({f"controller.error_signs.{g}": rtmanip.uniform(-1.5, 1.5) for g in GROUPS}, n, seed=seed)
-    return u.round().astype(int).clip(-1, 1)
+def patterns(delta: float, n: int, seed: int):
+    """n patterns, every parameter's relative error uniform on [-delta, delta]."""
+    return rtmanip.random({f"controller.parameter_errors.{g}.{j}": rtmanip.uniform(-delta, delta)
+                           for g, j in PARAMETERS}, n, seed=seed)
 
 
 def certificate():
     """`rtmanip analyze` of the scenario: the Lyapunov robustness bound."""
-    return rtmanip.load(SCENARIO).run(command="analyze", timeseries=False).metrics
+    return rtmanip.load(CERTIFIED).run(command="analyze", timeseries=False).metrics
 
 
 def main():
@@ -46,7 +52,7 @@ def main():
     ap.add_argument("--client", default=None)
     ap.add_argument("--out", default=str(ROOT / "docs/img/seed001_monte_carlo.png"))
     a = ap.parse_args()
-    base = rtmanip.load(SCENARIO, set={"record_every": 200})
+    base = rtmanip.load(SCENARIO, set={"record_every": 200, **ZERO})
     client = None
     if a.client:
         from dask.distributed import Client
@@ -54,8 +60,7 @@ def main():
     deltas = np.arange(1, 11) / 100.0
     worst_max, worst_final = [], []
     for i, d in enumerate(deltas):
-        sc = base.with_overrides({"controller.parameter_error": float(d)})
-        df = rtmanip.sweep(sc, patterns(a.samples, 100 + i), client=client, jobs=a.jobs, progress=False)
+        df = rtmanip.sweep(base, patterns(float(d), a.samples, 100 + i), client=client, jobs=a.jobs, progress=False)
         ok = df[df.error.isna()]
         worst_max.append(ok["max_abs_error"].max())
         worst_final.append(ok[[c for c in ok.columns if c.startswith("final_error.")]].abs().to_numpy().max())
@@ -77,7 +82,7 @@ def main():
                        label="max_certified_uncertainty")
     ax.set_xlabel("parameter error delta (%)")
     ax.set_ylabel("error (rad)")
-    ax.set_title(f"Seed 001, feedback linearization: {a.samples} random group-error patterns per delta")
+    ax.set_title(f"Seed 001, feedback linearization: {a.samples} random patterns per delta (19 parameters each within +-delta)")
     ax.grid(True, which="both", alpha=0.3)
     ax.legend()
     fig.savefig(a.out, dpi=110)

@@ -235,6 +235,45 @@ TEST_F(Cli, UnknownModelTypeIsBadInput) {
   EXPECT_FALSE(fs::exists(dir_ / "out"));
 }
 
+// feedback_linearization's parameter_errors: (one error per parameter and joint) against
+// the group errors it can spell: seed 001's 5 % pattern (every group -5 %) given joint by
+// joint is the same estimate, to the last bit (both are 1 + (-0.05) of the same doubles).
+TEST_F(Cli, ParameterErrorsByJointReproduceTheGroupPattern) {
+  const std::string base = slurp(fs::path(RTMANIP_SOURCE_DIR) / "config/armature_arm/table1_err5_payload0.yaml");
+  const auto groups_at = base.find("  parameter_error: 0.05\n");
+  const auto groups_end = base.find("reference:", groups_at);
+  ASSERT_NE(groups_at, std::string::npos);
+  ASSERT_NE(groups_end, std::string::npos);
+  const auto with = [&](const std::string& block) {
+    return base.substr(0, groups_at) + block + base.substr(groups_end);
+  };
+  const std::string all =
+      "  parameter_errors: {masses: -0.05, lengths: [-0.05, -0.05, -0.05], resistance: -0.05,\n"
+      "                     inductance: -0.05, back_emf: -0.05, torque_constant: -0.05, rotor_inertia: -0.05}\n";
+  const auto run = [&](const std::string& name, const std::string& text) {
+    const CliRun r = rtmanip("run '" + write(name, text).string() + "' --json --out out --set duration_s=0.5");
+    EXPECT_EQ(r.code, 0) << r.err;
+    return r.code == 0 ? nlohmann::json::parse(r.out).at("metrics") : nlohmann::json::object();
+  };
+  const auto groups = run("groups.yaml", base);
+  const auto joints = run("joints.yaml", with(all));
+  ASSERT_FALSE(groups.empty());
+  EXPECT_EQ(groups.at("max_error_deg"), joints.at("max_error_deg"));
+  EXPECT_EQ(groups.at("final_error_deg"), joints.at("final_error_deg"));
+  // One parameter of one joint off alone moves that run.
+  std::string one = all;
+  one.replace(one.find("masses: -0.05"), 13, "masses: [0, 0, 0.05]");
+  const auto moved = run("one.yaml", with(one));
+  EXPECT_NE(groups.at("final_error_deg"), moved.at("final_error_deg"));
+  // An error outside (-1, 1), and both forms at once, are bad input at the key.
+  const auto bad_text = with(std::string(all).replace(all.find("back_emf: -0.05"), 15, "back_emf: -1.00"));
+  expect_bad_input(rtmanip("run '" + write("bad.yaml", bad_text).string() + "' --out out"), "bad.yaml", "",
+                   "controller.parameter_errors.back_emf", "(-1, 1)");
+  const auto both = with(all + "  parameter_error: 0.05\n");
+  expect_bad_input(rtmanip("run '" + write("both.yaml", both).string() + "' --out out"), "both.yaml", "",
+                   "controller.parameter_errors", "either");
+}
+
 TEST_F(Cli, BadCommandLineIsBadInput) {
   EXPECT_EQ(rtmanip("run --no-such-option").code, 2);
   EXPECT_EQ(rtmanip("frobnicate").code, 2);
