@@ -8,7 +8,7 @@
 #   scripts/deps.sh examples   the same, and matplotlib and python-control in .venv for
 #                         examples/ and bench/peers
 set -euo pipefail
-CLI_PKGS=(cmake ninja-build g++ libeigen3-dev libsundials-dev libnlopt-dev libnlopt-cxx-dev
+CLI_PKGS=(cmake ninja-build g++ clang-14 libomp-14-dev libeigen3-dev libsundials-dev libnlopt-dev libnlopt-cxx-dev
           libyaml-cpp-dev libcli11-dev nlohmann-json3-dev liburdfdom-dev)
 TEST_PKGS=(libgtest-dev libbenchmark-dev
            python3-matplotlib python3-dev python3-venv

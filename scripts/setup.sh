@@ -5,4 +5,4 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 scripts/deps.sh cli
 cmake --workflow --preset cli
-build/release/apps/rtmanip run
+build/cli/apps/rtmanip run
