@@ -58,14 +58,16 @@ def main():
         from dask.distributed import Client
         client = Client(a.client)
     deltas = np.arange(1, 11) / 100.0
-    worst_max, worst_final = [], []
+    worst_max, worst_final, diverged = [], [], []
     for i, d in enumerate(deltas):
         df = rtmanip.sweep(base, patterns(float(d), a.samples, 100 + i), client=client, jobs=a.jobs, progress=False)
         ok = df[df.error.isna()]
         worst_max.append(ok["max_abs_error"].max())
         worst_final.append(ok[[c for c in ok.columns if c.startswith("final_error.")]].abs().to_numpy().max())
+        # Diverged: the joint error left the workspace (max |e| > 1 rad, 57 deg), or the run failed.
+        diverged.append(((ok["max_abs_error"] > 1.0).sum() + (len(df) - len(ok))) / len(df))
         print(f"delta {d:.0%}: {len(ok)}/{len(df)} runs, worst max |e| {worst_max[-1]:.3e} rad, "
-              f"worst final |e| {worst_final[-1]:.3e} rad")
+              f"worst final |e| {worst_final[-1]:.3e} rad, diverged {diverged[-1]:.1%}")
     cert = certificate()
 
     import matplotlib
@@ -80,6 +82,11 @@ def main():
         if "max_certified_uncertainty" in cert:
             ax.axvline(100 * float(np.min(cert["max_certified_uncertainty"])), color="C2", ls=":",
                        label="max_certified_uncertainty")
+    ax2 = ax.twinx()
+    ax2.plot(deltas * 100, np.array(diverged) * 100, "^:", color="C4", label="diverged (max |e| > 1 rad), %")
+    ax2.set_ylabel("patterns diverged (%)")
+    ax2.set_ylim(0, 100)
+    ax2.legend(loc="lower right")
     ax.set_xlabel("parameter error delta (%)")
     ax.set_ylabel("error (rad)")
     ax.set_title(f"Seed 001, feedback linearization: {a.samples} random patterns per delta (19 parameters each within +-delta)")
