@@ -250,21 +250,27 @@ TEST(FeedbackLinearization, StaticErrorDoesNotDependOnTheTorqueConstant) {
 
 TEST(FeedbackLinearization, OverestimatedResistiveDropDestabilises) {
   // The law feeds R_c i_c back; if the estimate over-states R M / K_T the loop sees a
-  // negative armature resistance and diverges even at a few percent (see docs).
+  // negative armature resistance and diverges even at a few percent (see docs). CVODE is
+  // held to 20000 steps per 10 ms output interval: the same loop with the paper's -5 %
+  // estimate completes within that bound (checked here), so running out of it means the
+  // solution is blowing up, and the diverging run stops there instead of at 1e6 steps.
   ArmatureArmParams<double> p;
-  const ModelD est = seed001_arm(scaled_parameters(p, 0.05));  // every parameter +5 %
   const ArmD plant = seed001_plant(p);
-  const ControllerD ctrl(est, Gains{}, 0.01);
   const TrajD traj = paper_trajectory();
   reference::CvodeOptions o = closed_loop_cvode(1e-8, 1e-10);
-  bool diverged = false;
-  try {
-    const RunSummary run = run_analog(plant, ctrl, traj, holding_start(plant, traj), 1.0, 0.01, o);
-    diverged = !run.finite || run.max_abs_error.maxCoeff() > 1.0;
-  } catch (const std::exception&) {
-    diverged = true;  // CVODE gave up on the exploding solution
-  }
-  EXPECT_TRUE(diverged);
+  o.max_steps = 20000;
+  const auto diverges = [&](double delta, int sign) {
+    const ParameterErrorSigns s{sign, sign, sign, sign, sign, sign, sign};
+    const ControllerD ctrl(seed001_arm(scaled_parameters(p, delta, s)), Gains{}, 0.01);
+    try {
+      const RunSummary run = run_analog(plant, ctrl, traj, holding_start(plant, traj), 1.0, 0.01, o);
+      return !run.finite || run.max_abs_error.maxCoeff() > 1.0;
+    } catch (const std::exception&) {
+      return true;  // CVODE ran out of steps on the exploding solution
+    }
+  };
+  EXPECT_FALSE(diverges(0.05, -1));  // the paper's pattern: bounded, within the step bound
+  EXPECT_TRUE(diverges(0.05, +1));   // every parameter +5 %
 }
 
 TEST(FeedbackLinearization, FaultsHoldTheLastCommandAndLeaveTheStateAlone) {
