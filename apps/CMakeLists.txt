@@ -22,6 +22,41 @@ target_link_libraries(rtmanip_runner PUBLIC rtmanip_reference rtmanip_core rtman
 target_include_directories(rtmanip_runner PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 rtmanip_set_warnings(rtmanip_runner)
 
+# One compilation unit per group (CMake's unity build). The entries of a group instantiate
+# much the same code (the runner's closed loop, the plants' dynamics, Eigen's kernels at the
+# same sizes), which one unit parses, instantiates and optimises once: measured in
+# docs/building.md. The groups are sized so that two cores stay busy to the end.
+option(RTMANIP_UNITY_BUILD "Build the command line's entries as one unit per group" ON)
+if(RTMANIP_UNITY_BUILD)
+  set_target_properties(rtmanip_runner PROPERTIES UNITY_BUILD ON UNITY_BUILD_MODE GROUP)
+  set(RTMANIP_RUNNER_GROUPS
+    "runner:runner/*.cpp design/*.cpp"
+    "models_flexible:models/flexible_link*.cpp models/pendulum.cpp models/master_slave.cpp"
+    "models_arms:models/serial_arm*.cpp models/dh_arm.cpp models/armature_arm.cpp"
+    "controllers:controllers/pid.cpp controllers/computed_torque.cpp controllers/feedback_linearization.cpp controllers/modified_pid.cpp controllers/none.cpp controllers/bilateral_pd.cpp controllers/near_min_time.cpp"
+    "near_min_time_a:controllers/near_min_time_job_paper.cpp controllers/near_min_time_job_driven.cpp"
+    "near_min_time_b:controllers/near_min_time_job_arms_*.cpp"
+    "experiments:experiments/*.cpp")
+  set(grouped "")
+  foreach(group ${RTMANIP_RUNNER_GROUPS})
+    string(REPLACE ":" ";" parts "${group}")
+    list(GET parts 0 group_name)
+    list(GET parts 1 patterns)
+    string(REPLACE " " ";" patterns "${patterns}")
+    foreach(pattern ${patterns})
+      file(GLOB members CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${pattern})
+      set_source_files_properties(${members} TARGET_DIRECTORY rtmanip_runner PROPERTIES UNITY_GROUP ${group_name})
+      list(APPEND grouped ${members})
+    endforeach()
+  endforeach()
+  # Every entry belongs to a group: a new file outside them would build alone, unnoticed.
+  foreach(src ${RTMANIP_ENTRY_SOURCES})
+    if(NOT src IN_LIST grouped)
+      message(FATAL_ERROR "apps/CMakeLists.txt: ${src} is in no unity group of rtmanip_runner")
+    endif()
+  endforeach()
+endif()
+
 add_executable(rtmanip main.cpp)
 target_link_libraries(rtmanip PRIVATE rtmanip_runner CLI11::CLI11)
 target_include_directories(rtmanip PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/generated)

@@ -3,6 +3,7 @@
 #include <fcntl.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <array>
 #include <atomic>
 #include <csignal>
@@ -143,6 +144,13 @@ CsvStream::CsvStream(std::vector<std::string> columns, std::vector<double>* valu
 
 CsvStream::~CsvStream() {
   if (file_ != nullptr) std::fclose(file_);
+}
+
+void CsvStream::expect_rows(long rows) {
+  // At most 2^24 values (128 MiB) set aside up front; a longer table grows as it fills.
+  constexpr std::size_t kMaxReserved = std::size_t{1} << 24;
+  if (memory_ != nullptr && rows > 0)
+    memory_->reserve(std::min(static_cast<std::size_t>(rows) * columns_.size(), kMaxReserved));
 }
 
 void CsvStream::write_row(const double* values, std::size_t n) {

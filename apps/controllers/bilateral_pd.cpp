@@ -45,7 +45,9 @@ BilateralSetup read_bilateral_pd(const io::Params& c, const MasterSlaveParams<do
   return s;
 }
 
-namespace {
+// Named, not anonymous, so that the command line builds as one unit per group
+// (apps/CMakeLists.txt); the registrations below belong to it too.
+namespace bilateral_pd_entry {
 
 using N = Needs<Capability::master_slave>;
 
@@ -106,10 +108,10 @@ std::unique_ptr<Job> prepare_job(const RunSpec& spec) {
   });
 }
 
-}  // namespace
-
 RTMANIP_REGISTER(controller,
                  ControllerEntry{"bilateral_pd",
                                  "bilateral PD with force reflection (seed 002, eq. 4)", N::list(), prepare_job});
+
+}  // namespace bilateral_pd_entry
 
 }  // namespace rtmanip::cli

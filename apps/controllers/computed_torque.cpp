@@ -6,7 +6,9 @@
 #include "rtmanip/control/computed_torque.hpp"
 
 namespace rtmanip::cli {
-namespace {
+// Named, not anonymous, so that the command line builds as one unit per group
+// (apps/CMakeLists.txt); the registrations below belong to it too.
+namespace computed_torque_entry {
 
 using N = Needs<Capability::inverse_dynamics>;
 
@@ -28,11 +30,11 @@ std::unique_ptr<Job> prepare_job(const RunSpec& spec) {
   });
 }
 
-}  // namespace
-
 RTMANIP_REGISTER(controller,
                  ControllerEntry{"computed_torque",
                                  "computed torque (inverse-dynamics PD): u = M(q)(q_d'' + Kd e' + Kp e) + C q' + g",
                                  N::list(), prepare_job});
+
+}  // namespace computed_torque_entry
 
 }  // namespace rtmanip::cli

@@ -27,7 +27,24 @@ FeedbackLinearizationSetup<N> read_feedback_linearization(const io::Params& c) {
   const bool has_k = c.has("k1") || c.has("k2") || c.has("k3");
   const bool has_poles = c.has("poles_real");
   if (has_k && has_poles) c.fail("poles_real", "give either k1/k2/k3 or poles_real/poles_imag");
-  if (has_poles) {
+  s.integral = c.boolean("integral", false);
+  if (c.has("integral_pole") && !s.integral) c.fail("integral_pole", "applies with integral: true only");
+  if (c.has("integral_pole") && has_poles)
+    c.fail("integral_pole", "poles_real/poles_imag give all four eigenvalues: drop integral_pole");
+  if (s.integral && has_poles) {
+    // Four eigenvalues per joint: s^4 + k3 s^3 + k2 s^2 + k1 s + k0 = prod (s - mu_i).
+    const auto re = c.numbers("poles_real", 4);
+    const auto im = c.numbers("poles_imag", {0.0, 0.0, 0.0, 0.0}, 4);
+    std::array<std::array<std::complex<double>, 4>, N> poles{};
+    for (auto& j : poles)
+      for (std::size_t i = 0; i < 4; ++i) j[i] = {re[i], im[i]};
+    const auto res = integral_gains_from_poles<double, N>(poles);
+    if (!res.ok) c.fail("poles_real", res.error);
+    s.integral_gains = res.gains;
+    s.gains.k1 = res.gains.k1;  // the third-order part, for the plain law's checks
+    s.gains.k2 = res.gains.k2;
+    s.gains.k3 = res.gains.k3;
+  } else if (has_poles) {
     const auto re = c.numbers("poles_real", 3);
     const auto im = c.numbers("poles_imag", {0.0, 0.0, 0.0}, 3);
     std::array<std::array<std::complex<double>, 3>, N> poles{};
@@ -42,8 +59,30 @@ FeedbackLinearizationSetup<N> read_feedback_linearization(const io::Params& c) {
     s.gains.k3 = per_joint<N>(c, "k3", s.gains.k3(0));
   }
   s.gains.voltage_limit = per_joint<N>(c, "voltage_limit_v", 0.0);
-  if (const Validation v = s.gains.validate(); !v.ok)
+  if (s.integral && has_poles) {
+    s.integral_gains.voltage_limit = s.gains.voltage_limit;
+  } else if (s.integral) {
+    // k1..k3 with one more real eigenvalue -p: by default p is the real eigenvalue k1..k3
+    // place (the paper's gains: 3.611 1/s), which it then doubles.
+    Vector<double, N> p;
+    if (c.has("integral_pole")) {
+      p = per_joint<N>(c, "integral_pole", 0.0);
+    } else {
+      for (int j = 0; j < N; ++j) p(j) = real_pole_magnitude(s.gains.k1(j), s.gains.k2(j), s.gains.k3(j));
+    }
+    for (int j = 0; j < N; ++j)
+      if (!(std::isfinite(p(j)) && p(j) > 0.0))
+        c.fail(c.has("integral_pole") ? "integral_pole" : "k1",
+               "the integral's eigenvalue -p needs p finite and > 0 (give integral_pole)");
+    s.integral_gains = integral_gains_with_pole<double, N>(s.gains, p);
+  }
+  if (s.integral) {
+    if (const Validation v = s.integral_gains.validate(); !v.ok)
+      c.fail(std::string(v.key) == "voltage_limit" ? "voltage_limit_v" : has_poles ? "poles_real" : "integral_pole",
+             v.message);
+  } else if (const Validation v = s.gains.validate(); !v.ok) {
     c.fail(std::string(v.key) == "voltage_limit" ? "voltage_limit_v" : v.key, v.message);
+  }
   s.source = c.choice("acceleration_source", {"measured", "from_current"}, "measured") == "measured"
                  ? AccelerationSource::measured
                  : AccelerationSource::from_current;
@@ -84,7 +123,9 @@ FeedbackLinearizationSetup<N> read_feedback_linearization(const io::Params& c) {
 // instantiates the others it needs.
 template FeedbackLinearizationSetup<3> read_feedback_linearization<3>(const io::Params&);
 
-namespace {
+// Named, not anonymous, so that the command line builds as one unit per group
+// (apps/CMakeLists.txt); the registrations below belong to it too.
+namespace feedback_linearization_entry {
 
 using N = Needs<Capability::third_order_drive>;
 
@@ -112,32 +153,47 @@ std::unique_ptr<Job> prepare_job(const RunSpec& spec) {
         return plant.perturbed_drive_model(s.delta, s.signs);
       }
     }();
-    using Ctl = FeedbackLinearizationController<std::decay_t<decltype(estimate)>>;
-    Ctl ctl(estimate, s.gains, spec.loop.sample_time, s.source);
-    ctl.set_sample_checks(read_sample_checks(c));
     if (s.analog && spec.options.hand_out)
       c.fail("implementation", "a controller object steps at its sample time: set implementation: sampled "
                                "(the analog law is the h -> 0 limit and has no period)");
     if (s.analog && spec.options.live.enabled)
       c.fail("implementation", "rtmanip rt runs a sampled controller: set implementation: sampled "
                                "(the analog law is the h -> 0 limit and has no period)");
-    if (s.analog) {
-      return make_job([spec, plant, ctl](io::OutputSet& out) {
-        return run_analog(spec, plant, ctl, FullReference<NJ>{}, out, "feedback_linearization");
-      });
+    // With integral action the report names the fourth-order gains it placed.
+    nlohmann::json extra = nlohmann::json::object();
+    if (s.integral) {
+      extra["integral_gains"] = {{"k0", to_json(s.integral_gains.k0)}, {"k1", to_json(s.integral_gains.k1)},
+                                 {"k2", to_json(s.integral_gains.k2)}, {"k3", to_json(s.integral_gains.k3)}};
     }
-    return make_job([spec, plant, ctl](io::OutputSet& out) mutable {
-      return run_closed_loop(spec, plant, ctl, PlantOutput{}, FullReference<NJ>{}, out,
-                             NoControllerReport{}, "feedback_linearization");
-    });
+    const auto job = [&](auto ctl) -> std::unique_ptr<Job> {
+      ctl.set_sample_checks(read_sample_checks(c));
+      if (s.analog) {
+        return make_job([spec, plant, ctl, extra](io::OutputSet& out) {
+          Result r = run_analog(spec, plant, ctl, FullReference<NJ>{}, out, "feedback_linearization");
+          r.extra.update(extra);
+          return r;
+        });
+      }
+      return make_job([spec, plant, ctl, extra](io::OutputSet& out) mutable {
+        Result r = run_closed_loop(spec, plant, ctl, PlantOutput{}, FullReference<NJ>{}, out, NoControllerReport{},
+                                   "feedback_linearization");
+        r.extra.update(extra);
+        return r;
+      });
+    };
+    using Model = std::decay_t<decltype(estimate)>;
+    if (s.integral)
+      return job(IntegralFeedbackLinearizationController<Model>(estimate, s.integral_gains, spec.loop.sample_time,
+                                                                s.source));
+    return job(FeedbackLinearizationController<Model>(estimate, s.gains, spec.loop.sample_time, s.source));
   });
 }
-
-}  // namespace
 
 RTMANIP_REGISTER(controller,
                  ControllerEntry{"feedback_linearization",
                                  "feedback linearization of a voltage-driven arm (seed 001, eq. 4-7)",
                                  N::list(), prepare_job});
+
+}  // namespace feedback_linearization_entry
 
 }  // namespace rtmanip::cli

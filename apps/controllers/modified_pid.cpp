@@ -45,7 +45,9 @@ std::vector<ModifiedPidParams<double>> read_modified_pid(const io::Params& c, st
   return out;
 }
 
-namespace {
+// Named, not anonymous, so that the command line builds as one unit per group
+// (apps/CMakeLists.txt); the registrations below belong to it too.
+namespace modified_pid_entry {
 
 using N = Needs<Capability::joint_state>;
 
@@ -71,11 +73,11 @@ std::unique_ptr<Job> prepare_job(const RunSpec& spec) {
   });
 }
 
-}  // namespace
-
 RTMANIP_REGISTER(controller,
                  ControllerEntry{"modified_pid",
                                  "the modified PID of seed 000 (setpoint weight b, filtered derivative on y), per joint",
                                  N::list(), prepare_job});
+
+}  // namespace modified_pid_entry
 
 }  // namespace rtmanip::cli

@@ -47,18 +47,20 @@ PaperRow read_paper_row(const io::Scenario& sc, double sample_time) {
   return row;
 }
 
-namespace {
+// Named, not anonymous, so that the command line builds as one unit per group
+// (apps/CMakeLists.txt); the registrations below belong to it too.
+namespace near_min_time_entry {
 
 std::unique_ptr<Job> prepare_job(const RunSpec& spec) {
   return visit_plant<NearMinTimeNeeds>(
       spec, [&](const auto& plant) -> std::unique_ptr<Job> { return near_min_time_job(spec, plant); });
 }
 
-}  // namespace
-
 RTMANIP_REGISTER(controller,
                  ControllerEntry{"near_min_time",
                                  "near-minimum-time shifted-deadbeat control riding the input limits (seed 003)",
                                  NearMinTimeNeeds::list(), prepare_job});
+
+}  // namespace near_min_time_entry
 
 }  // namespace rtmanip::cli

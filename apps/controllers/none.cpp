@@ -3,7 +3,9 @@
 #include "rtmanip/control/constant_command.hpp"
 
 namespace rtmanip::cli {
-namespace {
+// Named, not anonymous, so that the command line builds as one unit per group
+// (apps/CMakeLists.txt); the registrations below belong to it too.
+namespace none_entry {
 
 using N = Needs<Capability::joint_state>;
 
@@ -22,9 +24,9 @@ std::unique_ptr<Job> prepare_job(const RunSpec& spec) {
   });
 }
 
-}  // namespace
-
 RTMANIP_REGISTER(controller, ControllerEntry{"none", "open loop: a constant command (0 by default)",
                                              Needs<Capability::joint_state>::list(), prepare_job});
+
+}  // namespace none_entry
 
 }  // namespace rtmanip::cli

@@ -6,7 +6,9 @@
 #include "rtmanip/control/pid.hpp"
 
 namespace rtmanip::cli {
-namespace {
+// Named, not anonymous, so that the command line builds as one unit per group
+// (apps/CMakeLists.txt); the registrations below belong to it too.
+namespace pid_entry {
 
 using N = Needs<Capability::joint_state>;
 
@@ -65,8 +67,6 @@ std::unique_ptr<Job> prepare_job(const RunSpec& spec, bool integral) {
   });
 }
 
-}  // namespace
-
 RTMANIP_REGISTER(controller,
                  ControllerEntry{"pd", "per-joint PD: u = Kp e + Kd (q_d' - q') + u_ff [+ g(q)]",
                                  N::list(),
@@ -76,5 +76,7 @@ RTMANIP_REGISTER(controller,
                                  "per-joint PID with anti-windup: PD + Ki int e [+ g(q)]",
                                  N::list(),
                                  [](const RunSpec& s) { return prepare_job(s, true); }});
+
+}  // namespace pid_entry
 
 }  // namespace rtmanip::cli

@@ -287,7 +287,7 @@ std::string metric_names(const json& m) {
   return s;
 }
 
-struct Plant {
+struct PlantCase {
   std::vector<io::Override> overrides;  ///< the perturbation (empty: nominal)
   std::vector<double> values;           ///< the perturbed values, for the report
 };
@@ -311,7 +311,7 @@ class Tuner {
     plants_.push_back({});
     SplitMix rng(spec_.robust_seed);
     for (int s = 0; s < spec_.samples; ++s) {
-      Plant p;
+      PlantCase p;
       for (const auto& q : spec_.perturbations) {
         const double u = rng.uniform_pm1();
         const double v = q.relative ? q.nominal * (1.0 + q.amount * u) : q.nominal + q.amount * u;
@@ -408,7 +408,7 @@ class Tuner {
 
   [[nodiscard]] const TuneSpec& spec() const noexcept { return spec_; }
   [[nodiscard]] const io::Scenario& scenario() const noexcept { return sc_; }
-  [[nodiscard]] const std::vector<Plant>& plants() const noexcept { return plants_; }
+  [[nodiscard]] const std::vector<PlantCase>& plants() const noexcept { return plants_; }
   [[nodiscard]] bool progress() const noexcept { return show_progress_; }
   void set_progress(bool on) noexcept { show_progress_ = on; }
 
@@ -416,7 +416,7 @@ class Tuner {
   io::Scenario sc_;
   Options opt_;
   TuneSpec spec_;
-  std::vector<Plant> plants_;
+  std::vector<PlantCase> plants_;
   bool show_progress_ = false;
 };
 

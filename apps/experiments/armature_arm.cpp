@@ -19,7 +19,9 @@
 #include "runner/units.hpp"
 
 namespace rtmanip::cli {
-namespace {
+// Named, not anonymous, so that the command line builds as one unit per group
+// (apps/CMakeLists.txt); the registrations below belong to it too.
+namespace armature_arm_experiments {
 
 using Vec3 = Vector<double, 3>;
 using nlohmann::json;
@@ -164,6 +166,52 @@ std::unique_ptr<Job> prepare_analyze(const io::Scenario& sc, const Options& opt)
     Result res;
     res.model = "armature_arm";
     res.controller = "feedback_linearization";
+    std::ostringstream integral_text;
+    if (cs.integral) {
+      // With integral action: the same condition for the fourth-order A_c, H = B Delta
+      // [k0 k1 k2 k3] (analysis/lyapunov_robustness.hpp), over the same configurations.
+      const IntegralFeedbackLinearizationGains<double, 3>& ig = cs.integral_gains;
+      const SquareMatrix<double, 12> ac4 = integral_closed_loop_matrix(ig);
+      const Eigen::EigenSolver<SquareMatrix<double, 12>> es4(ac4, false);
+      const double mu4 = es4.eigenvalues().real().maxCoeff();
+      const auto lyap = integral_theorem_4_2(ig, a);
+      const SquareMatrix<double, 12> u4 = integral_perturbation_structure<double, 3>(pattern, a != b);
+      const auto check4 = [&](double delta) {
+        const Model est = truth.perturbed(delta, cs.signs);
+        Condition1Result<double> worst_r;
+        for (long k = 0; k < an.samples; ++k) {
+          const double t = T * static_cast<double>(k) / static_cast<double>(an.samples - 1);
+          const auto dm = inertia_mismatch_at(truth, est, traj(t));
+          const auto r = integral_condition_1<double, 3>(ig, lyap, integral_perturbation_matrix<double, 3>(dm, ig),
+                                                         u4, a, b);
+          if (!r.ok) return r;
+          if (k == 0 || r.epsilon > worst_r.epsilon) worst_r = r;
+        }
+        return worst_r;
+      };
+      const auto at4 = check4(cs.delta);
+      const double certified4 =
+          at4.ok ? largest_true<double>([&](double d) { return check4(d).holds; }, an.sweep_max, 400, 1e-9) : 0.0;
+      res.metrics["integral_epsilon"] = at4.epsilon;
+      res.metrics["integral_epsilon_bound"] = at4.bound;
+      res.metrics["integral_robust_condition_holds"] = at4.holds;
+      res.metrics["integral_max_certified_uncertainty"] = certified4;
+      res.metrics["integral_max_real_eigenvalue_ac"] = mu4;
+      res.metrics["integral_lyapunov_residual"] = lyap.residual;
+      res.extra["integral_gains"] = {{"k0", to_json(ig.k0)}, {"k1", to_json(ig.k1)}, {"k2", to_json(ig.k2)},
+                                     {"k3", to_json(ig.k3)}};
+      integral_text << "with integral action (k0 = " << ig.k0.transpose() << ", k1 = " << ig.k1.transpose()
+                    << ", k2 = " << ig.k2.transpose() << ", k3 = " << ig.k3.transpose()
+                    << "): max real part of eig(A_c) " << mu4 << "\n";
+      if (!at4.ok) {
+        integral_text << "  condition 1 not evaluated: " << (at4.error ? at4.error : "") << "\n";
+      } else {
+        integral_text << "  parameter error " << cs.delta << ": epsilon = " << at4.epsilon << ", bound 1/s = "
+                      << at4.bound << " -> robust stability " << (at4.holds ? "certified" : "NOT certified")
+                      << "\n  largest certified parameter error (sweep up to " << an.sweep_max
+                      << "): " << certified4 << "\n";
+      }
+    }
     res.metrics["epsilon"] = at.epsilon;
     res.metrics["epsilon_bound"] = at.bound;
     res.metrics["robust_condition_holds"] = at.holds;
@@ -196,12 +244,11 @@ std::unique_ptr<Job> prepare_analyze(const io::Scenario& sc, const Options& opt)
         << (at.holds ? "certified" : "NOT certified") << "\nlargest certified parameter error (sweep up to "
         << an.sweep_max << "): " << certified << "\n";
     }
+    s << integral_text.str();
     res.text = s.str();
     return res;
   });
 }
-
-}  // namespace
 
 RTMANIP_REGISTER(experiment,
                  ExperimentEntry{"table1", "run", "armature_arm",
@@ -215,5 +262,7 @@ RTMANIP_REGISTER(experiment,
                                  "Theorem 4.2 and condition 1: the certified parameter error",
                                  [](const io::Scenario&, const Options&) { return true; },
                                  prepare_analyze});
+
+}  // namespace armature_arm_experiments
 
 }  // namespace rtmanip::cli

@@ -30,7 +30,9 @@ namespace rtmanip::cli {
 
 std::vector<ModifiedPidParams<double>> read_modified_pid(const io::Params& c, std::size_t joints);
 
-namespace {
+// Named, not anonymous, so that the command line builds as one unit per group
+// (apps/CMakeLists.txt); the registrations below belong to it too.
+namespace flexible_link_experiments {
 
 constexpr double kTwoPi = 2.0 * std::numbers::pi;
 using nlohmann::json;
@@ -108,7 +110,6 @@ FlexibleLinkParams<double> with_shortening(FlexibleLinkParams<double> p, Shorten
   p.shortening = s;
   return p;
 }
-
 
 void compare_paper(Result& res) {
   std::ostringstream s;
@@ -407,8 +408,6 @@ std::unique_ptr<Job> prepare_mode_comparison(const io::Scenario& sc, const Optio
   });
 }
 
-}  // namespace
-
 RTMANIP_REGISTER(experiment,
                  ExperimentEntry{"mode_shapes", "modes", "flexible_link",
                                  "mode shapes and natural frequencies (eqs. 1-6), --compare-paper: Tables 2-4",
@@ -424,5 +423,7 @@ RTMANIP_REGISTER(experiment,
                                    return names_experiment(sc, "mode_count_comparison");
                                  },
                                  prepare_mode_comparison});
+
+}  // namespace flexible_link_experiments
 
 }  // namespace rtmanip::cli

@@ -11,7 +11,9 @@
 #include "runner/units.hpp"
 
 namespace rtmanip::cli {
-namespace {
+// Named, not anonymous, so that the command line builds as one unit per group
+// (apps/CMakeLists.txt); the registrations below belong to it too.
+namespace master_slave_experiments {
 
 namespace ms = rtmanip::master_slave;
 using Params = MasterSlaveParams<double>;
@@ -199,11 +201,11 @@ std::unique_ptr<Job> prepare_analyze(const io::Scenario& sc, const Options& opt)
   });
 }
 
-}  // namespace
-
 RTMANIP_REGISTER(experiment,
                  ExperimentEntry{"modal_analysis", "analyze", "master_slave",
                                  "modes, PBH, poles, FRF, sampled loop, K_p sweep, tendon choice (seed 002)",
                                  [](const io::Scenario&, const Options&) { return true; }, prepare_analyze});
+
+}  // namespace master_slave_experiments
 
 }  // namespace rtmanip::cli

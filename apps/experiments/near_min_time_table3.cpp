@@ -14,7 +14,9 @@
 #include "runner/units.hpp"
 
 namespace rtmanip::cli {
-namespace {
+// Named, not anonymous, so that the command line builds as one unit per group
+// (apps/CMakeLists.txt); the registrations below belong to it too.
+namespace near_min_time_experiments {
 
 struct Case {
   std::string name;
@@ -129,8 +131,6 @@ std::unique_ptr<Job> prepare_table3(const io::Scenario& sc, const Options& opt) 
   });
 }
 
-}  // namespace
-
 RTMANIP_REGISTER(experiment,
                  ExperimentEntry{"table3", "run", "dh_arm",
                                  "Table 3 of seed 003: rise times of cases x sample times",
@@ -140,5 +140,7 @@ RTMANIP_REGISTER(experiment,
                                            names_experiment(sc, "table3"));
                                  },
                                  prepare_table3});
+
+}  // namespace near_min_time_experiments
 
 }  // namespace rtmanip::cli

@@ -74,7 +74,9 @@ std::vector<Table1Case> read_table1_cases(const io::Params& t1) {
   return cases;
 }
 
-namespace {
+// Named, not anonymous, so that the command line builds as one unit per group
+// (apps/CMakeLists.txt); the registrations below belong to it too.
+namespace armature_arm_entry {
 
 PreparedModel prepare_model(const io::Scenario& sc, const Options&) {
   (void)read_armature_paper_row(sc);  // the optional sections are checked by every command
@@ -103,8 +105,6 @@ PreparedModel prepare_model(const io::Scenario& sc, const Options&) {
   return out;
 }
 
-}  // namespace
-
 RTMANIP_REGISTER(model, ModelEntry{{"armature_arm",
                                     "3-link arm with armature-controlled DC motors (seed 001)",
                                     3,
@@ -112,6 +112,8 @@ RTMANIP_REGISTER(model, ModelEntry{{"armature_arm",
                                     {"q1, q2, q3 (rad)"},
                                     offered<DrivenSerialArm<3>>()},
                                    prepare_model});
+
+}  // namespace armature_arm_entry
 
 }  // namespace rtmanip::cli
 

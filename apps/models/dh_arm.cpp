@@ -32,7 +32,9 @@ DhArmParams<3, double> read_dh_arm_params(const io::Params& m) {
   return p;
 }
 
-namespace {
+// Named, not anonymous, so that the command line builds as one unit per group
+// (apps/CMakeLists.txt); the registrations below belong to it too.
+namespace dh_arm_entry {
 
 PreparedModel prepare_model(const io::Scenario& sc, const Options&) {
   const io::Params& m = sc.model;
@@ -56,8 +58,6 @@ PreparedModel prepare_model(const io::Scenario& sc, const Options&) {
   return out;
 }
 
-}  // namespace
-
 RTMANIP_REGISTER(model, ModelEntry{{"dh_arm",
                                     "three-link arm from standard DH rows (seed 003)",
                                     3,
@@ -65,6 +65,8 @@ RTMANIP_REGISTER(model, ModelEntry{{"dh_arm",
                                     {"q1, q2, q3 (rad)"},
                                     offered<DhArm<3, double>>()},
                                    prepare_model});
+
+}  // namespace dh_arm_entry
 
 }  // namespace rtmanip::cli
 

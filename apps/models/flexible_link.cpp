@@ -31,7 +31,9 @@ int read_mode_count(const io::Params& m) {
   return static_cast<int>(n);
 }
 
-namespace {
+// Named, not anonymous, so that the command line builds as one unit per group
+// (apps/CMakeLists.txt); the registrations below belong to it too.
+namespace flexible_link_entry {
 
 template <int N>
 void build(const io::Scenario& sc, const FlexibleLinkParams<double>& p, PreparedModel& out) {
@@ -85,8 +87,6 @@ PreparedModel prepare_model(const io::Scenario& sc, const Options&) {
   return out;
 }
 
-}  // namespace
-
 RTMANIP_REGISTER(model,
                  ModelEntry{{"flexible_link",
                              "flexible one-link arm in a vertical plane, assumed modes (seed 000)",
@@ -95,6 +95,8 @@ RTMANIP_REGISTER(model,
                              {"theta, the hub angle (rad)"},
                              offered<FlexibleLink<2>>()},
                             prepare_model});
+
+}  // namespace flexible_link_entry
 
 }  // namespace rtmanip::cli
 

@@ -113,7 +113,9 @@ MasterSlaveAnalysis read_master_slave_analysis(const io::Scenario& sc) {
   return s;
 }
 
-namespace {
+// Named, not anonymous, so that the command line builds as one unit per group
+// (apps/CMakeLists.txt); the registrations below belong to it too.
+namespace master_slave_entry {
 
 PreparedModel prepare_model(const io::Scenario& sc, const Options&) {
   const MasterSlaveSetup s = read_master_slave(sc.model);
@@ -131,8 +133,6 @@ PreparedModel prepare_model(const io::Scenario& sc, const Options&) {
   return out;
 }
 
-}  // namespace
-
 RTMANIP_REGISTER(model,
                  ModelEntry{{"master_slave",
                              "tendon-driven master-slave teleoperator, one joint pair (seed 002)",
@@ -141,6 +141,8 @@ RTMANIP_REGISTER(model,
                              {"thetam, thetas: the master and slave drive angles (rad)"},
                              offered<TendonMasterSlave<double>>()},
                             prepare_model});
+
+}  // namespace master_slave_entry
 
 }  // namespace rtmanip::cli
 

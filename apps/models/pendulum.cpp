@@ -5,7 +5,9 @@
 #include "runner/run.hpp"
 
 namespace rtmanip::cli {
-namespace {
+// Named, not anonymous, so that the command line builds as one unit per group
+// (apps/CMakeLists.txt); the registrations below belong to it too.
+namespace pendulum_entry {
 
 PreparedModel prepare_model(const io::Scenario& sc, const Options&) {
   const io::Params& m = sc.model;
@@ -27,8 +29,6 @@ PreparedModel prepare_model(const io::Scenario& sc, const Options&) {
   return out;
 }
 
-}  // namespace
-
 RTMANIP_REGISTER(model, ModelEntry{{"pendulum",
                                     "damped pendulum, a point mass on a light rod",
                                     1,
@@ -36,6 +36,8 @@ RTMANIP_REGISTER(model, ModelEntry{{"pendulum",
                                     {"theta (rad)"},
                                     offered<Pendulum<double>>()},
                                    prepare_model});
+
+}  // namespace pendulum_entry
 
 }  // namespace rtmanip::cli
 

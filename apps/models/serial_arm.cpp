@@ -113,7 +113,9 @@ SerialArmDescription read_serial_arm_description(const io::Scenario& sc) {
   return desc;
 }
 
-namespace {
+// Named, not anonymous, so that the command line builds as one unit per group
+// (apps/CMakeLists.txt); the registrations below belong to it too.
+namespace serial_arm_entry {
 
 std::string unit(const SerialArmJointDescription& j, const char* revolute, const char* prismatic) {
   return j.joint.type == JointType::revolute ? revolute : prismatic;
@@ -173,8 +175,6 @@ PreparedModel prepare_model(const io::Scenario& sc, const Options&) {
   return out;
 }
 
-}  // namespace
-
 RTMANIP_REGISTER(model, ModelEntry{{"serial_arm",
                                     "serial arm of 1..7 joints from a URDF or a DH table; with drives: "
                                     "armature voltages in, state [q, q', i] (feedback_linearization)",
@@ -184,6 +184,8 @@ RTMANIP_REGISTER(model, ModelEntry{{"serial_arm",
                                     {"joint positions, named by the URDF (q1..qN for DH)"},
                                     offered<SerialArmPlant<6>>()},
                                    prepare_model});
+
+}  // namespace serial_arm_entry
 
 }  // namespace rtmanip::cli
 

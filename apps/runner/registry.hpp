@@ -239,6 +239,8 @@ ReferenceBlock read_reference(const io::Scenario& scenario, const std::vector<do
 
 #define RTMANIP_CONCAT_INNER(a, b) a##b
 #define RTMANIP_CONCAT(a, b) RTMANIP_CONCAT_INNER(a, b)
-#define RTMANIP_REGISTER(kind, ...)                                                   \
-  [[maybe_unused]] static const bool RTMANIP_CONCAT(rtmanip_registered_, __LINE__) = \
+// __COUNTER__, not __LINE__: entries compiled as one unit (apps/CMakeLists.txt) may
+// register on the same line of their files.
+#define RTMANIP_REGISTER(kind, ...)                                                      \
+  [[maybe_unused]] static const bool RTMANIP_CONCAT(rtmanip_registered_, __COUNTER__) = \
       ::rtmanip::cli::register_##kind(__VA_ARGS__)

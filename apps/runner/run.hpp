@@ -34,6 +34,7 @@
 #include "rtmanip/core/adapters.hpp"
 #include "rtmanip/core/metrics.hpp"
 #include "rtmanip/control/feedback_linearization.hpp"
+#include "rtmanip/control/feedback_linearization_integral.hpp"
 #include "rtmanip/core/simulate.hpp"
 #include "units.hpp"
 
@@ -229,6 +230,7 @@ RunRecorder<P>::RunRecorder(const RunSpec& spec, const P& plant, io::OutputSet& 
   cols.insert(cols.end(), controller_columns.begin(), controller_columns.end());
   row_.assign(cols.size(), 0.0);
   csv_ = &out.stream(spec.scenario.name + "_timeseries.csv", std::move(cols));
+  csv_->expect_rows(spec.loop.samples / spec.loop.record_every + 1);
 }
 
 template <class P>
@@ -353,12 +355,24 @@ Result run_closed_loop(const RunSpec& spec, const P& plant, C& controller, Measu
 
 namespace rtmanip::cli {
 
+/// The continuous loop of a controller: AnalogFeedbackLoop (state: the plant's), or for
+/// the law with integral action AnalogIntegralFeedbackLoop (the plant's state, then e0).
+template <class P, class C, class Ref>
+struct AnalogLoopOf {
+  using type = AnalogFeedbackLoop<P, C, Ref>;
+};
+template <class P, class M, class Ref>
+struct AnalogLoopOf<P, IntegralFeedbackLinearizationController<M>, Ref> {
+  using type = AnalogIntegralFeedbackLoop<P, IntegralFeedbackLinearizationController<M>, Ref>;
+};
+
 /// The law applied continuously (AnalogFeedbackLoop, the h -> 0 limit of a sampled
 /// controller): the plant integrates u = law(y(t), r(t)) inside its right-hand side, and
 /// the sample time is only the recording interval. For a controller with a pure
-/// evaluate(y, r).u. The run is split where the reference's derivatives jump
-/// (ReferenceSignal::breakpoints), so that a variable-step integrator restarts there;
-/// each piece runs on its own clock (TimeShiftedReference).
+/// evaluate(y, r).u; with integral action the integral e0 is part of the integrated state
+/// and carries over from piece to piece. The run is split where the reference's
+/// derivatives jump (ReferenceSignal::breakpoints), so that a variable-step integrator
+/// restarts there; each piece runs on its own clock (TimeShiftedReference).
 template <class P, class C, class ToReference>
 Result run_analog(const RunSpec& spec, const P& plant, const C& controller, ToReference to_reference,
                   io::OutputSet& out, const std::string& controller_name) {
@@ -369,7 +383,9 @@ Result run_analog(const RunSpec& spec, const P& plant, const C& controller, ToRe
   auto ref_fn = [&rec, &to_reference](double t) { return to_reference(rec.reference(t)); };
   using RefFn = decltype(ref_fn);
   using Shifted = TimeShiftedReference<RefFn>;
-  using Loop = AnalogFeedbackLoop<P, C, Shifted>;
+  using Loop = typename AnalogLoopOf<P, C, Shifted>::type;
+  using LoopState = typename Loop::State;
+  constexpr int NX = P::kStates;
   const ReferenceSignal<double, NJ> signal = spec.reference.template as_signal<NJ>();
 
   // Piece boundaries (sample indices) at the reference's breakpoints inside the run.
@@ -384,7 +400,8 @@ Result run_analog(const RunSpec& spec, const P& plant, const C& controller, ToRe
   }
   if (cuts.back() < ls.samples) cuts.push_back(ls.samples);
 
-  State x = rec.initial_state();
+  LoopState x = LoopState::Zero();
+  x.template head<NX>() = rec.initial_state();  // an integral starts at 0
   std::vector<reference::CvodeEvent> events;
   reference::CvodeStats stats;
   long k_global = 0;
@@ -399,11 +416,17 @@ Result run_analog(const RunSpec& spec, const P& plant, const C& controller, ToRe
     auto sink = [&](const Sample<Loop, typename C::Reference>& s) {
       if (piece > 0 && s.k == 0) return;  // the boundary sample, recorded by the last piece
       const double t = t0 + s.t;
-      const auto law = controller.evaluate(plant.output(s.t, s.x), s.r);
+      const State xp = s.x.template head<NX>();
+      const auto law = [&] {
+        if constexpr (LoopState::RowsAtCompileTime > NX)
+          return controller.evaluate(plant.output(s.t, xp), s.r, s.x.template tail<LoopState::RowsAtCompileTime - NX>());
+        else
+          return controller.evaluate(plant.output(s.t, xp), s.r);
+      }();
       Fault fault = law.fault;
       if (law.saturated) fault |= Fault::saturated;
       const long k = k_global++;
-      rec.record(k, t, s.x, law.u, fault);
+      rec.record(k, t, xp, law.u, fault);
       rec.progress(k, t);
     };
     for (long k = 0; k < n; ++k) loop.step(sink);
@@ -415,7 +438,7 @@ Result run_analog(const RunSpec& spec, const P& plant, const C& controller, ToRe
     stats.rhs_evals += st.rhs_evals;
     stats.root_events += st.root_events;
   }
-  Result res = rec.finish(x, events, stats, controller_name);
+  Result res = rec.finish(State(x.template head<NX>()), events, stats, controller_name);
   res.text = std::string(controller_name) + " (analog law, recorded every " + std::to_string(ls.sample_time) +
              " s)\n" + res.text;
   return res;

@@ -21,7 +21,7 @@ namespace {
 }
 
 /// A finite number filling all of `s`, or a ScenarioError.
-double number(const std::string& option, const std::string& key, const std::string& s) {
+double parse_number(const std::string& option, const std::string& key, const std::string& s) {
   std::size_t used = 0;
   double v = 0.0;
   try {
@@ -103,8 +103,8 @@ SweepAxis parse_grid(const std::string& text) {
   a.key = key;
   const auto parts = split(spec, ':');
   if (parts.size() != 3) bad(a.option, key, "expected lo:hi:n, got '" + spec + "'");
-  a.a = number(a.option, key, parts[0]);
-  a.b = number(a.option, key, parts[1]);
+  a.a = parse_number(a.option, key, parts[0]);
+  a.b = parse_number(a.option, key, parts[1]);
   std::size_t used = 0;
   long n = 0;
   try {
@@ -141,19 +141,19 @@ SweepAxis parse_random(const std::string& text) {
   if (dist == "normal") {
     want(2);
     a.kind = SweepAxis::Kind::normal;
-    a.a = number(a.option, key, args[0]);
-    a.b = number(a.option, key, args[1]);
+    a.a = parse_number(a.option, key, args[0]);
+    a.b = parse_number(a.option, key, args[1]);
     if (a.b < 0) bad(a.option, key, "sigma must be >= 0");
   } else if (dist == "uniform") {
     want(2);
     a.kind = SweepAxis::Kind::uniform;
-    a.a = number(a.option, key, args[0]);
-    a.b = number(a.option, key, args[1]);
+    a.a = parse_number(a.option, key, args[0]);
+    a.b = parse_number(a.option, key, args[1]);
     if (!(a.a < a.b)) bad(a.option, key, "uniform(lo,hi) needs lo < hi");
   } else if (dist == "relative") {
     want(1);
     a.kind = SweepAxis::Kind::relative;
-    a.a = number(a.option, key, args[0]);
+    a.a = parse_number(a.option, key, args[0]);
     if (!(a.a >= 0 && a.a < 1)) bad(a.option, key, "relative(delta) needs 0 <= delta < 1");
   } else {
     bad(a.option, key, "unknown distribution '" + dist + "' (normal, uniform, relative)");

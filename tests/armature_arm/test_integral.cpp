@@ -2,11 +2,13 @@
 // feedback_linearization_integral.hpp): pole placement of the fourth-order error dynamics,
 // the Routh check, zero static error under a constant parameter error where the plain
 // law's equals its closed form k1^-1 D_c^-1 (P - P_c), the anti-windup rule, Table 1 with
-// integral action, allocation and float.
+// integral action, condition 1 for the augmented A_c against simulation, allocation and
+// float.
 #include <gtest/gtest.h>
 
 #include <Eigen/Eigenvalues>
 
+#include <algorithm>
 #include <cmath>
 #include <complex>
 #include <cstdio>
@@ -14,6 +16,7 @@
 
 #include "alloc_counter.hpp"
 #include "arm_runs.hpp"
+#include "rtmanip/analysis/lyapunov_robustness.hpp"
 #include "rtmanip/control/feedback_linearization_integral.hpp"
 
 namespace {
@@ -38,7 +41,8 @@ ArmD::State holding_start(const ArmD& plant, const TrajD& traj) { return plant.h
 /// The integral law applied continuously, CVODE, split at t = T (the jerk jumps there).
 template <class Loop>
 RunSummary run_analog_integral(const ArmD& plant, const IControllerD& ctrl, const TrajD& traj, const ArmD::State& x0,
-                               double duration, double record_dt, typename Loop::State* final_state = nullptr) {
+                               double duration, double record_dt, typename Loop::State* final_state = nullptr,
+                               const reference::CvodeOptions& opts = closed_loop_cvode()) {
   using Ref = TimeShiftedReference<TrajD>;
   RunSummary s;
   typename Loop::State x = Loop::State::Zero();
@@ -52,7 +56,7 @@ RunSummary run_analog_integral(const ArmD& plant, const IControllerD& ctrl, cons
     const Loop loop(plant, ctrl, ref);
     ZeroCommand<double, 3, TrajD::Reference> none;
     RecordingSink<Loop, TrajD::Reference> sink(static_cast<std::size_t>(len / record_dt) + 2);
-    x = simulate(loop, none, ref, reference::CvodeAdvancer<Loop>(closed_loop_cvode()), record_dt, x,
+    x = simulate(loop, none, ref, reference::CvodeAdvancer<Loop>(opts), record_dt, x,
                  sample_count(len, record_dt), sink);
     for (std::size_t k = (seg == 0 ? 0 : 1); k < sink.size(); ++k) {
       s.t.push_back(t0 + sink.t()[k]);
@@ -239,6 +243,93 @@ TEST(IntegralAction, Table1WithIntegralAction) {
         EXPECT_NEAR(max2(j) * kDeg, pin.max_deg[j], 1e-3) << "joint " << j + 1;
         EXPECT_NEAR(e2(j) * kDeg, pin.e2_deg[j], 1e-3) << "joint " << j + 1;
       }
+    }
+  }
+}
+
+/// Condition 1 for the augmented error dynamics over the paper's run (the plain law's
+/// condition_over_run in test_lyapunov.cpp, with H = B Delta [k0 k1 k2 k3]).
+Condition1Result<double> integral_condition_over_run(const ArmatureArmParams<double>& p, double delta,
+                                                     const ParameterErrorSigns& signs, double a, double b) {
+  const IGains ig = paper_integral_gains();
+  const ModelD truth = seed001_arm(p), est = seed001_arm(scaled_parameters(p, delta, signs));
+  const TrajD traj = paper_trajectory();
+  SquareMatrix<double, 3> pattern = SquareMatrix<double, 3>::Zero();
+  SquareMatrix<double, 12> worst_h = SquareMatrix<double, 12>::Zero();
+  double eps = -1.0;
+  for (int k = 0; k <= 200; ++k) {
+    const auto dm = inertia_mismatch_at(truth, est, Vector<double, 3>(traj(0.01 * k).head<3>()));
+    const SquareMatrix<double, 12> h = integral_perturbation_matrix<double, 3>(dm, ig);
+    const double e = (h - (a - b) * SquareMatrix<double, 12>::Identity()).cwiseAbs().maxCoeff();
+    if (e > eps) {
+      eps = e;
+      worst_h = h;
+    }
+    for (int i = 0; i < 3; ++i)
+      for (int j = 0; j < 3; ++j)
+        if (std::abs(dm(i, j)) > 1e-14) pattern(i, j) = 1.0;
+  }
+  if (delta == 0.0) pattern.setIdentity();
+  return integral_condition_1<double, 3>(ig, integral_theorem_4_2(ig, a), worst_h,
+                                         integral_perturbation_structure<double, 3>(pattern, a != b), a, b);
+}
+
+TEST(IntegralCondition1, CertifiesOnlyStableLoopsAndFailsWhereTheSimulatedLoopGrows) {
+  // Under-estimating L alone scales D_c by (1 - delta), so Delta = delta I at every
+  // configuration and the error dynamics per joint are s^4 + g (k3 s^3 + k2 s^2 + k1 s +
+  // k0), g = 1 - delta. Routh (a3 a2 a1 > a1^2 + a3^2 a0) puts their stability boundary at
+  // g* = k1^2 / (k3 k2 k1 - k3^2 k0). Checked: the Lyapunov solve; epsilon = delta max(k)
+  // (b = a), so certified = bound / max(k); whatever delta is certified, A_c + H has its
+  // eigenvalues left of -b; the simulated nonlinear loop is stable below the Routh boundary
+  // and grows above it, and there condition 1 fails for every margin.
+  const ArmatureArmParams<double> p;
+  const ParameterErrorSigns only_l{0, 0, 0, -1, 0, 0, 0};
+  const IGains ig = paper_integral_gains();
+  const double a = 0.5, b = 0.5;
+  const auto lyap = integral_theorem_4_2(ig, a);
+  ASSERT_TRUE(lyap.ok) << lyap.error;
+  EXPECT_LT(lyap.residual, 1e-9 * lyap.P.cwiseAbs().maxCoeff());
+  const auto small = integral_condition_over_run(p, 1e-5, only_l, a, b);
+  ASSERT_TRUE(small.ok) << small.error;
+  EXPECT_TRUE(small.holds);
+  const double certified = largest_true<double>(
+      [&](double d) { return integral_condition_over_run(p, d, only_l, a, b).holds; }, 1e-3, 100, 1e-10);
+  const double k_max = std::max({ig.k0(0), ig.k1(0), ig.k2(0), ig.k3(0)});
+  std::printf("integral law: bound %.4g, largest certified inductance error (a = b = %.1f) %.4g (bound / %.0f)\n",
+              small.bound, a, certified, k_max);
+  EXPECT_NEAR(certified, small.bound / k_max, 1e-8);
+  for (double d : {0.25 * certified, 0.5 * certified, certified}) {
+    const SquareMatrix<double, 12> h = integral_perturbation_matrix<double, 3>(d * SquareMatrix<double, 3>::Identity(), ig);
+    const SquareMatrix<double, 12> perturbed = integral_closed_loop_matrix(ig) + h;
+    EXPECT_LT((max_real_eigenvalue<double, 12>(perturbed)), -b) << d;
+  }
+  const double g_star = ig.k1(0) * ig.k1(0) / (ig.k3(0) * ig.k2(0) * ig.k1(0) - ig.k3(0) * ig.k3(0) * ig.k0(0));
+  std::printf("integral law: Routh boundary at inductance error %.4f\n", 1.0 - g_star);
+  ASSERT_GT(1.0 - g_star, 0.3);
+  ASSERT_LT(1.0 - g_star, 0.75);
+  const ArmD plant = seed001_plant(p);
+  const TrajD traj = paper_trajectory();
+  const auto grows = [&](double delta) {
+    const IControllerD ctrl(seed001_arm(scaled_parameters(p, delta, only_l)), ig, 0.01);
+    try {
+      // 4 s: the move ends at 2 s; a growing loop's error after 3 s is its largest.
+      const RunSummary run = run_analog_integral<ILoop>(plant, ctrl, traj, holding_start(plant, traj), 4.0, 0.01,
+                                                        nullptr, closed_loop_cvode(1e-8, 1e-10));
+      std::printf("integral law, inductance error %.2f: max |e| %.3g rad, after 3 s %.3g rad\n", delta,
+                  run.max_abs_error.maxCoeff(), run.max_error_after(3.0));
+      return !run.finite || run.max_error_after(3.0) > run.max_abs_error.maxCoeff() * 0.99;
+    } catch (const std::exception& ex) {
+      std::printf("integral law, inductance error %.2f: %s\n", delta, ex.what());
+      return true;
+    }
+  };
+  EXPECT_FALSE(grows(0.3));
+  ASSERT_TRUE(grows(0.75));
+  for (double am : {0.5, 1.0, 2.0, 3.0}) {
+    for (double bm : {am, 0.5 * am}) {
+      const auto r = integral_condition_over_run(p, 0.75, only_l, am, bm);
+      ASSERT_TRUE(r.ok) << r.error;
+      EXPECT_FALSE(r.holds) << "a=" << am << " b=" << bm;
     }
   }
 }

@@ -2,6 +2,7 @@
 // line and the key, no output file on bad input, --set overrides, valid --json.
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -272,6 +273,77 @@ TEST_F(Cli, ParameterErrorsByJointReproduceTheGroupPattern) {
   const auto both = with(all + "  parameter_error: 0.05\n");
   expect_bad_input(rtmanip("run '" + write("both.yaml", both).string() + "' --out out"), "both.yaml", "",
                    "controller.parameter_errors", "either");
+}
+
+TEST_F(Cli, IntegralActionRemovesTheStaticErrorOfTheTable1Run) {
+  // config/armature_arm/table1_integral_err5_payload0.yaml: Table 1's 5 %, 0 kg run with
+  // controller.integral, to 10 s. Cross-checked against the library's run of the same law on
+  // the closed-form arm (tests/armature_arm/test_integral.cpp, Table1WithIntegralAction):
+  // over the 2 s move the max error and the error at T = 2 s agree to its pins' 1e-3 deg.
+  // The plain law on the same run settles at its static error k1 e1 = D_c^-1 (P - P_c)
+  // (18.2 and 10.8 deg on joints 2 and 3, documented to 0.1 deg); with integral action the
+  // error at 10 s is at least a hundred times smaller on every joint, analog and sampled.
+  const fs::path file = fs::path(RTMANIP_SOURCE_DIR) / "config/armature_arm/table1_integral_err5_payload0.yaml";
+  const auto run = [&](const std::string& extra) {
+    const CliRun r = rtmanip("run '" + file.string() + "' --json --out out" + extra);
+    EXPECT_EQ(r.code, 0) << r.err;
+    return r.code == 0 ? nlohmann::json::parse(r.out) : nlohmann::json::object();
+  };
+  const auto move = run(" --set duration_s=2.0");
+  ASSERT_FALSE(move.empty());
+  // The placed gains: (s^3 + 10 s^2 + 300 s + 1000)(s + p), p the real root's magnitude.
+  const auto& ig = move.at("integral_gains");
+  const double p = ig.at("k0")[0].get<double>() / 1000.0;
+  EXPECT_NEAR(((-p + 10.0) * -p + 300.0) * -p + 1000.0, 0.0, 1e-9);
+  EXPECT_NEAR(ig.at("k3")[0].get<double>(), 10.0 + p, 1e-12);
+  EXPECT_NEAR(ig.at("k2")[0].get<double>(), 300.0 + 10.0 * p, 1e-9);
+  EXPECT_NEAR(ig.at("k1")[0].get<double>(), 1000.0 + 300.0 * p, 1e-9);
+  const double pin_max[3] = {8.555, 14.758, 36.067}, pin_at_t[3] = {-7.1575, 9.6972, -15.5994};
+  for (int j = 0; j < 3; ++j) {
+    EXPECT_NEAR(move.at("metrics").at("max_error_deg")[j].get<double>(), pin_max[j], 1e-3) << "joint " << j + 1;
+    EXPECT_NEAR(move.at("metrics").at("error_at_T_deg")[j].get<double>(), pin_at_t[j], 1e-3) << "joint " << j + 1;
+  }
+  const double plain_static[3] = {0.0, 18.2, 10.8};
+  for (const std::string implementation : {"analog", "sampled"}) {
+    const std::string impl = " --set controller.implementation=" + implementation;
+    const auto integral = run(impl);
+    const auto plain = run(impl + " --set controller.integral=false");
+    ASSERT_FALSE(integral.empty());
+    ASSERT_FALSE(plain.empty());
+    EXPECT_FALSE(plain.contains("integral_gains"));
+    for (int j = 0; j < 3; ++j) {
+      const double e_plain = plain.at("metrics").at("final_error_deg")[j].get<double>();
+      const double e_integral = integral.at("metrics").at("final_error_deg")[j].get<double>();
+      EXPECT_NEAR(e_plain, plain_static[j], 0.05) << implementation << ", joint " << j + 1;
+      EXPECT_LT(std::abs(e_integral), 1e-2 * 18.2) << implementation << ", joint " << j + 1;
+    }
+  }
+  // Bad input at the key: integral_pole without integral, three eigenvalues for four.
+  expect_bad_input(rtmanip("run '" + file.string() + "' --out out --set controller.integral=false "
+                           "--set controller.integral_pole=5"),
+                   "table1_integral_err5_payload0.yaml", "", "controller.integral_pole", "integral: true");
+  expect_bad_input(rtmanip("run '" + file.string() + "' --out out --set controller.integral_pole=-1"),
+                   "table1_integral_err5_payload0.yaml", "", "controller.integral_pole", "> 0");
+}
+
+TEST_F(Cli, AnalyzeCertifiesTheLawWithIntegralAction) {
+  // rtmanip analyze on the integral scenario: condition 1 for the fourth-order A_c beside
+  // the plain law's. The added eigenvalue (-3.61) lies left of the paper's complex pair
+  // (-3.19 +- 16.3j), so both A_c have the same stability margin; the certificate is
+  // positive and, like the plain law's, far below the 5 % of the run.
+  const fs::path file = fs::path(RTMANIP_SOURCE_DIR) / "config/armature_arm/table1_integral_err5_payload0.yaml";
+  const CliRun r = rtmanip("analyze '" + file.string() + "' --json");
+  ASSERT_EQ(r.code, 0) << r.err;
+  const auto m = nlohmann::json::parse(r.out).at("metrics");
+  EXPECT_NEAR(m.at("integral_max_real_eigenvalue_ac").get<double>(), m.at("max_real_eigenvalue_ac").get<double>(),
+              1e-9);
+  EXPECT_LT(m.at("integral_lyapunov_residual").get<double>(), 1e-8);
+  const double certified = m.at("integral_max_certified_uncertainty").get<double>();
+  EXPECT_GT(certified, 0.0);
+  EXPECT_LT(certified, 0.05);
+  EXPECT_FALSE(m.at("integral_robust_condition_holds").get<bool>());
+  std::printf("certified delta: plain %.4g, integral %.4g\n", m.at("max_certified_uncertainty").get<double>(),
+              certified);
 }
 
 TEST_F(Cli, BadCommandLineIsBadInput) {

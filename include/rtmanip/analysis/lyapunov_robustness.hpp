@@ -24,6 +24,13 @@
 // coefficients of the characteristic polynomial of A_j, so it vanishes exactly on the
 // Hurwitz boundary.
 //
+// With integral action (control/feedback_linearization_integral.hpp) the error is
+// e = [e0, e1, e2, e3] and the law's v gains k0 e0, so the same derivation gives
+//     e' = (A_c + H) e + B w,   H = B Delta [k0 k1 k2 k3],   B = [0; 0; 0; I]
+// with the fourth-order A_c; Theorem 4.2 and condition 1 apply unchanged to the 4N-square
+// matrices (the integral_* functions below), P from the numerical Lyapunov solve (no
+// closed form is derived for the fourth-order blocks).
+//
 // Design-time code: fixed-size, no exceptions; the numerical Lyapunov solve allocates.
 #include <Eigen/Eigenvalues>
 #include <Eigen/LU>
@@ -32,6 +39,7 @@
 #include <cmath>
 
 #include "rtmanip/control/feedback_linearization.hpp"
+#include "rtmanip/control/feedback_linearization_integral.hpp"
 #include "rtmanip/core/linear_control.hpp"
 #include "rtmanip/core/types.hpp"
 
@@ -127,37 +135,60 @@ template <class S, int N>
   return h;
 }
 
+namespace detail {
+/// 1 / s_max(sym(P_m U)) for any size M of the error state.
+template <class S, int M>
+[[nodiscard]] S condition_1_bound_of(const SquareMatrix<S, M>& p, const SquareMatrix<S, M>& u) noexcept {
+  const SquareMatrix<S, M> pm_u = p.cwiseAbs() * u;
+  const SquareMatrix<S, M> sym = S(0.5) * (pm_u + pm_u.transpose());
+  // For a symmetric matrix the largest singular value is the largest |eigenvalue|.
+  const Eigen::SelfAdjointEigenSolver<SquareMatrix<S, M>> es(sym, Eigen::EigenvaluesOnly);
+  const S s = es.eigenvalues().cwiseAbs().maxCoeff();
+  return S(1) / s;
+}
+
+/// max_ij |H - (a - b) I| for any size M of the error state.
+template <class S, int M>
+[[nodiscard]] S condition_1_epsilon_of(const SquareMatrix<S, M>& h, S a, S b) noexcept {
+  const SquareMatrix<S, M> e = h - (a - b) * SquareMatrix<S, M>::Identity();
+  return e.cwiseAbs().maxCoeff();
+}
+
+/// The 0/1 structure of E for an error state of K blocks of N whose last block row is
+/// Delta times gains: delta_pattern in every column block of the last row, and the
+/// diagonal when a != b.
+template <class S, int N, int K>
+[[nodiscard]] SquareMatrix<S, K * N> last_row_structure(const SquareMatrix<S, N>& delta_pattern,
+                                                        bool shifted_diagonal) noexcept {
+  SquareMatrix<S, K * N> u = SquareMatrix<S, K * N>::Zero();
+  for (int c = 0; c < K; ++c)
+    for (int i = 0; i < N; ++i)
+      for (int j = 0; j < N; ++j)
+        u((K - 1) * N + i, c * N + j) = delta_pattern(i, j) != S(0) ? S(1) : S(0);
+  if (shifted_diagonal) u.diagonal().setOnes();
+  return u;
+}
+}  // namespace detail
+
 /// The 0/1 structure U of E = H - (a - b) I for a Delta whose entries may be non-zero
 /// where `delta_pattern` is non-zero (eq. 4-14).
 template <class S, int N>
 [[nodiscard]] SquareMatrix<S, 3 * N> perturbation_structure(const SquareMatrix<S, N>& delta_pattern,
                                                             bool shifted_diagonal) noexcept {
-  SquareMatrix<S, 3 * N> u = SquareMatrix<S, 3 * N>::Zero();
-  for (int c = 0; c < 3; ++c)
-    for (int i = 0; i < N; ++i)
-      for (int j = 0; j < N; ++j)
-        u(2 * N + i, c * N + j) = delta_pattern(i, j) != S(0) ? S(1) : S(0);
-  if (shifted_diagonal) u.diagonal().setOnes();
-  return u;
+  return detail::last_row_structure<S, N, 3>(delta_pattern, shifted_diagonal);
 }
 
 /// s_max(sym(P_m U)) and the bound 1/s of condition 1 (eq. 4-14).
 template <class S, int N>
 [[nodiscard]] S condition_1_bound(const SquareMatrix<S, 3 * N>& p,
                                   const SquareMatrix<S, 3 * N>& u) noexcept {
-  const SquareMatrix<S, 3 * N> pm_u = p.cwiseAbs() * u;
-  const SquareMatrix<S, 3 * N> sym = S(0.5) * (pm_u + pm_u.transpose());
-  // For a symmetric matrix the largest singular value is the largest |eigenvalue|.
-  const Eigen::SelfAdjointEigenSolver<SquareMatrix<S, 3 * N>> es(sym, Eigen::EigenvaluesOnly);
-  const S s = es.eigenvalues().cwiseAbs().maxCoeff();
-  return S(1) / s;
+  return detail::condition_1_bound_of<S, 3 * N>(p, u);
 }
 
 /// epsilon = max_ij |E_ij|, E = H - (a - b) I (eq. 4-13, corrected sign).
 template <class S, int N>
 [[nodiscard]] S condition_1_epsilon(const SquareMatrix<S, 3 * N>& h, S a, S b) noexcept {
-  const SquareMatrix<S, 3 * N> e = h - (a - b) * SquareMatrix<S, 3 * N>::Identity();
-  return e.cwiseAbs().maxCoeff();
+  return detail::condition_1_epsilon_of<S, 3 * N>(h, a, b);
 }
 
 template <class S>
@@ -228,6 +259,68 @@ template <class S, class Pred>
     if (holds(mid)) lo = mid; else hi = mid;
   }
   return lo;
+}
+
+// ----------------------------------------------------------------------------------------
+// With integral action: the error e = [e0, e1, e2, e3] (each N), A_c of
+// integral_closed_loop_matrix().
+
+/// H = B Delta [k0 k1 k2 k3]: zero except the last block row.
+template <class S, int N>
+[[nodiscard]] SquareMatrix<S, 4 * N> integral_perturbation_matrix(
+    const SquareMatrix<S, N>& delta, const IntegralFeedbackLinearizationGains<S, N>& g) noexcept {
+  SquareMatrix<S, 4 * N> h = SquareMatrix<S, 4 * N>::Zero();
+  h.template block<N, N>(3 * N, 0) = delta * g.k0.asDiagonal();
+  h.template block<N, N>(3 * N, N) = delta * g.k1.asDiagonal();
+  h.template block<N, N>(3 * N, 2 * N) = delta * g.k2.asDiagonal();
+  h.template block<N, N>(3 * N, 3 * N) = delta * g.k3.asDiagonal();
+  return h;
+}
+
+/// The 0/1 structure U of E = H - (a - b) I (eq. 4-14) for the augmented error.
+template <class S, int N>
+[[nodiscard]] SquareMatrix<S, 4 * N> integral_perturbation_structure(const SquareMatrix<S, N>& delta_pattern,
+                                                                     bool shifted_diagonal) noexcept {
+  return detail::last_row_structure<S, N, 4>(delta_pattern, shifted_diagonal);
+}
+
+/// Theorem 4.2 for the augmented A_c: lyapunov_continuous(A_c + a I, 2 I).
+template <class S, int N>
+[[nodiscard]] LyapunovResult<S, 4 * N> integral_theorem_4_2(const IntegralFeedbackLinearizationGains<S, N>& g,
+                                                            S a) {
+  using M = SquareMatrix<S, 4 * N>;
+  const M shifted = integral_closed_loop_matrix(g) + a * M::Identity();
+  return lyapunov_continuous<S, 4 * N>(shifted, S(2) * M::Identity());
+}
+
+/// Condition 1 for the augmented error dynamics, for a given H (one configuration) and
+/// the P of integral_theorem_4_2 at margin a (solved once by the caller: it allocates).
+template <class S, int N>
+[[nodiscard]] Condition1Result<S> integral_condition_1(const IntegralFeedbackLinearizationGains<S, N>& g,
+                                                       const LyapunovResult<S, 4 * N>& lyapunov,
+                                                       const SquareMatrix<S, 4 * N>& h,
+                                                       const SquareMatrix<S, 4 * N>& structure, S a,
+                                                       S b) noexcept {
+  Condition1Result<S> r;
+  r.a = a;
+  r.b = b;
+  if (!(a > S(0)) || !(b >= S(0)) || b > a) {
+    r.error = "condition_1: needs a > 0 and 0 <= b <= a";
+    return r;
+  }
+  if (!(max_real_eigenvalue<S, 4 * N>(integral_closed_loop_matrix(g)) < -a)) {
+    r.error = "condition_1: A_c + a I is not Hurwitz (a exceeds the stability margin of A_c)";
+    return r;
+  }
+  if (!lyapunov.ok) {
+    r.error = lyapunov.error;
+    return r;
+  }
+  r.bound = detail::condition_1_bound_of<S, 4 * N>(lyapunov.P, structure);
+  r.epsilon = detail::condition_1_epsilon_of<S, 4 * N>(h, a, b);
+  r.holds = r.epsilon < r.bound;
+  r.ok = true;
+  return r;
 }
 
 }  // namespace rtmanip

@@ -45,6 +45,9 @@ class CsvStream {
   void write_row(const double* values, std::size_t n);
   [[nodiscard]] long rows() const noexcept { return rows_; }
   [[nodiscard]] const std::vector<std::string>& columns() const noexcept { return columns_; }
+  /// The number of rows the caller expects: an in-memory stream sets its storage aside
+  /// once instead of growing it row by row; a file stream ignores it.
+  void expect_rows(long rows);
 
  private:
   friend class OutputSet;
