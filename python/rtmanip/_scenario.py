@@ -97,7 +97,8 @@ class Result:
         self.files: dict[str, str] = {}
         for file_name, columns, values, text in outputs:
             if columns:
-                self.tables[file_name] = {c: np.ascontiguousarray(values[:, i]) for i, c in enumerate(columns)}
+                # values is (columns, rows): each column a contiguous view, nothing copied
+                self.tables[file_name] = {c: values[i] for i, c in enumerate(columns)}
             else:
                 self.files[file_name] = text
         name = f"{report['scenario']}_timeseries.csv"

@@ -83,6 +83,16 @@ nb::list flat_row(const std::vector<std::pair<std::string, nlohmann::json>>& m) 
 }
 
 /// A row-major table as a (rows, cols) float64 array that owns its data.
+/// A streamed table's row-major values (rows x cols) transposed: one contiguous row per
+/// column, so that Python takes each column as a view and copies nothing.
+std::vector<double> by_column(const std::vector<double>& values, std::size_t rows, std::size_t cols) {
+  std::vector<double> t(rows * cols);
+  for (std::size_t r = 0; r < rows; ++r)
+    for (std::size_t c = 0; c < cols; ++c) t[c * rows + r] = values[r * cols + c];
+  return t;
+}
+
+/// An array (rows, cols) that owns `values` (row-major).
 nb::ndarray<nb::numpy, double, nb::ndim<2>> table_array(std::vector<double>&& values, std::size_t rows, std::size_t cols) {
   auto* data = new std::vector<double>(std::move(values));
   nb::capsule owner(data, [](void* p) noexcept { delete static_cast<std::vector<double>*>(p); });
@@ -441,17 +451,19 @@ NB_MODULE(_core, m) {
           nb::gil_scoped_release release;
           const cli::PreparedCommand p = cli::prepare_command(command, load(text, file, o), options(integrator));
           r = cli::run_in_memory(p, keep_outputs);
+          for (auto& t : r.outputs)
+            t.values = by_column(t.values, static_cast<std::size_t>(t.rows), t.columns.size());
         }
         nb::list outputs;
         for (auto& t : r.outputs) {
           const std::size_t rows = static_cast<std::size_t>(t.rows), cols = t.columns.size();
-          outputs.append(nb::make_tuple(t.file_name, t.columns, table_array(std::move(t.values), rows, cols), t.text));
+          outputs.append(nb::make_tuple(t.file_name, t.columns, table_array(std::move(t.values), cols, rows), t.text));
         }
         return nb::make_tuple(r.report.dump(), outputs);
       },
       "text"_a, "file"_a, "overrides"_a, "integrator"_a = "", "keep_outputs"_a = true, "command"_a = "run",
       "Runs the scenario as `rtmanip <command>` does, in memory: (the --json report as text, "
-      "[(file_name, columns, values (rows, columns), text)]). Raises ScenarioError, SolverError.");
+      "[(file_name, columns, values (columns, rows): one row per column, text)]). Raises ScenarioError, SolverError.");
 
   m.def(
       "run_sample",
