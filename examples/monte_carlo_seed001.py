@@ -29,6 +29,7 @@ CERTIFIED = ROOT / "config/armature_arm/table1_err5_payload0.yaml"
 PARAMETERS = [("masses", 1), ("masses", 2), ("lengths", 1), ("lengths", 2)] + [
     (g, j) for g in ["resistance", "inductance", "back_emf", "torque_constant", "rotor_inertia"] for j in range(3)
 ]
+MAX_STEPS = 20000
 ZERO = {f"controller.parameter_errors.{g}.{j}": 0.0
         for g in ["masses", "lengths", "resistance", "inductance", "back_emf", "torque_constant", "rotor_inertia"]
         for j in range(3)}
@@ -52,36 +53,44 @@ def main():
     ap.add_argument("--client", default=None)
     ap.add_argument("--out", default=str(ROOT / "docs/img/seed001_monte_carlo.png"))
     a = ap.parse_args()
-    base = rtmanip.load(SCENARIO, set={"record_every": 200, **ZERO})
+    # CVODE may take at most MAX_STEPS steps per 10 ms sample: a pattern whose loop diverges
+    # otherwise keeps it stepping for minutes. The bound is the one the destabilisation test
+    # (tests/armature_arm) checks against the paper's stable pattern; a run that exceeds it
+    # fails (SolverError) and is counted as diverged.
+    base = rtmanip.load(SCENARIO, set={"record_every": 200, "cvode.max_steps": MAX_STEPS, **ZERO})
     client = None
     if a.client:
         from dask.distributed import Client
         client = Client(a.client)
     deltas = np.arange(1, 11) / 100.0
-    worst_max, worst_final, diverged = [], [], []
+    bounded_max, bounded_final, median_max, diverged = [], [], [], []
     for i, d in enumerate(deltas):
         df = rtmanip.sweep(base, patterns(float(d), a.samples, 100 + i), client=client, jobs=a.jobs, progress=False)
         ok = df[df.error.isna()]
-        worst_max.append(ok["max_abs_error"].max())
-        worst_final.append(ok[[c for c in ok.columns if c.startswith("final_error.")]].abs().to_numpy().max())
-        # Diverged: the joint error left the workspace (max |e| > 1 rad, 57 deg), or the run failed.
-        diverged.append(((ok["max_abs_error"] > 1.0).sum() + (len(df) - len(ok))) / len(df))
-        print(f"delta {d:.0%}: {len(ok)}/{len(df)} runs, worst max |e| {worst_max[-1]:.3e} rad, "
-              f"worst final |e| {worst_final[-1]:.3e} rad, diverged {diverged[-1]:.1%}")
+        # Diverged: the joint error left the workspace (max |e| > 1 rad, 57 deg), or the run
+        # failed (CVODE needed more than MAX_STEPS steps in one sample).
+        bounded = ok[ok["max_abs_error"] <= 1.0]
+        diverged.append(1.0 - len(bounded) / len(df))
+        bounded_max.append(bounded["max_abs_error"].max() if len(bounded) else np.nan)
+        finals = bounded[[c for c in bounded.columns if c.startswith("final_error.")]].abs().to_numpy()
+        bounded_final.append(finals.max() if finals.size else np.nan)
+        median_max.append(float(np.median(np.concatenate([ok["max_abs_error"].to_numpy(),
+                                                          np.full(len(df) - len(ok), np.inf)]))))
+        print(f"delta {d:.0%}: {len(ok)}/{len(df)} runs completed, {len(bounded)} bounded; worst bounded max |e| "
+              f"{bounded_max[-1]:.3e} rad, worst bounded final |e| {bounded_final[-1]:.3e} rad, median max |e| "
+              f"{median_max[-1]:.3e} rad, diverged {diverged[-1]:.1%}")
     cert = certificate()
 
     import matplotlib
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
     fig, ax = plt.subplots(figsize=(8, 5), constrained_layout=True)
-    ax.semilogy(deltas * 100, worst_max, "o-", label="worst max |e| over the move (rad)")
-    ax.semilogy(deltas * 100, worst_final, "s-", label="worst final |e| (rad)")
-    if cert:
-        if "epsilon_bound" in cert:
-            ax.axhline(float(np.max(cert["epsilon_bound"])), color="C3", ls="--", label="certificate epsilon_bound")
-        if "max_certified_uncertainty" in cert:
-            ax.axvline(100 * float(np.min(cert["max_certified_uncertainty"])), color="C2", ls=":",
-                       label="max_certified_uncertainty")
+    ax.semilogy(deltas * 100, bounded_max, "o-", label="worst max |e| of the bounded patterns (rad)")
+    ax.semilogy(deltas * 100, bounded_final, "s-", label="worst final |e| of the bounded patterns (rad)")
+    ax.semilogy(deltas * 100, median_max, "d--", label="median max |e| of all patterns (rad)")
+    certified = float(np.min(cert["max_certified_uncertainty"]))
+    ax.axvline(100 * certified, color="C2", ls=":",
+               label=f"certified delta (analyze, paper's pattern): {100 * certified:.4f} %")
     ax2 = ax.twinx()
     ax2.plot(deltas * 100, np.array(diverged) * 100, "^:", color="C4", label="diverged (max |e| > 1 rad), %")
     ax2.set_ylabel("patterns diverged (%)")
@@ -89,9 +98,9 @@ def main():
     ax2.legend(loc="lower right")
     ax.set_xlabel("parameter error delta (%)")
     ax.set_ylabel("error (rad)")
-    ax.set_title(f"Seed 001, feedback linearization: {a.samples} random patterns per delta (19 parameters each within +-delta)")
+    ax.set_title(f"Seed 001: {a.samples} random error patterns per delta (19 parameters within +-delta)")
     ax.grid(True, which="both", alpha=0.3)
-    ax.legend()
+    ax.legend(loc="upper left", fontsize=8)
     fig.savefig(a.out, dpi=110)
     print(f"wrote {a.out}")
 
