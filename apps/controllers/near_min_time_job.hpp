@@ -7,12 +7,14 @@
 #include <algorithm>
 #include <cmath>
 #include <memory>
+#include <sstream>
 #include <stdexcept>
 #include <string>
 #include <vector>
 
 #include "controllers/common.hpp"
 #include "controllers/near_min_time.hpp"
+#include "design/minimum_time.hpp"
 #include "runner/units.hpp"
 
 namespace rtmanip::cli {
@@ -76,6 +78,71 @@ struct NearMinTimeReport {
   }
 };
 
+/// rtmanip analyze: the digital minimum-time limit for the scenario's plant, X_0, X_f and
+/// sample time (design/minimum_time.hpp), beside the controller's rise time. The search
+/// starts from the controller's own commands up to its arrival within 1e-3 (rad, or rad
+/// per sample) of X_f.
+template <class P, class Ctl>
+Result minimum_time_limit(const RunSpec& spec, const P& plant, Ctl ctl, const typename P::State& xf,
+                          const typename P::Input& u_max, const std::vector<int>& velocity_index,
+                          const PaperRow& paper) {
+  using State = typename P::State;
+  using Input = typename P::Input;
+  constexpr int NJ = P::kInputs;
+  const LoopSettings& ls = spec.loop;
+  const State x0(spec.model().x0);
+  MinimumTimeProblem<P> problem(plant, ls, x0, xf, u_max, velocity_index);
+  // The controller's run, as `rtmanip run` samples it (full-state measurement).
+  RiseTime<NJ> rise(plant.joint_state(x0).template head<NJ>(), plant.joint_state(xf).template head<NJ>());
+  State w = State::Ones();
+  for (int i : velocity_index)
+    if (i >= 0) w(i) = ls.sample_time;
+  std::vector<double> commands;
+  long arrival = -1;
+  State x = x0;
+  for (long k = 0; k <= ls.samples; ++k) {
+    const double t = static_cast<double>(k) * ls.sample_time;
+    rise.add(t, plant.joint_state(x).template head<NJ>());
+    if (arrival < 0 && (w.cwiseProduct(x - xf)).cwiseAbs().maxCoeff() <= 1e-3) arrival = k;
+    if (k == ls.samples) break;
+    const Input u = ctl.step(x, xf);
+    if (arrival < 0)
+      for (int j = 0; j < NJ; ++j) commands.push_back(std::clamp(u(j), -u_max(j), u_max(j)));
+    x = problem.step(static_cast<int>(k), x, u);
+  }
+  if (commands.empty()) commands.assign(static_cast<std::size_t>(NJ), 0.0);
+  MinimumTimeSettings settings;
+  const MinimumTimeResult lim = digital_minimum_time(problem, commands, settings);
+  if (!lim.found) spec.scenario.root.fail("reference", lim.error ? lim.error : "digital minimum time: not found");
+  const double rise_ms = 1e3 * rise.seconds();
+  const double limit_ms = 1e3 * static_cast<double>(lim.samples) * ls.sample_time;
+  Result res;
+  res.model = spec.model().type;
+  res.controller = "near_min_time";
+  res.metrics["minimum_time_s"] = static_cast<double>(lim.samples) * ls.sample_time;
+  res.metrics["minimum_time_samples"] = lim.samples;
+  res.metrics["minimum_time_residual"] = lim.residual;
+  res.metrics["residual_one_sample_sooner"] = lim.residual_below;
+  res.metrics["rise_time_ms"] = number(rise_ms);
+  res.metrics["arrival_samples"] = arrival;
+  res.metrics["rise_time_to_limit"] = number(rise_ms / limit_ms);
+  res.metrics["optimizer_evaluations"] = lim.evaluations;
+  res.metrics["optimizer_solves"] = lim.solves;
+  res.extra["optimizer_status"] = lim.status;
+  res.extra["minimum_time_inputs"] = lim.inputs;
+  for (std::size_t k = 0; k < paper.rise_ms.size() && k < paper.periods.size(); ++k)
+    if (std::abs(paper.periods[k] - ls.sample_time) < 1e-9) res.extra["paper_rise_time_ms"] = paper.rise_ms[k];
+  if (std::isfinite(paper.kahn_roth_ms)) res.extra["kahn_roth_rise_time_ms"] = paper.kahn_roth_ms;
+  std::ostringstream s;
+  s << "digital minimum-time limit (T = " << 1e3 * ls.sample_time << " ms, inputs within u_max, X_f reached to "
+    << settings.tolerance << "): " << lim.samples << " samples = " << fmt(limit_ms, 1) << " ms (residual "
+    << lim.residual << "; one sample sooner the optimizer reached " << lim.residual_below << ")\n"
+    << "near_min_time: rise time " << fmt(rise_ms, 1) << " ms = " << fmt(rise_ms / limit_ms, 3)
+    << " x the limit; within 1e-3 of X_f after " << arrival << " samples\n";
+  res.text = s.str();
+  return res;
+}
+
 }  // namespace near_min_time_detail
 
 /// The job for a plant that offers what near_min_time needs (NearMinTimeNeeds).
@@ -117,6 +184,12 @@ std::unique_ptr<Job> near_min_time_job(const RunSpec& spec, const P& plant) {
     report.xf = xf;
     report.rise = RiseTime<NJ>(plant.joint_state(typename P::State(spec.model().x0)).template head<NJ>(), q_f);
     auto to_reference = [xf](const ReferenceValue<double, NJ>&) { return xf; };
+    if (spec.options.minimum_time) {
+      const std::vector<int> vel(design.velocity_index.begin(), design.velocity_index.end());
+      return make_job([spec, plant, ctl, xf, u_max, vel, paper](io::OutputSet&) {
+        return minimum_time_limit(spec, plant, ctl, xf, typename P::Input(u_max), vel, paper);
+      });
+    }
     return make_job([spec, plant, ctl, report, design, to_reference, paper](io::OutputSet& out) mutable {
       Result res = run_closed_loop(spec, plant, ctl, FullState{}, to_reference, out, report,
                                    "near_min_time");

@@ -141,6 +141,27 @@ RTMANIP_REGISTER(experiment,
                                  },
                                  prepare_table3});
 
+/// rtmanip analyze on a near_min_time scenario: the digital minimum-time limit, computed
+/// by the near_min_time entry's job (controllers/near_min_time_job.hpp) for the plant the
+/// scenario builds.
+std::unique_ptr<Job> prepare_minimum_time(const io::Scenario& sc, const Options& opt) {
+  Options o = opt;
+  o.minimum_time = true;
+  return prepare_closed_loop(sc, o);
+}
+
+bool takes_minimum_time(const io::Scenario& sc, const Options&) { return sc.controller_type == "near_min_time"; }
+
+RTMANIP_REGISTER(experiment, ExperimentEntry{"minimum_time", "analyze", "dh_arm",
+                                             "the digital minimum-time limit beside the near_min_time rise time",
+                                             takes_minimum_time, prepare_minimum_time});
+RTMANIP_REGISTER(experiment, ExperimentEntry{"minimum_time", "analyze", "serial_arm",
+                                             "the digital minimum-time limit beside the near_min_time rise time",
+                                             takes_minimum_time, prepare_minimum_time});
+RTMANIP_REGISTER(experiment, ExperimentEntry{"minimum_time", "analyze", "pendulum",
+                                             "the digital minimum-time limit beside the near_min_time rise time",
+                                             takes_minimum_time, prepare_minimum_time});
+
 }  // namespace near_min_time_experiments
 
 }  // namespace rtmanip::cli

@@ -29,7 +29,7 @@ bool register_controller(ControllerEntry e) {
   return true;
 }
 bool register_experiment(ExperimentEntry e) {
-  const std::string k = e.command + "/" + e.name;
+  const std::string k = e.command + "/" + e.model_type + "/" + e.name;  // one entry may serve several models
   table<ExperimentEntry>().insert_or_assign(k, std::move(e));
   return true;
 }

@@ -47,6 +47,9 @@ struct Options {
   std::string integrator;      ///< --integrator ("" = the scenario's)
   bool compare_paper = false;  ///< modes --compare-paper
   bool table = false;          ///< run --table
+  /// analyze on a near_min_time scenario: the near_min_time entry's job computes the
+  /// digital minimum-time limit (design/minimum_time.hpp) instead of running the loop.
+  bool minimum_time = false;
   std::vector<double> kp;      ///< analyze --kp
   long max_rows = 100000000;   ///< --max-rows: largest planned time-series table
   bool progress = false;       ///< a progress line on stderr (a terminal, not --json)

@@ -209,12 +209,12 @@ template <class S, int M>
   return es.eigenvalues().real().maxCoeff();
 }
 
-/// Condition 1 for a given H (one configuration), with P from the closed form.
-template <class S, int N>
-[[nodiscard]] Condition1Result<S> condition_1(const FeedbackLinearizationGains<S, N>& g,
-                                              const SquareMatrix<S, 3 * N>& h,
-                                              const SquareMatrix<S, 3 * N>& structure, S a,
-                                              S b) noexcept {
+namespace detail {
+/// Condition 1 for the error dynamics e' = (A_c + H) e of any size M: the margins, A_c + a I
+/// Hurwitz, then epsilon against the bound with P = p_of() (called only when A_c passes).
+template <class S, int M, class POf>
+[[nodiscard]] Condition1Result<S> condition_1_of(const SquareMatrix<S, M>& ac, POf p_of, const SquareMatrix<S, M>& h,
+                                                 const SquareMatrix<S, M>& structure, S a, S b) noexcept {
   Condition1Result<S> r;
   r.a = a;
   r.b = b;
@@ -222,16 +222,27 @@ template <class S, int N>
     r.error = "condition_1: needs a > 0 and 0 <= b <= a";
     return r;
   }
-  if (!(max_real_eigenvalue<S, 3 * N>(closed_loop_matrix(g)) < -a)) {
+  if (!(max_real_eigenvalue<S, M>(ac) < -a)) {
     r.error = "condition_1: A_c + a I is not Hurwitz (a exceeds the stability margin of A_c)";
     return r;
   }
-  const SquareMatrix<S, 3 * N> p = theorem_4_2_closed_form(g, a);
-  r.bound = condition_1_bound<S, N>(p, structure);
-  r.epsilon = condition_1_epsilon<S, N>(h, a, b);
+  const SquareMatrix<S, M> p = p_of();
+  r.bound = condition_1_bound_of<S, M>(p, structure);
+  r.epsilon = condition_1_epsilon_of<S, M>(h, a, b);
   r.holds = r.epsilon < r.bound;
   r.ok = true;
   return r;
+}
+}  // namespace detail
+
+/// Condition 1 for a given H (one configuration), with P from the closed form.
+template <class S, int N>
+[[nodiscard]] Condition1Result<S> condition_1(const FeedbackLinearizationGains<S, N>& g,
+                                              const SquareMatrix<S, 3 * N>& h,
+                                              const SquareMatrix<S, 3 * N>& structure, S a,
+                                              S b) noexcept {
+  const SquareMatrix<S, 3 * N> ac = closed_loop_matrix(g);
+  return detail::condition_1_of<S, 3 * N>(ac, [&] { return theorem_4_2_closed_form(g, a); }, h, structure, a, b);
 }
 
 /// Largest x in [0, x_max] with holds(x) true, assuming holds is true below a threshold and
@@ -301,26 +312,15 @@ template <class S, int N>
                                                        const SquareMatrix<S, 4 * N>& h,
                                                        const SquareMatrix<S, 4 * N>& structure, S a,
                                                        S b) noexcept {
-  Condition1Result<S> r;
-  r.a = a;
-  r.b = b;
-  if (!(a > S(0)) || !(b >= S(0)) || b > a) {
-    r.error = "condition_1: needs a > 0 and 0 <= b <= a";
-    return r;
-  }
-  if (!(max_real_eigenvalue<S, 4 * N>(integral_closed_loop_matrix(g)) < -a)) {
-    r.error = "condition_1: A_c + a I is not Hurwitz (a exceeds the stability margin of A_c)";
-    return r;
-  }
   if (!lyapunov.ok) {
+    Condition1Result<S> r;
+    r.a = a;
+    r.b = b;
     r.error = lyapunov.error;
     return r;
   }
-  r.bound = detail::condition_1_bound_of<S, 4 * N>(lyapunov.P, structure);
-  r.epsilon = detail::condition_1_epsilon_of<S, 4 * N>(h, a, b);
-  r.holds = r.epsilon < r.bound;
-  r.ok = true;
-  return r;
+  const SquareMatrix<S, 4 * N> ac = integral_closed_loop_matrix(g);
+  return detail::condition_1_of<S, 4 * N>(ac, [&] { return lyapunov.P; }, h, structure, a, b);
 }
 
 }  // namespace rtmanip
