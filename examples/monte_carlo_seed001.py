@@ -1,4 +1,4 @@
-"""Seed 001 Monte Carlo: for delta = 1 ... 10 %, random parameter-error patterns of the
+"""Seed 001 Monte Carlo: for delta = 0.01 ... 10 %, random parameter-error patterns of the
 controller's model of the armature-driven arm, beside the Lyapunov certificate of
 `rtmanip analyze` (max_certified_uncertainty, epsilon_bound); the empirical worst max error
 over the move and worst final error against delta. Writes docs/img/seed001_monte_carlo.png.
@@ -62,10 +62,13 @@ def main():
     if a.client:
         from dask.distributed import Client
         client = Client(a.client)
-    deltas = np.arange(1, 11) / 100.0
+    # Below 1 % as well, on a log scale, down to the order of the certified delta (1.4e-4).
+    deltas = np.array([0.01, 0.03, 0.1, 0.3] + list(range(1, 11))) / 100.0
     bounded_max, bounded_final, median_max, diverged = [], [], [], []
     for i, d in enumerate(deltas):
-        df = rtmanip.sweep(base, patterns(float(d), a.samples, 100 + i), client=client, jobs=a.jobs, progress=False)
+        # Seeds: 100-109 for 1-10 % (as before the smaller deltas were added), 200-203 below.
+        seed = 99 + int(round(100 * d)) if d >= 0.01 else 200 + i
+        df = rtmanip.sweep(base, patterns(float(d), a.samples, seed), client=client, jobs=a.jobs, progress=False)
         ok = df[df.error.isna()]
         # Diverged: the joint error left the workspace (max |e| > 1 rad, 57 deg), or the run
         # failed (CVODE needed more than MAX_STEPS steps in one sample).
@@ -76,7 +79,7 @@ def main():
         bounded_final.append(finals.max() if finals.size else np.nan)
         median_max.append(float(np.median(np.concatenate([ok["max_abs_error"].to_numpy(),
                                                           np.full(len(df) - len(ok), np.inf)]))))
-        print(f"delta {d:.0%}: {len(ok)}/{len(df)} runs completed, {len(bounded)} bounded; worst bounded max |e| "
+        print(f"delta {100 * d:.2f} %: {len(ok)}/{len(df)} runs completed, {len(bounded)} bounded; worst bounded max |e| "
               f"{bounded_max[-1]:.3e} rad, worst bounded final |e| {bounded_final[-1]:.3e} rad, median max |e| "
               f"{median_max[-1]:.3e} rad, diverged {diverged[-1]:.1%}")
     cert = certificate()
@@ -85,14 +88,18 @@ def main():
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
     fig, ax = plt.subplots(figsize=(8, 5), constrained_layout=True)
-    ax.semilogy(deltas * 100, bounded_max, "o-", label="worst max |e| of the bounded patterns (rad)")
-    ax.semilogy(deltas * 100, bounded_final, "s-", label="worst final |e| of the bounded patterns (rad)")
-    ax.semilogy(deltas * 100, median_max, "d--", label="median max |e| of all patterns (rad)")
+    ax.loglog(deltas * 100, bounded_max, "o-", label="worst max |e| of the bounded patterns (rad)")
+    ax.loglog(deltas * 100, bounded_final, "s-", label="worst final |e| of the bounded patterns (rad)")
+    ax.loglog(deltas * 100, median_max, "d--", label="median max |e| of all patterns (rad)")
+    # The certificate holds while its epsilon(delta) stays below epsilon_bound; the delta
+    # where they meet is max_certified_uncertainty, marked here (epsilon_bound itself is
+    # dimensionless and has no place on this axis).
     certified = float(np.min(cert["max_certified_uncertainty"]))
     ax.axvline(100 * certified, color="C2", ls=":",
-               label=f"certified delta (analyze, paper's pattern): {100 * certified:.4f} %")
+               label=f"certified delta: epsilon(delta) = epsilon_bound = {float(np.max(cert['epsilon_bound'])):.3f} "
+                     f"at {100 * certified:.4f} %")
     ax2 = ax.twinx()
-    ax2.plot(deltas * 100, np.array(diverged) * 100, "^:", color="C4", label="diverged (max |e| > 1 rad), %")
+    ax2.semilogx(deltas * 100, np.array(diverged) * 100, "^:", color="C4", label="diverged (max |e| > 1 rad), %")
     ax2.set_ylabel("patterns diverged (%)")
     ax2.set_ylim(0, 100)
     ax2.legend(loc="lower right")
