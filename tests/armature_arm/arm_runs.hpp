@@ -7,6 +7,7 @@
 #include <cmath>
 #include <vector>
 
+#include "rtmanip/analysis/lyapunov_robustness.hpp"
 #include "rtmanip/control/feedback_linearization.hpp"
 #include "rtmanip/core/integrators.hpp"
 #include "rtmanip/core/simulate.hpp"
@@ -54,16 +55,20 @@ inline reference::CvodeOptions closed_loop_cvode(double rtol = 1e-10, double ato
   return o;
 }
 
-/// The law applied continuously (AnalogFeedbackLoop), integrated by CVODE and recorded
-/// every `record_dt`. The run is split at t = T, where the reference jerk jumps, so that
-/// CVODE restarts there.
-inline RunSummary run_analog(const ArmD& plant, const ControllerD& controller, const TrajD& traj,
-                             const ArmD::State& x0, double duration, double record_dt,
-                             const reference::CvodeOptions& opts = closed_loop_cvode()) {
+/// A law applied continuously: `Loop` is AnalogFeedbackLoop, or the integral law's
+/// AnalogIntegralFeedbackLoop, whose state carries the integral of e1 after the plant's
+/// (started at 0). Integrated by CVODE from the plant state x0 and recorded every
+/// `record_dt`; the run is split at t = T, where the reference jerk jumps, so that CVODE
+/// restarts there. `final_state`, if given, receives the loop's state at the end.
+template <class Loop, class Controller>
+RunSummary run_analog_loop(const ArmD& plant, const Controller& controller, const TrajD& traj,
+                           const ArmD::State& x0, double duration, double record_dt,
+                           const reference::CvodeOptions& opts = closed_loop_cvode(),
+                           typename Loop::State* final_state = nullptr) {
   using Ref = TimeShiftedReference<TrajD>;
-  using Loop = AnalogFeedbackLoop<ArmD, ControllerD, Ref>;
   RunSummary s;
-  ArmD::State x = x0;
+  typename Loop::State x = Loop::State::Zero();
+  x.template head<ArmD::kStates>() = x0;
   const double split = std::min(duration, traj.duration);
   const double bounds[3] = {0.0, split, duration};
   for (int seg = 0; seg < 2; ++seg) {
@@ -77,15 +82,54 @@ inline RunSummary run_analog(const ArmD& plant, const ControllerD& controller, c
                  sample_count(len, record_dt), sink);
     for (std::size_t k = (seg == 0 ? 0 : 1); k < sink.size(); ++k) {
       s.t.push_back(t0 + sink.t()[k]);
-      const Vec3d e = sink.r()[k].head<3>() - sink.x()[k].head<3>();
+      const Vec3d e = sink.r()[k].template head<3>() - sink.x()[k].template head<3>();
       s.error.push_back(e);
-      s.q.push_back(sink.x()[k].head<3>());
+      s.q.push_back(sink.x()[k].template head<3>());
       s.u.push_back(loop.command(sink.t()[k], sink.x()[k]));
       s.finite = s.finite && e.allFinite();
       s.max_abs_error = s.max_abs_error.cwiseMax(e.cwiseAbs());
     }
   }
+  if (final_state) *final_state = x;
   return s;
+}
+
+/// The paper's law applied continuously (AnalogFeedbackLoop).
+inline RunSummary run_analog(const ArmD& plant, const ControllerD& controller, const TrajD& traj,
+                             const ArmD::State& x0, double duration, double record_dt,
+                             const reference::CvodeOptions& opts = closed_loop_cvode()) {
+  return run_analog_loop<AnalogFeedbackLoop<ArmD, ControllerD, TimeShiftedReference<TrajD>>>(
+      plant, controller, traj, x0, duration, record_dt, opts);
+}
+
+/// The worst perturbation matrix H over the paper's move, and the 0/1 structure of Delta
+/// seen along it, for condition 1 (eq. (4-14)). H = make_h(Delta(q)) at 201 points of the
+/// move (eq. (4-10), or its integral form); the worst is the first largest
+/// max|H - (a - b) I|. With no error (delta = 0) the caller sets the structure to I.
+template <int M>
+struct WorstPerturbation {
+  SquareMatrix<double, M> h = SquareMatrix<double, M>::Zero();
+  SquareMatrix<double, 3> pattern = SquareMatrix<double, 3>::Zero();
+};
+template <int M, class MakeH>
+WorstPerturbation<M> worst_perturbation_over_paper_move(const ModelD& truth, const ModelD& estimate,
+                                                        MakeH make_h, double a, double b) {
+  const TrajD traj = paper_trajectory();
+  WorstPerturbation<M> w;
+  double eps = -1.0;
+  for (int k = 0; k <= 200; ++k) {
+    const auto dm = inertia_mismatch_at(truth, estimate, Vec3d(traj(0.01 * k).template head<3>()));
+    const SquareMatrix<double, M> h = make_h(dm);
+    const double e = (h - (a - b) * SquareMatrix<double, M>::Identity()).cwiseAbs().maxCoeff();
+    if (e > eps) {
+      eps = e;
+      w.h = h;
+    }
+    for (int i = 0; i < 3; ++i)
+      for (int j = 0; j < 3; ++j)
+        if (std::abs(dm(i, j)) > 1e-14) w.pattern(i, j) = 1.0;
+  }
+  return w;
 }
 
 /// The sampled controller at period h (ZOH), plant by CVODE.

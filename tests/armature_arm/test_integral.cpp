@@ -38,38 +38,6 @@ IGains paper_integral_gains() {
 
 ArmD::State holding_start(const ArmD& plant, const TrajD& traj) { return plant.holding_state(traj.q_initial); }
 
-/// The integral law applied continuously, CVODE, split at t = T (the jerk jumps there).
-template <class Loop>
-RunSummary run_analog_integral(const ArmD& plant, const IControllerD& ctrl, const TrajD& traj, const ArmD::State& x0,
-                               double duration, double record_dt, typename Loop::State* final_state = nullptr,
-                               const reference::CvodeOptions& opts = closed_loop_cvode()) {
-  using Ref = TimeShiftedReference<TrajD>;
-  RunSummary s;
-  typename Loop::State x = Loop::State::Zero();
-  x.template head<9>() = x0;
-  const double split = std::min(duration, traj.duration);
-  const double bounds[3] = {0.0, split, duration};
-  for (int seg = 0; seg < 2; ++seg) {
-    const double t0 = bounds[seg], len = bounds[seg + 1] - bounds[seg];
-    if (len <= 0.0) continue;
-    const Ref ref{traj, t0};
-    const Loop loop(plant, ctrl, ref);
-    ZeroCommand<double, 3, TrajD::Reference> none;
-    RecordingSink<Loop, TrajD::Reference> sink(static_cast<std::size_t>(len / record_dt) + 2);
-    x = simulate(loop, none, ref, reference::CvodeAdvancer<Loop>(opts), record_dt, x,
-                 sample_count(len, record_dt), sink);
-    for (std::size_t k = (seg == 0 ? 0 : 1); k < sink.size(); ++k) {
-      s.t.push_back(t0 + sink.t()[k]);
-      const Vec3d e = sink.r()[k].template head<3>() - sink.x()[k].template head<3>();
-      s.error.push_back(e);
-      s.finite = s.finite && e.allFinite();
-      s.max_abs_error = s.max_abs_error.cwiseMax(e.cwiseAbs());
-    }
-  }
-  if (final_state) *final_state = x;
-  return s;
-}
-
 using ILoop = AnalogIntegralFeedbackLoop<ArmD, IControllerD, TimeShiftedReference<TrajD>>;
 
 /// The slowest decay rate of the integral loop at its rest point at q_f: eigenvalues of
@@ -192,7 +160,7 @@ TEST(IntegralAction, StaticErrorIsZeroWhereThePlainLawsEqualsItsClosedForm) {
   std::printf("integral loop at delta 5 %%: slowest rate %.4f 1/s, run %.1f s\n", sigma, duration);
   ASSERT_LT(duration, 200.0);
   ILoop::State xf;
-  const RunSummary ir = run_analog_integral<ILoop>(plant, ctrl, traj, holding_start(plant, traj), duration, 0.01, &xf);
+  const RunSummary ir = run_analog_loop<ILoop>(plant, ctrl, traj, holding_start(plant, traj), duration, 0.01, closed_loop_cvode(), &xf);
   ASSERT_TRUE(ir.finite);
   EXPECT_LT(ir.error.back().cwiseAbs().maxCoeff(), 1e-6) << ir.error.back().transpose() * kDeg << " deg";
   // The integral took up exactly the plain law's static mismatch.
@@ -227,7 +195,7 @@ TEST(IntegralAction, Table1WithIntegralAction) {
       const IControllerD ctrl(est, ig, 0.01);
       const double sigma = slowest_rate(plant, ctrl, traj, rest_point(p, est, ig, traj.q_final));
       EXPECT_GT(sigma, 0.0) << "delta " << delta << " payload " << payload;
-      const RunSummary ir = run_analog_integral<ILoop>(plant, ctrl, traj, holding_start(plant, traj), 10.0, 0.01);
+      const RunSummary ir = run_analog_loop<ILoop>(plant, ctrl, traj, holding_start(plant, traj), 10.0, 0.01);
       ASSERT_TRUE(ir.finite);
       Vec3d max2 = Vec3d::Zero();
       for (std::size_t k = 0; k < ir.t.size() && ir.t[k] <= 2.0 + 1e-9; ++k) max2 = max2.cwiseMax(ir.error[k].cwiseAbs());
@@ -252,26 +220,12 @@ TEST(IntegralAction, Table1WithIntegralAction) {
 Condition1Result<double> integral_condition_over_run(const ArmatureArmParams<double>& p, double delta,
                                                      const ParameterErrorSigns& signs, double a, double b) {
   const IGains ig = paper_integral_gains();
-  const ModelD truth = seed001_arm(p), est = seed001_arm(scaled_parameters(p, delta, signs));
-  const TrajD traj = paper_trajectory();
-  SquareMatrix<double, 3> pattern = SquareMatrix<double, 3>::Zero();
-  SquareMatrix<double, 12> worst_h = SquareMatrix<double, 12>::Zero();
-  double eps = -1.0;
-  for (int k = 0; k <= 200; ++k) {
-    const auto dm = inertia_mismatch_at(truth, est, Vector<double, 3>(traj(0.01 * k).head<3>()));
-    const SquareMatrix<double, 12> h = integral_perturbation_matrix<double, 3>(dm, ig);
-    const double e = (h - (a - b) * SquareMatrix<double, 12>::Identity()).cwiseAbs().maxCoeff();
-    if (e > eps) {
-      eps = e;
-      worst_h = h;
-    }
-    for (int i = 0; i < 3; ++i)
-      for (int j = 0; j < 3; ++j)
-        if (std::abs(dm(i, j)) > 1e-14) pattern(i, j) = 1.0;
-  }
-  if (delta == 0.0) pattern.setIdentity();
-  return integral_condition_1<double, 3>(ig, integral_theorem_4_2(ig, a), worst_h,
-                                         integral_perturbation_structure<double, 3>(pattern, a != b), a, b);
+  auto w = worst_perturbation_over_paper_move<12>(
+      seed001_arm(p), seed001_arm(scaled_parameters(p, delta, signs)),
+      [&](const SquareMatrix<double, 3>& dm) { return integral_perturbation_matrix<double, 3>(dm, ig); }, a, b);
+  if (delta == 0.0) w.pattern.setIdentity();
+  return integral_condition_1<double, 3>(ig, integral_theorem_4_2(ig, a), w.h,
+                                         integral_perturbation_structure<double, 3>(w.pattern, a != b), a, b);
 }
 
 TEST(IntegralCondition1, CertifiesOnlyStableLoopsAndFailsWhereTheSimulatedLoopGrows) {
@@ -313,8 +267,8 @@ TEST(IntegralCondition1, CertifiesOnlyStableLoopsAndFailsWhereTheSimulatedLoopGr
     const IControllerD ctrl(seed001_arm(scaled_parameters(p, delta, only_l)), ig, 0.01);
     try {
       // 4 s: the move ends at 2 s; a growing loop's error after 3 s is its largest.
-      const RunSummary run = run_analog_integral<ILoop>(plant, ctrl, traj, holding_start(plant, traj), 4.0, 0.01,
-                                                        nullptr, closed_loop_cvode(1e-8, 1e-10));
+      const RunSummary run = run_analog_loop<ILoop>(plant, ctrl, traj, holding_start(plant, traj), 4.0, 0.01,
+                                                    closed_loop_cvode(1e-8, 1e-10));
       std::printf("integral law, inductance error %.2f: max |e| %.3g rad, after 3 s %.3g rad\n", delta,
                   run.max_abs_error.maxCoeff(), run.max_error_after(3.0));
       return !run.finite || run.max_error_after(3.0) > run.max_abs_error.maxCoeff() * 0.99;

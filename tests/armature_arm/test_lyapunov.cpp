@@ -100,25 +100,11 @@ Condition1Result<double> condition_over_run(const ArmatureArmParams<double>& p, 
                                             const ParameterErrorSigns& signs, double a,
                                             double b) {
   const Gains g;
-  const ModelD truth = seed001_arm(p), est = seed001_arm(scaled_parameters(p, delta, signs));
-  const TrajD traj = paper_trajectory();
-  double eps = 0.0;
-  SquareMatrix<double, 3> pattern = SquareMatrix<double, 3>::Zero();
-  Mat9 worst_h = Mat9::Zero();
-  for (int k = 0; k <= 200; ++k) {
-    const auto dm = inertia_mismatch_at(truth, est, Vector<double, 3>(traj(0.01 * k).head<3>()));
-    const Mat9 h = perturbation_matrix<double, 3>(dm, g);
-    const double e = condition_1_epsilon<double, 3>(h, a, b);
-    if (e >= eps) {
-      eps = e;
-      worst_h = h;
-    }
-    for (int i = 0; i < 3; ++i)
-      for (int j = 0; j < 3; ++j)
-        if (std::abs(dm(i, j)) > 1e-14) pattern(i, j) = 1.0;
-  }
-  if (delta == 0.0) pattern.setIdentity();
-  return condition_1<double, 3>(g, worst_h, perturbation_structure<double, 3>(pattern, a != b), a, b);
+  auto w = worst_perturbation_over_paper_move<9>(
+      seed001_arm(p), seed001_arm(scaled_parameters(p, delta, signs)),
+      [&](const SquareMatrix<double, 3>& dm) { return perturbation_matrix<double, 3>(dm, g); }, a, b);
+  if (delta == 0.0) w.pattern.setIdentity();
+  return condition_1<double, 3>(g, w.h, perturbation_structure<double, 3>(w.pattern, a != b), a, b);
 }
 
 TEST(Condition1, HoldsForSmallErrorsAndImpliesTheEigenvalueMargin) {

@@ -97,13 +97,20 @@ template <class S, int N>
   return p;
 }
 
+namespace detail {
+/// P of eq. (4-12) for any error dynamics A_c: lyapunov_continuous(A_c + a I, 2 I).
+template <class S, int M>
+[[nodiscard]] LyapunovResult<S, M> shifted_lyapunov(const SquareMatrix<S, M>& a_c, S a) {
+  const SquareMatrix<S, M> shifted = a_c + a * SquareMatrix<S, M>::Identity();
+  return lyapunov_continuous<S, M>(shifted, S(2) * SquareMatrix<S, M>::Identity());
+}
+}  // namespace detail
+
 /// Theorem 4.2 numerically: lyapunov_continuous(A_c + a I, 2 I) (eq. 4-12).
 template <class S, int N>
 [[nodiscard]] LyapunovResult<S, 3 * N> theorem_4_2_numeric(const FeedbackLinearizationGains<S, N>& g,
                                                            S a) {
-  using M = SquareMatrix<S, 3 * N>;
-  const M shifted = closed_loop_matrix(g) + a * M::Identity();
-  return lyapunov_continuous<S, 3 * N>(shifted, S(2) * M::Identity());
+  return detail::shifted_lyapunov<S, 3 * N>(closed_loop_matrix(g), a);
 }
 
 /// Delta = I - D^-1 D_c (eq. 4-8), by an LU solve.
@@ -299,9 +306,7 @@ template <class S, int N>
 template <class S, int N>
 [[nodiscard]] LyapunovResult<S, 4 * N> integral_theorem_4_2(const IntegralFeedbackLinearizationGains<S, N>& g,
                                                             S a) {
-  using M = SquareMatrix<S, 4 * N>;
-  const M shifted = integral_closed_loop_matrix(g) + a * M::Identity();
-  return lyapunov_continuous<S, 4 * N>(shifted, S(2) * M::Identity());
+  return detail::shifted_lyapunov<S, 4 * N>(integral_closed_loop_matrix(g), a);
 }
 
 /// Condition 1 for the augmented error dynamics, for a given H (one configuration) and
