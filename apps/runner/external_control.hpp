@@ -32,6 +32,11 @@ class ExternalController {
   /// values, then as many rates, accelerations and jerks (4 inputs() numbers in all; the
   /// entry reads what its controller needs).
   virtual void step(const double* y, const double* r, double* u) noexcept = 0;
+  /// States of the plant the controller was built for.
+  [[nodiscard]] virtual int state_size() const noexcept = 0;
+  /// u at sample time t from that plant's full state x (state_size() numbers): the entry's
+  /// measurement taken of x as the runner's closed loop takes it; r as for step().
+  virtual void step_state(double t, const double* x, const double* r, double* u) noexcept = 0;
   virtual void reset() noexcept = 0;
   [[nodiscard]] virtual Fault last_fault() const noexcept = 0;
 };
@@ -57,19 +62,30 @@ class OwnedExternalController final : public ExternalController {
   [[nodiscard]] int measurement_size() const noexcept override { return control_.measurement_size(); }
   [[nodiscard]] int inputs() const noexcept override { return NJ; }
   void step(const double* y, const double* r, double* u) noexcept override {
+    Eigen::Map<Vector<double, NJ>> out(u);
+    out = control_.step_measured(y, reference_of(r));
+  }
+  [[nodiscard]] int state_size() const noexcept override { return P::kStates; }
+  void step_state(double t, const double* x, const double* r, double* u) noexcept override {
+    const typename P::State state = Eigen::Map<const typename P::State>(x);
+    Eigen::Map<Vector<double, NJ>> out(u);
+    out = control_.step(t, state, reference_of(r));
+  }
+  void reset() noexcept override { control_.reset(); }
+  [[nodiscard]] Fault last_fault() const noexcept override { return control_.last_fault(); }
+
+ private:
+  /// r: the value, rate, acceleration and jerk per joint (4 NJ numbers).
+  static ReferenceValue<double, NJ> reference_of(const double* r) noexcept {
     using V = Vector<double, NJ>;
     ReferenceValue<double, NJ> ref;
     ref.value = Eigen::Map<const V>(r);
     ref.rate = Eigen::Map<const V>(r + NJ);
     ref.acceleration = Eigen::Map<const V>(r + 2 * NJ);
     ref.jerk = Eigen::Map<const V>(r + 3 * NJ);
-    Eigen::Map<V> out(u);
-    out = control_.step_measured(y, ref);
+    return ref;
   }
-  void reset() noexcept override { control_.reset(); }
-  [[nodiscard]] Fault last_fault() const noexcept override { return control_.last_fault(); }
 
- private:
   P plant_;
   C controller_;
   CReport report_;

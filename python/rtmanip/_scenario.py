@@ -146,10 +146,13 @@ def model(type: str, **params) -> "_core.Model":
 
 def simulate(model, controller, reference, h: float, n: int, x0=None, integrator: str = "rk4",
              substeps: int = 1) -> dict:
-    """The C++ closed loop (core/simulate.hpp) of a model and a controller measuring the joint
-    state: n samples of period h with the command held between them, plus the final one.
-    `reference` is [q_d, q_d'] (constant) or one row per sample (n + 1 rows). Returns
-    {"t", "x", "u", "r", "faults"} as float64 arrays."""
+    """The C++ closed loop of a model and a controller: n samples of period h with the
+    command held between them, plus the final one. The controller is a PID/PD object
+    (measuring the joint state; `reference` is [q_d, q_d']) or a scenario's controller
+    (Scenario.controller(): its measurement is taken of the model's state as `rtmanip run`
+    takes it; `reference` is the value per joint, optionally followed by its rate,
+    acceleration and jerk). `reference` is constant or one row per sample (n + 1 rows).
+    Returns {"t", "x", "u", "r", "faults"} as float64 arrays (faults as uint32)."""
     ref = np.asarray(reference, dtype=np.float64)
     if ref.ndim == 1:
         ref = ref.reshape(1, -1)

@@ -309,10 +309,22 @@ struct SimOut {
   std::vector<double> faults;
   long rows = 0;
   int nx = 0, nu = 0, nr = 0;
+  /// Room for n + 1 samples of nx states, nu commands and nr reference values.
+  void allocate(long n, int states, int commands, int references) {
+    nx = states;
+    nu = commands;
+    nr = references;
+    const auto k = static_cast<std::size_t>(n + 1);
+    t.resize(k);
+    x.resize(k * static_cast<std::size_t>(nx));
+    u.resize(k * static_cast<std::size_t>(nu));
+    r.resize(k * static_cast<std::size_t>(nr));
+    faults.resize(k);
+  }
 };
 
-SimOut simulate_pid(const Model& model, PyPid& pid, const Eigen::MatrixXd& reference, double h, long n,
-                    const std::optional<Vec>& x0_in, const std::string& integrator, int substeps) {
+/// simulate's loop settings, its arguments checked.
+cli::LoopSettings simulation_settings(double h, long n, const std::string& integrator, int substeps) {
   if (n < 0) throw nb::value_error("n must be >= 0");
   cli::LoopSettings ls;
   ls.integrator = integrator;
@@ -324,6 +336,26 @@ SimOut simulate_pid(const Model& model, PyPid& pid, const Eigen::MatrixXd& refer
     throw nb::value_error(("integrator: unknown '" + integrator + "'").c_str());
   if (!valid_sample_time(h)) throw nb::value_error("h: must be finite and > 0");
   if (substeps < 1) throw nb::value_error("substeps: must be >= 1");
+  return ls;
+}
+
+/// The initial state: the model's, or x0 given (the integrator checked against the plant).
+template <class P>
+typename P::State initial_state(const Model& model, const std::optional<Vec>& x0_in, const std::string& integrator) {
+  if (integrator == "semi_implicit_euler" && !MechanicalPlant<P>)
+    throw nb::value_error("semi_implicit_euler needs a mechanical plant (state [q, q_dot])");
+  typename P::State x0 = model.m->x0;
+  if (x0_in) {
+    if (x0_in->size() != P::kStates)
+      throw nb::value_error(("x0: expected " + std::to_string(P::kStates) + " values").c_str());
+    x0 = *x0_in;
+  }
+  return x0;
+}
+
+SimOut simulate_pid(const Model& model, PyPid& pid, const Eigen::MatrixXd& reference, double h, long n,
+                    const std::optional<Vec>& x0_in, const std::string& integrator, int substeps) {
+  const cli::LoopSettings ls = simulation_settings(h, n, integrator, substeps);
   SimOut out;
   model.visit([&](const auto& plant) {
     using P = std::decay_t<decltype(plant)>;
@@ -345,23 +377,9 @@ SimOut simulate_pid(const Model& model, PyPid& pid, const Eigen::MatrixXd& refer
                 throw nb::value_error(("reference: expected shape (" + std::to_string(M) + ",) or (n + 1, " +
                                        std::to_string(M) + ") for [q_d, q_d']")
                                           .c_str());
-              typename P::State x0 = model.m->x0;
-              if (x0_in) {
-                if (x0_in->size() != P::kStates)
-                  throw nb::value_error(("x0: expected " + std::to_string(P::kStates) + " values").c_str());
-                x0 = *x0_in;
-              }
-              if (integrator == "semi_implicit_euler" && !MechanicalPlant<P>)
-                throw nb::value_error("semi_implicit_euler needs a mechanical plant (state [q, q_dot])");
-              out.nx = P::kStates;
-              out.nu = NJ;
-              out.nr = M;
+              const typename P::State x0 = initial_state<P>(model, x0_in, integrator);
+              out.allocate(n, P::kStates, NJ, M);
               const auto rows = static_cast<std::size_t>(n + 1);
-              out.t.resize(rows);
-              out.x.resize(rows * P::kStates);
-              out.u.resize(rows * NJ);
-              out.r.resize(rows * M);
-              out.faults.resize(rows);
               const Eigen::MatrixXd ref = reference;
               const bool constant = ref.rows() == 1;
               auto ref_fn = [&ref, constant, h](double t) -> Ref {
@@ -387,6 +405,51 @@ SimOut simulate_pid(const Model& model, PyPid& pid, const Eigen::MatrixXd& refer
           },
           pid.any());
     }
+    return 0;
+  });
+  return out;
+}
+
+// simulate(model, controller, ...) with a scenario's controller (Scenario.controller()):
+// the entry's measurement is taken of the model's state as the runner's closed loop takes
+// it (ExternalController::step_state), so the loop is `rtmanip run`'s for the same plant.
+SimOut simulate_controller(const Model& model, PyController& pc, const Eigen::MatrixXd& reference, double h,
+                           long n, const std::optional<Vec>& x0_in, const std::string& integrator, int substeps) {
+  const cli::LoopSettings ls = simulation_settings(h, n, integrator, substeps);
+  const int nj = pc.c->inputs();
+  const auto cols = static_cast<int>(reference.cols());
+  if (cols == 0 || cols > 4 * nj || cols % nj != 0 || (reference.rows() != 1 && reference.rows() != n + 1))
+    throw nb::value_error((pc.type + ": reference: expected shape (" + std::to_string(nj) + ",) or (n + 1, " +
+                           std::to_string(nj) + "): the value per joint, optionally followed by its rate, " +
+                           "acceleration and jerk (up to " + std::to_string(4 * nj) + " columns)")
+                              .c_str());
+  SimOut out;
+  model.visit([&](const auto& plant) {
+    using P = std::decay_t<decltype(plant)>;
+    if (P::kStates != pc.c->state_size() || P::kInputs != nj)
+      throw nb::value_error((pc.type + " was built for a plant of " + std::to_string(pc.c->state_size()) +
+                             " states and " + std::to_string(nj) + " inputs; model " + model.m->type + " has " +
+                             std::to_string(P::kStates) + " and " + std::to_string(P::kInputs))
+                                .c_str());
+    typename P::State x = initial_state<P>(model, x0_in, integrator);
+    out.allocate(n, P::kStates, nj, cols);
+    cli::AnyAdvancer<P> advancer(ls);
+    Vec r = Vec::Zero(4 * nj);
+    typename P::Input u;
+    nb::gil_scoped_release release;
+    for (long k = 0; k <= n; ++k) {
+      const auto i = static_cast<std::size_t>(k);
+      const double t = static_cast<double>(k) * h;
+      r.head(cols) = reference.row(reference.rows() == 1 ? 0 : k).transpose();
+      pc.c->step_state(t, x.data(), r.data(), u.data());
+      out.t[i] = t;
+      for (int j = 0; j < P::kStates; ++j) out.x[i * P::kStates + static_cast<std::size_t>(j)] = x(j);
+      for (int j = 0; j < nj; ++j) out.u[i * static_cast<std::size_t>(nj) + static_cast<std::size_t>(j)] = u(j);
+      for (int j = 0; j < cols; ++j) out.r[i * static_cast<std::size_t>(cols) + static_cast<std::size_t>(j)] = r(j);
+      out.faults[i] = static_cast<double>(static_cast<unsigned>(pc.c->last_fault()));
+      if (k < n) advancer.advance(plant, t, x, u, h);
+    }
+    out.rows = n + 1;
     return 0;
   });
   return out;
@@ -679,19 +742,31 @@ NB_MODULE(_core, m) {
       "text"_a, "file"_a, "overrides"_a,
       "The scenario's controller, built by its controller entry for its model. Raises ScenarioError.");
 
+  const auto sim_tuple = [](SimOut s) {
+    const auto rows = static_cast<std::size_t>(s.rows);
+    return nb::make_tuple(table_array(std::move(s.t), rows, 1),
+                          table_array(std::move(s.x), rows, static_cast<std::size_t>(s.nx)),
+                          table_array(std::move(s.u), rows, static_cast<std::size_t>(s.nu)),
+                          table_array(std::move(s.r), rows, static_cast<std::size_t>(s.nr)),
+                          table_array(std::move(s.faults), rows, 1));
+  };
   m.def(
       "simulate",
-      [](const Model& model, PyPid& pid, const Eigen::MatrixXd& reference, double h, long n,
-         std::optional<Vec> x0, const std::string& integrator, int substeps) {
-        SimOut s = simulate_pid(model, pid, reference, h, n, x0, integrator, substeps);
-        const auto rows = static_cast<std::size_t>(s.rows);
-        return nb::make_tuple(table_array(std::move(s.t), rows, 1),
-                              table_array(std::move(s.x), rows, static_cast<std::size_t>(s.nx)),
-                              table_array(std::move(s.u), rows, static_cast<std::size_t>(s.nu)),
-                              table_array(std::move(s.r), rows, static_cast<std::size_t>(s.nr)),
-                              table_array(std::move(s.faults), rows, 1));
+      [sim_tuple](const Model& model, PyPid& pid, const Eigen::MatrixXd& reference, double h, long n,
+                  std::optional<Vec> x0, const std::string& integrator, int substeps) {
+        return sim_tuple(simulate_pid(model, pid, reference, h, n, x0, integrator, substeps));
       },
       "model"_a, "controller"_a, "reference"_a, "h"_a, "n"_a, "x0"_a = nb::none(), "integrator"_a = "rk4",
       "substeps"_a = 1,
       "The C++ closed loop of the model and the PID: (t, x, u, r, faults) over n + 1 samples.");
+  m.def(
+      "simulate",
+      [sim_tuple](const Model& model, PyController& c, const Eigen::MatrixXd& reference, double h, long n,
+                  std::optional<Vec> x0, const std::string& integrator, int substeps) {
+        return sim_tuple(simulate_controller(model, c, reference, h, n, x0, integrator, substeps));
+      },
+      "model"_a, "controller"_a, "reference"_a, "h"_a, "n"_a, "x0"_a = nb::none(), "integrator"_a = "rk4",
+      "substeps"_a = 1,
+      "The C++ closed loop of the model and a scenario's controller, its measurement taken of the model's "
+      "state as `rtmanip run` takes it: (t, x, u, r, faults) over n + 1 samples.");
 }

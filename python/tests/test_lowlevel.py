@@ -189,3 +189,43 @@ def test_feedback_linearization_controller_of_a_sampled_scenario():
     u = c.step(y, np.concatenate([y[:3], np.zeros(9)]))
     # At rest on the reference with the exact model the law is the holding voltage R i.
     assert np.allclose(u, 1.6 * model.x0[6:9], rtol=1e-12, atol=1e-12)
+
+
+@pytest.mark.parametrize("file", ["pendulum/pd_step.yaml", "flexible_link/position_pid.yaml"])
+def test_simulate_with_a_scenario_controller_is_the_run(file):
+    # The scenario's own model and controller in simulate() give `rtmanip run`'s time series
+    # to the last bit: the measurement (joint state for pd, the modified PID's for the
+    # flexible link) is taken of the model's state as the runner takes it.
+    sc = rtmanip.load(CONFIG / file, set={"duration_s": 0.5})
+    ts = sc.run().timeseries
+    model, c = sc.model(), sc.controller()
+    cols = list(ts)
+    nx, nu = len(model.x0), c.inputs
+    n = len(ts["t_s"]) - 1
+    ref = np.array([ts[cols[1 + nx + j]][0] for j in range(nu)])  # constant references
+    out = rtmanip.simulate(model, c, ref, h=c.h, n=n)
+    np.testing.assert_array_equal(out["t"], ts["t_s"])
+    for i in range(nx):
+        np.testing.assert_array_equal(out["x"][:, i], ts[cols[1 + i]], err_msg=cols[1 + i])
+    for j in range(nu):
+        np.testing.assert_array_equal(out["u"][:, j], ts[cols[1 + nx + nu + j]], err_msg=cols[1 + nx + nu + j])
+    np.testing.assert_array_equal(out["faults"], ts["faults"].astype(np.uint32))
+    assert out["x"][-1, 0] != out["x"][0, 0]  # it moved
+
+
+def test_simulate_with_a_scenario_controller_refuses_another_plant_and_bad_references():
+    c = rtmanip.load(CONFIG / "pendulum/pd_step.yaml").controller()
+    arm = rtmanip.load(CONFIG / "armature_arm/sampled_1ms_exact.yaml").model()
+    with pytest.raises(ValueError, match="built for a plant of 2 states and 1 inputs"):
+        rtmanip.simulate(arm, c, [0.8], h=0.001, n=10)
+    pendulum = rtmanip.load(CONFIG / "pendulum/pd_step.yaml").model()
+    with pytest.raises(ValueError, match="reference"):
+        rtmanip.simulate(pendulum, c, np.zeros((3, 1)), h=0.001, n=10)
+    with pytest.raises(ValueError, match="reference"):
+        rtmanip.simulate(pendulum, c, np.zeros(5), h=0.001, n=10)
+    # A NaN in the reference holds the last command and says so in faults.
+    ref = np.full((11, 1), 0.8)
+    ref[5, 0] = math.nan
+    out = rtmanip.simulate(pendulum, c, ref, h=0.001, n=10)
+    assert out["u"][5, 0] == out["u"][4, 0]
+    assert out["faults"][5] != 0 and out["faults"][4] == 0
