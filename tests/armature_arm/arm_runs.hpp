@@ -120,7 +120,7 @@ WorstPerturbation<M> worst_perturbation_over_paper_move(const ModelD& truth, con
   for (int k = 0; k <= 200; ++k) {
     const auto dm = inertia_mismatch_at(truth, estimate, Vec3d(traj(0.01 * k).template head<3>()));
     const SquareMatrix<double, M> h = make_h(dm);
-    const double e = (h - (a - b) * SquareMatrix<double, M>::Identity()).cwiseAbs().maxCoeff();
+    const double e = detail::condition_1_epsilon_of<double, M>(h, a, b);
     if (e > eps) {
       eps = e;
       w.h = h;

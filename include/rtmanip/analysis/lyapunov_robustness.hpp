@@ -36,6 +36,7 @@
 #include <Eigen/LU>
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 
 #include "rtmanip/control/feedback_linearization.hpp"
@@ -131,15 +132,24 @@ template <ThirdOrderManipulatorModel Model>
       truth.third_order_terms(q, zero, zero).d, estimate.third_order_terms(q, zero, zero).d);
 }
 
+namespace detail {
+/// H = B Delta [k_1 ... k_K] for an error state of K blocks of N: zero except the last
+/// block row, whose block c is Delta diag(gains[c]).
+template <class S, int N, int K>
+[[nodiscard]] SquareMatrix<S, K * N> last_row_perturbation(const SquareMatrix<S, N>& delta,
+                                                           const std::array<Vector<S, N>, K>& gains) noexcept {
+  SquareMatrix<S, K * N> h = SquareMatrix<S, K * N>::Zero();
+  for (int c = 0; c < K; ++c)
+    h.template block<N, N>((K - 1) * N, c * N) = delta * gains[static_cast<std::size_t>(c)].asDiagonal();
+  return h;
+}
+}  // namespace detail
+
 /// H = B Delta k (eq. 4-10): zero except the last block row [Delta k1, Delta k2, Delta k3].
 template <class S, int N>
 [[nodiscard]] SquareMatrix<S, 3 * N> perturbation_matrix(
     const SquareMatrix<S, N>& delta, const FeedbackLinearizationGains<S, N>& g) noexcept {
-  SquareMatrix<S, 3 * N> h = SquareMatrix<S, 3 * N>::Zero();
-  h.template block<N, N>(2 * N, 0) = delta * g.k1.asDiagonal();
-  h.template block<N, N>(2 * N, N) = delta * g.k2.asDiagonal();
-  h.template block<N, N>(2 * N, 2 * N) = delta * g.k3.asDiagonal();
-  return h;
+  return detail::last_row_perturbation<S, N, 3>(delta, {g.k1, g.k2, g.k3});
 }
 
 namespace detail {
@@ -287,12 +297,7 @@ template <class S, class Pred>
 template <class S, int N>
 [[nodiscard]] SquareMatrix<S, 4 * N> integral_perturbation_matrix(
     const SquareMatrix<S, N>& delta, const IntegralFeedbackLinearizationGains<S, N>& g) noexcept {
-  SquareMatrix<S, 4 * N> h = SquareMatrix<S, 4 * N>::Zero();
-  h.template block<N, N>(3 * N, 0) = delta * g.k0.asDiagonal();
-  h.template block<N, N>(3 * N, N) = delta * g.k1.asDiagonal();
-  h.template block<N, N>(3 * N, 2 * N) = delta * g.k2.asDiagonal();
-  h.template block<N, N>(3 * N, 3 * N) = delta * g.k3.asDiagonal();
-  return h;
+  return detail::last_row_perturbation<S, N, 4>(delta, {g.k0, g.k1, g.k2, g.k3});
 }
 
 /// The 0/1 structure U of E = H - (a - b) I (eq. 4-14) for the augmented error.
