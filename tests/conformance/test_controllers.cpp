@@ -12,6 +12,7 @@
 #include "alloc_counter.hpp"
 #include "rtmanip/control/bilateral_pd.hpp"
 #include "rtmanip/control/feedback_linearization.hpp"
+#include "rtmanip/control/feedback_linearization_integral.hpp"
 #include "rtmanip/control/modified_pid.hpp"
 #include "rtmanip/control/near_min_time.hpp"
 #include "rtmanip/control/pd.hpp"
@@ -183,6 +184,22 @@ struct FeedbackLinearizationCase {
   }
 };
 
+/// The law with integral action: its integral of e1 is state that a bad sample must not touch.
+template <class S>
+struct IntegralFeedbackLinearizationCase {
+  using Model = ArmatureArmDynamics<S>;
+  using C = IntegralFeedbackLinearizationController<Model>;
+  static C make() {
+    auto g = integral_gains_with_pole<S, 3>(FeedbackLinearizationGains<S, 3>{}, Vector<S, 3>::Constant(S(3.611)));
+    g.voltage_limit.setConstant(S(40));
+    return C(Model(scaled_parameters(ArmatureArmParams<S>{}, S(0.05))), g, S(1e-3));
+  }
+  static Stream<C> stream() {  // the plain law's measurements and reference
+    const auto st = FeedbackLinearizationCase<S>::stream();
+    return {st.y0, st.r0};
+  }
+};
+
 template <class S>
 struct NearMinTimeArmCase {
   using C = NearMinTimeController<S, 3>;
@@ -226,7 +243,8 @@ using Cases = ::testing::Types<PdCase<double>, PdCase<float>, PidCase<double>, P
                                ModifiedPidCase<float>, PerJointCase<double>, PerJointCase<float>,
                                LimitedPidCase<double>, LimitedPidCase<float>, BilateralCase<double>,
                                BilateralCase<float>, FeedbackLinearizationCase<double>,
-                               FeedbackLinearizationCase<float>, NearMinTimeArmCase<double>,
+                               FeedbackLinearizationCase<float>, IntegralFeedbackLinearizationCase<double>,
+                               IntegralFeedbackLinearizationCase<float>, NearMinTimeArmCase<double>,
                                NearMinTimeArmCase<float>, NearMinTimePendulumCase<double>,
                                NearMinTimePendulumCase<float>>;
 TYPED_TEST_SUITE(ControllerConformance, Cases);
