@@ -1,0 +1,206 @@
+// The bounded-variable simplex (rtmanip/core/bounded_lp.hpp): hand-solved programs, an
+// infeasible one, redundant and sign-flipped rows, and random programs against the
+// enumeration of every vertex. Solving allocates nothing.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <limits>
+#include <random>
+
+#include "alloc_counter.hpp"
+#include "rtmanip/core/bounded_lp.hpp"
+
+namespace {
+using rtmanip::BoundedLp;
+using rtmanip::LpStatus;
+
+constexpr double kTol = 1e-12;
+
+TEST(BoundedLp, HandSolvedProgram) {
+  // min x0 + 2 x1  s.t.  x0 + x1 = 1.5,  0 <= x <= 1: the cheap variable at its bound,
+  // the other takes the rest: x = (1, 0.5), cost 2.
+  BoundedLp<double, 2, 4> lp;
+  lp.resize(1, 2);
+  lp.a(0, 0) = 1.0;
+  lp.a(0, 1) = 1.0;
+  lp.b(0) = 1.5;
+  lp.cost(0) = 1.0;
+  lp.cost(1) = 2.0;
+  lp.upper(0) = 1.0;
+  lp.upper(1) = 1.0;
+  EXPECT_EQ(lp.solve(50, 1e-12), LpStatus::optimal);
+  EXPECT_TRUE(lp.feasible());
+  EXPECT_NEAR(lp.x(0), 1.0, kTol);
+  EXPECT_NEAR(lp.x(1), 0.5, kTol);
+}
+
+TEST(BoundedLp, NegativeRightHandSideAndTwoRows) {
+  // x0 - x1 = -0.25, x1 + x2 = 1.25, bounds 1; min x2 - x0.
+  // x1 = x0 + 0.25, x2 = 1 - x0; cost 1 - 2 x0 is least at x0 = 0.75 (x1 = 1 at its bound).
+  BoundedLp<double, 2, 3> lp;
+  lp.resize(2, 3);
+  lp.a(0, 0) = 1.0;
+  lp.a(0, 1) = -1.0;
+  lp.a(1, 1) = 1.0;
+  lp.a(1, 2) = 1.0;
+  lp.b(0) = -0.25;
+  lp.b(1) = 1.25;
+  lp.cost(0) = -1.0;
+  lp.cost(2) = 1.0;
+  for (int j = 0; j < 3; ++j) lp.upper(j) = 1.0;
+  EXPECT_EQ(lp.solve(50, 1e-12), LpStatus::optimal);
+  EXPECT_NEAR(lp.x(0), 0.75, kTol);
+  EXPECT_NEAR(lp.x(1), 1.0, kTol);
+  EXPECT_NEAR(lp.x(2), 0.25, kTol);
+}
+
+TEST(BoundedLp, InfeasibleWhenTheBoundsCannotReachTheRow) {
+  BoundedLp<double, 1, 2> lp;
+  lp.resize(1, 2);
+  lp.a(0, 0) = 1.0;
+  lp.a(0, 1) = 1.0;
+  lp.b(0) = 2.0 + 1e-6;  // at most 2
+  lp.upper(0) = 1.0;
+  lp.upper(1) = 1.0;
+  EXPECT_EQ(lp.solve(50, 1e-12), LpStatus::infeasible);
+  EXPECT_FALSE(lp.feasible());
+  lp.resize(1, 2);
+  lp.a(0, 0) = 1.0;
+  lp.a(0, 1) = 1.0;
+  lp.b(0) = 2.0;  // exactly reachable: both at their bounds
+  lp.upper(0) = 1.0;
+  lp.upper(1) = 1.0;
+  EXPECT_EQ(lp.solve(50, 1e-12), LpStatus::optimal);
+  EXPECT_NEAR(lp.x(0) + lp.x(1), 2.0, kTol);
+}
+
+TEST(BoundedLp, RedundantRowKeepsItsArtificialAtZero) {
+  // The same row twice: feasible; the second artificial cannot leave the basis and must
+  // stay at zero through phase 2.
+  BoundedLp<double, 2, 3> lp;
+  lp.resize(2, 3);
+  for (int i = 0; i < 2; ++i) {
+    lp.a(i, 0) = 1.0;
+    lp.a(i, 1) = 2.0;
+    lp.a(i, 2) = 3.0;
+    lp.b(i) = 2.0;
+  }
+  lp.cost(0) = 1.0;
+  lp.cost(1) = 1.0;
+  lp.cost(2) = 1.0;
+  for (int j = 0; j < 3; ++j) lp.upper(j) = 1.0;
+  EXPECT_EQ(lp.solve(50, 1e-12), LpStatus::optimal);
+  // Cheapest per unit of the row: x2 (3 per unit cost): x2 = 2/3.
+  EXPECT_NEAR(lp.x(2), 2.0 / 3.0, kTol);
+  EXPECT_NEAR(lp.x(0), 0.0, kTol);
+  EXPECT_NEAR(lp.x(1), 0.0, kTol);
+}
+
+TEST(BoundedLp, BadInputIsRefused) {
+  BoundedLp<double, 2, 2> lp;
+  lp.resize(3, 2);  // more rows than the capacity
+  EXPECT_EQ(lp.solve(50, 1e-12), LpStatus::bad_input);
+  lp.resize(1, 2);
+  lp.a(0, 0) = std::numeric_limits<double>::quiet_NaN();
+  lp.upper(0) = lp.upper(1) = 1.0;
+  EXPECT_EQ(lp.solve(50, 1e-12), LpStatus::bad_input);
+}
+
+// Random programs: the simplex's optimum equals the best of all vertices, enumerated by
+// choosing which m columns are basic and putting every other variable at one of its bounds.
+TEST(BoundedLp, MatchesVertexEnumerationOnRandomPrograms) {
+  constexpr int m = 2, n = 5;
+  std::mt19937 rng(7);
+  std::uniform_real_distribution<double> coef(-1.0, 1.0), bound(0.2, 1.5);
+  int feasible_cases = 0;
+  for (int trial = 0; trial < 300; ++trial) {
+    double A[m][n], b[m], c[n], ub[n];
+    for (int j = 0; j < n; ++j) {
+      for (int i = 0; i < m; ++i) A[i][j] = coef(rng);
+      c[j] = coef(rng);
+      ub[j] = bound(rng);
+    }
+    // A right-hand side from a random point inside the box, or occasionally outside.
+    for (int i = 0; i < m; ++i) {
+      b[i] = 0.0;
+      for (int j = 0; j < n; ++j) b[i] += A[i][j] * ub[j] * (trial % 7 == 0 ? 1.6 : 0.5);
+    }
+    // Enumerate: basic pair (p, q), the rest at 0 or ub.
+    double best = std::numeric_limits<double>::infinity();
+    for (int p = 0; p < n; ++p)
+      for (int q = p + 1; q < n; ++q) {
+        const double det = A[0][p] * A[1][q] - A[0][q] * A[1][p];
+        if (std::abs(det) < 1e-9) continue;
+        for (int mask = 0; mask < (1 << n); ++mask) {
+          double x[n];
+          double r0 = b[0], r1 = b[1];
+          bool skip = false;
+          for (int j = 0; j < n; ++j) {
+            if (j == p || j == q) continue;
+            x[j] = (mask >> j) & 1 ? ub[j] : 0.0;
+            if (((mask >> p) & 1) || ((mask >> q) & 1)) skip = true;
+            r0 -= A[0][j] * x[j];
+            r1 -= A[1][j] * x[j];
+          }
+          if (skip) continue;
+          x[p] = (r0 * A[1][q] - r1 * A[0][q]) / det;
+          x[q] = (A[0][p] * r1 - A[1][p] * r0) / det;
+          if (x[p] < -1e-12 || x[p] > ub[p] + 1e-12 || x[q] < -1e-12 || x[q] > ub[q] + 1e-12) continue;
+          double cost = 0.0;
+          for (int j = 0; j < n; ++j) cost += c[j] * x[j];
+          best = std::min(best, cost);
+        }
+      }
+    BoundedLp<double, m, n> lp;
+    lp.resize(m, n);
+    for (int i = 0; i < m; ++i) {
+      for (int j = 0; j < n; ++j) lp.a(i, j) = A[i][j];
+      lp.b(i) = b[i];
+    }
+    for (int j = 0; j < n; ++j) {
+      lp.cost(j) = c[j];
+      lp.upper(j) = ub[j];
+    }
+    const LpStatus st = lp.solve(200, 1e-12);
+    if (!std::isfinite(best)) {
+      EXPECT_EQ(st, LpStatus::infeasible) << "trial " << trial;
+      continue;
+    }
+    ++feasible_cases;
+    ASSERT_EQ(st, LpStatus::optimal) << "trial " << trial;
+    double cost = 0.0, r0 = b[0], r1 = b[1];
+    for (int j = 0; j < n; ++j) {
+      const double xj = lp.x(j);
+      EXPECT_GE(xj, 0.0);
+      EXPECT_LE(xj, ub[j]);
+      cost += c[j] * xj;
+      r0 -= A[0][j] * xj;
+      r1 -= A[1][j] * xj;
+    }
+    EXPECT_NEAR(r0, 0.0, 1e-10) << "trial " << trial;
+    EXPECT_NEAR(r1, 0.0, 1e-10) << "trial " << trial;
+    EXPECT_NEAR(cost, best, 1e-10) << "trial " << trial;
+  }
+  EXPECT_GT(feasible_cases, 200);  // the sample exercises phase 2, not only infeasibility
+}
+
+TEST(BoundedLp, SolveAllocatesNothing) {
+  BoundedLp<double, 6, 60> lp;
+  std::mt19937 rng(3);
+  std::uniform_real_distribution<double> coef(-1.0, 1.0);
+  lp.resize(6, 60);
+  for (int i = 0; i < 6; ++i) {
+    for (int j = 0; j < 60; ++j) lp.a(i, j) = coef(rng);
+    lp.b(i) = 0.3 * coef(rng);
+  }
+  for (int j = 0; j < 60; ++j) {
+    lp.upper(j) = 1.0;
+    lp.cost(j) = 1.0 + j;
+  }
+  rtmanip::test::AllocationCounter counter;
+  const LpStatus st = lp.solve(400, 1e-12);
+  EXPECT_EQ(counter.count(), 0u);
+  EXPECT_EQ(st, LpStatus::optimal);
+}
+
+}  // namespace
