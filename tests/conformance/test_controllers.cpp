@@ -203,11 +203,12 @@ struct IntegralFeedbackLinearizationCase {
 template <class S>
 struct NearMinTimeArmCase {
   using C = NearMinTimeController<S, 3>;
-  static C make() {
+  static C make(EtaSelection selection = EtaSelection::torque_reversal) {
     const DhArm<3, S> arm(paper_three_link_params<S>());
     const auto d = design_near_min_time(arm, Vector<S, 3>(S(0), S(0), S(1.5707963)), S(0.01));
     NearMinTimeParams<S, 3> p;
     p.u_max << S(225.96), S(225.96), S(112.98);
+    p.selection = selection;
     return C(d, p);
   }
   static Stream<C> stream() {
@@ -218,6 +219,14 @@ struct NearMinTimeArmCase {
     xf(2) = S(1.5707963);
     return {x, xf};
   }
+};
+
+// The receding-horizon rule (selection: minimum_time_plan) on the design's linearisation
+// (no predictor): the same controller type, its plan workspace carried between steps.
+template <class S>
+struct NearMinTimePlanArmCase : NearMinTimeArmCase<S> {
+  using C = NearMinTimeController<S, 3>;
+  static C make() { return NearMinTimeArmCase<S>::make(EtaSelection::minimum_time_plan); }
 };
 
 template <class S>
@@ -245,7 +254,8 @@ using Cases = ::testing::Types<PdCase<double>, PdCase<float>, PidCase<double>, P
                                BilateralCase<float>, FeedbackLinearizationCase<double>,
                                FeedbackLinearizationCase<float>, IntegralFeedbackLinearizationCase<double>,
                                IntegralFeedbackLinearizationCase<float>, NearMinTimeArmCase<double>,
-                               NearMinTimeArmCase<float>, NearMinTimePendulumCase<double>,
+                               NearMinTimeArmCase<float>, NearMinTimePlanArmCase<double>,
+                               NearMinTimePlanArmCase<float>, NearMinTimePendulumCase<double>,
                                NearMinTimePendulumCase<float>>;
 TYPED_TEST_SUITE(ControllerConformance, Cases);
 

@@ -29,6 +29,25 @@
 //     counted in saturated_samples().
 // The paper gives no rule for choosing between the solutions of eq. (8) beyond the remark on
 // torque reversal; the braking test above is this project's reading of it.
+//
+// EtaSelection::minimum_time_plan (this project's rule, not the paper's): each sample,
+//   - predict the plant over the horizon under the nominal inputs (the last plan shifted by
+//     one sample, then U_f), and linearise it along that path: x_nom,k and (Phi_k, Gamma_k)
+//     from a SamplePredictor (PlantSamplePredictor: RK4 and the exact ZOH of the
+//     central-difference Jacobians at each predicted point), or without one the design's
+//     (Phi, Gamma) at X_f;
+//   - find the fewest samples n <= horizon for which a torque sequence within the limits
+//     brings the linearised prediction exactly to X_f: the linear program
+//       sum_k G_k (U_k - U_nom,k) = X_f - x_nom,n,  G_k = Phi_(n-1) ... Phi_(k+1) Gamma_k,
+//       |U_k,i| <= U_max,i,  minimise sum_k (k + 1)^p sum_i |U_k,i - U_f,i| / U_max,i
+//     (core/bounded_lp.hpp), searched from one sample fewer than the last plan;
+//   - apply the plan's first torque and keep the rest as the next nominal inputs.
+// On a linear plant this is the digital minimum-time control (bang-bang). The cost picks,
+// among the shortest plans, the one that spends its torque early, so that the last samples
+// keep a margin for the prediction's error. If no plan of <= horizon samples exists, the
+// sample uses torque_reversal. Worst case per sample: horizon predictions and
+// 4 + ceil(log2(horizon)) linear programs of at most max_pivots pivots each (NX rows,
+// 2 N n columns).
 // The paper writes eq. (6) as U = -K dX; its U is the deviation dU from U_f.
 //
 // Any plant: the design needs only an equilibrium (X_f, U_f) and a linearisation there, so
@@ -45,10 +64,12 @@
 #include <limits>
 #include <span>
 
+#include "rtmanip/core/bounded_lp.hpp"
 #include "rtmanip/core/concepts.hpp"
 #include "rtmanip/core/deadbeat.hpp"
 #include "rtmanip/core/discretization.hpp"
 #include "rtmanip/core/fault.hpp"
+#include "rtmanip/core/integrators.hpp"
 #include "rtmanip/core/linear_control.hpp"
 #include "rtmanip/core/plant.hpp"
 #include "rtmanip/core/step_guard.hpp"
@@ -57,7 +78,9 @@
 
 namespace rtmanip {
 
-/// Which solution of eq. (8) is used when several poles put a joint at its limit.
+/// How each sample's command is chosen: torque_reversal and smallest are the paper's rule
+/// (a pole eta of the shifted deadbeat family, eq. (8)), minimum_time_plan this project's
+/// receding-horizon rule.
 enum class EtaSelection {
   /// eqs. (9)-(10): prefer the smallest eta at which the limiting joint's torque deviation
   /// U_i - U_f,i opposes its velocity (the torque is reversed to brake); if there is none,
@@ -65,10 +88,18 @@ enum class EtaSelection {
   torque_reversal,
   /// always the smallest eta at which a joint reaches its limit (accelerates longest).
   smallest,
+  /// Receding-horizon minimum time: each sample, the fewest samples n <= horizon in which
+  /// a torque sequence within the limits brings the predicted state exactly to X_f (a
+  /// linear program on the plant linearised along its predicted path), and the first
+  /// torque of that sequence. Falls back to torque_reversal when no n <= horizon is
+  /// feasible (far from X_f, or a fine sample time).
+  minimum_time_plan,
 };
 
 /// Most boundary points of the feasible eta set examined per sample.
 inline constexpr int kNearMinTimeMaxCandidates = 4;
+/// Default capacity (samples) of the minimum_time_plan horizon.
+inline constexpr int kNearMinTimeMaxHorizon = 32;
 
 template <class Scalar, int N>
 struct NearMinTimeParams {
@@ -78,6 +109,12 @@ struct NearMinTimeParams {
   int bisection_iterations = 30;                         ///< halvings of each bracket
   int max_candidates = kNearMinTimeMaxCandidates;        ///< boundary points refined, 1..4
   EtaSelection selection = EtaSelection::torque_reversal;
+  // minimum_time_plan only:
+  int horizon = kNearMinTimeMaxHorizon;  ///< longest plan, samples (<= the capacity H)
+  /// Plan cost sum_k (k + 1)^p sum_i |U_k,i - U_f,i| / U_max,i: among the shortest plans,
+  /// the one that spends its torque early, leaving the last samples the most margin.
+  Scalar effort_weight_exponent = Scalar(2);
+  int max_pivots = 400;  ///< simplex pivots per linear program (both phases)
 
   [[nodiscard]] Validation validate() const noexcept {
     return first_failure(
@@ -90,7 +127,12 @@ struct NearMinTimeParams {
         require(bisection_iterations >= 0 && bisection_iterations <= 200, "bisection_iterations",
                 "must be in [0, 200]"),
         require(max_candidates >= 1 && max_candidates <= kNearMinTimeMaxCandidates,
-                "max_candidates", "must be in [1, 4]"));
+                "max_candidates", "must be in [1, 4]"),
+        require(horizon >= 1, "horizon", "must be >= 1"),
+        require(std::isfinite(effort_weight_exponent) && effort_weight_exponent >= Scalar(0) &&
+                    effort_weight_exponent <= Scalar(8),
+                "effort_weight_exponent", "must be in [0, 8]"),
+        require(max_pivots >= 1 && max_pivots <= 100000, "max_pivots", "must be in [1, 100000]"));
   }
   /// The bound on ratio evaluations per step.
   [[nodiscard]] int max_evaluations() const noexcept {
@@ -236,7 +278,54 @@ template <EquilibriumPlant P>
   return d;
 }
 
-template <class ScalarT, int N, int NX = 2 * N>
+/// One sample of the plant ahead, for the minimum_time_plan rule: the state a sample T
+/// after x with u held, and the zero-order-hold linearisation (Phi, Gamma) about (x, u).
+/// Returns false when the prediction is not finite. Must not allocate or throw.
+template <class Scalar, int N, int NX>
+class SamplePredictor {
+ public:
+  virtual ~SamplePredictor() = default;
+  virtual bool predict(const Vector<Scalar, NX>& x, const Vector<Scalar, N>& u,
+                       Vector<Scalar, NX>& x_next, Matrix<Scalar, NX, NX>& phi,
+                       Matrix<Scalar, NX, N>& gamma) const noexcept = 0;
+};
+
+/// The predictor of a plant: `substeps` steps of Method (RK4) per sample, and the
+/// central-difference Jacobians (linearize) discretised by the exact ZOH (c2d_zoh) at
+/// each predicted point. Holds a copy of the plant.
+template <Plant P, class Method = Rk4>
+class PlantSamplePredictor final
+    : public SamplePredictor<typename P::Scalar, P::kInputs, P::kStates> {
+ public:
+  using Scalar = typename P::Scalar;
+  static constexpr int N = P::kInputs;
+  static constexpr int NX = P::kStates;
+  PlantSamplePredictor(const P& plant, Scalar sample_time, int substeps = 2,
+                       Scalar rel_step = default_rel_step<Scalar>())
+      : plant_(plant), sample_time_(sample_time), substeps_(substeps < 1 ? 1 : substeps),
+        rel_step_(rel_step) {}
+  bool predict(const Vector<Scalar, NX>& x, const Vector<Scalar, N>& u, Vector<Scalar, NX>& x_next,
+               Matrix<Scalar, NX, NX>& phi, Matrix<Scalar, NX, N>& gamma) const noexcept override {
+    x_next = x;
+    advance<Method>(plant_, Scalar(0), x_next, u, sample_time_, substeps_);
+    const Linearization<P> lin = linearize(plant_, Scalar(0), x, u, rel_step_);
+    if (!lin.ok || !x_next.allFinite()) return false;
+    const auto zoh = c2d_zoh(lin.A, lin.B, sample_time_);
+    if (!zoh.ok) return false;
+    phi = zoh.Phi;
+    gamma = zoh.Gamma;
+    return true;
+  }
+  [[nodiscard]] int substeps() const noexcept { return substeps_; }
+
+ private:
+  P plant_;
+  Scalar sample_time_;
+  int substeps_;
+  Scalar rel_step_;
+};
+
+template <class ScalarT, int N, int NX = 2 * N, int H = kNearMinTimeMaxHorizon>
 class NearMinTimeController {
  public:
   using Scalar = ScalarT;
@@ -251,7 +340,7 @@ class NearMinTimeController {
   /// false and every step() holds U_f with Fault::invalid_parameters raised.
   NearMinTimeController(const Design& design, const Params& params) noexcept
       : design_(design), params_(params) {
-    valid_ = design_.ok && params_.validate().ok;
+    valid_ = design_.ok && params_.validate().ok && params_.horizon <= H;
     for (auto& w : w_) w.setZero();
     if (valid_) {
       inv_u_max_ = params_.u_max.cwiseInverse();
@@ -269,6 +358,11 @@ class NearMinTimeController {
     braking_ = false;
     evaluations_ = 0;
     saturated_samples_ = 0;
+    plan_len_ = 0;
+    plan_samples_ = 0;
+    last_plan_ = params_.horizon;
+    lp_solves_ = 0;
+    pivots_ = 0;
     faults_.clear();
     guard_.reset();
   }
@@ -288,6 +382,8 @@ class NearMinTimeController {
   /// reference, holds the last command and raises a fault.
   [[nodiscard]] Command step(const Measurement& x, const Reference& r, Scalar dt) noexcept {
     evaluations_ = 0;
+    lp_solves_ = 0;
+    pivots_ = 0;
     if (guard_.holds(faults_, valid_, dt, design_.sample_time, x.allFinite() && r.allFinite(), x))
       return u_;
     const Measurement dx = x - r;
@@ -301,7 +397,14 @@ class NearMinTimeController {
     Scalar eta = Scalar(0);
     bracket_ = Scalar(0);
     braking_ = false;
-    if (ratio0 > Scalar(1)) {
+    plan_samples_ = 0;
+    // The paper's rule, also the fallback of minimum_time_plan.
+    const EtaSelection sel = params_.selection == EtaSelection::smallest
+                                 ? EtaSelection::smallest
+                                 : EtaSelection::torque_reversal;
+    if (params_.selection == EtaSelection::minimum_time_plan && plan_command(x, r, u)) {
+      // u is the first torque of the shortest plan.
+    } else if (ratio0 > Scalar(1)) {
       // Coarse scan of (0, eta_max]: remember where the feasible set {ratio <= 1} begins or
       // ends (each such boundary point satisfies eq. (8)), and the least-violating pole.
       struct Transition {
@@ -316,7 +419,7 @@ class NearMinTimeController {
       Command u_prev = u;
       Scalar best_eta = Scalar(0), best_ratio = ratio0;
       Command u_best = u;
-      const int want = params_.selection == EtaSelection::smallest ? 1 : params_.max_candidates;
+      const int want = sel == EtaSelection::smallest ? 1 : params_.max_candidates;
       const Scalar step_eta = params_.eta_max / static_cast<Scalar>(params_.scan_points);
       for (int j = 1; j <= params_.scan_points && n_tr < want; ++j) {
         const Scalar e = (j == params_.scan_points) ? params_.eta_max
@@ -362,13 +465,13 @@ class NearMinTimeController {
           (u_feas.cwiseAbs().cwiseProduct(inv_u_max_)).maxCoeff(&lim);
           const int vi = design_.velocity_index[static_cast<std::size_t>(lim)];
           const bool brakes = vi >= 0 && (u_feas(lim) - design_.u_f(lim)) * dx(vi) < Scalar(0);
-          if (c == 0 || (brakes && params_.selection == EtaSelection::torque_reversal)) {
+          if (c == 0 || (brakes && sel == EtaSelection::torque_reversal)) {
             eta = feas_e;
             u = u_feas;
             bracket_ = t.hi - t.lo;
             braking_ = brakes;
           }
-          chosen = params_.selection == EtaSelection::smallest || brakes;
+          chosen = sel == EtaSelection::smallest || brakes;
         }
       } else {
         // Last resort: no feasible pole on the grid; the least-violating one, clipped.
@@ -402,6 +505,17 @@ class NearMinTimeController {
   /// Ratio evaluations made by the last step (<= params().max_evaluations()).
   [[nodiscard]] int evaluations() const noexcept { return evaluations_; }
   [[nodiscard]] long saturated_samples() const noexcept { return saturated_samples_; }
+  /// minimum_time_plan: the samples of the plan used at the last step (1 = the plan
+  /// reaches X_f at the next sample); 0 when the paper's rule was used.
+  [[nodiscard]] int plan_samples() const noexcept { return plan_samples_; }
+  /// Linear programs solved and simplex pivots made by the last step.
+  [[nodiscard]] int lp_solves() const noexcept { return lp_solves_; }
+  [[nodiscard]] int pivots() const noexcept { return pivots_; }
+  /// The predictor of minimum_time_plan (not owned; it must outlive the controller's use).
+  /// Without one, the plan predicts with the design's linearisation at X_f (Phi, Gamma).
+  void set_predictor(const SamplePredictor<Scalar, N, NX>* predictor) noexcept {
+    predictor_ = predictor;
+  }
   [[nodiscard]] const FaultStatus& faults() const noexcept { return faults_; }
   [[nodiscard]] Scalar sample_time() const noexcept { return design_.sample_time; }
   [[nodiscard]] const Design& design() const noexcept { return design_; }
@@ -412,6 +526,129 @@ class NearMinTimeController {
   }
 
  private:
+  using StateMatrix = Matrix<Scalar, kStates, kStates>;
+  using InputMatrix = Matrix<Scalar, kStates, N>;
+  static constexpr std::size_t uz(int i) noexcept { return static_cast<std::size_t>(i); }
+
+  /// The nominal input of horizon sample k: the last plan, shifted by one sample, then U_f.
+  [[nodiscard]] const Command& nominal_input(int k) const noexcept {
+    return k < plan_len_ ? plan_[uz(k)] : design_.u_f;
+  }
+
+  /// Predicts the nominal path up to sample n (x_nom_[0..n], phi_, gamma_ of 0..n-1).
+  bool predict_to(int n, const Reference& r) noexcept {
+    for (; predicted_ < n; ++predicted_) {
+      const int k = predicted_;
+      const Command& ub = nominal_input(k);
+      if (predictor_ != nullptr) {
+        if (!predictor_->predict(x_nom_[uz(k)], ub, x_nom_[uz(k + 1)], phi_[uz(k)], gamma_[uz(k)]))
+          return false;
+      } else {
+        x_nom_[uz(k + 1)] = r + design_.Phi * (x_nom_[uz(k)] - r) + design_.Gamma * (ub - design_.u_f);
+        phi_[uz(k)] = design_.Phi;
+        gamma_[uz(k)] = design_.Gamma;
+      }
+    }
+    return true;
+  }
+
+  /// Is there a torque sequence of n samples within the limits that brings the predicted
+  /// state exactly to r? The linearised path: x_{k+1} = x_nom,k+1 + Phi_k (x_k - x_nom,k)
+  /// + Gamma_k (U_k - U_nom,k), so X_n - r = x_nom,n - r + sum_k G_k (U_k - U_nom,k) with
+  /// G_k = Phi_{n-1} ... Phi_{k+1} Gamma_k. Unknowns v_k = (U_k - U_f) / U_max, split into
+  /// positive and negative parts p - q (bounds from |U| <= U_max), cost sum_k (k+1)^p (p + q).
+  /// On success the sequence is in sol_[0..n-1].
+  bool try_plan(int n, const Reference& r) noexcept {
+    if (!predict_to(n, r)) return false;
+    ++lp_solves_;
+    lp_.resize(kStates, 2 * N * n);
+    Vector<Scalar, kStates> rhs = r - x_nom_[uz(n)];
+    StateMatrix acc = StateMatrix::Identity();
+    for (int k = n - 1; k >= 0; --k) {
+      const InputMatrix g = acc * gamma_[uz(k)];
+      rhs += g * (nominal_input(k) - design_.u_f);
+      const Scalar w = std::pow(static_cast<Scalar>(k + 1), params_.effort_weight_exponent);
+      for (int i = 0; i < N; ++i) {
+        const int jp = 2 * (k * N + i);
+        for (int row = 0; row < kStates; ++row) {
+          const Scalar a = g(row, i) * params_.u_max(i);
+          lp_.a(row, jp) = a;
+          lp_.a(row, jp + 1) = -a;
+        }
+        lp_.upper(jp) = (params_.u_max(i) - design_.u_f(i)) * inv_u_max_(i);
+        lp_.upper(jp + 1) = (params_.u_max(i) + design_.u_f(i)) * inv_u_max_(i);
+        lp_.cost(jp) = w;
+        lp_.cost(jp + 1) = w;
+      }
+      acc = acc * phi_[uz(k)];
+    }
+    // Rows equilibrated by their largest coefficient (angles and rates mix).
+    for (int row = 0; row < kStates; ++row) {
+      Scalar m = Scalar(0);
+      for (int j = 0; j < 2 * N * n; ++j) m = std::max(m, std::abs(lp_.a(row, j)));
+      if (!(m > Scalar(0)) || !std::isfinite(m)) {
+        if (rhs(row) != Scalar(0)) return false;  // this state cannot be moved
+        m = Scalar(1);
+      }
+      for (int j = 0; j < 2 * N * n; ++j) lp_.a(row, j) /= m;
+      lp_.b(row) = rhs(row) / m;
+    }
+    lp_.solve(params_.max_pivots, std::sqrt(std::numeric_limits<Scalar>::epsilon()) * Scalar(1e-2));
+    pivots_ += lp_.pivots();
+    if (!lp_.feasible()) return false;
+    for (int k = 0; k < n; ++k)
+      for (int i = 0; i < N; ++i) {
+        const int jp = 2 * (k * N + i);
+        const Scalar v = design_.u_f(i) + params_.u_max(i) * (lp_.x(jp) - lp_.x(jp + 1));
+        sol_[uz(k)](i) = std::clamp(v, -params_.u_max(i), params_.u_max(i));
+      }
+    return true;
+  }
+
+  /// minimum_time_plan: the fewest samples n <= horizon with a feasible plan. The guess is
+  /// one sample fewer than the last plan: it and its neighbour below (or above) usually
+  /// settle it in two linear programs; otherwise a bisection over the rest of [1, horizon]
+  /// (feasibility grows with n: a plan of n samples followed by U_f is one of n + 1). At most
+  /// 4 + ceil(log2(horizon)) linear programs and horizon predictions per sample.
+  bool plan_command(const Measurement& x, const Reference& r, Command& u) noexcept {
+    if (!((design_.u_f.cwiseAbs().array() < params_.u_max.array()).all())) return false;
+    const int hz = params_.horizon;
+    x_nom_[0] = x;
+    predicted_ = 0;
+    // sol_ is written only by a successful try, so it keeps the plan of the last success.
+    int lo = 0, hi = 0;  // lo infeasible (0: none known), hi feasible (0: none known)
+    const int g = std::clamp(last_plan_ - 1, 1, hz);
+    if (try_plan(g, r)) {
+      hi = g;
+      if (g > 1 && !try_plan(g - 1, r)) lo = g - 1;
+      else if (g > 1) hi = g - 1;
+      else lo = 0;
+    } else {
+      lo = g;
+      if (g < hz && try_plan(g + 1, r)) hi = g + 1;
+      else if (g + 1 < hz && try_plan(hz, r)) { lo = g + 1; hi = hz; }
+    }
+    if (hi > 0) {
+      while (hi - lo > 1) {
+        const int mid = lo + (hi - lo) / 2;
+        if (try_plan(mid, r)) hi = mid;
+        else lo = mid;
+      }
+    }
+    const int found = hi;
+    if (found == 0) {
+      plan_len_ = 0;
+      last_plan_ = hz;
+      return false;
+    }
+    u = sol_[0];
+    for (int k = 0; k + 1 < found; ++k) plan_[uz(k)] = sol_[uz(k + 1)];
+    plan_len_ = found - 1;
+    last_plan_ = found;
+    plan_samples_ = found;
+    return true;
+  }
+
   /// U(eta) by Horner on the precomputed w_p, and its worst ratio.
   Command command_at(Scalar eta, Scalar& ratio) noexcept {
     ++evaluations_;
@@ -437,6 +674,16 @@ class NearMinTimeController {
   long saturated_samples_ = 0;
   FaultStatus faults_;
   StepGuard<Scalar, kStates> guard_;
+  // minimum_time_plan
+  const SamplePredictor<Scalar, N, NX>* predictor_ = nullptr;
+  std::array<Command, static_cast<std::size_t>(H)> plan_{};  ///< last plan, shifted
+  std::array<Command, static_cast<std::size_t>(H)> sol_{};
+  std::array<Measurement, static_cast<std::size_t>(H + 1)> x_nom_{};
+  std::array<StateMatrix, static_cast<std::size_t>(H)> phi_{};
+  std::array<InputMatrix, static_cast<std::size_t>(H)> gamma_{};
+  BoundedLp<Scalar, kStates, 2 * N * H> lp_;
+  int plan_len_ = 0, predicted_ = 0, last_plan_ = H, plan_samples_ = 0;
+  int lp_solves_ = 0, pivots_ = 0;
 };
 
 /// Rise time of seed 003, Table 3 (errata): the time at which every joint angle has first
