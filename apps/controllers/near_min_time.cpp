@@ -26,9 +26,19 @@ NearMinTimeKeys read_near_min_time(const io::Params& c, std::size_t inputs) {
   k.scan_points = static_cast<int>(c.integer("scan_points", k.scan_points));
   k.bisection_iterations = static_cast<int>(c.integer("bisection_iterations", k.bisection_iterations));
   k.max_candidates = static_cast<int>(c.integer("max_candidates", k.max_candidates));
-  k.selection = c.choice("selection", {"torque_reversal", "smallest"}, "torque_reversal") == "smallest"
-                    ? EtaSelection::smallest
-                    : EtaSelection::torque_reversal;
+  const std::string sel =
+      c.choice("selection", {"torque_reversal", "smallest", "minimum_time_plan"}, "torque_reversal");
+  k.selection = sel == "smallest"            ? EtaSelection::smallest
+                : sel == "minimum_time_plan" ? EtaSelection::minimum_time_plan
+                                             : EtaSelection::torque_reversal;
+  k.horizon = static_cast<int>(c.integer("horizon", k.horizon));
+  if (k.horizon < 1 || k.horizon > kNearMinTimeMaxHorizon)
+    c.fail("horizon", "must be in [1, " + std::to_string(kNearMinTimeMaxHorizon) + "] samples");
+  k.max_pivots = static_cast<int>(c.integer("max_pivots", k.max_pivots));
+  k.effort_weight_exponent = c.number("effort_weight_exponent", k.effort_weight_exponent);
+  k.prediction_substeps = static_cast<int>(c.integer("prediction_substeps", k.prediction_substeps));
+  if (k.prediction_substeps < 1 || k.prediction_substeps > 1000)
+    c.fail("prediction_substeps", "must be in [1, 1000]");
   k.rel_step = c.positive("linearization_rel_step", 1e-6);
   NearMinTimeParams<double, 1> probe = near_min_time_params<1>(k, Vector<double, 1>::Ones());
   if (const Validation v = probe.validate(); !v.ok) c.fail(v.key, v.message);

@@ -16,6 +16,9 @@ struct NearMinTimeKeys {
   int scan_points = 200, bisection_iterations = 30, max_candidates = 4;
   EtaSelection selection = EtaSelection::torque_reversal;
   double rel_step = 1e-6;  ///< linearization_rel_step
+  // minimum_time_plan
+  int horizon = kNearMinTimeMaxHorizon, max_pivots = 400, prediction_substeps = 2;
+  double effort_weight_exponent = 2.0;
   std::vector<double> u_max;  ///< per input; empty: from the model's effort limits
 };
 NearMinTimeKeys read_near_min_time(const io::Params& controller, std::size_t inputs);
@@ -41,6 +44,9 @@ NearMinTimeParams<double, N> near_min_time_params(const NearMinTimeKeys& k,
   p.bisection_iterations = k.bisection_iterations;
   p.max_candidates = k.max_candidates;
   p.selection = k.selection;
+  p.horizon = k.horizon;
+  p.max_pivots = k.max_pivots;
+  p.effort_weight_exponent = k.effort_weight_exponent;
   return p;
 }
 

@@ -43,22 +43,34 @@ struct RiseTime {
   }
 };
 
-/// Columns eta, torque_ratio, braking; metrics rise_time_ms (errata), max_torque_ratio,
-/// saturated_samples (last resort), final_state_error |X(end) - X_f| and eta_max.
+/// Columns eta, torque_ratio, braking, plan_samples; metrics rise_time_ms (errata),
+/// max_torque_ratio, saturated_samples (last resort), final_state_error |X(end) - X_f|,
+/// eta_max, and for minimum_time_plan the most linear programs and pivots of a sample.
 template <int NJ, int NX>
 struct NearMinTimeReport {
   Vector<double, NX> xf = Vector<double, NX>::Zero();
   RiseTime<NJ> rise;
   double max_ratio = 0.0, eta_max = 0.0;
+  long max_lp_solves = 0, max_pivots = 0, plan_steps = 0;
   Vector<double, NX> x_last = Vector<double, NX>::Zero();
+  /// minimum_time_plan: the controller's predictor (it holds a pointer to it). The report
+  /// travels with every copy of the controller the runner makes, also the one handed out
+  /// to Python (runner/external_control.hpp), so it keeps the predictor alive.
+  std::shared_ptr<const void> predictor;
 
-  [[nodiscard]] std::vector<std::string> columns() const { return {"eta", "torque_ratio", "braking"}; }
+  [[nodiscard]] std::vector<std::string> columns() const {
+    return {"eta", "torque_ratio", "braking", "plan_samples"};
+  }
   template <class Q>
   void sample(const NearMinTimeController<double, NJ, NX>& c, double t, const Vector<double, NX>& x,
               const Q& q, double* cols) {
     cols[0] = c.eta();
     cols[1] = c.torque_ratio();
     cols[2] = c.braking() ? 1.0 : 0.0;
+    cols[3] = c.plan_samples();
+    max_lp_solves = std::max<long>(max_lp_solves, c.lp_solves());
+    max_pivots = std::max<long>(max_pivots, c.pivots());
+    if (c.plan_samples() > 0) ++plan_steps;
     max_ratio = std::max(max_ratio, c.torque_ratio());
     eta_max = std::max(eta_max, c.eta());
     rise.add(t, q);
@@ -72,6 +84,13 @@ struct NearMinTimeReport {
     m["saturated_samples"] = c.saturated_samples();
     m["final_state_error"] = (x_last - xf).norm();
     m["eta_max"] = eta_max;
+    if (c.params().selection == EtaSelection::minimum_time_plan) {
+      m["plan_steps"] = plan_steps;
+      m["max_lp_solves_per_sample"] = max_lp_solves;
+      m["max_pivots_per_sample"] = max_pivots;
+      text << "  minimum-time plan: " << plan_steps << " samples planned, at most " << max_lp_solves
+           << " linear programs and " << max_pivots << " pivots in a sample\n";
+    }
     text << "  near-minimum-time: rise time " << fmt(rise_ms, 1) << " ms, max |U_i|/U_max,i "
          << fmt(max_ratio, 6) << ", saturated samples " << c.saturated_samples() << ", |X - X_f| "
          << (x_last - xf).norm() << ", eta_max " << fmt(eta_max, 4) << "\n";
@@ -178,15 +197,24 @@ std::unique_ptr<Job> near_min_time_job(const RunSpec& spec, const P& plant) {
     const NearMinTimeParams<double, NJ> params = near_min_time_params<NJ>(keys, u_max);
     NearMinTimeController<double, NJ, NX> ctl(design, params);
     ctl.set_sample_checks(read_sample_checks(c));
+    // minimum_time_plan predicts with the scenario's plant (shared by the job's copies).
+    std::shared_ptr<const PlantSamplePredictor<P>> predictor;
+    if (params.selection == EtaSelection::minimum_time_plan) {
+      predictor = std::make_shared<const PlantSamplePredictor<P>>(plant, spec.loop.sample_time,
+                                                                  keys.prediction_substeps, keys.rel_step);
+      ctl.set_predictor(predictor.get());
+    }
     const PaperRow paper = read_paper_row(spec.scenario, spec.loop.sample_time);
     NearMinTimeReport<NJ, NX> report;
+    report.predictor = predictor;
     const Vector<double, NX> xf = design.x_f;
     report.xf = xf;
     report.rise = RiseTime<NJ>(plant.joint_state(typename P::State(spec.model().x0)).template head<NJ>(), q_f);
     auto to_reference = [xf](const ReferenceValue<double, NJ>&) { return xf; };
     if (spec.options.minimum_time) {
       const std::vector<int> vel(design.velocity_index.begin(), design.velocity_index.end());
-      return make_job([spec, plant, ctl, xf, u_max, vel, paper](io::OutputSet&) {
+      return make_job([spec, plant, ctl, xf, u_max, vel, paper, predictor](io::OutputSet&) {
+        (void)predictor;  // kept alive for ctl
         return minimum_time_limit(spec, plant, ctl, xf, typename P::Input(u_max), vel, paper);
       });
     }

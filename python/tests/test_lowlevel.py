@@ -213,6 +213,24 @@ def test_simulate_with_a_scenario_controller_is_the_run(file):
     assert out["x"][-1, 0] != out["x"][0, 0]  # it moved
 
 
+def test_minimum_time_plan_controller_keeps_its_predictor_and_is_the_run():
+    # Seed 003's receding-horizon rule predicts with a copy of the scenario's plant. The
+    # controller handed out by Scenario.controller() outlives the scenario's job and must
+    # keep that predictor: stepped by simulate() it gives `rtmanip run`'s series to the bit.
+    sc = rtmanip.load(CONFIG / "near_min_time/case_a.yaml",
+                      set={"duration_s": 0.3, "controller.selection": "minimum_time_plan"})
+    ts = sc.run().timeseries
+    model, c = sc.model(), sc.controller()
+    del sc
+    n = len(ts["t_s"]) - 1
+    out = rtmanip.simulate(model, c, np.array([0.0, 0.0, np.pi / 2]), h=c.h, n=n, substeps=10)
+    for i, col in enumerate(["q1_rad", "q2_rad", "q3_rad", "qd1_rad_per_s", "qd2_rad_per_s", "qd3_rad_per_s"]):
+        np.testing.assert_array_equal(out["x"][:, i], ts[col], err_msg=col)
+    for j in range(3):
+        np.testing.assert_array_equal(out["u"][:, j], ts[f"U{j + 1}_Nm"])
+    assert np.array_equal(np.asarray(ts["plan_samples"][:3]), [13.0, 12.0, 11.0])  # the plan shortens
+
+
 def test_simulate_with_a_scenario_controller_refuses_another_plant_and_bad_references():
     c = rtmanip.load(CONFIG / "pendulum/pd_step.yaml").controller()
     arm = rtmanip.load(CONFIG / "armature_arm/sampled_1ms_exact.yaml").model()

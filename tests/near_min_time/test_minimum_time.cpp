@@ -98,6 +98,40 @@ TEST_F(MinimumTime, DoubleIntegratorLimitIsTheClosedForm) {
   }
 }
 
+TEST_F(MinimumTime, MinimumTimePlanArrivesAtTheLimitOnTheDoubleIntegrator) {
+  // selection: minimum_time_plan predicts a linear plant exactly, so the closed loop is the
+  // minimum-time control: at rest on d after exactly the closed-form N samples.
+  const double T = 0.1, U = 1.0, d = 0.5;
+  const fs::path f = write("di.yaml", double_integrator(d, T, U));
+  const auto r = run_cli("analyze '" + f.string() + "' --json --set controller.selection=minimum_time_plan");
+  ASSERT_EQ(r.code, 0) << r.err;
+  const auto j = nlohmann::json::parse(r.out);
+  const auto& m = j.at("metrics");
+  EXPECT_EQ(m.at("minimum_time_samples").get<int>(), exact_limit(d, T, U));
+  EXPECT_EQ(m.at("arrival_samples").get<int>(), exact_limit(d, T, U));
+  EXPECT_LE(m.at("rise_time_to_limit").get<double>(), 1.0);
+  // run reports the plan's work per sample.
+  const auto run = run_cli("run '" + f.string() + "' --json --set controller.selection=minimum_time_plan --out '" +
+                           (dir_ / "out").string() + "'");
+  ASSERT_EQ(run.code, 0) << run.err;
+  const auto rj = nlohmann::json::parse(run.out);
+  const auto& rm = rj.at("metrics");
+  EXPECT_GT(rm.at("plan_steps").get<int>(), 0);
+  EXPECT_LE(rm.at("max_lp_solves_per_sample").get<int>(), 9);  // 4 + ceil(log2 32)
+  EXPECT_LE(rm.at("max_torque_ratio").get<double>(), 1.0);
+}
+
+TEST_F(MinimumTime, BadPlanKeysAreRefusedWithTheirName) {
+  const fs::path f = write("di.yaml", double_integrator(0.5, 0.1, 1.0));
+  for (const std::string set : {"controller.horizon=40", "controller.prediction_substeps=0",
+                                "controller.effort_weight_exponent=-1", "controller.selection=fastest"}) {
+    const auto r = run_cli("run '" + f.string() + "' --set " + set + " --out '" + (dir_ / "bad").string() + "'");
+    EXPECT_EQ(r.code, 2) << set << ": " << r.err;
+    const std::string key = set.substr(std::string("controller.").size(), set.find('=') - std::string("controller.").size());
+    EXPECT_NE(r.err.find(key), std::string::npos) << set << ": " << r.err;
+  }
+}
+
 TEST_F(MinimumTime, AnalyzeNeedsANearMinTimeScenario) {
   // analyze on a pendulum scenario with another controller has no experiment to run.
   const auto r = run_cli("analyze '" + (fs::path(RTMANIP_SOURCE_DIR) / "config/pendulum/pd_step.yaml").string() + "'");
