@@ -4,6 +4,7 @@
 // second for case A under RK4.
 #include <benchmark/benchmark.h>
 
+#include <memory>
 #include <vector>
 
 #include "rtmanip/control/near_min_time.hpp"
@@ -209,6 +210,88 @@ void BM_ControllerEvaluationCost(benchmark::State& st) {
 }
 BENCHMARK(BM_ControllerEvaluationCost)
     ->Name(per_call_name("NearMinTimeController<double,3>::step/full_scan_then_clip"));
+
+// selection: minimum_time_plan, with the arm's predictor (PlantSamplePredictor: RK4 with 2
+// steps per sample, Jacobians and their ZOH along the predicted path). The mean over the
+// first 0.3 s of cases A-C at T = 10 ms, each controller stepping its own trajectory in
+// order (the plan carries over from sample to sample), and the first sample of case A
+// (no previous plan: the most linear programs met, 7 of the bound 9).
+NearMinTimeParams<double, 3> plan_params() {
+  auto p = params();
+  p.selection = EtaSelection::minimum_time_plan;
+  return p;
+}
+struct PlanTrajectories {
+  std::vector<std::vector<X>> states;  // per case
+};
+const PlanTrajectories& plan_trajectories() {
+  static const PlanTrajectories tr = [] {
+    PlanTrajectories t;
+    const double x0s[3][6] = {{-7.7, -24.8, 73.55, 2.03, 314.55, 1.41},
+                              {-10.62, -41.63, 81.16, 0.88, -98.41, 0.35},
+                              {-52.17, -71.55, 12.40, 0.56, 4.48, -35.8}};
+    const PlantSamplePredictor<Arm> predictor(arm(), 0.010);
+    for (int c = 0; c < 3; ++c) {
+      const auto& d = designs()[static_cast<std::size_t>(c)];
+      auto ctl = std::make_unique<Ctl>(d, plan_params());
+      ctl->set_predictor(&predictor);
+      X x;
+      for (int i = 0; i < 6; ++i) x(i) = x0s[c][i] * kDeg;
+      t.states.emplace_back();
+      for (int k = 0; k < 30; ++k) {
+        t.states.back().push_back(x);
+        x = advance_state(x, ctl->step(x, d.x_f));
+      }
+    }
+    return t;
+  }();
+  return tr;
+}
+
+void BM_PlanStepMean(benchmark::State& st) {
+  const PlantSamplePredictor<Arm> predictor(arm(), 0.010);
+  const auto& tr = plan_trajectories();
+  std::vector<std::unique_ptr<Ctl>> ctls;
+  for (const auto& d : designs()) {
+    ctls.push_back(std::make_unique<Ctl>(d, plan_params()));
+    ctls.back()->set_predictor(&predictor);
+  }
+  std::size_t c = 0, k = 0;
+  long lps = 0, steps = 0;
+  per_call(st, [&] {
+    if (k == 0) ctls[c]->reset();  // each pass replays the case from its start
+    auto u = ctls[c]->step(tr.states[c][k], designs()[c].x_f);
+    benchmark::DoNotOptimize(u);
+    lps += ctls[c]->lp_solves();
+    ++steps;
+    if (++k == tr.states[c].size()) {
+      k = 0;
+      c = (c + 1) % 3;
+    }
+  });
+  st.counters["lp_solves_per_step"] = benchmark::Counter(static_cast<double>(lps) / static_cast<double>(steps));
+}
+BENCHMARK(BM_PlanStepMean)
+    ->Name(per_call_name("NearMinTimeController<double,3>::step/minimum_time_plan/mean_first_0.3s"));
+
+void BM_PlanStepFirstSample(benchmark::State& st) {
+  const PlantSamplePredictor<Arm> predictor(arm(), 0.010);
+  auto ctl = std::make_unique<Ctl>(designs()[0], plan_params());
+  ctl->set_predictor(&predictor);
+  const X x0 = case_a_x0();
+  int lps = 0, pivots = 0;
+  per_call(st, [&] {
+    ctl->reset();
+    auto u = ctl->step(x0, designs()[0].x_f);
+    benchmark::DoNotOptimize(u);
+    lps = ctl->lp_solves();
+    pivots = ctl->pivots();
+  });
+  st.counters["lp_solves"] = lps;
+  st.counters["pivots"] = pivots;
+}
+BENCHMARK(BM_PlanStepFirstSample)
+    ->Name(per_call_name("NearMinTimeController<double,3>::step/minimum_time_plan/first_sample_case_a"));
 
 void BM_SimulateCaseARk4(benchmark::State& st) {
   const auto& d = designs()[0];
