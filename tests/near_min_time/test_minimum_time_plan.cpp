@@ -121,6 +121,7 @@ NearMinTimeParams<double, 3> plan_params() {
 
 struct PlanRun {
   double rise_ms = 0, max_ratio = 0, final_error = 0;
+  double overshoot[3] = {0, 0, 0};  // largest excursion past q_f,i, as a fraction of the move
   int max_lp = 0, max_pivots = 0;
   long saturated = 0;
   std::vector<Eigen::Vector3d> u;
@@ -154,6 +155,11 @@ PlanRun run(const Case& c, double T, EtaSelection sel, double duration) {
                         sample_count(duration, T), sink);
   r.final_error = (xe - xf).norm();
   r.saturated = ctl.saturated_samples();
+  for (int i = 0; i < 3; ++i) {
+    const double d = qf(i) - x0(i);
+    for (const auto& qk : q)
+      if (d != 0.0) r.overshoot[i] = std::max(r.overshoot[i], (qk(i) - qf(i)) / d);
+  }
   r.rise_ms = 1e3 * near_min_time_rise_time<double, 3>(std::span<const double>(t), q,
                                                        Eigen::Vector3d(x0.head<3>()), qf);
   return r;
@@ -180,6 +186,19 @@ TEST(MinimumTimePlan, PaperCasesRiseWithin115PercentOfTheDigitalLimit) {
       EXPECT_LE(plan.max_lp, 4 + 5);
       EXPECT_LE(plan.max_pivots, (4 + 5) * 400);
     }
+}
+
+TEST(MinimumTimePlan, JointOneNoLongerOvershootsAtTwentyMilliseconds) {
+  // At T = 20 ms the paper's rule ends with the two-sample deadbeat designed at X_f, which
+  // overshoots joint 1 (the smallest move: 7.7 deg in A, 10.6 deg in B) beyond its 1 %
+  // band; the plan, linearised along its path, stays within the band.
+  for (int ci = 0; ci < 2; ++ci) {
+    const PlanRun plan = run(kCases[ci], 0.020, EtaSelection::minimum_time_plan, 0.4);
+    const PlanRun paper = run(kCases[ci], 0.020, EtaSelection::torque_reversal, 0.4);
+    SCOPED_TRACE(testing::Message() << "case " << kCases[ci].name);
+    EXPECT_LT(plan.overshoot[0], 0.01);
+    EXPECT_GT(paper.overshoot[0], 0.01);
+  }
 }
 
 TEST(MinimumTimePlan, CaseATorquesAreBangBangInsteadOfChattering) {
