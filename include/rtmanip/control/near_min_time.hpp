@@ -342,6 +342,9 @@ class NearMinTimeController {
       : design_(design), params_(params) {
     valid_ = design_.ok && params_.validate().ok && params_.horizon <= H;
     for (auto& w : w_) w.setZero();
+    // The plan cost's weights (k + 1)^p, fixed by the parameters.
+    for (int k = 0; k < H; ++k)
+      weight_[uz(k)] = std::pow(static_cast<Scalar>(k + 1), params_.effort_weight_exponent);
     if (valid_) {
       inv_u_max_ = params_.u_max.cwiseInverse();
     } else {
@@ -567,7 +570,7 @@ class NearMinTimeController {
     for (int k = n - 1; k >= 0; --k) {
       const InputMatrix g = acc * gamma_[uz(k)];
       rhs += g * (nominal_input(k) - design_.u_f);
-      const Scalar w = std::pow(static_cast<Scalar>(k + 1), params_.effort_weight_exponent);
+      const Scalar w = weight_[uz(k)];
       for (int i = 0; i < N; ++i) {
         const int jp = 2 * (k * N + i);
         for (int row = 0; row < kStates; ++row) {
@@ -620,9 +623,10 @@ class NearMinTimeController {
     const int g = std::clamp(last_plan_ - 1, 1, hz);
     if (try_plan(g, r)) {
       hi = g;
-      if (g > 1 && !try_plan(g - 1, r)) lo = g - 1;
-      else if (g > 1) hi = g - 1;
-      else lo = 0;
+      if (g > 1) {
+        if (try_plan(g - 1, r)) hi = g - 1;
+        else lo = g - 1;
+      }
     } else {
       lo = g;
       if (g < hz && try_plan(g + 1, r)) hi = g + 1;
@@ -678,6 +682,7 @@ class NearMinTimeController {
   const SamplePredictor<Scalar, N, NX>* predictor_ = nullptr;
   std::array<Command, static_cast<std::size_t>(H)> plan_{};  ///< last plan, shifted
   std::array<Command, static_cast<std::size_t>(H)> sol_{};
+  std::array<Scalar, static_cast<std::size_t>(H)> weight_{};
   std::array<Measurement, static_cast<std::size_t>(H + 1)> x_nom_{};
   std::array<StateMatrix, static_cast<std::size_t>(H)> phi_{};
   std::array<InputMatrix, static_cast<std::size_t>(H)> gamma_{};
