@@ -5,6 +5,8 @@
 // Every benchmark here is a per-call benchmark (bench/support/per_call.hpp).
 #include <benchmark/benchmark.h>
 
+#include <cmath>
+
 #include "rtmanip/control/constant_command.hpp"
 #include "rtmanip/control/pd.hpp"
 #include "rtmanip/core/discretization.hpp"
@@ -45,6 +47,36 @@ void BM_Rk4Pendulum(benchmark::State& state) {
     x = Rk4::step(plant, t, x, u, h);
     benchmark::DoNotOptimize(x);
     t += h;
+  });
+  state.SetItemsProcessed(state.iterations());
+}
+
+// The peer of BM_Rk4Pendulum in the same run: the same RK4 step of the same pendulum
+// written by hand on scalars, as a C programmer would (the same operations in the same
+// order, so the same numbers).
+template <class S>
+void BM_Rk4PendulumHandWritten(benchmark::State& state) {
+  const PendulumParams<S> p{S(1), S(1), S(0.1), S(9.81)};
+  benchmark::DoNotOptimize(p);
+  S th = S(0.5), om = S(0);
+  S u = S(0.1);
+  const S h = S(1e-3), h2 = h / S(2);
+  const auto f = [&p](S a, S b, S uu, S& da, S& db) {
+    const S ml2 = p.mass * p.length * p.length;
+    da = b;
+    db = (uu - p.damping * b - p.mass * p.g * p.length * std::sin(a)) / ml2;
+  };
+  per_call(state, [&] {
+    benchmark::DoNotOptimize(u);
+    S a1, b1, a2, b2, a3, b3, a4, b4;
+    f(th, om, u, a1, b1);
+    f(th + h2 * a1, om + h2 * b1, u, a2, b2);
+    f(th + h2 * a2, om + h2 * b2, u, a3, b3);
+    f(th + h * a3, om + h * b3, u, a4, b4);
+    th = th + (h / S(6)) * (a1 + S(2) * a2 + S(2) * a3 + a4);
+    om = om + (h / S(6)) * (b1 + S(2) * b2 + S(2) * b3 + b4);
+    benchmark::DoNotOptimize(th);
+    benchmark::DoNotOptimize(om);
   });
   state.SetItemsProcessed(state.iterations());
 }
@@ -192,6 +224,7 @@ void BM_ConstantCommandStepDt(benchmark::State& state) {
 
 BENCHMARK_TEMPLATE(BM_Rk4Pendulum, double)->Name(per_call_name("Rk4::step/Pendulum<double>"));
 BENCHMARK_TEMPLATE(BM_Rk4Pendulum, float)->Name(per_call_name("Rk4::step/Pendulum<float>"));
+BENCHMARK_TEMPLATE(BM_Rk4PendulumHandWritten, double)->Name(per_call_name("peer/Rk4ByHand/Pendulum<double>"));
 BENCHMARK_TEMPLATE(BM_Rk4Linear6, double)->Name(per_call_name("Rk4::step/LinearPlant<double,6,2>"));
 BENCHMARK_TEMPLATE(BM_Rk4Linear6, float)->Name(per_call_name("Rk4::step/LinearPlant<float,6,2>"));
 BENCHMARK_TEMPLATE(BM_DiscreteLtiStep, double)->Name(per_call_name("DiscreteLti<double,6,2,6>::step"));

@@ -12,6 +12,21 @@
 
 namespace rtmanip {
 
+namespace detail {
+/// The stage point x + c k, formed one component at a time: the same arithmetic as the
+/// vector expression, but no component waits for the slowest component of k. For a
+/// mechanical plant q + c q_dot is ready before q_ddot is, so the next stage's work on q
+/// (a sin, a mass matrix) overlaps the end of this one; packet arithmetic would join the
+/// components and serialise the stages. Pendulum RK4 step: 53 ns with the vector
+/// expression, 36.5 ns with this, 34.6 ns written by hand on scalars (bench_core).
+template <class State, class S>
+[[nodiscard]] inline State stage_point(const State& x, S c, const State& k) noexcept {
+  State out = x;
+  for (Eigen::Index i = 0; i < x.size(); ++i) out(i) += c * k(i);
+  return out;
+}
+}  // namespace detail
+
 struct ExplicitEuler {
   static constexpr int order = 1;
   static constexpr std::string_view name = "euler";
@@ -34,8 +49,7 @@ struct Heun {
                                               typename P::Scalar h) noexcept {
     using S = typename P::Scalar;
     const typename P::State k1 = p.derivative(t, x, u);
-    const typename P::State xp = x + h * k1;
-    const typename P::State k2 = p.derivative(t + h, xp, u);
+    const typename P::State k2 = p.derivative(t + h, detail::stage_point(x, h, k1), u);
     return x + (h / S(2)) * (k1 + k2);
   }
 };
@@ -52,9 +66,9 @@ struct Rk4 {
     using State = typename P::State;
     const S h2 = h / S(2);
     const State k1 = p.derivative(t, x, u);
-    const State k2 = p.derivative(t + h2, State(x + h2 * k1), u);
-    const State k3 = p.derivative(t + h2, State(x + h2 * k2), u);
-    const State k4 = p.derivative(t + h, State(x + h * k3), u);
+    const State k2 = p.derivative(t + h2, detail::stage_point(x, h2, k1), u);
+    const State k3 = p.derivative(t + h2, detail::stage_point(x, h2, k2), u);
+    const State k4 = p.derivative(t + h, detail::stage_point(x, h, k3), u);
     return x + (h / S(6)) * (k1 + S(2) * k2 + S(2) * k3 + k4);
   }
 };
