@@ -148,14 +148,40 @@ CsvStream::~CsvStream() {
 
 void CsvStream::expect_rows(long rows) {
   // At most 2^24 values (128 MiB) set aside up front; a longer table grows as it fills.
-  constexpr std::size_t kMaxReserved = std::size_t{1} << 24;
-  if (memory_ != nullptr && rows > 0)
-    memory_->reserve(std::min(static_cast<std::size_t>(rows) * columns_.size(), kMaxReserved));
+  constexpr long kMaxReserved = long{1} << 24;
+  if (memory_ == nullptr || rows <= capacity_ || columns_.empty()) return;
+  reserve_rows(std::min(rows, std::max(1L, kMaxReserved / static_cast<long>(columns_.size()))));
+}
+
+void CsvStream::reserve_rows(long rows) {
+  const std::size_t nc = columns_.size(), old_cap = static_cast<std::size_t>(capacity_),
+                    cap = static_cast<std::size_t>(rows), used = static_cast<std::size_t>(rows_);
+  std::vector<double> grown(nc * cap);
+  for (std::size_t c = 0; c < nc; ++c)
+    std::copy_n(memory_->begin() + static_cast<std::ptrdiff_t>(c * old_cap), used,
+                grown.begin() + static_cast<std::ptrdiff_t>(c * cap));
+  memory_->swap(grown);
+  capacity_ = rows;
+}
+
+void CsvStream::pack() {
+  if (memory_ == nullptr) return;
+  const std::size_t nc = columns_.size(), cap = static_cast<std::size_t>(capacity_),
+                    used = static_cast<std::size_t>(rows_);
+  double* d = memory_->data();
+  for (std::size_t c = 1; c < nc && used < cap; ++c) std::copy_n(d + c * cap, used, d + c * used);
+  memory_->resize(nc * used);
+  capacity_ = rows_;
 }
 
 void CsvStream::write_row(const double* values, std::size_t n) {
+  if (memory_ != nullptr) {
+    if (rows_ == capacity_) reserve_rows(std::max(2 * capacity_, 1024L));
+    const std::size_t cap = static_cast<std::size_t>(capacity_), r = static_cast<std::size_t>(rows_);
+    double* d = memory_->data();
+    for (std::size_t c = 0; c < n && c < columns_.size(); ++c) d[c * cap + r] = values[c];
+  }
   ++rows_;
-  if (memory_ != nullptr) memory_->insert(memory_->end(), values, values + n);
   if (file_ == nullptr) return;
   char buf[32];
   for (std::size_t i = 0; i < n; ++i) {
@@ -256,7 +282,10 @@ std::vector<MemoryOutput> OutputSet::take_memory() {
   std::vector<MemoryOutput> out;
   for (auto& e : entries_) {
     if (!e.memory) continue;
-    if (e.stream) e.memory->rows = e.stream->rows();
+    if (e.stream) {
+      e.stream->pack();
+      e.memory->rows = e.stream->rows();
+    }
     out.push_back(std::move(*e.memory));
   }
   entries_.clear();

@@ -82,17 +82,9 @@ nb::list flat_row(const std::vector<std::pair<std::string, nlohmann::json>>& m) 
   return row;
 }
 
-/// A row-major table as a (rows, cols) float64 array that owns its data.
-/// A streamed table's row-major values (rows x cols) transposed: one contiguous row per
-/// column, so that Python takes each column as a view and copies nothing.
-std::vector<double> by_column(const std::vector<double>& values, std::size_t rows, std::size_t cols) {
-  std::vector<double> t(rows * cols);
-  for (std::size_t r = 0; r < rows; ++r)
-    for (std::size_t c = 0; c < cols; ++c) t[c * rows + r] = values[r * cols + c];
-  return t;
-}
-
-/// An array (rows, cols) that owns `values` (row-major).
+/// An array (rows, cols) that owns `values` (row-major). A streamed table, which keeps its
+/// values column by column, is handed over as (columns, samples): Python takes each column
+/// as a contiguous view and copies nothing.
 nb::ndarray<nb::numpy, double, nb::ndim<2>> table_array(std::vector<double>&& values, std::size_t rows, std::size_t cols) {
   auto* data = new std::vector<double>(std::move(values));
   nb::capsule owner(data, [](void* p) noexcept { delete static_cast<std::vector<double>*>(p); });
@@ -514,8 +506,6 @@ NB_MODULE(_core, m) {
           nb::gil_scoped_release release;
           const cli::PreparedCommand p = cli::prepare_command(command, load(text, file, o), options(integrator));
           r = cli::run_in_memory(p, keep_outputs);
-          for (auto& t : r.outputs)
-            t.values = by_column(t.values, static_cast<std::size_t>(t.rows), t.columns.size());
         }
         nb::list outputs;
         for (auto& t : r.outputs) {

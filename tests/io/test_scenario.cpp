@@ -178,4 +178,43 @@ TEST(Output, AtomicSetLeavesNothingUntilCommit) {
   fs::remove_all(dir);
 }
 
+// An in-memory set keeps a streamed table column by column (what the Python module hands
+// out as one contiguous array per column): with the expected number of rows, with fewer
+// (the columns packed together) and with more (the storage grown as the rows come).
+TEST(Output, InMemoryStreamKeepsEachColumnContiguous) {
+  for (const long expected : {0L, 1L, 7L, 25L, 5000L}) {
+    OutputSet set{OutputSet::InMemory{}};
+    CsvStream& s = set.stream("t.csv", {"a", "b", "c"});
+    s.expect_rows(expected);
+    const long rows = 2500;  // past the first growth (1024 rows) and the second
+    for (long r = 0; r < rows; ++r) {
+      const double row[3] = {static_cast<double>(r), -0.5 * static_cast<double>(r), 1e6 + static_cast<double>(r)};
+      s.write_row(row, 3);
+    }
+    (void)set.commit();
+    const std::vector<MemoryOutput> out = set.take_memory();
+    ASSERT_EQ(out.size(), 1u);
+    const MemoryOutput& m = out[0];
+    EXPECT_EQ(m.file_name, "t.csv");
+    ASSERT_EQ(m.rows, rows);
+    ASSERT_EQ(m.values.size(), static_cast<std::size_t>(3 * rows)) << "expected " << expected;
+    for (long r = 0; r < rows; ++r) {
+      ASSERT_EQ(m.values[static_cast<std::size_t>(r)], static_cast<double>(r)) << "expected " << expected << ", row " << r;
+      ASSERT_EQ(m.values[static_cast<std::size_t>(rows + r)], -0.5 * static_cast<double>(r));
+      ASSERT_EQ(m.values[static_cast<std::size_t>(2 * rows + r)], 1e6 + static_cast<double>(r));
+    }
+  }
+}
+
+TEST(Output, InMemoryStreamWithNoRowsIsEmpty) {
+  OutputSet set{OutputSet::InMemory{}};
+  set.stream("t.csv", {"a", "b"}).expect_rows(100);
+  (void)set.commit();
+  const std::vector<MemoryOutput> out = set.take_memory();
+  ASSERT_EQ(out.size(), 1u);
+  EXPECT_EQ(out[0].rows, 0);
+  EXPECT_TRUE(out[0].values.empty());
+  EXPECT_EQ(out[0].columns, (std::vector<std::string>{"a", "b"}));
+}
+
 }  // namespace

@@ -52,23 +52,29 @@ class CsvStream {
  private:
   friend class OutputSet;
   CsvStream(const std::filesystem::path& tmp, std::vector<std::string> columns);
-  /// In memory: every row appended to `values` (row-major), nothing written.
+  /// In memory: every row kept in `values`, column by column (each column a block of
+  /// capacity_ values), nothing written.
   CsvStream(std::vector<std::string> columns, std::vector<double>* values);
   void close();  ///< flushes and closes; throws std::runtime_error on a write error
+  /// In memory: room for `rows` rows, the columns moved to their new blocks.
+  void reserve_rows(long rows);
+  /// In memory: the columns packed to rows() values each (values holds rows * columns).
+  void pack();
   std::filesystem::path tmp_;
   std::vector<std::string> columns_;
   std::FILE* file_ = nullptr;
   std::vector<char> buffer_;
   std::vector<double>* memory_ = nullptr;
+  long capacity_ = 0;  ///< in memory: the rows each column's block holds
   long rows_ = 0;
 };
 
-/// What an in-memory OutputSet kept of one output: a streamed table (columns and row-major
-/// values, the numbers the CSV file would hold) or a staged file's text.
+/// What an in-memory OutputSet kept of one output: a streamed table (columns and values
+/// column by column, the numbers the CSV file would hold) or a staged file's text.
 struct MemoryOutput {
   std::string file_name;
   std::vector<std::string> columns;  ///< empty for a staged file
-  std::vector<double> values;        ///< rows * columns.size(), row-major
+  std::vector<double> values;        ///< columns.size() * rows: column c at c * rows
   long rows = 0;
   std::string text;                  ///< a staged file's contents
 };
