@@ -196,6 +196,8 @@ class RunRecorder {
   [[nodiscard]] double* controller_columns() noexcept;
   /// One sample: metrics and the model's report always, the CSV row every record_every.
   void record(long k, double t, const State& x, const Input& u, Fault fault);
+  /// The same, with the reference value at t given (the one the controller was stepped with).
+  void record(long k, double t, const State& x, const Joints& r, const Input& u, Fault fault);
   void progress(long k, double t);
   /// The metrics, the model's report and the one-line summary.
   [[nodiscard]] Result finish(const State& x_final, const std::vector<reference::CvodeEvent>& events,
@@ -255,10 +257,15 @@ double* RunRecorder<P>::controller_columns() noexcept {
 
 template <class P>
 void RunRecorder<P>::record(long k, double t, const State& x, const Input& u, Fault fault) {
-  const Joints r = signal_(t);
+  record(k, t, x, signal_(t), u, fault);
+}
+
+template <class P>
+void RunRecorder<P>::record(long k, double t, const State& x, const Joints& r, const Input& u, Fault fault) {
   metrics_.add(t, joints(x), r, u, fault);
   mreport_.sample(t, x, u, row_.data() + n_base_);
-  if (k % spec_.loop.record_every != 0) return;
+  const long every = spec_.loop.record_every;
+  if (every != 1 && k % every != 0) return;
   std::size_t i = 0;
   row_[i++] = t;
   for (Eigen::Index j = 0; j < x.size(); ++j) row_[i++] = x(j);
@@ -312,7 +319,7 @@ Result run_plant_loop(const RunSpec& spec, const P& plant, LoopControl<P>& contr
   ClosedLoop loop(full, ctl, ref_fn, advancer, ls.sample_time, rec.initial_state());
   auto sink = [&](const Sample<Full, typename Control::Reference>& s) {
     control.sample(s.t, s.x, rec.joints(s.x), rec.controller_columns());
-    rec.record(s.k, s.t, s.x, s.u, s.fault);
+    rec.record(s.k, s.t, s.x, s.r.value, s.u, s.fault);  // s.r: the reference at s.t
   };
   const auto& probe = spec.options.loop_probe;
   for (long k = 0; k < ls.samples; ++k) {
