@@ -1,7 +1,9 @@
 """rtmanip from Python, timed (bench/README.md, "Python"): one 10 s closed loop at 1 ms
-through Scenario.run against the same loop written with numpy (RK4, PD + feed-forward on
-the pendulum of config/pendulum/pd_step.yaml) and python-control's forced_response of its
-linearization; the call overhead of controller.step; sweep throughput (runs per second)
+through Scenario.run (which parses and prepares the scenario at every call) and through
+rtmanip.simulate (the model and the controller built beforehand, as the numpy loop's are)
+against the same loop written with numpy (RK4, PD + feed-forward on the pendulum of
+config/pendulum/pd_step.yaml) and python-control's forced_response of its linearization;
+the call overhead of controller.step; sweep throughput (runs per second)
 serially, on 2 C++ threads, on 2 worker processes and on a 2-worker Dask LocalCluster
 (samples: the seed 000 flexible link scenario, 10 s at 1 ms; a process pool is started per
 sweep, so its rate includes that start).
@@ -67,6 +69,15 @@ def main():
     out["speedup_vs_numpy"] = out["numpy_loop_s"] / out["scenario_run_s"]
     ref = sc.run().timeseries["theta_rad"]
     out["numpy_vs_rtmanip_max_abs_theta_difference"] = float(np.max(np.abs(numpy_loop()[:, 0] - ref)))
+    model = sc.model()
+
+    def simulate_pd():  # a fresh controller each time, so every run starts from its reset state
+        return rtmanip.simulate(model, PD(KP, KD, h=H, feedforward=FF), [R, 0.0], H, N)
+
+    out["simulate_s"] = best(simulate_pd, a.repetitions)
+    out["speedup_simulate_vs_numpy"] = out["numpy_loop_s"] / out["simulate_s"]
+    out["numpy_vs_simulate_max_abs_theta_difference"] = float(
+        np.max(np.abs(numpy_loop()[:, 0] - simulate_pd()["x"][:, 0])))
     try:
         import control
         # the loop linearized about the set point: m l^2 e'' + (b + Kd) e' + (Kp + m g l cos r) e = 0
