@@ -23,7 +23,8 @@ nanobind_add_module(rtmanip_python NB_STATIC NOMINSIZE NB_DOMAIN rtmanip src/cor
 set_target_properties(rtmanip_python PROPERTIES OUTPUT_NAME _core)
 target_link_libraries(rtmanip_python PRIVATE rtmanip_runner)
 # The runner's functions called from within the module bind to the module's own
-# definitions, directly rather than through the PLT (the module exports only PyInit__core).
+# definitions, directly rather than through the PLT. (The runner's static libraries have
+# default visibility, so the module exports their symbols as well as PyInit__core.)
 target_link_options(rtmanip_python PRIVATE "LINKER:-Bsymbolic-functions")
 rtmanip_set_warnings(rtmanip_python)
 # nanobind's headers are not ours: no -Werror for what they trigger.
