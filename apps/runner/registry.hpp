@@ -17,6 +17,7 @@
 #include <functional>
 #include <memory>
 #include <string>
+#include <type_traits>
 #include <vector>
 
 #include <Eigen/Core>
@@ -75,17 +76,29 @@ struct Options {
 };
 
 /// A prepared computation: everything parsed and validated, nothing computed yet.
+/// execute() may be called more than once (a Python Scenario runs its job at every run):
+/// each call starts from the prepared state, so it gives the same result.
 class Job {
  public:
   virtual ~Job() = default;
-  virtual Result execute(io::OutputSet& out) = 0;
+  virtual Result execute(io::OutputSet& out) const = 0;
 };
 
+/// A job from a callable F(io::OutputSet&) -> Result. A mutable lambda (one that steps the
+/// controller it captured, say) runs on a copy of itself, so the prepared state is kept for
+/// the next call; a const one runs as it is.
 template <class F>
 class LambdaJob final : public Job {
  public:
   explicit LambdaJob(F f) : f_(std::move(f)) {}
-  Result execute(io::OutputSet& out) override { return f_(out); }
+  Result execute(io::OutputSet& out) const override {
+    if constexpr (std::is_invocable_v<const F&, io::OutputSet&>) {
+      return f_(out);
+    } else {
+      F f = f_;
+      return f(out);
+    }
+  }
 
  private:
   F f_;

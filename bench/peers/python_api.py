@@ -1,5 +1,6 @@
 """rtmanip from Python, timed (bench/README.md, "Python"): one 10 s closed loop at 1 ms
-through Scenario.run (which parses and prepares the scenario at every call) and through
+through Scenario.run (the scenario prepared once, by rtmanip.load; load and run together
+are timed too) and through
 rtmanip.simulate (the model and the controller built beforehand, as the numpy loop's are)
 against the same loop written with numpy (RK4, PD + feed-forward on the pendulum of
 config/pendulum/pd_step.yaml) and python-control's forced_response of its linearization;
@@ -65,8 +66,11 @@ def main():
     out = {}
     sc = rtmanip.load(ROOT / "config/pendulum/pd_step.yaml", set={"duration_s": 10.0})
     out["scenario_run_s"] = best(lambda: sc.run(), a.repetitions)
+    out["load_and_run_s"] = best(
+        lambda: rtmanip.load(ROOT / "config/pendulum/pd_step.yaml", set={"duration_s": 10.0}).run(), a.repetitions)
     out["numpy_loop_s"] = best(numpy_loop, max(1, a.repetitions // 2))
     out["speedup_vs_numpy"] = out["numpy_loop_s"] / out["scenario_run_s"]
+    out["speedup_load_and_run_vs_numpy"] = out["numpy_loop_s"] / out["load_and_run_s"]
     ref = sc.run().timeseries["theta_rad"]
     out["numpy_vs_rtmanip_max_abs_theta_difference"] = float(np.max(np.abs(numpy_loop()[:, 0] - ref)))
     model = sc.model()

@@ -37,16 +37,21 @@ def _overrides(set) -> list[tuple[str, str]]:
 class Scenario:
     """A scenario checked as `rtmanip run --check` checks it: its YAML text, the name it
     reports as its file, and the overrides applied (in order). Cheap to pickle: it ships
-    as text, which is how a sweep sends it to Dask workers."""
+    as text, which is how a sweep sends it to Dask workers.
+
+    It is prepared once, here: parsed, checked, its model and controller built, and the
+    files it names (a URDF, say) read. Every ``run()`` of its own command and integrator
+    starts from that prepared state, so it gives what a fresh load would, without that work
+    again; load the file again to pick up a change to a file it names."""
 
     def __init__(self, text: str, file: str, overrides=(), integrator: str | None = None):
         self.text = text
         self.file = file
         self.overrides = list(overrides)
         self.integrator = integrator or ""
-        info = _core.check(self.text, self.file, self.overrides, self.integrator)
+        self._prepared = _core.prepare(self.text, self.file, self.overrides, self.integrator, "run")
         (self.name, self.description, self.model_type, self.controller_type,
-         self.sample_time_s, self.duration_s, self.integrator_used) = info
+         self.sample_time_s, self.duration_s, self.integrator_used) = self._prepared.info
 
     def with_overrides(self, set) -> "Scenario":
         """The same scenario with more overrides applied after its own."""
@@ -56,9 +61,11 @@ class Scenario:
         """Runs the closed loop (or the paper experiment) as `rtmanip run` does, in memory;
         command="analyze" or "modes" as those commands do. Raises ScenarioError for bad
         input, SolverError when a solver fails."""
-        report, outputs = _core.run(self.text, self.file, self.overrides,
-                                    integrator if integrator is not None else self.integrator,
-                                    timeseries, command)
+        integrator = integrator if integrator is not None else self.integrator
+        if command == self._prepared.command and integrator == self._prepared.integrator:
+            report, outputs = self._prepared.run(timeseries)
+        else:
+            report, outputs = _core.run(self.text, self.file, self.overrides, integrator, timeseries, command)
         return Result(json.loads(report), outputs)
 
     def model(self) -> "_core.Model":

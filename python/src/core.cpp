@@ -15,6 +15,7 @@
 #include <nanobind/stl/vector.h>
 
 #include <memory>
+#include <mutex>
 #include <optional>
 #include <stdexcept>
 #include <string>
@@ -90,6 +91,62 @@ nb::ndarray<nb::numpy, double, nb::ndim<2>> table_array(std::vector<double>&& va
   nb::capsule owner(data, [](void* p) noexcept { delete static_cast<std::vector<double>*>(p); });
   return nb::ndarray<nb::numpy, double, nb::ndim<2>>(data->data(), {rows, cols}, owner);
 }
+
+/// A run in memory as Python takes it: (the --json report as text,
+/// [(file_name, columns, values (columns, rows), text)]).
+nb::tuple memory_run(cli::MemoryRun&& r) {
+  nb::list outputs;
+  for (auto& t : r.outputs) {
+    const std::size_t rows = static_cast<std::size_t>(t.rows), cols = t.columns.size();
+    outputs.append(nb::make_tuple(t.file_name, t.columns, table_array(std::move(t.values), cols, rows), t.text));
+  }
+  return nb::make_tuple(r.report.dump(), outputs);
+}
+
+// ----------------------------------------------------------------------------------------
+// A scenario prepared once (parsed, checked, its model and controller built: what load()
+// does) and run at every Scenario.run without that work again. A job's execute() starts
+// from the prepared state each time (runner/registry.hpp), so every run gives the same
+// result as a fresh prepare would. Runs from two threads at once do not share it: the one
+// that finds it busy prepares its own.
+
+class PreparedScenario {
+ public:
+  PreparedScenario(std::string text, std::string file, Overrides o, std::string integrator, std::string command)
+      : text_(std::move(text)), file_(std::move(file)), overrides_(std::move(o)),
+        integrator(std::move(integrator)), command(std::move(command)),
+        prepared_(std::make_shared<Slot>(cli::prepare_command(this->command, load(text_, file_, overrides_),
+                                                              options(this->integrator)))) {}
+
+  using Info = std::tuple<std::string, std::string, std::string, std::string, double, double, std::string>;
+  [[nodiscard]] Info info() const {
+    const io::Scenario& sc = prepared_->p.scenario;
+    return {sc.name, sc.description, sc.model_type, sc.controller_type.empty() ? "none" : sc.controller_type,
+            sc.sample_time_s, sc.duration_s, integrator.empty() ? sc.integrator : integrator};
+  }
+
+  [[nodiscard]] cli::MemoryRun run(bool keep_outputs) const {
+    std::unique_lock<std::mutex> lock(prepared_->busy, std::try_to_lock);
+    if (lock.owns_lock()) return cli::run_in_memory(prepared_->p, keep_outputs);
+    const cli::PreparedCommand own = cli::prepare_command(command, load(text_, file_, overrides_), options(integrator));
+    return cli::run_in_memory(own, keep_outputs);
+  }
+
+ private:
+  struct Slot {
+    explicit Slot(cli::PreparedCommand&& prepared) : p(std::move(prepared)) {}
+    cli::PreparedCommand p;
+    std::mutex busy;
+  };
+  std::string text_, file_;
+  Overrides overrides_;
+
+ public:
+  const std::string integrator, command;
+
+ private:
+  std::shared_ptr<Slot> prepared_;
+};
 
 // ----------------------------------------------------------------------------------------
 // A scenario's controller, as its controller entry builds it for `rtmanip run` (Options::
@@ -480,6 +537,36 @@ NB_MODULE(_core, m) {
     }
   });
 
+  nb::class_<PreparedScenario>(m, "Prepared",
+                                "A scenario prepared once for one command (`rtmanip <command> --check`'s "
+                                "work) and run as often as asked.")
+      .def_prop_ro("info", &PreparedScenario::info,
+                   "(name, description, model, controller, sample_time_s, duration_s, integrator)")
+      .def_prop_ro("command", [](const PreparedScenario& s) { return s.command; })
+      .def_prop_ro("integrator", [](const PreparedScenario& s) { return s.integrator; })
+      .def(
+          "run",
+          [](const PreparedScenario& s, bool keep_outputs) {
+            cli::MemoryRun r;
+            {
+              nb::gil_scoped_release release;
+              r = s.run(keep_outputs);
+            }
+            return memory_run(std::move(r));
+          },
+          "keep_outputs"_a = true, "Runs it as `run` does: (the --json report as text, outputs).");
+
+  m.def(
+      "prepare",
+      [](const std::string& text, const std::string& file, const Overrides& o, const std::string& integrator,
+         const std::string& command) {
+        nb::gil_scoped_release release;
+        return PreparedScenario(text, file, o, integrator, command);
+      },
+      "text"_a, "file"_a, "overrides"_a, "integrator"_a = "", "command"_a = "run",
+      "Prepares the scenario for `rtmanip <command>` as `--check` does, to run it without preparing it "
+      "again. Raises ScenarioError.");
+
   m.def(
       "check",
       [](const std::string& text, const std::string& file, const Overrides& o, const std::string& integrator) {
@@ -507,12 +594,7 @@ NB_MODULE(_core, m) {
           const cli::PreparedCommand p = cli::prepare_command(command, load(text, file, o), options(integrator));
           r = cli::run_in_memory(p, keep_outputs);
         }
-        nb::list outputs;
-        for (auto& t : r.outputs) {
-          const std::size_t rows = static_cast<std::size_t>(t.rows), cols = t.columns.size();
-          outputs.append(nb::make_tuple(t.file_name, t.columns, table_array(std::move(t.values), cols, rows), t.text));
-        }
-        return nb::make_tuple(r.report.dump(), outputs);
+        return memory_run(std::move(r));
       },
       "text"_a, "file"_a, "overrides"_a, "integrator"_a = "", "keep_outputs"_a = true, "command"_a = "run",
       "Runs the scenario as `rtmanip <command>` does, in memory: (the --json report as text, "

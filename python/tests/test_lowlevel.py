@@ -143,6 +143,49 @@ def test_the_gil_is_released_while_cpp_runs(pendulum_file):
     assert gap < run / 4, (gap, run)
 
 
+def test_a_scenarios_runs_do_not_carry_a_reports_counts_over():
+    # Seed 003's minimum_time_plan report counts the samples it planned (plan_steps) as the
+    # run goes. Every run of one Scenario starts from the state load() prepared, so the
+    # second run counts from zero again, as a fresh load's run does.
+    set = {"duration_s": 0.2, "controller.selection": "minimum_time_plan"}
+    sc = rtmanip.load(CONFIG / "near_min_time/case_a.yaml", set=set)
+    first, second = sc.run(timeseries=False), sc.run(timeseries=False)
+    fresh = rtmanip.load(CONFIG / "near_min_time/case_a.yaml", set=set).run(timeseries=False)
+    assert first.metrics["plan_steps"] > 0
+    assert second.metrics == first.metrics == fresh.metrics
+
+
+def test_one_scenario_run_from_two_threads_at_once_gives_each_the_same_run(pendulum_file):
+    """Scenario.run uses the state load() prepared; a second thread that finds it in use
+    prepares its own. Both runs, overlapping in time, equal the run made alone."""
+    import threading
+    import time
+    t0 = time.perf_counter()
+    rtmanip.load(pendulum_file, set={"duration_s": 10.0}).run(timeseries=False)
+    per_s = (time.perf_counter() - t0) / 10.0
+    sc = rtmanip.load(pendulum_file, set={"duration_s": min(5e4, max(10.0, 0.3 / per_s))})  # ~0.3 s
+    alone = sc.run()
+    start = threading.Barrier(2)
+    got, spans = [None, None], [None, None]
+
+    def work(i):
+        start.wait()
+        t = time.perf_counter()
+        got[i] = sc.run()
+        spans[i] = (t, time.perf_counter())
+
+    threads = [threading.Thread(target=work, args=(i,)) for i in range(2)]
+    for t in threads:
+        t.start()
+    for t in threads:
+        t.join()
+    assert max(s[0] for s in spans) < min(s[1] for s in spans), spans  # they did overlap
+    for r in got:
+        assert r.report == alone.report
+        for c in alone.timeseries:
+            np.testing.assert_array_equal(r.timeseries[c], alone.timeseries[c])
+
+
 # ---- a scenario's controller, as its controller entry builds it --------------------------
 
 def test_scenario_controller_steps_like_the_run_it_comes_from():

@@ -41,12 +41,16 @@ def test_metrics_equal_the_cli(cli, name):
         return
     assert code == 0, err
     want = json.loads(out)
-    got = rtmanip.load(path, set=over).run(timeseries=False)
+    scenario = rtmanip.load(path, set=over)
+    got = scenario.run(timeseries=False)
     assert got.metrics == want["metrics"]  # exact: same doubles
     for key in ("command", "scenario", "model", "controller", "sample_time_s", "duration_s", "integrator"):
         assert got.report[key] == want[key]
     extra = {k: v for k, v in want.items() if k not in ("outputs",)}
     assert {k: v for k, v in got.report.items() if k != "outputs"} == extra
+    # The Scenario's second run starts from the state load() prepared, as the first did:
+    # a controller, report or experiment that kept state from the first run differs here.
+    assert scenario.run(timeseries=False).report == got.report
 
 
 def test_the_time_series_is_the_csv(cli, pendulum_file):

@@ -149,8 +149,25 @@ TEST(Pairing, EveryPairRunsOrIsRefusedAtPrepare) {
         EXPECT_TRUE(r.metrics.contains(k)) << k;
       for (const auto& e : r.metrics.at("final_error")) EXPECT_TRUE(std::isfinite(e.get<double>()));
       EXPECT_TRUE(std::isfinite(r.metrics.at("max_abs_command").get<double>()));
+      // A prepared job runs again from its prepared state (a Python Scenario's every run):
+      // the same metrics to the bit.
+      io::OutputSet again{std::filesystem::path()};
+      EXPECT_EQ(job->execute(again).metrics, r.metrics) << "a second execute differs";
     }
   }
+}
+
+TEST(Jobs, AMutableJobStartsEveryExecuteFromItsPreparedState) {
+  // A job that changes what it captured (here a count; in the entries, the controller it
+  // steps) runs on a copy of it, so every execute sees the state it was prepared with.
+  const auto job = cli::make_job([n = 10](io::OutputSet&) mutable {
+    cli::Result r;
+    r.metrics["n"] = ++n;
+    return r;
+  });
+  io::OutputSet discard{std::filesystem::path()};
+  EXPECT_EQ(job->execute(discard).metrics.at("n").get<int>(), 11);
+  EXPECT_EQ(job->execute(discard).metrics.at("n").get<int>(), 11);
 }
 
 TEST(Pairing, CompatibilityListedByTheRegistriesMatchesWhatRuns) {
