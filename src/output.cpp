@@ -168,8 +168,10 @@ void CsvStream::pack() {
   if (memory_ == nullptr) return;
   const std::size_t nc = columns_.size(), cap = static_cast<std::size_t>(capacity_),
                     used = static_cast<std::size_t>(rows_);
-  double* d = memory_->data();
-  for (std::size_t c = 1; c < nc && used < cap; ++c) std::copy_n(d + c * cap, used, d + c * used);
+  if (used < cap) {
+    double* d = memory_->data();
+    for (std::size_t c = 1; c < nc; ++c) std::copy_n(d + c * cap, used, d + c * used);
+  }
   memory_->resize(nc * used);
   capacity_ = rows_;
 }

@@ -114,22 +114,24 @@ class PreparedScenario {
  public:
   PreparedScenario(std::string text, std::string file, Overrides o, std::string integrator, std::string command)
       : text_(std::move(text)), file_(std::move(file)), overrides_(std::move(o)),
-        integrator(std::move(integrator)), command(std::move(command)),
-        prepared_(std::make_shared<Slot>(cli::prepare_command(this->command, load(text_, file_, overrides_),
-                                                              options(this->integrator)))) {}
+        integrator_(std::move(integrator)), command_(std::move(command)),
+        prepared_(std::make_shared<Slot>(prepare())) {}
 
+  [[nodiscard]] const std::string& command() const noexcept { return command_; }
+  [[nodiscard]] const std::string& integrator() const noexcept { return integrator_; }
+
+  /// (name, description, model, controller, sample_time_s, duration_s, integrator)
   using Info = std::tuple<std::string, std::string, std::string, std::string, double, double, std::string>;
   [[nodiscard]] Info info() const {
     const io::Scenario& sc = prepared_->p.scenario;
     return {sc.name, sc.description, sc.model_type, sc.controller_type.empty() ? "none" : sc.controller_type,
-            sc.sample_time_s, sc.duration_s, integrator.empty() ? sc.integrator : integrator};
+            sc.sample_time_s, sc.duration_s, integrator_.empty() ? sc.integrator : integrator_};
   }
 
   [[nodiscard]] cli::MemoryRun run(bool keep_outputs) const {
     std::unique_lock<std::mutex> lock(prepared_->busy, std::try_to_lock);
     if (lock.owns_lock()) return cli::run_in_memory(prepared_->p, keep_outputs);
-    const cli::PreparedCommand own = cli::prepare_command(command, load(text_, file_, overrides_), options(integrator));
-    return cli::run_in_memory(own, keep_outputs);
+    return cli::run_in_memory(prepare(), keep_outputs);
   }
 
  private:
@@ -138,13 +140,13 @@ class PreparedScenario {
     cli::PreparedCommand p;
     std::mutex busy;
   };
+  [[nodiscard]] cli::PreparedCommand prepare() const {
+    return cli::prepare_command(command_, load(text_, file_, overrides_), options(integrator_));
+  }
+
   std::string text_, file_;
   Overrides overrides_;
-
- public:
-  const std::string integrator, command;
-
- private:
+  std::string integrator_, command_;
   std::shared_ptr<Slot> prepared_;
 };
 
@@ -542,8 +544,8 @@ NB_MODULE(_core, m) {
                                 "work) and run as often as asked.")
       .def_prop_ro("info", &PreparedScenario::info,
                    "(name, description, model, controller, sample_time_s, duration_s, integrator)")
-      .def_prop_ro("command", [](const PreparedScenario& s) { return s.command; })
-      .def_prop_ro("integrator", [](const PreparedScenario& s) { return s.integrator; })
+      .def_prop_ro("command", &PreparedScenario::command)
+      .def_prop_ro("integrator", &PreparedScenario::integrator)
       .def(
           "run",
           [](const PreparedScenario& s, bool keep_outputs) {
@@ -570,15 +572,8 @@ NB_MODULE(_core, m) {
   m.def(
       "check",
       [](const std::string& text, const std::string& file, const Overrides& o, const std::string& integrator) {
-        std::tuple<std::string, std::string, std::string, std::string, double, double, std::string> info;
-        {
-          nb::gil_scoped_release release;
-          const cli::PreparedCommand p = cli::prepare_command("run", load(text, file, o), options(integrator));
-          const io::Scenario& sc = p.scenario;
-          info = {sc.name, sc.description, sc.model_type, sc.controller_type.empty() ? "none" : sc.controller_type,
-                  sc.sample_time_s, sc.duration_s, integrator.empty() ? sc.integrator : integrator};
-        }
-        return info;
+        nb::gil_scoped_release release;
+        return PreparedScenario(text, file, o, integrator, "run").info();
       },
       "text"_a, "file"_a, "overrides"_a, "integrator"_a = "",
       "Prepares the scenario as `rtmanip run --check` does: (name, description, model, controller, "

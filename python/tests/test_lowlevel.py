@@ -111,15 +111,21 @@ controller: {type: pid, kp: 40.0, ki: 5.0, kd: 3.0, u_max: 6.0}
     assert out["faults"].max() == 4  # saturated at the start
 
 
+def a_run_of_about(pendulum_file, wall_s: float) -> rtmanip.Scenario:
+    """The pendulum scenario lengthened to a run of about wall_s seconds on this build."""
+    import time
+    t0 = time.perf_counter()
+    rtmanip.load(pendulum_file, set={"duration_s": 10.0}).run(timeseries=False)
+    per_s = (time.perf_counter() - t0) / 10.0  # wall time per simulated second, this build
+    return rtmanip.load(pendulum_file, set={"duration_s": min(5e4, max(10.0, wall_s / per_s))})
+
+
 def test_the_gil_is_released_while_cpp_runs(pendulum_file):
     """A Python thread keeps running while another runs a scenario: with the GIL held the
     main loop below would stop for the whole run (one gap as long as the run)."""
     import threading
     import time
-    t0 = time.perf_counter()
-    rtmanip.load(pendulum_file, set={"duration_s": 10.0}).run(timeseries=False)
-    per_s = (time.perf_counter() - t0) / 10.0  # wall time per simulated second, this build
-    sc = rtmanip.load(pendulum_file, set={"duration_s": min(5e4, max(10.0, 0.5 / per_s))})  # a run of ~0.5 s
+    sc = a_run_of_about(pendulum_file, 0.5)
     done = threading.Event()
     times = {}
 
@@ -160,10 +166,7 @@ def test_one_scenario_run_from_two_threads_at_once_gives_each_the_same_run(pendu
     prepares its own. Both runs, overlapping in time, equal the run made alone."""
     import threading
     import time
-    t0 = time.perf_counter()
-    rtmanip.load(pendulum_file, set={"duration_s": 10.0}).run(timeseries=False)
-    per_s = (time.perf_counter() - t0) / 10.0
-    sc = rtmanip.load(pendulum_file, set={"duration_s": min(5e4, max(10.0, 0.3 / per_s))})  # ~0.3 s
+    sc = a_run_of_about(pendulum_file, 0.3)
     alone = sc.run()
     start = threading.Barrier(2)
     got, spans = [None, None], [None, None]
