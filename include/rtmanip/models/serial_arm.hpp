@@ -1007,6 +1007,33 @@ template <int N, class S>
   return f;
 }
 
+/// d tau_f / d qd, diagonal: viscous + coulomb / width sech^2(qd / width), with
+/// sech^2 = (1 - tanh)(1 + tanh) (no overflow far out on the tanh, where it is 0).
+template <int N, class S>
+[[nodiscard]] Vector<S, N> joint_friction_slope(const SerialArmModel<N, S>& model,
+                                                const JointVector<N, S>& qd) noexcept {
+  using std::tanh;
+  const auto& t = model.tree();
+  Vector<S, N> d;
+  for (int i = 0; i < N; ++i) {
+    d(i) = t.viscous(i);
+    if (t.coulomb(i) != S(0)) {
+      const S th = tanh(qd(i) / t.coulomb_width(i));
+      d(i) += t.coulomb(i) / t.coulomb_width(i) * ((S(1) - th) * (S(1) + th));
+    }
+  }
+  return d;
+}
+
+/// True when some joint has viscous or Coulomb friction.
+template <int N, class S>
+[[nodiscard]] bool has_joint_friction(const SerialArmModel<N, S>& model) noexcept {
+  const auto& t = model.tree();
+  for (int i = 0; i < N; ++i)
+    if (t.viscous(i) != S(0) || t.coulomb(i) != S(0)) return true;
+  return false;
+}
+
 /// The Coriolis/centrifugal matrix with C(q, qd) qd = the velocity terms of RNEA and
 /// M' - 2C skew-symmetric, in base coordinates (Echeandia and Wensing, "Numerical methods to
 /// compute the Coriolis matrix and Christoffel symbols for rigid-body systems", J. Comput.
@@ -1376,6 +1403,22 @@ class SerialArmPlant : public PlantTypes<ScalarT, 2 * N, N, 2 * N> {
     return rtmanip::bias(model_, d, q, qd);
   }
   [[nodiscard]] Joint friction(const Joint& qd) const noexcept { return joint_friction(model_, qd); }
+  /// d tau_f / d q', diagonal (core/plant.hpp, SeparableFrictionPlant).
+  [[nodiscard]] Joint friction_slope(const Joint& qd) const noexcept {
+    return joint_friction_slope(model_, qd);
+  }
+  [[nodiscard]] bool has_friction() const noexcept { return has_joint_friction(model_); }
+  /// derivative() without tau_f: the part Rk4 and SemiImplicitEuler integrate explicitly.
+  [[nodiscard]] State frictionless_derivative(Scalar /*t*/, const State& x,
+                                              const Input& u) const noexcept {
+    Data d;
+    const Joint q = x.template head<N>();
+    const Joint qd = x.template tail<N>();
+    State dx;
+    dx.template head<N>() = qd;
+    dx.template tail<N>() = aba(model_, d, q, qd, u);
+    return dx;
+  }
   /// M(q) + diag(armature).
   [[nodiscard]] JointMatrix mass_matrix(const Joint& q) const noexcept {
     Data d;

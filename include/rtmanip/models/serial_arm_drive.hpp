@@ -308,6 +308,27 @@ class DrivenSerialArm : public PlantTypes<ScalarT, 3 * N, N, 4 * N>,
     dx.template segment<N>(2 * N) = this->current_rate(qd, i, u);
     return dx;
   }
+  /// derivative() without the joint friction tau_f (core/plant.hpp, SeparableFrictionPlant):
+  /// q'' = M^-1 (N K_T i - C q' - g); the currents' rate is unchanged.
+  [[nodiscard]] State frictionless_derivative(Scalar /*t*/, const State& x,
+                                              const Input& u) const noexcept {
+    const Vec q = x.template segment<N>(0), qd = x.template segment<N>(N),
+              i = x.template segment<N>(2 * N);
+    SerialArmData<N, Scalar> d;
+    State dx;
+    dx.template segment<N>(0) = qd;
+    dx.template segment<N>(N) = aba(this->model(), d, q, qd, this->joint_torque(i));
+    dx.template segment<N>(2 * N) = this->current_rate(qd, i, u);
+    return dx;
+  }
+  /// tau_f and its diagonal slope d tau_f / d q' (the arm's joint friction).
+  [[nodiscard]] Vec friction(const Vec& qd) const noexcept {
+    return joint_friction(this->model(), qd);
+  }
+  [[nodiscard]] Vec friction_slope(const Vec& qd) const noexcept {
+    return joint_friction_slope(this->model(), qd);
+  }
+  [[nodiscard]] bool has_friction() const noexcept { return has_joint_friction(this->model()); }
   [[nodiscard]] Output output(Scalar /*t*/, const State& x) const noexcept {
     const Vec q = x.template segment<N>(0), qd = x.template segment<N>(N),
               i = x.template segment<N>(2 * N);
