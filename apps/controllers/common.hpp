@@ -63,6 +63,25 @@ inline SampleChecks<double> read_sample_checks(const io::Params& c) {
   return s;
 }
 
+/// controller.friction_compensation: add the model's joint friction to its model-based term
+/// (computed torque, gravity compensation). Default: on where the model offers its friction
+/// (FrictionPlant) and has some; on a model without one, true is refused.
+template <class P>
+bool read_friction_compensation(const RunSpec& spec, const P& plant) {
+  const io::Params& c = spec.scenario.controller;
+  if constexpr (FrictionPlant<P>) {
+    return c.boolean("friction_compensation", plant.has_friction());
+  } else {
+    (void)plant;
+    if (c.boolean("friction_compensation", false))
+      c.fail("friction_compensation", spec.scenario.controller_type +
+                                          " with friction_compensation needs " +
+                                          phrase(Capability::joint_friction) + "; " +
+                                          spec.model().type + " has none");
+    return false;
+  }
+}
+
 /// Reference maps: what of r(t) a controller reads.
 template <int N>
 struct ValueOf {

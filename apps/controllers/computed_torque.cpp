@@ -1,7 +1,9 @@
 // Controller entry `computed_torque`: inverse-dynamics PD on the reference trajectory
 // (include/rtmanip/control/computed_torque.hpp), u = M(q) (q_d'' + Kd e' + Kp e) + b(q, q'),
-// with the model's own mass matrix and bias torque, on any model that offers them. Gains per
-// joint (a number broadcasts): kp (1/s^2), kd (1/s); u_max limits the command (0: none).
+// with the model's own mass matrix and bias torque, on any model that offers them, plus its
+// joint friction where it offers one (friction_compensation, default on when the model has
+// friction). Gains per joint (a number broadcasts): kp (1/s^2), kd (1/s); u_max limits the
+// command (0: none).
 #include "controllers/common.hpp"
 #include "rtmanip/control/computed_torque.hpp"
 
@@ -21,6 +23,7 @@ std::unique_ptr<Job> prepare_job(const RunSpec& spec) {
     g.kp = per_joint<NJ>(c, "kp", 0.0);
     g.kd = per_joint<NJ>(c, "kd", 0.0);
     g.u_max = per_joint<NJ>(c, "u_max", 0.0);
+    g.friction_compensation = read_friction_compensation(spec, plant);
     if (const Validation v = g.validate(); !v.ok) c.fail(v.key, v.message);
     ComputedTorqueController<double, NJ, P> ctl(g, spec.loop.sample_time, plant);
     ctl.set_sample_checks(read_sample_checks(c));
@@ -32,7 +35,8 @@ std::unique_ptr<Job> prepare_job(const RunSpec& spec) {
 
 RTMANIP_REGISTER(controller,
                  ControllerEntry{"computed_torque",
-                                 "computed torque (inverse-dynamics PD): u = M(q)(q_d'' + Kd e' + Kp e) + C q' + g",
+                                 "computed torque (inverse-dynamics PD): "
+                                 "u = M(q)(q_d'' + Kd e' + Kp e) + C q' + g [+ tau_f]",
                                  N::list(), prepare_job});
 
 }  // namespace computed_torque_entry

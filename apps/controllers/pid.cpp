@@ -1,7 +1,8 @@
 // Controller entries `pd` and `pid`: per-joint PD/PID on the joint state
 // (include/rtmanip/control/pid.hpp) with vector gains (a number broadcasts to every joint),
-// optional gravity compensation where the model offers a gravity torque, a constant
-// feed-forward, command limits u_max and (pid) anti-windup.
+// optional gravity compensation where the model offers a gravity torque (with the model's
+// joint friction at the measured rate where it offers one, friction_compensation), a
+// constant feed-forward, command limits u_max and (pid) anti-windup.
 #include "controllers/common.hpp"
 #include "rtmanip/control/pid.hpp"
 
@@ -51,12 +52,17 @@ std::unique_ptr<Job> prepare_job(const RunSpec& spec, bool integral) {
     const SampleChecks<double> checks = read_sample_checks(c);
     const double h = spec.loop.sample_time;
     if (!gravity) {
+      if (c.boolean("friction_compensation", false))
+        c.fail("friction_compensation",
+               "is part of the model-based term: needs gravity_compensation: true");
       JointPid<double, NJ> ctl(gains, h);
       ctl.set_sample_checks(checks);
       return job(spec, plant, ctl);
     }
     if constexpr (GravityPlant<P>) {
-      JointPid<double, NJ, GravityCompensation<P>> ctl(gains, h, GravityCompensation<P>{plant});
+      const bool friction = read_friction_compensation(spec, plant);
+      JointPid<double, NJ, GravityCompensation<P>> ctl(gains, h,
+                                                       GravityCompensation<P>{plant, friction});
       ctl.set_sample_checks(checks);
       return job(spec, plant, ctl);
     } else {
@@ -68,12 +74,15 @@ std::unique_ptr<Job> prepare_job(const RunSpec& spec, bool integral) {
 }
 
 RTMANIP_REGISTER(controller,
-                 ControllerEntry{"pd", "per-joint PD: u = Kp e + Kd (q_d' - q') + u_ff [+ g(q)]",
+                 ControllerEntry{"pd",
+                                 "per-joint PD: u = Kp e + Kd (q_d' - q') + u_ff "
+                                 "[+ g(q) + tau_f(q')]",
                                  N::list(),
                                  [](const RunSpec& s) { return prepare_job(s, false); }});
 RTMANIP_REGISTER(controller,
                  ControllerEntry{"pid",
-                                 "per-joint PID with anti-windup: PD + Ki int e [+ g(q)]",
+                                 "per-joint PID with anti-windup: PD + Ki int e "
+                                 "[+ g(q) + tau_f(q')]",
                                  N::list(),
                                  [](const RunSpec& s) { return prepare_job(s, true); }});
 

@@ -16,13 +16,14 @@ enum class Capability {
   third_order_drive,  ///< DrivePlant
   master_slave,       ///< MasterSlavePlant
   inverse_dynamics,   ///< InverseDynamicsPlant
+  joint_friction,     ///< FrictionPlant: tau_f(q_dot) beside the inverse dynamics
   mechanical,         ///< MechanicalPlant: state [q, q_dot] (semi-implicit Euler)
 };
 
 inline constexpr Capability kAllCapabilities[] = {
     Capability::joint_state,  Capability::gravity,          Capability::linearization,
     Capability::third_order_drive, Capability::master_slave, Capability::inverse_dynamics,
-    Capability::mechanical};
+    Capability::joint_friction, Capability::mechanical};
 
 /// The name used in `rtmanip list --json`.
 [[nodiscard]] constexpr const char* name(Capability c) noexcept {
@@ -33,6 +34,7 @@ inline constexpr Capability kAllCapabilities[] = {
     case Capability::third_order_drive: return "third_order_drive";
     case Capability::master_slave: return "master_slave";
     case Capability::inverse_dynamics: return "inverse_dynamics";
+    case Capability::joint_friction: return "joint_friction";
     case Capability::mechanical: return "mechanical";
   }
   return "?";
@@ -47,6 +49,7 @@ inline constexpr Capability kAllCapabilities[] = {
     case Capability::third_order_drive: return "a third-order drive model";
     case Capability::master_slave: return "a master-slave pair";
     case Capability::inverse_dynamics: return "inverse dynamics (mass matrix and bias)";
+    case Capability::joint_friction: return "a joint friction model beside its inverse dynamics";
     case Capability::mechanical: return "a mechanical state [q, q_dot]";
   }
   return "?";
@@ -61,6 +64,7 @@ template <class P>
     case Capability::third_order_drive: return DrivePlant<P>;
     case Capability::master_slave: return MasterSlavePlant<P>;
     case Capability::inverse_dynamics: return InverseDynamicsPlant<P>;
+    case Capability::joint_friction: return FrictionPlant<P>;
     case Capability::mechanical: return MechanicalPlant<P>;
   }
   return false;

@@ -1,12 +1,16 @@
 // Zero allocations on the real-time path of the serial arm at N = 6 (UR5) and N = 7
 // (Panda): every algorithm, the plant, the drive layer and the feedback-linearising
-// controller on it. tests/support/alloc_counter.hpp counts operator new and, through the
-// linker's --wrap, the C allocation calls (Eigen's std::malloc) in any build type.
+// controller on it; the integrators' implicit friction steps (Rk4, SemiImplicitEuler) on the
+// arm and the driven arm with friction, and computed torque with friction compensation.
+// tests/support/alloc_counter.hpp counts operator new and, through the linker's --wrap, the
+// C allocation calls (Eigen's std::malloc) in any build type.
 #include <gtest/gtest.h>
 
 #include "alloc_counter.hpp"
 #include "arms.hpp"
+#include "rtmanip/control/computed_torque.hpp"
 #include "rtmanip/control/feedback_linearization.hpp"
+#include "rtmanip/core/integrators.hpp"
 
 namespace {
 using namespace rtmanip;
@@ -31,6 +35,18 @@ void check_no_allocation(const SerialArmModel<N>& model) {
   Vector<double, 3 * N> xd;
   xd << q, qd, u * 0.1;
   const Vector<double, 4 * N> r = Vector<double, 4 * N>::Zero();
+  // The same arm with joint friction (the implicit steps of the integrators).
+  SerialArmSpec<N> fs = model.spec();
+  for (auto& j : fs.joints) j.friction = JointFriction<double>{2.0, 1.0, 0.01};
+  const SerialArmModel<N> fmodel(fs);
+  const SerialArmPlant<N> fplant(fmodel);
+  const DrivenSerialArm<N> fdriven(fmodel, drives);
+  ComputedTorqueGains<double, N> ctg;
+  ctg.kp.setConstant(400.0);
+  ctg.kd.setConstant(40.0);
+  ComputedTorqueController<double, N, SerialArmPlant<N>> ct(ctg, 1e-3, fplant);
+  Vector<double, 3 * N> rt;
+  rt << q, qd, qdd;
   double acc = 0.0;
   {
     const BothCounters guard;
@@ -56,11 +72,16 @@ void check_no_allocation(const SerialArmModel<N>& model) {
       acc += terms.d(0, 0) + terms.p(0);
       acc += driven.total_energy(xd) + driven.holding_state(q)(2 * N);
       acc += ctl.step(driven.output(0.0, xd), r)(0);
+      acc += Rk4::step(fplant, 0.0, x, u, 1e-3)(N);
+      acc += SemiImplicitEuler::step(fplant, 0.0, x, u, 1e-3)(N);
+      acc += Rk4::step(fdriven, 0.0, xd, u, 1e-3)(N) + fplant.friction_slope(qd)(0);
+      acc += ct.step(x, rt)(0);
     }
     EXPECT_EQ(guard.count(), 0u);
   }
   EXPECT_TRUE(std::isfinite(acc));
   EXPECT_FALSE(any(ctl.faults().last));
+  EXPECT_FALSE(any(ct.faults().last));
 }
 
 TEST(SerialArmAllocation, NoneAtSixJoints) { check_no_allocation<6>(ur5_from_urdf()); }

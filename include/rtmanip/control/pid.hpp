@@ -4,7 +4,9 @@
 //     e = q_d - q,   u = Kp e + I + Kd (q_d' - q') + u_ff + c(q, q'),   clipped to +-u_max
 //     I <- I + Ki dt e                              (forward Euler, as eq. (21) of seed 000)
 // with per-joint gains (diagonal), c(q, q') a compensation term supplied by the model
-// (GravityCompensation: the model's holding torque g(q); NoCompensation: 0), and, on a
+// (GravityCompensation: the model's holding torque g(q), plus its joint friction tau_f(q')
+// at the measured q' where the model offers one, core/concepts.hpp FrictionPlant, unless
+// friction_compensation is cleared; NoCompensation: 0), and, on a
 // saturated joint, anti-windup by conditional integration (the integrator holds while the
 // error would push the command further into the limit) or back-calculation
 // I <- I + dt/Tt (u_sat - u). With Ki = 0 this is the PD law of pd.hpp with a rate
@@ -14,6 +16,7 @@
 // (core/step_guard.hpp); step() is noexcept and never allocates.
 #include <cmath>
 
+#include "rtmanip/core/concepts.hpp"
 #include "rtmanip/core/fault.hpp"
 #include "rtmanip/core/step_guard.hpp"
 #include "rtmanip/core/types.hpp"
@@ -57,12 +60,21 @@ struct NoCompensation {
   }
 };
 
-/// The model's holding torque g(q) at the measured q (any GravityPlant, core/concepts.hpp).
+/// The model's holding torque g(q) at the measured q (any GravityPlant, core/concepts.hpp),
+/// plus its joint friction tau_f(q') at the measured q' for a FrictionPlant model with
+/// friction_compensation set: at a set point the reference rate is 0, so only the measured
+/// q' compensates anything (computed_torque.hpp says more on measured against desired).
 template <class Model>
 struct GravityCompensation {
   Model model;
+  bool friction_compensation = true;
   template <class Vec>
-  [[nodiscard]] Vec operator()(const Vec& q, const Vec&) const noexcept {
+  [[nodiscard]] Vec operator()(const Vec& q, const Vec& qd) const noexcept {
+    if constexpr (FrictionPlant<Model>) {
+      if (friction_compensation) return Vec(model.gravity(q) + model.friction(qd));
+    } else {
+      (void)qd;
+    }
     return model.gravity(q);
   }
 };

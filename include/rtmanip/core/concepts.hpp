@@ -17,6 +17,10 @@
 //                        drives [th_m, th_s, th_m', th_s'] (bilateral PD).
 //   InverseDynamicsPlant mass_matrix(q) and bias(q, q_dot) of the actuated joints
 //                        (computed torque).
+//   FrictionPlant        an InverseDynamicsPlant whose bias leaves out a joint friction
+//                        tau_f(q_dot) that it offers apart: friction(q_dot) in the
+//                        command's units, its diagonal slope friction_slope(q_dot) and
+//                        has_friction() (friction compensation).
 //   EffortLimitedPlant   effort_limit() -> |u_i| limits declared by the model (0 = none).
 #include <concepts>
 
@@ -84,6 +88,13 @@ concept InverseDynamicsPlant =
       { p.mass_matrix(q) } -> std::convertible_to<SquareMatrix<typename P::Scalar, P::kInputs>>;
       { p.bias(q, q) } -> std::convertible_to<JointVectorOf<P>>;
     };
+
+template <class P>
+concept FrictionPlant = InverseDynamicsPlant<P> && requires(const P& p, const JointVectorOf<P>& v) {
+  { p.friction(v) } -> std::convertible_to<JointVectorOf<P>>;
+  { p.friction_slope(v) } -> std::convertible_to<JointVectorOf<P>>;
+  { p.has_friction() } -> std::convertible_to<bool>;
+};
 
 template <class P>
 concept EffortLimitedPlant = Plant<P> && requires(const P& p) {
