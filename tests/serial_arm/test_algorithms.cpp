@@ -322,6 +322,30 @@ TEST(SerialArmModel, RefusesUnphysicalSpecs) {
   EXPECT_EQ(r2.joint, -1);
 }
 
+TEST(SerialArmModel, AcceptsTheEdgesOfPhysicalInertias) {
+  // Two point masses joined are a rod, principal moments (0, I, I): on the edge of the
+  // triangle inequality, with a double moment (where closed-form eigenvalues lose half their
+  // digits). Here 0.5 kg at (0.3, 0, 0) and 0.2 kg at (0, 0.4, 0.1), and the same rod along
+  // a cardinal axis; a thin plate, moments (a, b, a + b); a point mass (zero tensor).
+  const LinkInertia<double> rod =
+      LinkInertia<double>{0.5, Eigen::Vector3d(0.3, 0, 0), Eigen::Matrix3d::Zero()}.merged(
+          LinkInertia<double>{0.2, Eigen::Vector3d(0, 0.4, 0.1), Eigen::Matrix3d::Zero()});
+  const LinkInertia<double> edges[] = {
+      rod,
+      {1.0, Eigen::Vector3d::Zero(), Eigen::Vector3d(0.0, 0.02, 0.02).asDiagonal()},
+      {1.0, Eigen::Vector3d::Zero(), Eigen::Vector3d(0.01, 0.03, 0.04).asDiagonal()},
+      {1.0, Eigen::Vector3d(0.1, 0, 0), Eigen::Matrix3d::Zero()}};
+  for (const auto& l : edges) EXPECT_EQ(detail::check_link(l), nullptr) << l.inertia;
+  // Just past the edges: refused.
+  const auto diagonal = [](double a, double b, double c) {
+    return LinkInertia<double>{1.0, Eigen::Vector3d::Zero(), Eigen::Vector3d(a, b, c).asDiagonal()};
+  };
+  EXPECT_STREQ(detail::check_link(diagonal(0.01, 0.03, 0.0401)),
+               "link inertia violates the triangle inequality (I1 + I2 >= I3)");
+  EXPECT_STREQ(detail::check_link(diagonal(-1e-4, 0.02, 0.02)),
+               "link inertia must be positive semi-definite");
+}
+
 TEST(SerialArmFloat, CompilesAndAgreesWithDouble) {
   const SerialArmModel<6> md = ur5_from_dh();
   const SerialArmModel<6, float> mf = md.cast<float>();

@@ -1208,47 +1208,39 @@ const char* check_rotation(const SquareMatrix<S, 3>& R) noexcept {
   return nullptr;
 }
 
+/// Whether the symmetric A is positive semi-definite: every principal minor >= 0, a k x k
+/// one to within tol s^(k-1) (s the scale of A's entries, tol that of the rounding of one
+/// entry). Minors are well conditioned where the closed-form eigenvalues are not: near a
+/// double eigenvalue those move by about sqrt(eps) (a rod, or two point masses joined,
+/// has the moments (0, I, I)).
+template <class S>
+bool positive_semi_definite(const SquareMatrix<S, 3>& A, S tol, S s) noexcept {
+  for (int i = 0; i < 3; ++i) {
+    if (A(i, i) < -tol) return false;
+    for (int j = i + 1; j < 3; ++j)
+      if (A(i, i) * A(j, j) - A(i, j) * A(i, j) < -tol * s) return false;
+  }
+  return !(A.determinant() < -tol * s * s);
+}
+
 /// nullptr when the link is a physical rigid body: mass >= 0, inertia about the centre of
 /// mass symmetric, positive semi-definite and obeying the triangle inequality of its
 /// principal moments (I1 + I2 >= I3).
 template <class S>
 const char* check_link(const LinkInertia<S>& l) noexcept {
-  using std::abs;
   if (!std::isfinite(l.mass) || !(l.mass >= S(0))) return "link mass must be finite and >= 0";
   if (!l.com.allFinite() || !l.inertia.allFinite()) return "link centre of mass and inertia must be finite";
   const S scale = S(1) + l.inertia.cwiseAbs().maxCoeff();
   const S tol = S(1e3) * std::numeric_limits<S>::epsilon() * scale;
   if ((l.inertia - l.inertia.transpose()).cwiseAbs().maxCoeff() > tol)
     return "link inertia must be symmetric";
-  // Principal moments by the closed-form eigenvalues of a symmetric 3x3 matrix.
-  const auto& A = l.inertia;
-  const S p1 = A(0, 1) * A(0, 1) + A(0, 2) * A(0, 2) + A(1, 2) * A(1, 2);
-  const S q = A.trace() / S(3);
-  S e[3];
-  if (p1 <= S(0)) {
-    e[0] = A(0, 0);
-    e[1] = A(1, 1);
-    e[2] = A(2, 2);
-  } else {
-    const S p2 = (A(0, 0) - q) * (A(0, 0) - q) + (A(1, 1) - q) * (A(1, 1) - q) +
-                 (A(2, 2) - q) * (A(2, 2) - q) + S(2) * p1;
-    const S p = std::sqrt(p2 / S(6));
-    const SquareMatrix<S, 3> B = (A - q * SquareMatrix<S, 3>::Identity()) / p;
-    S r = B.determinant() / S(2);
-    r = r < S(-1) ? S(-1) : (r > S(1) ? S(1) : r);
-    const S phi = std::acos(r) / S(3);
-    const S two_pi_3 = S(2.0943951023931954923);
-    e[0] = q + S(2) * p * std::cos(phi);
-    e[2] = q + S(2) * p * std::cos(phi + two_pi_3);
-    e[1] = S(3) * q - e[0] - e[2];
-  }
-  S lo = e[0], hi = e[0], sum = e[0] + e[1] + e[2];
-  for (S x : e) {
-    lo = x < lo ? x : lo;
-    hi = x > hi ? x : hi;
-  }
-  if (lo < -tol) return "link inertia must be positive semi-definite";
-  if (sum - hi < hi - tol) return "link inertia violates the triangle inequality (I1 + I2 >= I3)";
+  const SquareMatrix<S, 3>& A = l.inertia;
+  if (!positive_semi_definite(A, tol, scale)) return "link inertia must be positive semi-definite";
+  // I1 + I2 >= I3 for every order of the principal moments: the second moments of the mass,
+  // tr(I)/2 E - I (eigenvalues (I2 + I3 - I1)/2, ...), are positive semi-definite.
+  const SquareMatrix<S, 3> second_moments = A.trace() / S(2) * SquareMatrix<S, 3>::Identity() - A;
+  if (!positive_semi_definite(second_moments, tol, scale))
+    return "link inertia violates the triangle inequality (I1 + I2 >= I3)";
   return nullptr;
 }
 }  // namespace detail
