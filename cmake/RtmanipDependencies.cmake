@@ -18,7 +18,9 @@ if(RTMANIP_BUILD_REFERENCE)
   rtmanip_require(NLopt "libnlopt-dev libnlopt-cxx-dev")
   rtmanip_require(yaml-cpp libyaml-cpp-dev)
   rtmanip_require(nlohmann_json nlohmann-json3-dev 3)
-  # urdfdom 3 exports urdfdom::urdfdom_model (console_bridge comes with it).
+  # urdfdom 3 exports urdfdom::urdfdom_model (console_bridge comes with it, and TinyXML 1:
+  # its urdf_parser.h includes <tinyxml.h> and its interface links libtinyxml.so, which
+  # src/urdf.cpp uses directly for the line numbers of its errors).
   rtmanip_require(urdfdom liburdfdom-dev)
 endif()
 if(RTMANIP_BUILD_APPS)

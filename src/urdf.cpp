@@ -1,17 +1,23 @@
-// Serial arms from URDF (rtmanip/reference/urdf.hpp), on urdfdom.
+// Serial arms from URDF (rtmanip/reference/urdf.hpp), on urdfdom; TinyXML, urdfdom's own XML
+// parser, gives the line of a syntax error and of every <link> and <joint>.
 #include "rtmanip/reference/urdf.hpp"
 
 #include <console_bridge/console.h>
+#include <tinyxml.h>
 #include <urdf_parser/urdf_parser.h>
 
 #include <Eigen/Geometry>
 
+#include <algorithm>
 #include <cerrno>
 #include <cmath>
 #include <cstring>
 #include <fstream>
-#include <limits>
+#include <map>
 #include <mutex>
+#include <optional>
+#include <regex>
+#include <set>
 #include <sstream>
 #include <utility>
 #include <vector>
@@ -20,9 +26,11 @@ namespace rtmanip::reference {
 
 namespace {
 
-std::string join_nonempty(const std::string& a, const std::string& b, const std::string& c) {
-  std::string s = a;
-  for (const std::string* x : {&b, &c}) {
+std::string located(const std::string& file, int line, const std::string& element,
+                    const std::string& reason) {
+  std::string s = file;
+  if (line > 0) s += ":" + std::to_string(line);
+  for (const std::string* x : {&element, &reason}) {
     if (x->empty()) continue;
     if (!s.empty()) s += ": ";
     s += *x;
@@ -30,25 +38,42 @@ std::string join_nonempty(const std::string& a, const std::string& b, const std:
   return s;
 }
 
+std::string quoted(const char* kind, const std::string& name) {
+  return std::string(kind) + " '" + name + "'";
+}
+
+std::string number(double v) {
+  std::ostringstream s;
+  s << v;
+  return s.str();
+}
+
 /// Collects console_bridge output (urdfdom's diagnostics) instead of printing it.
 class CapturingHandler : public console_bridge::OutputHandler {
  public:
   void log(const std::string& text, console_bridge::LogLevel level, const char* /*filename*/,
            int /*line*/) override {
-    if (level >= console_bridge::CONSOLE_BRIDGE_LOG_WARN) {
-      if (!text_.empty()) text_ += "; ";
-      text_ += text;
+    if (level < console_bridge::CONSOLE_BRIDGE_LOG_WARN) return;
+    if (!all_.empty()) all_ += "; ";
+    all_ += text;
+    if (level >= console_bridge::CONSOLE_BRIDGE_LOG_ERROR) {
+      if (!errors_.empty()) errors_ += "; ";
+      errors_ += text;
     }
   }
-  [[nodiscard]] const std::string& text() const noexcept { return text_; }
+  [[nodiscard]] const std::string& all() const noexcept { return all_; }
+  [[nodiscard]] const std::string& errors() const noexcept { return errors_; }
 
  private:
-  std::string text_;
+  std::string all_, errors_;
 };
 
 std::mutex g_console_mutex;  // console_bridge's output handler is process-global
 
-urdf::ModelInterfaceSharedPtr parse_quietly(const std::string& xml, std::string& messages) {
+/// urdfdom's model, or null; `messages` its warnings and errors, `errors` the errors alone
+/// (urdfdom keeps a link whose <inertial> it could not read, and only says so).
+urdf::ModelInterfaceSharedPtr parse_quietly(const std::string& xml, std::string& messages,
+                                            std::string& errors) {
   const std::lock_guard<std::mutex> lock(g_console_mutex);
   CapturingHandler handler;
   console_bridge::useOutputHandler(&handler);
@@ -60,8 +85,107 @@ urdf::ModelInterfaceSharedPtr parse_quietly(const std::string& xml, std::string&
     throw;
   }
   console_bridge::restorePreviousOutputHandler();
-  messages = handler.text();
+  messages = handler.all();
+  errors = handler.errors();
   return model;
+}
+
+/// The <link> and <joint> elements of the file as TinyXML read them: names, lines and, for
+/// joints, the parent and child link names; file order.
+struct XmlJoint {
+  std::string name, parent, child;
+  int line = 0;
+};
+struct XmlIndex {
+  std::vector<std::string> links;
+  std::vector<XmlJoint> joints;
+  std::map<std::string, int> link_line, joint_line;
+
+  [[nodiscard]] int line_of_link(const std::string& name) const {
+    const auto it = link_line.find(name);
+    return it == link_line.end() ? 0 : it->second;
+  }
+  [[nodiscard]] int line_of_joint(const std::string& name) const {
+    const auto it = joint_line.find(name);
+    return it == joint_line.end() ? 0 : it->second;
+  }
+};
+
+std::string attribute(const TiXmlElement* e, const char* name) {
+  const char* v = e != nullptr ? e->Attribute(name) : nullptr;
+  return v != nullptr ? v : "";
+}
+
+/// Reads the XML (a syntax error is refused at its line) and indexes the elements. A file
+/// without <robot> gives an empty index (urdfdom then says what is wrong).
+XmlIndex index_xml(const std::string& xml, const std::string& source) {
+  TiXmlDocument doc;
+  doc.Parse(xml.c_str());
+  if (doc.Error())
+    throw UrdfError(source, doc.ErrorRow(), "",
+                    std::string("not a valid URDF (") + doc.ErrorDesc() + ")");
+  XmlIndex x;
+  const TiXmlElement* robot = doc.RootElement();
+  if (robot == nullptr || std::string(robot->Value()) != "robot") return x;
+  for (const TiXmlElement* e = robot->FirstChildElement(); e; e = e->NextSiblingElement()) {
+    const std::string kind = e->Value(), name = attribute(e, "name");
+    if (name.empty()) continue;
+    if (kind == "link") {
+      x.links.push_back(name);
+      x.link_line.emplace(name, e->Row());
+    } else if (kind == "joint") {
+      x.joints.push_back({name, attribute(e->FirstChildElement("parent"), "link"),
+                          attribute(e->FirstChildElement("child"), "link"), e->Row()});
+      x.joint_line.emplace(name, e->Row());
+    }
+  }
+  return x;
+}
+
+/// One parent per link, no cycle, one root: what urdfdom checks only in part (it takes a
+/// cycle beside a root, and names no line).
+void check_tree(const XmlIndex& x, const std::string& source) {
+  std::map<std::string, const XmlJoint*> parent_of;
+  for (const XmlJoint& j : x.joints) {
+    if (j.child.empty()) continue;
+    const auto [it, fresh] = parent_of.emplace(j.child, &j);
+    if (!fresh)
+      throw UrdfError(source, j.line, quoted("joint", j.name),
+                      "link '" + j.child + "' already has the parent joint '" + it->second->name +
+                          "' (a URDF is a tree: one parent per link)");
+  }
+  for (const std::string& l : x.links) {
+    std::set<std::string> seen{l};
+    for (auto it = parent_of.find(l); it != parent_of.end();
+         it = parent_of.find(it->second->parent)) {
+      const XmlJoint& j = *it->second;
+      if (!seen.insert(j.parent).second)
+        throw UrdfError(source, j.line, quoted("joint", j.name),
+                        "the joints form a cycle (link '" + j.parent + "' is its own ancestor)");
+    }
+  }
+  std::vector<std::string> roots;
+  for (const std::string& l : x.links)
+    if (parent_of.count(l) == 0) roots.push_back(l);
+  if (roots.size() > 1)
+    throw UrdfError(source, x.line_of_link(roots[1]), quoted("link", roots[1]),
+                    "a second root link (the first is '" + roots[0] +
+                        "'): every link but the root needs a parent joint");
+}
+
+/// urdfdom's refusal, at the first joint or link its messages name ("joint [j]", "Link [a]")
+/// that the file has.
+[[noreturn]] void refuse_urdfdom(const XmlIndex& x, const std::string& source,
+                                const std::string& messages) {
+  const std::regex named("([Jj]oint|[Ll]ink)\\s*\\[([^\\]]*)\\]");
+  const std::string reason = "not a valid URDF (" + messages + ")";
+  for (std::sregex_iterator it(messages.begin(), messages.end(), named), end; it != end; ++it) {
+    const bool is_joint = (*it)[1].str()[0] == 'J' || (*it)[1].str()[0] == 'j';
+    const std::string name = (*it)[2].str();
+    const int line = is_joint ? x.line_of_joint(name) : x.line_of_link(name);
+    if (line > 0) throw UrdfError(source, line, quoted(is_joint ? "joint" : "link", name), reason);
+  }
+  throw UrdfError(source, 0, "", reason);
 }
 
 Placement<double> to_placement(const urdf::Pose& pose) {
@@ -75,19 +199,36 @@ Placement<double> to_placement(const urdf::Pose& pose) {
   return p;
 }
 
-std::string quoted(const char* kind, const std::string& name) {
-  return std::string(kind) + " '" + name + "'";
+bool is_movable(const urdf::Joint& j) { return j.type != urdf::Joint::FIXED; }
+bool one_dof(const urdf::Joint& j) {
+  return j.type == urdf::Joint::REVOLUTE || j.type == urdf::Joint::CONTINUOUS ||
+         j.type == urdf::Joint::PRISMATIC;
 }
 
 class ChainBuilder {
  public:
-  ChainBuilder(const urdf::ModelInterface& model, std::string source, const UrdfOptions& opt)
-      : model_(model), source_(std::move(source)), opt_(opt) {}
+  ChainBuilder(const urdf::ModelInterface& model, const XmlIndex& xml, std::string source,
+               const UrdfOptions& opt)
+      : model_(model), xml_(xml), source_(std::move(source)), opt_(opt) {}
 
   SerialArmDescription build() {
     const urdf::LinkConstSharedPtr root = model_.getRoot();
-    if (!root) fail("", "the URDF has no root link");
-    std::vector<urdf::JointConstSharedPtr> path = chain_path(root);
+    if (!root) fail(0, "", "the URDF has no root link");
+    for (const std::string& name : xml_.links) {
+      const urdf::LinkConstSharedPtr l = model_.getLink(name);
+      if (l) inertia_.emplace(name, link_inertia(*l));
+    }
+    const std::vector<urdf::JointConstSharedPtr> path = chain_path(root);
+    for (const auto& j : path)
+      if (is_movable(*j)) chain_.insert(j->name);
+    if (chain_.empty()) {
+      if (opt_.tip_link.empty())
+        fail(0, "", "the chain from link '" + root->name + "' has no movable joint");
+      fail(xml_.line_of_link(opt_.tip_link), quoted("link", opt_.tip_link),
+           "the chain from link '" + root->name + "' to the tip has no movable joint", "tip_link");
+    }
+    check_locked_options();
+    if (!opt_.drop_beyond_tip) lock_off_chain_joints();
 
     SerialArmDescription d;
     d.name = model_.getName();
@@ -95,23 +236,18 @@ class ChainBuilder {
     d.gravity = opt_.gravity;
     // T: the current link frame in the current moving body's link frame (or the base).
     Placement<double> T = Placement<double>::identity();
-    int body = -1;
     std::vector<LinkInertia<double>> body_inertia;
-    std::vector<char> body_has_inertial;  // not vector<bool>: add_rigid takes a reference
     std::string current_link = root->name;
-    // Fixed-only side subtrees of the root belong to the base: nothing to do.
+    // Links before the first movable joint, and what hangs from them, belong to the base.
     for (std::size_t k = 0; k < path.size(); ++k) {
       const urdf::JointConstSharedPtr& j = path[k];
       const std::string next_on_path = k + 1 < path.size() ? path[k + 1]->name : std::string();
       const urdf::LinkConstSharedPtr child = model_.getLink(j->child_link_name);
-      if (!child) fail(quoted("joint", j->name), "child link '" + j->child_link_name + "' does not exist");
       const Placement<double> origin = to_placement(j->parent_to_joint_origin_transform);
       if (j->type == urdf::Joint::FIXED) {
         T = T * origin;
-        if (body >= 0) {
-          add_rigid(child, T, next_on_path, body_inertia[static_cast<std::size_t>(body)],
-                    body_has_inertial[static_cast<std::size_t>(body)]);
-        }
+        if (!body_inertia.empty())
+          add_rigid(*child, T, next_on_path, body_inertia.back(), d.merged_links, false);
         current_link = child->name;
         continue;
       }
@@ -121,79 +257,113 @@ class ChainBuilder {
       jd.joint = movable_joint(*j);
       jd.joint.placement = T * origin;
       d.joints.push_back(std::move(jd));
-      ++body;
       body_inertia.emplace_back();
-      body_has_inertial.push_back(0);
       T = Placement<double>::identity();
-      add_rigid(child, T, next_on_path, body_inertia.back(), body_has_inertial.back());
+      add_rigid(*child, T, next_on_path, body_inertia.back(), d.merged_links, true);
       current_link = child->name;
     }
-    if (d.joints.empty()) fail("", "the chain from link '" + root->name + "' has no movable joint");
-    for (std::size_t i = 0; i < d.joints.size(); ++i) {
-      if (!body_has_inertial[i] || !(body_inertia[i].mass > 0.0))
-        fail(quoted("link", d.joints[i].link), "a moving link needs an <inertial> with mass > 0");
-      d.joints[i].joint.link = body_inertia[i];
-    }
+    for (std::size_t i = 0; i < d.joints.size(); ++i) d.joints[i].joint.link = body_inertia[i];
     d.tip = T;
     d.tip_link = current_link;
+    for (const XmlJoint& xj : xml_.joints) {
+      const auto it = lock_.find(xj.name);
+      if (it == lock_.end()) continue;
+      const urdf::JointConstSharedPtr j = model_.getJoint(xj.name);
+      const std::string leader = j->mimic ? j->mimic->joint_name : std::string();
+      d.locked_joints.push_back({xj.name, it->second, leader});
+    }
     return d;
   }
 
  private:
-  [[noreturn]] void fail(const std::string& element, const std::string& reason) const {
-    throw UrdfError(source_, element, reason);
+  [[noreturn]] void fail(int line, const std::string& element, const std::string& reason,
+                         const std::string& option = {}) const {
+    throw UrdfError(source_, line, element, reason, option);
+  }
+  [[noreturn]] void fail_link(const std::string& name, const std::string& reason) const {
+    fail(xml_.line_of_link(name), quoted("link", name), reason);
+  }
+  [[noreturn]] void fail_joint(const std::string& name, const std::string& reason,
+                               const std::string& option = {}) const {
+    fail(xml_.line_of_joint(name), quoted("joint", name), reason, option);
   }
 
-  static bool is_movable(const urdf::Joint& j) { return j.type != urdf::Joint::FIXED; }
+  /// The child joints of `link` in file order (urdfdom keeps them in name order).
+  std::vector<urdf::JointConstSharedPtr> children(const urdf::Link& link) const {
+    std::vector<urdf::JointConstSharedPtr> c(link.child_joints.begin(), link.child_joints.end());
+    std::stable_sort(c.begin(), c.end(), [this](const auto& a, const auto& b) {
+      return xml_.line_of_joint(a->name) < xml_.line_of_joint(b->name);
+    });
+    return c;
+  }
 
   /// True when the subtree below `link` (its child joints) has a movable joint.
-  bool subtree_moves(const urdf::LinkConstSharedPtr& link) const {
-    for (const auto& j : link->child_joints) {
+  bool subtree_moves(const urdf::Link& link) const {
+    for (const auto& j : link.child_joints) {
       if (is_movable(*j)) return true;
       const auto c = model_.getLink(j->child_link_name);
-      if (c && subtree_moves(c)) return true;
+      if (c && subtree_moves(*c)) return true;
     }
     return false;
+  }
+
+  /// Up to `room` leaf links below `link`, depth first in file order.
+  void leaves(const urdf::Link& link, std::vector<std::string>& out, std::size_t room) const {
+    if (link.child_joints.empty()) {
+      if (out.size() < room) out.push_back(link.name);
+      return;
+    }
+    for (const auto& j : children(link))
+      if (const auto c = model_.getLink(j->child_link_name)) leaves(*c, out, room);
   }
 
   std::vector<urdf::JointConstSharedPtr> chain_path(const urdf::LinkConstSharedPtr& root) const {
     std::vector<urdf::JointConstSharedPtr> path;
     if (!opt_.tip_link.empty()) {
       urdf::LinkConstSharedPtr link = model_.getLink(opt_.tip_link);
-      if (!link) fail(quoted("link", opt_.tip_link), "the tip link does not exist");
+      if (!link) fail(0, quoted("link", opt_.tip_link), "the tip link does not exist", "tip_link");
       while (link->name != root->name) {
         const urdf::JointConstSharedPtr j = link->parent_joint;
-        if (!j) fail(quoted("link", link->name), "has no parent joint");
         path.push_back(j);
         link = model_.getLink(j->parent_link_name);
-        if (!link) fail(quoted("joint", j->name), "parent link '" + j->parent_link_name + "' does not exist");
       }
       return {path.rbegin(), path.rend()};
     }
     urdf::LinkConstSharedPtr link = root;
     for (;;) {
       std::vector<urdf::JointConstSharedPtr> moving;
-      for (const auto& j : link->child_joints) {
+      for (const auto& j : children(*link)) {
         const auto c = model_.getLink(j->child_link_name);
-        if (is_movable(*j) || (c && subtree_moves(c))) moving.push_back(j);
+        if (is_movable(*j) || (c && subtree_moves(*c))) moving.push_back(j);
       }
       if (moving.empty()) return path;
       if (moving.size() > 1) {
-        std::string names;
+        std::string names, tips;
         for (const auto& j : moving) names += (names.empty() ? "'" : ", '") + j->name + "'";
-        fail(quoted("link", link->name),
-             "the tree branches here (joints " + names +
-                 " lead to movable joints); name the tip link to choose the chain");
+        constexpr std::size_t kShown = 6;
+        std::vector<std::string> found;
+        for (const auto& j : moving) leaves(*model_.getLink(j->child_link_name), found, kShown + 1);
+        for (std::size_t i = 0; i < found.size() && i < kShown; ++i)
+          tips += (tips.empty() ? "'" : ", '") + found[i] + "'";
+        if (found.size() > kShown) tips += ", ...";
+        fail_link(link->name, "the tree branches here (joints " + names +
+                                  " lead to movable joints); name the tip link to choose the "
+                                  "chain, e.g. '" + link->name + "' (where it branches: the "
+                                  "branches are then locked) or a leaf: " + tips);
       }
       path.push_back(moving.front());
       link = model_.getLink(moving.front()->child_link_name);
-      if (!link) fail(quoted("joint", moving.front()->name), "child link does not exist");
     }
+  }
+
+  Eigen::Vector3d unit_axis(const urdf::Joint& j) const {
+    Eigen::Vector3d axis(j.axis.x, j.axis.y, j.axis.z);
+    if (!axis.allFinite() || !(axis.norm() > 1e-9)) fail_joint(j.name, "the joint axis is zero");
+    return axis.normalized();
   }
 
   SerialArmJoint<double> movable_joint(const urdf::Joint& j) const {
     SerialArmJoint<double> out;
-    const std::string where = quoted("joint", j.name);
     switch (j.type) {
       case urdf::Joint::REVOLUTE:
       case urdf::Joint::CONTINUOUS:
@@ -203,16 +373,19 @@ class ChainBuilder {
         out.type = JointType::prismatic;
         break;
       case urdf::Joint::FLOATING:
-        fail(where, "floating joints are not supported (serial arms on a fixed base only)");
+        fail_joint(j.name, "floating joints are not supported on the chain (serial arms on a "
+                           "fixed base only)");
       case urdf::Joint::PLANAR:
-        fail(where, "planar joints are not supported (one-degree-of-freedom joints only)");
+        fail_joint(j.name, "planar joints are not supported on the chain "
+                           "(one-degree-of-freedom joints only)");
       default:
-        fail(where, "unknown joint type");
+        fail_joint(j.name, "unknown joint type");
     }
-    if (j.mimic) fail(where, "mimic joints are not supported (joint '" + j.mimic->joint_name + "' drives it)");
-    out.axis = Eigen::Vector3d(j.axis.x, j.axis.y, j.axis.z);
-    if (!out.axis.allFinite() || !(out.axis.norm() > 1e-9)) fail(where, "the joint axis is zero");
-    out.axis.normalize();
+    if (j.mimic)
+      fail_joint(j.name, "mimic joints are not supported on the chain (joint '" +
+                             j.mimic->joint_name +
+                             "' drives it); off the chain they are locked with their leader");
+    out.axis = unit_axis(j);
     if (j.dynamics) {
       out.friction.viscous = j.dynamics->damping;
       out.friction.coulomb = j.dynamics->friction;
@@ -229,71 +402,160 @@ class ChainBuilder {
     return out;
   }
 
-  /// The inertia of one link in its own frame, checked.
-  LinkInertia<double> link_inertia(const urdf::Link& link) const {
+  /// The inertia of one link in its own frame, checked as the model checks it; nothing for a
+  /// massless frame (no <inertial>, or mass 0 with a zero tensor).
+  std::optional<LinkInertia<double>> link_inertia(const urdf::Link& link) const {
+    if (!link.inertial) return std::nullopt;
     const auto& in = *link.inertial;
-    const std::string where = quoted("link", link.name);
-    if (!std::isfinite(in.mass) || !(in.mass > 0.0)) fail(where, "mass must be > 0");
     Eigen::Matrix3d I;
     I << in.ixx, in.ixy, in.ixz, in.ixy, in.iyy, in.iyz, in.ixz, in.iyz, in.izz;
-    if (!I.allFinite()) fail(where, "the inertia tensor must be finite");
-    // Positive definite: leading principal minors > 0 (the tensor is symmetric by
-    // construction); then the triangle inequality of the principal moments.
-    const double m1 = I(0, 0), m2 = I(0, 0) * I(1, 1) - I(0, 1) * I(0, 1), m3 = I.determinant();
-    if (!(m1 > 0.0 && m2 > 0.0 && m3 > 0.0))
-      fail(where, "the inertia tensor is not positive definite");
+    if (in.mass == 0.0 && (I.array() == 0.0).all()) return std::nullopt;
     LinkInertia<double> li;
     li.mass = in.mass;
     const Placement<double> frame = to_placement(in.origin);
     li.com = frame.p;
     li.inertia = frame.R * I * frame.R.transpose();
-    if (const char* e = detail::check_link(li)) fail(where, e);
+    if (const char* e = detail::check_link(li)) fail_link(link.name, e);
     return li;
   }
 
-  /// Adds `link` (at `T` in the body frame) and every fixed-only subtree hanging from it,
-  /// except the path continuation `skip_joint`, to the body's inertia.
-  void add_rigid(const urdf::LinkConstSharedPtr& link, const Placement<double>& T,
-                 const std::string& skip_joint, LinkInertia<double>& acc, char& has) const {
-    if (link->inertial) {
-      acc = acc.merged(link_inertia(*link).transformed(T));
-      has = 1;
+  bool has_limits(const urdf::Joint& j) const {
+    return j.limits && (j.type == urdf::Joint::REVOLUTE || j.type == urdf::Joint::PRISMATIC);
+  }
+
+  /// Every entry of UrdfOptions::locked_joints names a movable one-degree-of-freedom joint
+  /// off the chain that is not a mimic joint, with a finite value within its limits.
+  void check_locked_options() const {
+    for (const auto& [name, value] : opt_.locked_joints) {
+      const urdf::JointConstSharedPtr j = model_.getJoint(name);
+      const char* option = "locked_joints";
+      if (!j) fail(0, quoted("joint", name), "locked_joints names no joint of the URDF", option);
+      const std::string takes = "; locked_joints takes the movable joints off the chain";
+      if (opt_.drop_beyond_tip)
+        fail_joint(name, "nothing is locked with drop_beyond_tip (the subtrees off the chain are "
+                         "left out)", option);
+      if (j->type == urdf::Joint::FIXED) fail_joint(name, "is a fixed joint" + takes, option);
+      if (chain_.count(name) != 0) fail_joint(name, "is on the chain (it moves)" + takes, option);
+      if (j->mimic)
+        fail_joint(name, "is a mimic joint (it follows joint '" + j->mimic->joint_name +
+                             "'); name its leader in locked_joints", option);
+      if (!one_dof(*j))
+        fail_joint(name, "a floating or planar joint off the chain is locked at identity and "
+                         "takes no value", option);
+      if (!std::isfinite(value)) fail_joint(name, "the locked value must be finite", option);
+      if (has_limits(*j) && !(value >= j->limits->lower && value <= j->limits->upper))
+        fail_joint(name, "the locked value " + number(value) + " is outside the joint's limits [" +
+                             number(j->limits->lower) + ", " + number(j->limits->upper) + "]",
+                   option);
     }
-    for (const auto& j : link->child_joints) {
-      if (j->name == skip_joint || is_movable(*j)) continue;
-      const auto c = model_.getLink(j->child_link_name);
-      if (!c || subtree_moves(c)) continue;  // a movable side branch: left out
-      add_rigid(c, T * to_placement(j->parent_to_joint_origin_transform), std::string(), acc, has);
+  }
+
+  /// The lock position of every movable joint off the chain, in file order.
+  void lock_off_chain_joints() {
+    for (const XmlJoint& xj : xml_.joints) {
+      const urdf::JointConstSharedPtr j = model_.getJoint(xj.name);
+      if (j && is_movable(*j) && chain_.count(xj.name) == 0) (void)lock_value(*j);
+    }
+  }
+
+  double lock_value(const urdf::Joint& j) {
+    if (const auto it = lock_.find(j.name); it != lock_.end()) return it->second;
+    double v = 0.0;
+    if (!one_dof(j)) {
+      // floating, planar: identity, v = 0
+    } else if (j.mimic) {
+      const std::string& leader = j.mimic->joint_name;
+      const urdf::JointConstSharedPtr lj = model_.getJoint(leader);
+      if (!lj) fail_joint(j.name, "follows joint '" + leader + "' (mimic), which does not exist");
+      if (chain_.count(leader) != 0)
+        fail_joint(j.name, "follows joint '" + leader + "' (mimic), which is on the chain: a "
+                           "joint off the chain is locked and cannot follow a moving one");
+      if (!one_dof(*lj))
+        fail_joint(j.name, "follows joint '" + leader + "' (mimic), which is not a revolute, "
+                           "continuous or prismatic joint");
+      if (!resolving_.insert(j.name).second)
+        fail_joint(j.name, "follows joint '" + leader + "' (mimic) in a cycle of mimic joints");
+      v = j.mimic->multiplier * lock_value(*lj) + j.mimic->offset;
+      resolving_.erase(j.name);
+    } else if (const auto it = opt_.locked_joints.find(j.name); it != opt_.locked_joints.end()) {
+      v = it->second;
+    } else if (has_limits(j) && !(j.limits->lower <= 0.0 && 0.0 <= j.limits->upper)) {
+      v = j.limits->lower;
+    }
+    lock_.emplace(j.name, v);
+    return v;
+  }
+
+  /// The child frame of a locked joint at its lock position, in the joint's frame.
+  Placement<double> locked_motion(const urdf::Joint& j) const {
+    Placement<double> m = Placement<double>::identity();
+    if (!one_dof(j)) return m;
+    const double v = lock_.at(j.name);
+    const Eigen::Vector3d axis = unit_axis(j);
+    if (j.type == urdf::Joint::PRISMATIC) {
+      m.p = v * axis;
+    } else {
+      m.R = Eigen::AngleAxisd(v, axis).toRotationMatrix();
+    }
+    return m;
+  }
+
+  /// Adds `link` (at `T` in the body frame) and every subtree hanging from it, except the
+  /// path continuation `skip_joint`, to the body's inertia: fixed joints as they are, locked
+  /// joints at their lock position (with drop_beyond_tip, subtrees with a movable joint are
+  /// left out). Counts the links merged besides the body's own.
+  void add_rigid(const urdf::Link& link, const Placement<double>& T, const std::string& skip_joint,
+                 LinkInertia<double>& acc, int& merged, bool own) const {
+    if (!own) ++merged;
+    if (const auto& li = inertia_.at(link.name)) acc = acc.merged(li->transformed(T));
+    for (const auto& j : children(link)) {
+      if (j->name == skip_joint) continue;
+      const urdf::LinkConstSharedPtr c = model_.getLink(j->child_link_name);
+      if (opt_.drop_beyond_tip && (is_movable(*j) || subtree_moves(*c))) continue;
+      Placement<double> Tc = T * to_placement(j->parent_to_joint_origin_transform);
+      if (is_movable(*j)) Tc = Tc * locked_motion(*j);
+      add_rigid(*c, Tc, std::string(), acc, merged, false);
     }
   }
 
   const urdf::ModelInterface& model_;
+  const XmlIndex& xml_;
   std::string source_;
   const UrdfOptions& opt_;
+  std::map<std::string, std::optional<LinkInertia<double>>> inertia_;
+  std::set<std::string> chain_;       // the movable joints of the chain
+  std::map<std::string, double> lock_;  // joint -> lock position, off the chain
+  std::set<std::string> resolving_;     // the mimic joints whose leader is being resolved
 };
 
 }  // namespace
 
-UrdfError::UrdfError(std::string file, std::string element, std::string reason)
-    : std::runtime_error(join_nonempty(file, element, reason)),
+UrdfError::UrdfError(std::string file, int line, std::string element, std::string reason,
+                     std::string option)
+    : std::runtime_error(located(file, line, element, reason)),
       file_(std::move(file)),
+      line_(line),
       element_(std::move(element)),
-      reason_(std::move(reason)) {}
+      reason_(std::move(reason)),
+      option_(std::move(option)) {}
 
 SerialArmDescription parse_urdf(const std::string& xml, const std::string& source,
                                 const UrdfOptions& options) {
-  std::string messages;
-  const urdf::ModelInterfaceSharedPtr model = parse_quietly(xml, messages);
-  if (!model)
-    throw UrdfError(source, "", "not a valid URDF" + (messages.empty() ? std::string() : " (" + messages + ")"));
+  const XmlIndex index = index_xml(xml, source);
+  check_tree(index, source);
+  std::string messages, errors;
+  const urdf::ModelInterfaceSharedPtr model = parse_quietly(xml, messages, errors);
+  if (!model) refuse_urdfdom(index, source, messages);
+  if (!errors.empty()) refuse_urdfdom(index, source, errors);
   if (!std::isfinite(options.coulomb_width) || !(options.coulomb_width > 0.0))
-    throw UrdfError(source, "", "the Coulomb smoothing width must be > 0");
-  return ChainBuilder(*model, source, options).build();
+    throw UrdfError(source, 0, "", "the Coulomb smoothing width must be > 0", "coulomb_width");
+  return ChainBuilder(*model, index, source, options).build();
 }
 
 SerialArmDescription load_urdf(const std::filesystem::path& file, const UrdfOptions& options) {
   std::ifstream in(file, std::ios::binary);
-  if (!in) throw UrdfError(file.string(), "", std::string("cannot open: ") + std::strerror(errno));
+  if (!in)
+    throw UrdfError(file.string(), 0, "", std::string("cannot open: ") + std::strerror(errno));
   std::ostringstream ss;
   ss << in.rdbuf();
   return parse_urdf(ss.str(), file.string(), options);

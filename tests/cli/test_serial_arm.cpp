@@ -77,8 +77,16 @@ const std::string kUrdfScenario =
     "sample_time_s: 0.001\n";     // 7
 
 struct Refusal {
-  std::string what, body, element, reason;
+  std::string what, body, element, at, reason;  // `at`: the text of the line to name
 };
+
+/// The 1-based line of the first occurrence of `needle` in `text`.
+int line_of(const std::string& text, const std::string& needle) {
+  const std::size_t at = text.find(needle);
+  EXPECT_NE(at, std::string::npos) << needle;
+  const auto end = text.begin() + static_cast<std::ptrdiff_t>(std::min(at, text.size()));
+  return 1 + static_cast<int>(std::count(text.begin(), end, '\n'));
+}
 
 TEST_F(SerialArmCli, UrdfRefusalsAreBadInputNamingScenarioKeyAndUrdfElement) {
   const std::string two = urdf_link("base", "") + urdf_link("a") + urdf_link("b") +
@@ -86,32 +94,42 @@ TEST_F(SerialArmCli, UrdfRefusalsAreBadInputNamingScenarioKeyAndUrdfElement) {
   const std::string not_pd =
       "<inertial><origin xyz=\"0 0 0\" rpy=\"0 0 0\"/><mass value=\"1\"/>"
       "<inertia ixx=\"0.01\" ixy=\"0.02\" ixz=\"0\" iyy=\"0.01\" iyz=\"0\" izz=\"0.01\"/></inertial>";
-  const std::string zero_mass =
-      "<inertial><origin xyz=\"0 0 0\" rpy=\"0 0 0\"/><mass value=\"0\"/>"
+  const std::string negative_mass =
+      "<inertial><origin xyz=\"0 0 0\" rpy=\"0 0 0\"/><mass value=\"-1\"/>"
       "<inertia ixx=\"0.01\" ixy=\"0\" ixz=\"0\" iyy=\"0.02\" iyz=\"0\" izz=\"0.015\"/></inertial>";
   const Refusal cases[] = {
       {"branching tree without a tip",
-       two + urdf_link("f") + urdf_joint("finger", "prismatic", "a", "f"), "link 'a'", "branches"},
-      {"floating joint", urdf_link("base", "") + urdf_link("a") + urdf_joint("free", "floating", "base", "a"),
-       "joint 'free'", "floating joints are not supported"},
+       two + urdf_link("f") + urdf_joint("finger", "prismatic", "a", "f"), "link 'a'",
+       "<link name=\"a\"", "branches"},
+      {"floating joint",
+       urdf_link("base", "") + urdf_link("a") + urdf_joint("free", "floating", "base", "a"),
+       "joint 'free'", "<joint name=\"free\"", "floating joints are not supported"},
       {"mimic joint",
-       two + urdf_link("c") + urdf_joint("j3", "revolute", "b", "c", "<mimic joint=\"j2\" multiplier=\"2\"/>"),
-       "joint 'j3'", "mimic joints are not supported"},
-      {"non-positive-definite inertia",
-       urdf_link("base", "") + urdf_link("a", not_pd) + urdf_joint("j1", "revolute", "base", "a"), "link 'a'",
-       "not positive definite"},
-      {"zero mass", urdf_link("base", "") + urdf_link("a", zero_mass) + urdf_joint("j1", "revolute", "base", "a"),
-       "link 'a'", "mass must be > 0"},
+       two + urdf_link("c") +
+           urdf_joint("j3", "revolute", "b", "c", "<mimic joint=\"j2\" multiplier=\"2\"/>"),
+       "joint 'j3'", "<joint name=\"j3\"", "mimic joints are not supported on the chain"},
+      {"inertia not positive semi-definite",
+       urdf_link("base", "") + urdf_link("a", not_pd) + urdf_joint("j1", "revolute", "base", "a"),
+       "link 'a'", "<link name=\"a\"", "link inertia must be positive semi-definite"},
+      {"negative mass",
+       urdf_link("base", "") + urdf_link("a", negative_mass) +
+           urdf_joint("j1", "revolute", "base", "a"),
+       "link 'a'", "<link name=\"a\"", "link mass must be finite and >= 0"},
+      {"syntax error", urdf_link("base", "") + "<link name=\"a\">\n</lnk>\n", "", "</lnk>",
+       "not a valid URDF (Error reading end tag.)"},
   };
   const fs::path scenario = write("bad.yaml", kUrdfScenario);
   for (const Refusal& c : cases) {
     SCOPED_TRACE(c.what);
-    write("arm.urdf", urdf_robot(c.body));
+    const std::string urdf = urdf_robot(c.body);
+    write("arm.urdf", urdf);
     const CliRun r = run_cli("run '" + scenario.string() + "' --out out", dir_);
     EXPECT_EQ(r.code, 2) << r.err;
-    // The scenario's file, line and key, then the URDF's file, element and reason.
+    // The scenario's file, line and key, then the URDF's file, line, element and reason.
     EXPECT_NE(r.err.find("bad.yaml:4: model.urdf: "), std::string::npos) << r.err;
-    EXPECT_NE(r.err.find("arm.urdf: " + c.element + ": "), std::string::npos) << r.err;
+    const std::string where = "arm.urdf:" + std::to_string(line_of(urdf, c.at)) + ": ";
+    EXPECT_NE(r.err.find(where + (c.element.empty() ? "" : c.element + ": ")), std::string::npos)
+        << r.err;
     EXPECT_NE(r.err.find(c.reason), std::string::npos) << r.err;
     EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
     EXPECT_TRUE(r.out.empty()) << r.out;

@@ -1,14 +1,20 @@
 // URDF loading: the shipped UR5 and Panda files against their published DH tables (to
-// 1e-12), fixed-joint merging and <inertial> rotations against a hand computation,
-// <dynamics> and <limit>, the tip option, loading relative to a directory, and every refusal
-// with its message (nothing printed by urdfdom).
+// 1e-12), fixed-joint merging and <inertial> rotations, a hand with two fingers locked at
+// given positions, a mimic finger, a branch off a chain link locked at its lower limit,
+// frame markers, mass-0 tensors and point masses, each against a hand computation;
+// <dynamics> and <limit>, the tip option and drop_beyond_tip, loading relative to a
+// directory, and every refusal with its file, line, element and reason (nothing printed by
+// urdfdom). The published arms of tests/data/real_robots/ are in test_real_robots.cpp.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <limits>
+#include <sstream>
 #include <string>
+#include <vector>
 
 #include "arms.hpp"
 
@@ -198,8 +204,61 @@ TEST(Urdf, DynamicsLimitsAndPrismaticJoints) {
   EXPECT_NEAR(plant.friction(qd)(0), 3.5 * 0.01 + 1.25 * std::tanh(0.01 / 0.02), 1e-15);
 }
 
-TEST(Urdf, TipChoosesOneBranchAndMovableSideBranchesAreLeftOut) {
-  // base -> a -> b, with a second movable branch a -> f (a finger).
+std::string num(double v) {
+  std::ostringstream s;
+  s.precision(17);
+  s << v;
+  return s.str();
+}
+/// A diagonal tensor as <inertia> attributes.
+std::string diag(double ixx, double iyy, double izz) {
+  return "ixx=\"" + num(ixx) + "\" ixy=\"0\" ixz=\"0\" iyy=\"" + num(iyy) + "\" iyz=\"0\" izz=\"" +
+         num(izz) + "\"";
+}
+/// A joint with its own <origin>, <axis> and <limit> (and `extra` elements).
+std::string limited(const std::string& name, const std::string& type, const std::string& parent,
+                    const std::string& child, const std::string& xyz, const std::string& axis,
+                    double lower, double upper, const std::string& extra = "") {
+  return "<joint name=\"" + name + "\" type=\"" + type + "\"><parent link=\"" + parent +
+         "\"/><child link=\"" + child + "\"/><origin xyz=\"" + xyz +
+         "\" rpy=\"0 0 0\"/><axis xyz=\"" + axis + "\"/><limit lower=\"" + num(lower) +
+         "\" upper=\"" + num(upper) +
+         "\" effort=\"10\" velocity=\"2\"/>" + extra + "</joint>\n";
+}
+/// The 1-based line of the first occurrence of `needle` in `text` (0, and a failure, if none).
+int line_of(const std::string& text, const std::string& needle) {
+  const std::size_t at = text.find(needle);
+  if (at == std::string::npos) {
+    ADD_FAILURE() << "'" << needle << "' is not in the file";
+    return 0;
+  }
+  const auto end = text.begin() + static_cast<std::ptrdiff_t>(at);
+  return 1 + static_cast<int>(std::count(text.begin(), end, '\n'));
+}
+
+/// m (|d|^2 E - d d^T), d = c_k - c: the parallel-axis term of a mass m_k at c_k about c.
+Eigen::Matrix3d steiner(double mk, const Eigen::Vector3d& ck, const Eigen::Vector3d& c) {
+  const Eigen::Vector3d d = ck - c;
+  return mk * (d.squaredNorm() * Eigen::Matrix3d::Identity() - d * d.transpose());
+}
+/// Rigid bodies (mass, centre of mass, tensor about it, all in one frame) merged by hand.
+LinkInertia<double> by_hand(const std::vector<LinkInertia<double>>& parts) {
+  LinkInertia<double> r;
+  for (const auto& p : parts) r.mass += p.mass;
+  for (const auto& p : parts) r.com += p.mass * p.com / r.mass;
+  for (const auto& p : parts) r.inertia += p.inertia + steiner(p.mass, p.com, r.com);
+  return r;
+}
+void expect_inertia(const LinkInertia<double>& got, const LinkInertia<double>& want) {
+  // Sums of a few products of exact inputs: rounding only.
+  EXPECT_NEAR(got.mass, want.mass, 1e-15);
+  EXPECT_LT((got.com - want.com).cwiseAbs().maxCoeff(), 1e-15) << got.com.transpose();
+  EXPECT_LT((got.inertia - want.inertia).cwiseAbs().maxCoeff(), 1e-15) << got.inertia;
+}
+
+TEST(Urdf, TipChoosesOneBranchAndTheOtherIsLocked) {
+  // base -> a -> b, with a second movable branch a -> f (a finger, prismatic along x at
+  // (0, 0, 0.1) in a, limits [-1, 1], so locked at 0 by default).
   const std::string xml = robot(two_links() + link("f", inertial(0.1)) +
                                 joint("finger", "prismatic", "a", "f", "<axis xyz=\"1 0 0\"/>"));
   try {
@@ -207,73 +266,417 @@ TEST(Urdf, TipChoosesOneBranchAndMovableSideBranchesAreLeftOut) {
     FAIL() << "a branching tree was accepted";
   } catch (const UrdfError& e) {
     EXPECT_EQ(e.file(), "tree.urdf");
+    EXPECT_EQ(e.line(), line_of(xml, "<link name=\"a\""));
     EXPECT_EQ(e.element(), "link 'a'");
     EXPECT_NE(e.reason().find("branches"), std::string::npos) << e.what();
-    EXPECT_NE(e.reason().find("'j2'"), std::string::npos) << e.what();
-    EXPECT_NE(e.reason().find("'finger'"), std::string::npos) << e.what();
-    EXPECT_NE(e.reason().find("tip"), std::string::npos) << e.what();
+    EXPECT_NE(e.reason().find("joints 'j2', 'finger' lead to movable joints"), std::string::npos)
+        << e.what();
+    // The candidates: the link where it branches and the leaves.
+    EXPECT_NE(e.reason().find("name the tip link"), std::string::npos) << e.what();
+    EXPECT_NE(e.reason().find("'a' (where it branches"), std::string::npos) << e.what();
+    EXPECT_NE(e.reason().find("a leaf: 'b', 'f'"), std::string::npos) << e.what();
   }
   UrdfOptions opt;
   opt.tip_link = "b";
   const SerialArmDescription to_b = reference::parse_urdf(xml, "tree.urdf", opt);
   EXPECT_EQ(to_b.joint_names(), (std::vector<std::string>{"j1", "j2"}));
-  EXPECT_NEAR(to_b.joints[0].joint.link.mass, 1.0, 1e-15);  // the finger's mass is not carried
+  // a (1 kg at its origin) carries the finger (0.1 kg at (0, 0, 0.1)): 1.1 kg at
+  // (0, 0, 0.01/1.1).
+  const Eigen::Matrix3d I = Eigen::Vector3d(0.01, 0.02, 0.015).asDiagonal();
+  expect_inertia(to_b.joints[0].joint.link, by_hand({{1.0, Eigen::Vector3d::Zero(), I},
+                                                     {0.1, Eigen::Vector3d(0, 0, 0.1), I}}));
+  ASSERT_EQ(to_b.locked_joints.size(), 1u);
+  EXPECT_EQ(to_b.locked_joints[0].name, "finger");
+  EXPECT_EQ(to_b.locked_joints[0].value, 0.0);
+  EXPECT_EQ(to_b.locked_joints[0].leader, "");
+  EXPECT_EQ(to_b.merged_links, 1);
+  // To f: j2 is locked and b (2 kg at (0, 0, 0.1)) merges into a.
   opt.tip_link = "f";
   const SerialArmDescription to_f = reference::parse_urdf(xml, "tree.urdf", opt);
   EXPECT_EQ(to_f.joint_names(), (std::vector<std::string>{"j1", "finger"}));
+  EXPECT_NEAR(to_f.joints[0].joint.link.mass, 3.0, 1e-15);
+  ASSERT_EQ(to_f.locked_joints.size(), 1u);
+  EXPECT_EQ(to_f.locked_joints[0].name, "j2");
+  // drop_beyond_tip: the bare chain, the finger left out.
+  opt.tip_link = "b";
+  opt.drop_beyond_tip = true;
+  const SerialArmDescription bare = reference::parse_urdf(xml, "tree.urdf", opt);
+  EXPECT_NEAR(bare.joints[0].joint.link.mass, 1.0, 1e-15);
+  EXPECT_TRUE(bare.locked_joints.empty());
+  EXPECT_EQ(bare.merged_links, 0);
 }
 
-/// The refusal of `body`: what() names the file, `element` and contains `reason_part`.
-void expect_refused(const std::string& body, const std::string& element, const std::string& reason_part,
-                    const UrdfOptions& opt = {}) {
+// ---- a hand with two fingers ---------------------------------------------------------------
+
+// base -j1 (z, at (0, 0, 0.1))-> a (1 kg) -wrist (fixed, at (0, 0, 0.2))-> hand (0.6 kg,
+// centre of mass (0, 0, 0.03)), and two prismatic fingers from (0, 0, 0.05) in the hand:
+// finger_l along +y to fl, finger_r along -y to fr (0.02 kg each, centre of mass (0, 0, 0.01)
+// in their frames), limits [0, 0.04]. `finger_r_extra` goes into finger_r (a <mimic>).
+const Eigen::Matrix3d kIa = Eigen::Vector3d(0.01, 0.02, 0.015).asDiagonal();
+const Eigen::Matrix3d kIhand = Eigen::Vector3d(0.001, 0.002, 0.003).asDiagonal();
+const Eigen::Matrix3d kIfinger = Eigen::Vector3d(2e-6, 1e-6, 2e-6).asDiagonal();
+std::string hand_urdf(const std::string& finger_r_extra = "") {
+  return robot(link("base") + link("a", inertial(1.0)) +
+               link("hand", inertial(0.6, "0 0 0.03", "0 0 0", diag(0.001, 0.002, 0.003))) +
+               link("fl", inertial(0.02, "0 0 0.01", "0 0 0", diag(2e-6, 1e-6, 2e-6))) +
+               link("fr", inertial(0.02, "0 0 0.01", "0 0 0", diag(2e-6, 1e-6, 2e-6))) +
+               joint("j1", "revolute", "base", "a") +
+               joint("wrist", "fixed", "a", "hand", "", "0 0 0.2") +
+               limited("finger_l", "prismatic", "hand", "fl", "0 0 0.05", "0 1 0", 0.0, 0.04) +
+               limited("finger_r", "prismatic", "hand", "fr", "0 0 0.05", "0 -1 0", 0.0, 0.04,
+                       finger_r_extra));
+}
+/// The hand's body in a's frame with the fingers open by yl (+y) and yr (-y), by hand: the
+/// hand's centre of mass at 0.2 + 0.03, a finger's frame at (0, +-y, 0.25) and its centre
+/// of mass 0.01 above; no rotation anywhere, so the tensors add as they are.
+LinkInertia<double> hand_body(double yl, double yr) {
+  return by_hand({{1.0, Eigen::Vector3d::Zero(), kIa},
+                  {0.6, Eigen::Vector3d(0, 0, 0.23), kIhand},
+                  {0.02, Eigen::Vector3d(0, yl, 0.26), kIfinger},
+                  {0.02, Eigen::Vector3d(0, -yr, 0.26), kIfinger}});
+}
+
+TEST(Urdf, HandWithTwoFingersLockedAtGivenPositions) {
+  const std::string xml = hand_urdf();
+  UrdfOptions opt;
+  opt.tip_link = "hand";  // where the fingers branch
+  opt.locked_joints = {{"finger_l", 0.01}, {"finger_r", 0.03}};
+  const SerialArmDescription d = reference::parse_urdf(xml, "hand.urdf", opt);
+  ASSERT_EQ(d.dof(), 1);
+  expect_inertia(d.joints[0].joint.link, hand_body(0.01, 0.03));
+  EXPECT_EQ(d.tip_link, "hand");
+  EXPECT_LT((d.tip.p - Eigen::Vector3d(0, 0, 0.2)).norm(), 1e-15);
+  ASSERT_EQ(d.locked_joints.size(), 2u);  // file order
+  EXPECT_EQ(d.locked_joints[0].name, "finger_l");
+  EXPECT_EQ(d.locked_joints[0].value, 0.01);
+  EXPECT_EQ(d.locked_joints[1].name, "finger_r");
+  EXPECT_EQ(d.locked_joints[1].value, 0.03);
+  EXPECT_EQ(d.merged_links, 3);  // hand, fl, fr
+  // By default both are at 0 (inside [0, 0.04]).
+  opt.locked_joints.clear();
+  const SerialArmDescription closed = reference::parse_urdf(xml, "hand.urdf", opt);
+  expect_inertia(closed.joints[0].joint.link, hand_body(0.0, 0.0));
+  // drop_beyond_tip with the tip at a: the hand's fixed subtree holds movable joints and is
+  // left out whole (the old behaviour); with the tip at the hand, the hand is on the chain.
+  opt.drop_beyond_tip = true;
+  opt.tip_link = "a";
+  const SerialArmDescription bare_a = reference::parse_urdf(xml, "hand.urdf", opt);
+  expect_inertia(bare_a.joints[0].joint.link, {1.0, Eigen::Vector3d::Zero(), kIa});
+  EXPECT_EQ(bare_a.merged_links, 0);
+  opt.tip_link = "hand";
+  const SerialArmDescription bare_hand = reference::parse_urdf(xml, "hand.urdf", opt);
+  expect_inertia(bare_hand.joints[0].joint.link,
+                 by_hand({{1.0, Eigen::Vector3d::Zero(), kIa},
+                          {0.6, Eigen::Vector3d(0, 0, 0.23), kIhand}}));
+  EXPECT_EQ(bare_hand.merged_links, 1);
+}
+
+TEST(Urdf, MimicFingerFollowsItsLeader) {
+  // finger_r = 2 finger_l + 0.005: finger_l at 0.015 puts finger_r at 0.035, at 0 (its
+  // default) at 0.005.
+  const std::string xml =
+      hand_urdf("<mimic joint=\"finger_l\" multiplier=\"2\" offset=\"0.005\"/>");
+  UrdfOptions opt;
+  opt.tip_link = "hand";
+  opt.locked_joints = {{"finger_l", 0.015}};
+  const SerialArmDescription d = reference::parse_urdf(xml, "mimic.urdf", opt);
+  expect_inertia(d.joints[0].joint.link, hand_body(0.015, 0.035));
+  ASSERT_EQ(d.locked_joints.size(), 2u);
+  EXPECT_EQ(d.locked_joints[1].name, "finger_r");
+  EXPECT_NEAR(d.locked_joints[1].value, 0.035, 1e-17);
+  EXPECT_EQ(d.locked_joints[1].leader, "finger_l");
+  opt.locked_joints.clear();
+  const SerialArmDescription by_default = reference::parse_urdf(xml, "mimic.urdf", opt);
+  expect_inertia(by_default.joints[0].joint.link, hand_body(0.0, 0.005));
+}
+
+TEST(Urdf, BranchOffAChainLinkLocksAtItsLowerLimitWhereZeroIsOutside) {
+  // base -> a -> b, and a revolute branch a -> c about z at (0.2, 0, 0) with limits
+  // [0.3, 1]: 0 is outside, so it locks at 0.3. c: 0.5 kg, centre of mass (0.1, 0, 0) in its
+  // frame, tensor diag(0.001, 0.004, 0.005). In a's frame, by hand: the centre of mass at
+  // (0.2 + 0.1 cos 0.3, 0.1 sin 0.3, 0) and the tensor Rz(0.3) I Rz(0.3)^T.
+  const std::string xml =
+      robot(two_links() + link("c", inertial(0.5, "0.1 0 0", "0 0 0", diag(0.001, 0.004, 0.005))) +
+            limited("side", "revolute", "a", "c", "0.2 0 0", "0 0 1", 0.3, 1.0));
+  UrdfOptions opt;
+  opt.tip_link = "b";
+  const SerialArmDescription d = reference::parse_urdf(xml, "side.urdf", opt);
+  const double t = 0.3;
+  Eigen::Matrix3d Rz;
+  Rz << std::cos(t), -std::sin(t), 0, std::sin(t), std::cos(t), 0, 0, 0, 1;
+  const Eigen::Matrix3d Ic = Eigen::Vector3d(0.001, 0.004, 0.005).asDiagonal();
+  expect_inertia(d.joints[0].joint.link,
+                 by_hand({{1.0, Eigen::Vector3d::Zero(), kIa},
+                          {0.5, Eigen::Vector3d(0.2 + 0.1 * std::cos(t), 0.1 * std::sin(t), 0),
+                           Rz * Ic * Rz.transpose()}}));
+  ASSERT_EQ(d.locked_joints.size(), 1u);
+  EXPECT_EQ(d.locked_joints[0].name, "side");
+  EXPECT_EQ(d.locked_joints[0].value, 0.3);
+  EXPECT_EQ(d.merged_links, 1);
+  // The same rule where 0 lies above the limits: the lower limit.
+  const std::string below =
+      robot(two_links() + link("c", inertial(0.5)) +
+            limited("side", "revolute", "a", "c", "0.2 0 0", "0 0 1", -1.0, -0.4));
+  EXPECT_EQ(reference::parse_urdf(below, "side.urdf", opt).locked_joints[0].value, -1.0);
+}
+
+TEST(Urdf, FloatingJointOffTheChainIsLockedAtIdentity) {
+  // A payload on a floating joint at (0.1, 0, 0.1) in a weighs as if it were fixed there.
+  const std::string payload = link("p", inertial(0.3));
+  const auto with = [&](const char* type) {
+    return robot(two_links() + payload + joint("free", type, "a", "p", "", "0.1 0 0.1"));
+  };
+  UrdfOptions opt;
+  opt.tip_link = "b";
+  const SerialArmDescription d = reference::parse_urdf(with("floating"), "float.urdf", opt);
+  const SerialArmDescription fixed = reference::parse_urdf(with("fixed"), "fixed.urdf", opt);
+  expect_inertia(d.joints[0].joint.link, fixed.joints[0].joint.link);
+  EXPECT_NEAR(d.joints[0].joint.link.mass, 1.3, 1e-15);
+  ASSERT_EQ(d.locked_joints.size(), 1u);
+  EXPECT_EQ(d.locked_joints[0].name, "free");
+  EXPECT_EQ(d.locked_joints[0].value, 0.0);
+}
+
+TEST(Urdf, JointsOfTheBaseAreLockedAndCarryNothing) {
+  // A wheel on the base (before the first movable joint) belongs to the base: reported as
+  // locked, its mass on no moving body.
+  const std::string xml =
+      robot(two_links() + link("wheel", inertial(5.0)) +
+            joint("wheel_joint", "continuous", "base", "wheel", "<axis xyz=\"0 1 0\"/>"));
+  UrdfOptions opt;
+  opt.tip_link = "b";
+  const SerialArmDescription d = reference::parse_urdf(xml, "wheel.urdf", opt);
+  EXPECT_NEAR(d.joints[0].joint.link.mass + d.joints[1].joint.link.mass, 3.0, 1e-15);
+  ASSERT_EQ(d.locked_joints.size(), 1u);
+  EXPECT_EQ(d.locked_joints[0].name, "wheel_joint");
+  EXPECT_EQ(d.merged_links, 0);
+}
+
+TEST(Urdf, FrameMarkersAndMassZeroTensorsAreTakenAsGiven) {
+  // a (1 kg) carries a frame marker (mass 0, zero tensor: nothing) and a mass-0 body with a
+  // tensor diag(0.001, 0.002, 0.003), fixed 0.5 m away turned 90 deg about x: a mass-0 body
+  // has no parallel-axis term, so a's tensor gains Rx(90) diag(1, 2, 3) Rx(90)^T 1e-3 =
+  // diag(1, 3, 2) 1e-3 and its mass and centre of mass stay.
+  const std::string zero_tensor = diag(0, 0, 0);
+  const std::string xml = robot(
+      link("base") + link("a", inertial(1.0)) +
+      link("marker", inertial(0.0, "0 0 0", "0 0 0", zero_tensor)) +
+      link("rotor", inertial(0.0, "0 0 0", "0 0 0", diag(0.001, 0.002, 0.003))) +
+      joint("j1", "revolute", "base", "a") +
+      joint("fix_marker", "fixed", "a", "marker", "", "0 0 0.3") +
+      joint("fix_rotor", "fixed", "a", "rotor", "", "0.5 0 0", "1.5707963267948966 0 0"));
+  UrdfOptions opt;
+  opt.tip_link = "marker";
+  const SerialArmDescription d = reference::parse_urdf(xml, "markers.urdf", opt);
+  const Eigen::Matrix3d rotor = Eigen::Vector3d(0.001, 0.003, 0.002).asDiagonal();
+  expect_inertia(d.joints[0].joint.link,
+                 {1.0, Eigen::Vector3d::Zero(), Eigen::Matrix3d(kIa + rotor)});
+  EXPECT_EQ(d.merged_links, 2);
+  EXPECT_LT((d.tip.p - Eigen::Vector3d(0, 0, 0.3)).norm(), 1e-15);
+}
+
+TEST(Urdf, PointMassesLoad) {
+  // One joint about z carrying a point mass of 0.5 kg at (0.3, 0, 0) and, fixed to it 0.1
+  // above, one of 0.2 kg at (0, 0.4, 0) in its frame: M = 0.5 0.3^2 + 0.2 0.4^2 = 0.077. A
+  // tensor of zero is positive semi-definite and meets the triangle inequality; the two
+  // merged are a rod (principal moments 0, I, I), on the triangle inequality's edge.
+  const std::string zero = diag(0, 0, 0);
+  const std::string xml = robot(link("base") + link("a", inertial(0.5, "0.3 0 0", "0 0 0", zero)) +
+                                link("p", inertial(0.2, "0 0.4 0", "0 0 0", zero)) +
+                                joint("j1", "revolute", "base", "a", "<axis xyz=\"0 0 1\"/>") +
+                                joint("fix", "fixed", "a", "p"));
+  const SerialArmDescription d = reference::parse_urdf(xml, "points.urdf");
+  const SerialArmModel<1> m = checked(make_serial_arm_model<1>(d));
+  SerialArmData<1> data;
+  EXPECT_NEAR(crba(m, data, Vector<double, 1>(0.7))(0, 0), 0.077, 1e-15);
+}
+
+TEST(Urdf, AMassLessMovingBodyLoadsAndTheModelCheckIsTheGuard) {
+  // base -j1 (about x, urdfdom's default axis)-> a (no <inertial>) -j2 (about y)-> b: the
+  // loader takes it, and b (2 kg, 0.2 above j1, its own tensor) keeps M(0) positive definite.
+  const std::string two = robot(link("base") + link("a") + link("b", inertial(2.0)) +
+                                joint("j1", "revolute", "base", "a") +
+                                joint("j2", "revolute", "a", "b", "<axis xyz=\"0 1 0\"/>"));
+  const SerialArmDescription d = reference::parse_urdf(two, "massless.urdf");
+  EXPECT_EQ(d.joints[0].joint.link.mass, 0.0);
+  const auto ok = make_serial_arm_model<2>(d);
+  EXPECT_TRUE(ok.ok) << ok.error;
+  // One joint moving nothing but a frame marker: M(0) = 0, which the model refuses.
+  const std::string nothing =
+      robot(link("base") + link("a", inertial(0.0, "0 0 0", "0 0 0", diag(0, 0, 0))) +
+            joint("j1", "revolute", "base", "a"));
+  const auto refused = make_serial_arm_model<1>(reference::parse_urdf(nothing, "massless.urdf"));
+  EXPECT_FALSE(refused.ok);
+  EXPECT_NE(refused.error.find("the mass matrix is not positive definite at q = 0"),
+            std::string::npos) << refused.error;
+}
+
+// ---- refusals ------------------------------------------------------------------------------
+
+/// One refusal: the file, what is expected of the error (the element, the text whose line
+/// it must give, "" for none, part of the reason, the option at fault).
+struct Refusal {
+  std::string name, xml;
+  UrdfOptions options;
+  std::string element, at, reason, option;
+};
+
+UrdfOptions with_tip(const std::string& tip) {
+  UrdfOptions o;
+  o.tip_link = tip;
+  return o;
+}
+UrdfOptions locking(const std::string& joint, double value, const std::string& tip = "hand") {
+  UrdfOptions o = with_tip(tip);
+  o.locked_joints[joint] = value;
+  return o;
+}
+
+std::vector<Refusal> refusals() {
+  const double kNaN = std::numeric_limits<double>::quiet_NaN();
+  const double kInf = std::numeric_limits<double>::infinity();
+  const std::string two = two_links();
+  const std::string not_psd =
+      "ixx=\"0.01\" ixy=\"0.02\" ixz=\"0\" iyy=\"0.01\" iyz=\"0\" izz=\"0.01\"";
+  const std::string mimic_hand = hand_urdf("<mimic joint=\"finger_l\"/>");
+  UrdfOptions zero_width;
+  zero_width.coulomb_width = 0.0;
+  UrdfOptions drop = locking("finger_l", 0.01);
+  drop.drop_beyond_tip = true;
+  // A revolute joint a -> `name` (about y, limits [-1, 1]) that mimics `leader`.
+  const auto mimic = [](const std::string& name, const std::string& leader) {
+    return limited(name, "revolute", "a", name, "0 0 0.1", "0 1 0", -1.0, 1.0,
+                   "<mimic joint=\"" + leader + "\"/>");
+  };
+  return {
+      {"syntax_error", robot(link("base") + "<link name=\"a\">\n</lnk>\n"), {}, "", "</lnk>",
+       "not a valid URDF (Error reading end tag.)", ""},
+      {"no_robot_element", "<?xml version=\"1.0\"?>\n<rabbit/>\n", {}, "", "",
+       "not a valid URDF (Could not find the 'robot' element", ""},
+      {"joint_without_limits",
+       robot(link("base") + link("a") +
+             "<joint name=\"j\" type=\"revolute\"><parent link=\"base\"/><child link=\"a\"/>"
+             "</joint>\n"),
+       {}, "joint 'j'", "<joint name=\"j\"", "does not specify limits", ""},
+      {"unknown_child_link", robot(two + joint("j3", "revolute", "b", "ghost")), {}, "joint 'j3'",
+       "<joint name=\"j3\"", "child link [ghost] of joint [j3] not found", ""},
+      {"non_finite_inertia",
+       robot(link("base") + link("a", inertial(1.0, "0 0 0", "0 0 0", diag(0.01, 0.01, kInf))) +
+             joint("j1", "revolute", "base", "a")),
+       {}, "link 'a'", "<link name=\"a\"", "izz is not a valid double", ""},
+      {"non_finite_mass",
+       robot(link("base") + link("a", inertial(kNaN)) + joint("j1", "revolute", "base", "a")), {},
+       "link 'a'", "<link name=\"a\"", "mass [nan] is not a float", ""},
+      {"two_parents", robot(two + joint("j3", "revolute", "b", "a")), {}, "joint 'j3'",
+       "<joint name=\"j3\"", "link 'a' already has the parent joint 'j1'", ""},
+      {"cycle",
+       robot(two + link("c", inertial(1.0)) + link("d", inertial(1.0)) +
+             joint("j3", "revolute", "c", "d") + joint("j4", "revolute", "d", "c")),
+       {}, "joint 'j3'", "<joint name=\"j3\"",
+       "the joints form a cycle (link 'c' is its own ancestor)", ""},
+      {"second_root", robot(two + link("stray", inertial(1.0))), {}, "link 'stray'",
+       "<link name=\"stray\"", "a second root link (the first is 'base')", ""},
+      {"branching_without_tip",
+       robot(two + link("f", inertial(0.1)) + joint("finger", "prismatic", "a", "f")), {},
+       "link 'a'", "<link name=\"a\"", "the tree branches here", ""},
+      {"unknown_tip", robot(two), with_tip("nowhere"), "link 'nowhere'", "",
+       "the tip link does not exist", "tip_link"},
+      {"tip_is_the_root", robot(two), with_tip("base"), "link 'base'", "<link name=\"base\"",
+       "the chain from link 'base' to the tip has no movable joint", "tip_link"},
+      {"no_movable_joint",
+       robot(link("base") + link("a", inertial(1.0)) + joint("j1", "fixed", "base", "a")), {}, "",
+       "", "the chain from link 'base' has no movable joint", ""},
+      {"floating_on_the_chain",
+       robot(link("base") + link("a", inertial(1.0)) + joint("free", "floating", "base", "a")), {},
+       "joint 'free'", "<joint name=\"free\"", "floating joints are not supported on the chain",
+       ""},
+      {"planar_on_the_chain",
+       robot(link("base") + link("a", inertial(1.0)) + joint("slide", "planar", "base", "a")), {},
+       "joint 'slide'", "<joint name=\"slide\"", "planar joints are not supported on the chain",
+       ""},
+      {"mimic_on_the_chain",
+       robot(two + link("c", inertial(1.0)) +
+             joint("j3", "revolute", "b", "c", "<mimic joint=\"j2\" multiplier=\"2\"/>")),
+       {}, "joint 'j3'", "<joint name=\"j3\"",
+       "mimic joints are not supported on the chain (joint 'j2' drives it)", ""},
+      {"zero_axis", robot(link("base") + link("a", inertial(1.0)) +
+                          joint("j1", "revolute", "base", "a", "<axis xyz=\"0 0 0\"/>")),
+       {}, "joint 'j1'", "<joint name=\"j1\"", "the joint axis is zero", ""},
+      {"negative_mass",
+       robot(link("base") + link("a", inertial(-2.0)) + joint("j1", "revolute", "base", "a")), {},
+       "link 'a'", "<link name=\"a\"", "link mass must be finite and >= 0", ""},
+      {"tensor_not_positive_semi_definite",
+       robot(link("base") + link("a", inertial(1.0, "0 0 0", "0 0 0", not_psd)) +
+             joint("j1", "revolute", "base", "a")),
+       {}, "link 'a'", "<link name=\"a\"", "link inertia must be positive semi-definite", ""},
+      {"tensor_breaks_the_triangle_inequality",
+       robot(link("base") + link("a", inertial(1.0, "0 0 0", "0 0 0", diag(0.01, 0.01, 0.05))) +
+             joint("j1", "revolute", "base", "a")),
+       {}, "link 'a'", "<link name=\"a\"", "link inertia violates the triangle inequality", ""},
+      {"coulomb_width_not_positive", robot(two), zero_width, "", "",
+       "the Coulomb smoothing width must be > 0", "coulomb_width"},
+      {"locked_unknown_joint", hand_urdf(), locking("thumb", 0.0), "joint 'thumb'", "",
+       "locked_joints names no joint of the URDF", "locked_joints"},
+      {"locked_fixed_joint", hand_urdf(), locking("wrist", 0.0, "a"), "joint 'wrist'",
+       "<joint name=\"wrist\"", "is a fixed joint", "locked_joints"},
+      {"locked_chain_joint", hand_urdf(), locking("j1", 0.5), "joint 'j1'", "<joint name=\"j1\"",
+       "is on the chain (it moves)", "locked_joints"},
+      {"locked_mimic_joint", mimic_hand, locking("finger_r", 0.01), "joint 'finger_r'",
+       "<joint name=\"finger_r\"",
+       "is a mimic joint (it follows joint 'finger_l'); name its leader", "locked_joints"},
+      {"locked_floating_joint",
+       robot(two + link("p", inertial(0.3)) + joint("free", "floating", "a", "p")),
+       locking("free", 0.1, "b"), "joint 'free'", "<joint name=\"free\"",
+       "is locked at identity and takes no value", "locked_joints"},
+      {"locked_value_not_finite", hand_urdf(), locking("finger_l", kNaN), "joint 'finger_l'",
+       "<joint name=\"finger_l\"", "the locked value must be finite", "locked_joints"},
+      {"locked_value_outside_the_limits", hand_urdf(), locking("finger_l", 0.05),
+       "joint 'finger_l'", "<joint name=\"finger_l\"",
+       "the locked value 0.05 is outside the joint's limits [0, 0.04]", "locked_joints"},
+      {"locked_with_drop_beyond_tip", hand_urdf(), drop, "joint 'finger_l'",
+       "<joint name=\"finger_l\"", "nothing is locked with drop_beyond_tip", "locked_joints"},
+      {"mimic_of_a_chain_joint",
+       robot(two + link("f", inertial(0.1)) + mimic("f", "j2")), with_tip("b"), "joint 'f'",
+       "<joint name=\"f\"", "follows joint 'j2' (mimic), which is on the chain", ""},
+      {"mimic_of_no_joint", hand_urdf("<mimic joint=\"ghost\"/>"), with_tip("hand"),
+       "joint 'finger_r'", "<joint name=\"finger_r\"",
+       "follows joint 'ghost' (mimic), which does not exist", ""},
+      {"mimic_of_a_fixed_joint", hand_urdf("<mimic joint=\"wrist\"/>"), with_tip("hand"),
+       "joint 'finger_r'", "<joint name=\"finger_r\"",
+       "follows joint 'wrist' (mimic), which is not a revolute", ""},
+      {"mimic_cycle",
+       robot(two + link("f", inertial(0.1)) + link("g", inertial(0.1)) + mimic("f", "g") +
+             mimic("g", "f")),
+       with_tip("b"), "joint 'f'", "<joint name=\"f\"",
+       "follows joint 'g' (mimic) in a cycle of mimic joints", ""},
+  };
+}
+
+class UrdfRefusal : public testing::TestWithParam<Refusal> {};
+
+TEST_P(UrdfRefusal, NamesTheFileTheLineTheElementAndTheReason) {
+  const Refusal& c = GetParam();
   testing::internal::CaptureStderr();
   try {
-    (void)reference::parse_urdf(robot(body), "bad.urdf", opt);
-    ADD_FAILURE() << "accepted; expected: " << element << ": " << reason_part;
+    (void)reference::parse_urdf(c.xml, "bad.urdf", c.options);
+    ADD_FAILURE() << "accepted; expected: " << c.element << ": " << c.reason;
   } catch (const UrdfError& e) {
+    const int line = c.at.empty() ? 0 : line_of(c.xml, c.at);
     EXPECT_EQ(e.file(), "bad.urdf");
-    EXPECT_EQ(e.element(), element) << e.what();
-    EXPECT_NE(e.reason().find(reason_part), std::string::npos) << e.what();
-    const std::string what = e.what();
-    EXPECT_EQ(what.rfind("bad.urdf: ", 0), 0u) << what;
+    EXPECT_EQ(e.line(), line) << e.what();
+    EXPECT_EQ(e.element(), c.element) << e.what();
+    EXPECT_NE(e.reason().find(c.reason), std::string::npos) << e.what();
+    EXPECT_EQ(e.option(), c.option) << e.what();
+    // what() = "file:line: element: reason", without the parts that are not known.
+    const std::string where = "bad.urdf" + (line > 0 ? ":" + std::to_string(line) : std::string());
+    const std::string element = c.element.empty() ? "" : c.element + ": ";
+    EXPECT_EQ(std::string(e.what()), where + ": " + element + e.reason());
   }
   EXPECT_EQ(testing::internal::GetCapturedStderr(), "");  // urdfdom's diagnostics captured
 }
 
-TEST(Urdf, RefusesWhatIsNotASerialArm) {
-  expect_refused(link("base") + link("a", inertial(1.0)) + joint("free", "floating", "base", "a"),
-                 "joint 'free'", "floating joints are not supported");
-  expect_refused(link("base") + link("a", inertial(1.0)) + joint("slide", "planar", "base", "a"),
-                 "joint 'slide'", "planar joints are not supported");
-  expect_refused(two_links() + link("c", inertial(1.0)) +
-                     joint("j3", "revolute", "b", "c", "<mimic joint=\"j2\" multiplier=\"2\"/>"),
-                 "joint 'j3'", "mimic joints are not supported");
-  expect_refused(link("base") + link("a") + link("b", inertial(2.0)) + joint("j1", "revolute", "base", "a") +
-                     joint("j2", "revolute", "a", "b"),
-                 "link 'a'", "needs an <inertial>");
-  expect_refused(link("base") + link("a", inertial(0.0)) + joint("j1", "revolute", "base", "a"),
-                 "link 'a'", "mass must be > 0");
-  expect_refused(link("base") + link("a", inertial(-2.0)) + joint("j1", "revolute", "base", "a"),
-                 "link 'a'", "mass must be > 0");
-  expect_refused(link("base") +
-                     link("a", inertial(1.0, "0 0 0", "0 0 0",
-                                        "ixx=\"0.01\" ixy=\"0.02\" ixz=\"0\" iyy=\"0.01\" iyz=\"0\" izz=\"0.01\"")) +
-                     joint("j1", "revolute", "base", "a"),
-                 "link 'a'", "not positive definite");
-  expect_refused(link("base") +
-                     link("a", inertial(1.0, "0 0 0", "0 0 0",
-                                        "ixx=\"0.01\" ixy=\"0\" ixz=\"0\" iyy=\"0.01\" iyz=\"0\" izz=\"0.05\"")) +
-                     joint("j1", "revolute", "base", "a"),
-                 "link 'a'", "triangle inequality");
-  expect_refused(link("base") + link("a", inertial(1.0)) + joint("j1", "fixed", "base", "a"), "",
-                 "has no movable joint");
-  UrdfOptions tip;
-  tip.tip_link = "nowhere";
-  expect_refused(two_links(), "link 'nowhere'", "the tip link does not exist", tip);
-  expect_refused("<link name=\"a\"/><joint name=\"j\" type=\"revolute\"><parent link=\"a\"/></joint>", "",
-                 "not a valid URDF");
-  expect_refused(two_links() + joint("j3", "revolute", "b", "ghost"), "", "not a valid URDF");
-}
+INSTANTIATE_TEST_SUITE_P(Urdf, UrdfRefusal, testing::ValuesIn(refusals()),
+                         [](const testing::TestParamInfo<Refusal>& p) { return p.param.name; });
 
 TEST(Urdf, ModelChecksNameTheJoint) {
   // URDF-level fine, refused by the model check (effort limit 0): the message names the arm
@@ -314,7 +717,10 @@ TEST(Urdf, FilesAndDirectories) {
     (void)reference::load_urdf(tmp);
     FAIL();
   } catch (const UrdfError& e) {
-    EXPECT_EQ(std::string(e.what()), tmp.string() + ": link 'a': mass must be > 0");
+    // Line 4: the XML declaration, <robot>, base, then a.
+    EXPECT_EQ(e.line(), 4);
+    EXPECT_EQ(std::string(e.what()),
+              tmp.string() + ":4: link 'a': link mass must be finite and >= 0");
   }
   std::filesystem::remove(tmp);
 }

@@ -30,6 +30,14 @@ struct SerialArmJointDescription {
   std::optional<JointDrive<double>> drive;
 };
 
+/// A joint off the chain held at one position by the loader (reference/urdf.hpp): the
+/// subtree below it moves rigidly with the link it hangs from.
+struct SerialArmLockedJoint {
+  std::string name;
+  double value = 0.0;  ///< rad or m (0 for a floating or planar joint: identity)
+  std::string leader;  ///< the joint it mimics (value = multiplier * leader's + offset), or empty
+};
+
 struct SerialArmDescription {
   std::string name;
   std::string base_link;
@@ -37,6 +45,10 @@ struct SerialArmDescription {
   std::vector<SerialArmJointDescription> joints;  ///< chain order from the base
   Eigen::Vector3d gravity = Eigen::Vector3d(0.0, 0.0, -9.80665);
   Placement<double> tip;  ///< tip frame in the last moving link's frame
+  std::vector<SerialArmLockedJoint> locked_joints;  ///< off the chain, in file order
+  /// Links merged into the moving bodies besides each body's own link (fixed to it, or
+  /// below a locked joint), of any mass.
+  int merged_links = 0;
 
   [[nodiscard]] int dof() const noexcept { return static_cast<int>(joints.size()); }
   [[nodiscard]] std::vector<std::string> joint_names() const {
