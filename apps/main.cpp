@@ -220,8 +220,9 @@ int dynamics(const CommonArgs& a) {
     return kOk;
   }
   std::cout << "scenario " << sc.name << " (" << sc.file << "): " << model.display << "\n";
-  for (const char* k : {"joint_names", "q", "qdot", "gravity_torque", "bias_torque", "free_acceleration"})
-    std::cout << "  " << k << " = " << d[k].dump() << "\n";
+  for (const char* k : {"joint_names", "q", "qdot", "gravity_torque", "bias_torque",
+                        "free_acceleration", "locked_joints", "merged_links"})
+    if (d.contains(k)) std::cout << "  " << k << " = " << d[k].dump() << "\n";
   std::cout << "  mass_matrix =\n";
   for (const auto& row : d["mass_matrix"]) std::cout << "    " << row.dump() << "\n";
   return kOk;

@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <string>
 
+#include "models/serial_arm_build.hpp"
 #include "runner/reports.hpp"
 #include "runner/units.hpp"
 #include "rtmanip/models/armature_arm.hpp"
@@ -42,13 +43,15 @@ std::vector<Table1Case> read_table1_cases(const io::Params& table1);
 /// What every run on a voltage-driven arm adds (the seed 001 arm of `armature_arm`, and a
 /// `serial_arm` with `drives:`): the joint errors in degrees as Table 1 gives them, columns
 /// e1_deg..eN_deg, metrics max_error_deg, final_error_deg, error_at_T_deg (T the end of the
-/// reference trajectory) and max_voltage_v.
+/// reference trajectory) and max_voltage_v; on a serial_arm model, its build
+/// (serial_arm_build.hpp).
 template <int N>
 struct ModelReport<DrivenSerialArm<N>> {
   using P = DrivenSerialArm<N>;
   using Vec = Vector<double, N>;
   explicit ModelReport(const RunSpec& spec)
-      : signal_(spec.reference.as_signal<N>()),
+      : build_(serial_arm_build(spec.model())),
+        signal_(spec.reference.as_signal<N>()),
         t_traj_(spec.reference.shape == ReferenceShape::constant ? 0.0
                                                                  : spec.reference.at + spec.reference.duration) {}
   [[nodiscard]] std::vector<std::string> columns() const {
@@ -71,9 +74,11 @@ struct ModelReport<DrivenSerialArm<N>> {
     m["max_voltage_v"] = max_voltage_;
     text << "  max |error| (deg): " << max_error_.transpose() << "\n"
          << "  final error (deg): " << final_error_.transpose() << "\n";
+    if (build_ != nullptr) report_serial_arm_build(*build_, m, &text);
   }
 
  private:
+  const SerialArmBuild* build_;
   ReferenceSignal<double, N> signal_;
   double t_traj_;
   Vec max_error_ = Vec::Zero();

@@ -1,11 +1,14 @@
 // Model entry `serial_arm`: any serial arm of 1..7 revolute or prismatic joints
 // (include/rtmanip/models/serial_arm*.hpp, docs/serial_arm.md), from a URDF file (urdf:,
-// relative to the scenario file, src/urdf.cpp) or a DH table (dh: rows, dh_convention:).
+// relative to the scenario file, src/urdf.cpp; tip:, locked_joints:, drop_beyond_tip:) or a
+// DH table (dh: rows, dh_convention:).
 // Without drives: SerialArmPlant<N>, state [q, q'], joint torques (forces) in. With
 // drives: DrivenSerialArm<N>, state [q, q', i], armature voltages in. The joints are named
 // by the URDF (q1..qN for a DH table) in every column.
 #include "models/serial_arm.hpp"
 
+#include <optional>
+#include <sstream>
 #include <utility>
 
 #include "runner/run.hpp"
@@ -70,10 +73,23 @@ SerialArmDescription read_urdf(const io::Scenario& sc, const io::Params& m) {
   reference::UrdfOptions opt;
   opt.tip_link = m.text("tip", "");
   opt.gravity = read_vector<3>(m, "gravity_m_s2", Vector<double, 3>(0.0, 0.0, -9.80665));
+  std::optional<io::Params> locked;
+  if (m.has("locked_joints")) {
+    locked = m.named_entries("locked_joints");
+    for (const std::string& joint : locked->keys())
+      opt.locked_joints[joint] = locked->number(joint);
+  }
+  opt.drop_beyond_tip = m.boolean("drop_beyond_tip", false);
   const std::string file = m.text("urdf");
   try {
     return reference::load_urdf(std::filesystem::path(sc.file).parent_path(), file, opt);
   } catch (const reference::UrdfError& e) {
+    // A refused option at its own key (the joint's entry of locked_joints), the file's
+    // faults at urdf.
+    if (e.option() == "tip_link") m.fail("tip", e.what());
+    if (e.option() == "locked_joints" && locked)
+      for (const std::string& joint : locked->keys())
+        if (e.element() == "joint '" + joint + "'") locked->fail(joint, e.what());
     m.fail("urdf", e.what());
   }
 }
@@ -111,6 +127,29 @@ SerialArmDescription read_serial_arm_description(const io::Scenario& sc) {
   }
   read_drives(m, desc);
   return desc;
+}
+
+const SerialArmBuild* serial_arm_build(const PreparedModel& model) noexcept {
+  return std::any_cast<SerialArmBuild>(&model.extra);
+}
+
+void report_serial_arm_build(const SerialArmBuild& build, nlohmann::json& json,
+                             std::ostream* text) {
+  nlohmann::json locked = nlohmann::json::object();
+  for (const auto& l : build.locked_joints) locked[l.name] = l.value;
+  json["locked_joints"] = locked;
+  json["merged_links"] = build.merged_links;
+  if (text == nullptr) return;
+  std::ostringstream line;
+  line << "  locked joints:";
+  for (std::size_t i = 0; i < build.locked_joints.size(); ++i) {
+    const auto& l = build.locked_joints[i];
+    line << (i == 0 ? " " : ", ") << l.name << " = " << l.value;
+    if (!l.leader.empty()) line << " (follows " << l.leader << ")";
+  }
+  if (build.locked_joints.empty()) line << " none";
+  line << "; merged links: " << build.merged_links << "\n";
+  *text << line.str();
 }
 
 // Named, not anonymous, so that the command line builds as one unit per group
@@ -168,6 +207,7 @@ void build(const io::Scenario& sc, const SerialArmDescription& desc, PreparedMod
 PreparedModel prepare_model(const io::Scenario& sc, const Options&) {
   const SerialArmDescription desc = read_serial_arm_description(sc);
   PreparedModel out;
+  out.extra = SerialArmBuild{desc.locked_joints, desc.merged_links};
   out.type = "serial_arm";
   out.display = "serial_arm (" + desc.name + ", " + std::to_string(desc.dof()) + " joints)";
   with_dof(desc.dof(), [&]<int N>() { build<N>(sc, desc, out); },

@@ -6,15 +6,34 @@
 #include <string>
 #include <vector>
 
+#include "models/serial_arm_build.hpp"
 #include "runner/registry.hpp"
+#include "runner/reports.hpp"
 #include "rtmanip/models/serial_arm_description.hpp"
 
 namespace rtmanip::cli {
 
 inline constexpr int kSerialArmMaxDof = 7;
 
-/// The arm of a serial_arm model: block (urdf: or dh:, tip:, gravity_m_s2:, armature:,
-/// drives:), loaded and checked; bad input fails at the key that caused it.
+/// The arm of a serial_arm model: block (urdf: or dh:, tip:, locked_joints:,
+/// drop_beyond_tip:, gravity_m_s2:, armature:, drives:), loaded and checked; bad input fails
+/// at the key that caused it.
 SerialArmDescription read_serial_arm_description(const io::Scenario& scenario);
+
+/// What every run on a torque-driven serial arm adds: the arm's build (serial_arm_build.hpp)
+/// in its metrics and text.
+template <int N>
+struct ModelReport<SerialArmPlant<N>> {
+  using P = SerialArmPlant<N>;
+  explicit ModelReport(const RunSpec& spec) : build_(serial_arm_build(spec.model())) {}
+  [[nodiscard]] std::vector<std::string> columns() const { return {}; }
+  void sample(double, const typename P::State&, const typename P::Input&, double*) {}
+  void finish(const ModelOutcome&, nlohmann::json& metrics, std::ostream& text) {
+    if (build_ != nullptr) report_serial_arm_build(*build_, metrics, &text);
+  }
+
+ private:
+  const SerialArmBuild* build_;
+};
 
 }  // namespace rtmanip::cli

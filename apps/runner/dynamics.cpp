@@ -1,6 +1,7 @@
 // rtmanip dynamics: the joint-space dynamics of a scenario's model at its initial state.
 #include <Eigen/Cholesky>
 
+#include "models/serial_arm_build.hpp"
 #include "registry.hpp"
 #include "rtmanip/core/concepts.hpp"
 #include "units.hpp"
@@ -69,6 +70,7 @@ nlohmann::json joint_space_dynamics(const io::Scenario& sc, const PreparedModel&
     sc.model.fail("type", "rtmanip dynamics needs a mass matrix, bias and gravity torque; " + model.type +
                               " offers none");
   out["joint_names"] = model.joint_names;
+  if (const SerialArmBuild* b = serial_arm_build(model)) report_serial_arm_build(*b, out, nullptr);
   return out;
 }
 

@@ -238,7 +238,8 @@ PreparedModel build_model(const io::Scenario& scenario, const Options& options);
 /// rtmanip dynamics: at the model's initial state, the joint names, the mass matrix (list
 /// of rows), the gravity torque g(q), the bias torque C(q, q') q' + g(q) and the free
 /// acceleration (q'' under zero joint torque). Refuses (at model.type) a model without
-/// joint-space dynamics. Torque-level terms for a voltage-driven arm (rotors included).
+/// joint-space dynamics. Torque-level terms for a voltage-driven arm (rotors included). On a
+/// serial_arm model also the build of its arm (models/serial_arm_build.hpp).
 nlohmann::json joint_space_dynamics(const io::Scenario& scenario, const PreparedModel& model);
 
 /// The closed-loop run of a scenario (model entry + controller entry, no experiment).

@@ -40,3 +40,4 @@ struct ModelReport {
 #include "models/master_slave.hpp"
 #include "models/armature_arm.hpp"
 #include "models/pendulum.hpp"
+#include "models/serial_arm.hpp"

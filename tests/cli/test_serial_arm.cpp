@@ -1,7 +1,9 @@
 // The serial_arm model entry through the command line, as a user runs it: URDF refusals
-// (exit 2, the scenario's file:line:key with the URDF's own file, element and reason, no
-// output), `rtmanip dynamics --json` against the library, and the seed 003 arm built from
-// DH rows on SerialArmPlant<3> against the dh_arm entry (Table 3 rise times).
+// (exit 2, the scenario's file:line:key with the URDF's own file:line, element and reason,
+// no output), locked_joints and drop_beyond_tip refused at their keys, the locked joints and
+// merged links in the reports, `rtmanip dynamics --json` against the library and, on the
+// official Panda with its hand, against Pinocchio's values (tests/data/real_robots/), and
+// the pinned results of the shipped scenarios.
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -142,7 +144,86 @@ TEST_F(SerialArmCli, UrdfRefusalsAreBadInputNamingScenarioKeyAndUrdfElement) {
   const fs::path tip = write("tip.yaml", with_tip);
   const CliRun ok = run_cli("dynamics '" + tip.string() + "' --json", dir_);
   ASSERT_EQ(ok.code, 0) << ok.err;
-  EXPECT_EQ(json::parse(ok.out).at("joint_names"), (json{"j1", "j2"}));
+  const json d = json::parse(ok.out);
+  EXPECT_EQ(d.at("joint_names"), (json{"j1", "j2"}));
+  // The finger is locked at 0 and merged into a.
+  EXPECT_EQ(d.at("locked_joints"), (json{{"finger", 0.0}}));
+  EXPECT_EQ(d.at("merged_links"), 1);
+}
+
+TEST_F(SerialArmCli, LockedJointsAndDropBeyondTipAreRefusedAtTheirKeys) {
+  // base -> a -> b with a prismatic finger on a (limits [-1, 1]).
+  const std::string urdf =
+      urdf_robot(urdf_link("base", "") + urdf_link("a") + urdf_link("b") + urdf_link("f") +
+                 urdf_joint("j1", "revolute", "base", "a") +
+                 urdf_joint("j2", "revolute", "a", "b") +
+                 urdf_joint("finger", "prismatic", "a", "f"));
+  write("arm.urdf", urdf);
+  const std::string finger_line = std::to_string(line_of(urdf, "<joint name=\"finger\""));
+  const std::string j2_line = std::to_string(line_of(urdf, "<joint name=\"j2\""));
+  const auto scenario = [&](const std::string& keys) {
+    return write("keys.yaml", "name: keys\n"                // 1
+                              "model:\n"                    // 2
+                              "  type: serial_arm\n"        // 3
+                              "  urdf: arm.urdf\n"          // 4
+                              "  tip: b\n"                  // 5
+                              + keys +                      // 6..
+                              "controller: {type: none}\n"
+                              "duration_s: 0.01\n"
+                              "sample_time_s: 0.001\n");
+  };
+  struct Case {
+    std::string keys, where, message;
+  };
+  const Case cases[] = {
+      {"  locked_joints: {finger: 5}\n", "keys.yaml:6: model.locked_joints[finger]: ",
+       "arm.urdf:" + finger_line + ": joint 'finger': the locked value 5 is outside the joint's "
+       "limits [-1, 1]"},
+      {"  locked_joints: {j2: 0.1}\n", "keys.yaml:6: model.locked_joints[j2]: ",
+       "arm.urdf:" + j2_line + ": joint 'j2': is on the chain"},
+      {"  locked_joints: {thumb: 0}\n", "keys.yaml:6: model.locked_joints[thumb]: ",
+       "arm.urdf: joint 'thumb': locked_joints names no joint of the URDF"},
+      {"  locked_joints: {finger: wide}\n", "keys.yaml:6: model.locked_joints[finger]: ", ""},
+      {"  locked_joints: [1, 2]\n", "keys.yaml:6: model.locked_joints: ", "expected a mapping"},
+      {"  drop_beyond_tip: maybe\n", "keys.yaml:6: model.drop_beyond_tip: ", ""},
+  };
+  // The URDF is named by its path, beside the scenario.
+  const std::string urdf_dir = (dir_ / "").string();
+  for (const Case& c : cases) {
+    SCOPED_TRACE(c.keys);
+    const CliRun r = run_cli("run '" + scenario(c.keys).string() + "' --out out", dir_);
+    EXPECT_EQ(r.code, 2) << r.err;
+    const bool urdf_message = c.message.rfind("arm.urdf", 0) == 0;
+    EXPECT_NE(r.err.find(c.where + (urdf_message ? urdf_dir : "") + c.message), std::string::npos)
+        << r.err;
+    EXPECT_FALSE(has_outputs());
+  }
+  // An unknown tip at model.tip.
+  const std::string text =
+      "name: keys\nmodel:\n  type: serial_arm\n  urdf: arm.urdf\n  tip: nowhere\n"
+      "controller: {type: none}\nduration_s: 0.01\nsample_time_s: 0.001\n";
+  const CliRun tip = run_cli("run '" + write("tip.yaml", text).string() + "' --out out", dir_);
+  EXPECT_EQ(tip.code, 2) << tip.err;
+  EXPECT_NE(tip.err.find("tip.yaml:5: model.tip: " + urdf_dir +
+                         "arm.urdf: link 'nowhere': the tip link does not exist"),
+            std::string::npos) << tip.err;
+  // Accepted: the finger at 0.5 m, in the run's metrics and text; drop_beyond_tip leaves it out.
+  const CliRun run = run_cli("run '" + scenario("  locked_joints: {finger: 0.5}\n").string() +
+                                 "' --json --out out", dir_);
+  ASSERT_EQ(run.code, 0) << run.err;
+  const json m = json::parse(run.out).at("metrics");
+  EXPECT_EQ(m.at("locked_joints"), (json{{"finger", 0.5}}));
+  EXPECT_EQ(m.at("merged_links"), 1);
+  const CliRun said = run_cli("run '" + scenario("  locked_joints: {finger: 0.5}\n").string() +
+                                  "' --out out", dir_);
+  ASSERT_EQ(said.code, 0) << said.err;
+  EXPECT_NE(said.out.find("locked joints: finger = 0.5; merged links: 1"), std::string::npos)
+      << said.out;
+  const CliRun bare = run_cli("dynamics '" + scenario("  drop_beyond_tip: true\n").string() +
+                                  "' --json", dir_);
+  ASSERT_EQ(bare.code, 0) << bare.err;
+  EXPECT_EQ(json::parse(bare.out).at("locked_joints"), json::object());
+  EXPECT_EQ(json::parse(bare.out).at("merged_links"), 0);
 }
 
 TEST_F(SerialArmCli, MissingUrdfFileAndTooManyJointsAreBadInput) {
@@ -166,7 +247,66 @@ TEST_F(SerialArmCli, MissingUrdfFileAndTooManyJointsAreBadInput) {
   EXPECT_FALSE(has_outputs());
 }
 
+TEST_F(SerialArmCli, TiagoProsEightJointArmIsRefusedAtTheUrdfKey) {
+  // The torso's lift and the left arm: a chain of 8 joints, which the loader describes and
+  // the command line (1..7) refuses.
+  const std::string urdf =
+      std::string(RTMANIP_SOURCE_DIR) + "/tests/data/real_robots/tiago_pro/tiago_pro.urdf";
+  const fs::path scenario =
+      write("tiago.yaml", "name: tiago\nmodel:\n  type: serial_arm\n  urdf: " + urdf +
+                              "\n  tip: arm_left_tool_link\ncontroller: {type: none}\n"
+                              "duration_s: 0.01\nsample_time_s: 0.001\n");
+  const CliRun r = run_cli("run '" + scenario.string() + "' --out out", dir_);
+  EXPECT_EQ(r.code, 2) << r.err;
+  EXPECT_NE(r.err.find("tiago.yaml:4: model.urdf: tiago_pro has 8 joints; serial_arm takes 1..7"),
+            std::string::npos) << r.err;
+  EXPECT_FALSE(has_outputs());
+}
+
 // ---- rtmanip dynamics ----------------------------------------------------------------------
+
+TEST_F(SerialArmCli, DynamicsOfTheOfficialPandaCarriesItsHand) {
+  // The published Panda with tip panda_link8: the hand is merged and the fingers locked, and
+  // g(q) at the fixture's first state is Pinocchio's (1e-10 of its largest entry, the bound
+  // of tests/serial_arm/test_real_robots.cpp; without the hand it is 8.7e-2 off).
+  const fs::path data = fs::path(RTMANIP_SOURCE_DIR) / "tests/data/real_robots";
+  std::ifstream f(data / "reference.json");
+  ASSERT_TRUE(f) << "no reference.json";
+  const json state = json::parse(f).at("arms").at("panda").at("states").at(0);
+  const fs::path scenario =
+      write("panda.yaml", "name: panda_official\nmodel:\n  type: serial_arm\n  urdf: " +
+                              (data / "panda/panda.urdf").string() +
+                              "\n  tip: panda_link8\n  initial_q: " + state.at("q").dump() +
+                              "\ncontroller: {type: none}\nduration_s: 0.01\n"
+                              "sample_time_s: 0.001\n");
+  const CliRun r = run_cli("dynamics '" + scenario.string() + "' --json", dir_);
+  ASSERT_EQ(r.code, 0) << r.err;
+  const json d = json::parse(r.out);
+  const json& g_ref = state.at("g");
+  double largest = 0.0, diff = 0.0;
+  for (std::size_t i = 0; i < 7; ++i) {
+    largest = std::max(largest, std::abs(g_ref[i].get<double>()));
+    const double got = d.at("gravity_torque")[i].get<double>();
+    diff = std::max(diff, std::abs(got - g_ref[i].get<double>()));
+  }
+  EXPECT_LT(diff, 1e-10 * largest) << d.at("gravity_torque").dump();
+  EXPECT_EQ(d.at("locked_joints"),
+            (json{{"panda_finger_joint1", 0.0}, {"panda_finger_joint2", 0.0}}));
+  EXPECT_EQ(d.at("merged_links"), 5);
+  // The text form says the same.
+  const CliRun text = run_cli("dynamics '" + scenario.string() + "'", dir_);
+  ASSERT_EQ(text.code, 0) << text.err;
+  EXPECT_NE(text.out.find("locked_joints = {\"panda_finger_joint1\":0.0,"
+                          "\"panda_finger_joint2\":0.0}"),
+            std::string::npos) << text.out;
+  EXPECT_NE(text.out.find("merged_links = 5"), std::string::npos) << text.out;
+  // A run's text names the mimic joint's leader.
+  const CliRun run = run_cli("run '" + scenario.string() + "' --out out", dir_);
+  ASSERT_EQ(run.code, 0) << run.err;
+  EXPECT_NE(run.out.find("locked joints: panda_finger_joint1 = 0, panda_finger_joint2 = 0 (follows "
+                         "panda_finger_joint1); merged links: 5"),
+            std::string::npos) << run.out;
+}
 
 TEST_F(SerialArmCli, DynamicsJsonAgreesWithTheLibrary) {
   const CliRun r = run_cli("dynamics '" + config("serial_arm/ur5_pid_gravity.yaml") + "' --json", dir_);
