@@ -1,7 +1,8 @@
 // Zero allocations on the real-time path of the serial arm at N = 6 (UR5) and N = 7
-// (Panda): every algorithm, the plant, the drive layer and the feedback-linearising
-// controller on it. tests/support/alloc_counter.hpp counts operator new and, through the
-// linker's --wrap, the C allocation calls (Eigen's std::malloc) in any build type.
+// (Panda): every algorithm (the derivatives too), the plant and its linearization, the drive
+// layer and the feedback-linearising controller on it. tests/support/alloc_counter.hpp counts
+// operator new and, through the linker's --wrap, the C allocation calls (Eigen's std::malloc)
+// in any build type.
 #include <gtest/gtest.h>
 
 #include "alloc_counter.hpp"
@@ -17,6 +18,7 @@ using BothCounters = AllocationCounter;
 template <int N>
 void check_no_allocation(const SerialArmModel<N>& model) {
   SerialArmData<N> d;
+  SerialArmDerivativeData<N> dv;
   const SerialArmPlant<N> plant(model);
   SerialArmDrives<N> drives;
   drives.gear_ratio.setConstant(100.0);
@@ -56,6 +58,11 @@ void check_no_allocation(const SerialArmModel<N>& model) {
       acc += terms.d(0, 0) + terms.p(0);
       acc += driven.total_energy(xd) + driven.holding_state(q)(2 * N);
       acc += ctl.step(driven.output(0.0, xd), r)(0);
+      rnea_derivatives(model, dv, q, qd, qdd);
+      acc += dv.dtau_dq(0, 0) + dv.dtau_dv(0, 0);
+      aba_derivatives(model, dv, q, qd, u);
+      acc += dv.ddq_dq(0, 0) + dv.ddq_dv(0, 0) + dv.Minv(0, 0);
+      acc += joint_friction_derivative(model, qd)(0) + plant.linearization(x, u).A(N, 0);
     }
     EXPECT_EQ(guard.count(), 0u);
   }

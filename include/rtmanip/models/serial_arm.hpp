@@ -10,6 +10,8 @@
 //   rnea, crba, aba, forward_dynamics, gravity, bias, coriolis_matrix, joint_friction,
 //   forward_kinematics, frame_jacobian, kinetic_energy, potential_energy
 //   SerialArmPlant<N, S>   the arm as an rtmanip::MechanicalPlant, state [q, q'], input tau
+// and, in serial_arm_derivatives.hpp (included at the end), rnea_derivatives and
+// aba_derivatives with SerialArmPlant::linearization(x, u).
 //
 // Every algorithm is noexcept and allocation-free, templated on N and the scalar (double,
 // float, and the Dual<S> of core/dual.hpp for exact time derivatives).
@@ -846,6 +848,44 @@ inline Vector<S, 6> force_cross(const Vector<S, 6>& a, const Vector<S, 6>& f) no
   return r;
 }
 
+
+/// Y x for a spatial inertia Y = (m, h, I about the origin) on [linear; angular]:
+/// (m x_l + x_w x h, I x_w + h x x_l).
+template <class S>
+inline Vector<S, 6> inertia_times(const S& m, const Vector<S, 3>& h, const SquareMatrix<S, 3>& I,
+                                  const Vector<S, 6>& x) noexcept {
+  const Vector<S, 3> xl = x.template head<3>(), xw = x.template tail<3>();
+  Vector<S, 6> r;
+  r.template head<3>() = m * xl + xw.cross(h);
+  r.template tail<3>() = I * xw + h.cross(xl);
+  return r;
+}
+
+/// One body's momentum (f, n) = Y V and its Coriolis factor B(Y, V) of coriolis_matrix
+/// (Echeandia and Wensing 2021), B x = (-f x x_w, Z x_w), returned as f, n and Z/2 (zhalf):
+///   Z = 2 (v.h) E - h v^T - v h^T + K + K^T - [n]x,  K = [w]x I,  V = (v, w).
+template <class S>
+inline void coriolis_body_term(const S& m, const Vector<S, 3>& h, const SquareMatrix<S, 3>& I,
+                               const Vector<S, 6>& V, Vector<S, 3>& f, Vector<S, 3>& n,
+                               SquareMatrix<S, 3>& zhalf) noexcept {
+  using Vec3 = Vector<S, 3>;
+  using Mat3 = SquareMatrix<S, 3>;
+  const Vec3 v = V.template head<3>(), w = V.template tail<3>();
+  f = m * v - h.cross(w);
+  n = I * w + h.cross(v);
+  Mat3 K;  // [w]x I
+  for (int k = 0; k < 3; ++k) K.col(k) = w.cross(I.col(k));
+  Mat3 Z = K + K.transpose() - h * v.transpose() - v * h.transpose();
+  Z.diagonal().array() += S(2) * v.dot(h);
+  Z(0, 1) += n(2);
+  Z(1, 0) -= n(2);
+  Z(0, 2) -= n(1);
+  Z(2, 0) += n(1);
+  Z(1, 2) += n(0);
+  Z(2, 1) -= n(0);
+  zhalf = S(0.5) * Z;
+}
+
 }  // namespace detail
 
 // ---------------------------------------------------------------------------------------
@@ -1046,24 +1086,11 @@ const SquareMatrix<S, N>& coriolis_matrix(const SerialArmModel<N, S>& model,
     Vec3 h;
     Mat3 I;
     detail::world_inertia(t, data, i, m, h, I);
-    const Vec3 v = data.ov[i].template head<3>(), w = data.ov[i].template tail<3>();
-    const Vec3 f = m * v - h.cross(w);
-    const Vec3 n = I * w + h.cross(v);
-    Mat3 K;  // [w]x I
-    for (int k = 0; k < 3; ++k) K.col(k) = w.cross(I.col(k));
-    Mat3 Z = K + K.transpose() - h * v.transpose() - v * h.transpose();
-    Z.diagonal().array() += S(2) * v.dot(h);
-    Z(0, 1) += n(2);
-    Z(1, 0) -= n(2);
-    Z(0, 2) -= n(1);
-    Z(2, 0) += n(1);
-    Z(1, 2) += n(0);
-    Z(2, 1) -= n(0);
+    Vec3 n;
+    detail::coriolis_body_term(m, h, I, data.ov[i], data.Bf[i], n, data.BZ[i]);
     data.Ym[i] = m;
     data.Yh[i] = h;
     data.YI[i] = I;
-    data.Bf[i] = f;
-    data.BZ[i] = S(0.5) * Z;
   }
   for (std::size_t i = static_cast<std::size_t>(N) - 1; i > 0; --i) {
     data.Ym[i - 1] += data.Ym[i];
@@ -1072,13 +1099,8 @@ const SquareMatrix<S, N>& coriolis_matrix(const SerialArmModel<N, S>& model,
     data.Bf[i - 1] += data.Bf[i];
     data.BZ[i - 1] += data.BZ[i];
   }
-  // Y x for Y = (m, h, I): (m x_l + x_w x h, I x_w + h x x_l).
   const auto inertia_times = [&data](std::size_t k, const Vec6& x) {
-    const Vec3 xl = x.template head<3>(), xw = x.template tail<3>();
-    Vec6 r;
-    r.template head<3>() = data.Ym[k] * xl + xw.cross(data.Yh[k]);
-    r.template tail<3>() = data.YI[k] * xw + data.Yh[k].cross(xl);
-    return r;
+    return detail::inertia_times(data.Ym[k], data.Yh[k], data.YI[k], x);
   };
   for (std::size_t j = 0; j < static_cast<std::size_t>(N); ++j) {
     const auto ej = static_cast<Eigen::Index>(j);
@@ -1355,6 +1377,13 @@ class SerialArmPlant : public PlantTypes<ScalarT, 2 * N, N, 2 * N> {
     return rtmanip::rest_linearization(*this, q, mass_matrix(q), dg, damping, gravity(q));
   }
 
+  /// The exact linearization of derivative() about any state and input (not only rest),
+  /// friction included, from the analytical derivatives of aba (serial_arm_linearization in
+  /// serial_arm_derivatives.hpp, which this header includes at its end).
+  [[nodiscard]] auto linearization(const State& x, const Input& u) const noexcept {
+    return serial_arm_linearization(*this, x, u);
+  }
+
   // ---- dynamics in joint space -------------------------------------------------------
   /// tau for the motion (q, q', q''), friction included.
   [[nodiscard]] Joint inverse_dynamics(const Joint& q, const Joint& qd, const Joint& qdd) const noexcept {
@@ -1417,3 +1446,6 @@ class SerialArmPlant : public PlantTypes<ScalarT, 2 * N, N, 2 * N> {
 };
 
 }  // namespace rtmanip
+
+// The derivatives (rnea_derivatives, aba_derivatives) and SerialArmPlant::linearization.
+#include "rtmanip/models/serial_arm_derivatives.hpp"
