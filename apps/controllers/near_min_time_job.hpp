@@ -10,12 +10,14 @@
 #include <sstream>
 #include <stdexcept>
 #include <string>
+#include <type_traits>
 #include <vector>
 
 #include "controllers/common.hpp"
 #include "controllers/near_min_time.hpp"
 #include "design/minimum_time.hpp"
 #include "runner/units.hpp"
+#include "rtmanip/models/serial_arm_dh.hpp"
 
 namespace rtmanip::cli {
 
@@ -197,11 +199,14 @@ std::unique_ptr<Job> near_min_time_job(const RunSpec& spec, const P& plant) {
     const NearMinTimeParams<double, NJ> params = near_min_time_params<NJ>(keys, u_max);
     NearMinTimeController<double, NJ, NX> ctl(design, params);
     ctl.set_sample_checks(read_sample_checks(c));
-    // minimum_time_plan predicts with the scenario's plant (shared by the job's copies).
-    std::shared_ptr<const PlantSamplePredictor<P>> predictor;
+    // minimum_time_plan predicts with the scenario's plant, or the equivalent plant with
+    // exact linearizations (prediction_plant: the serial arm of a DhArm), shared by the
+    // job's copies.
+    using PredictionPlant = std::decay_t<decltype(prediction_plant(plant))>;
+    std::shared_ptr<const PlantSamplePredictor<PredictionPlant>> predictor;
     if (params.selection == EtaSelection::minimum_time_plan) {
-      predictor = std::make_shared<const PlantSamplePredictor<P>>(plant, spec.loop.sample_time,
-                                                                  keys.prediction_substeps, keys.rel_step);
+      predictor = std::make_shared<const PlantSamplePredictor<PredictionPlant>>(
+          prediction_plant(plant), spec.loop.sample_time, keys.prediction_substeps, keys.rel_step);
       ctl.set_predictor(predictor.get());
     }
     const PaperRow paper = read_paper_row(spec.scenario, spec.loop.sample_time);

@@ -361,4 +361,44 @@ TEST(DiscreteLti, NonFiniteInputHoldsAndRaisesFault) {
   EXPECT_TRUE(has(sys.faults().latched, Fault::non_finite_input));
 }
 
+TEST(C2dZohSecondOrder, MatchesTheExponentialOfTheAugmentedMatrix) {
+  // x = [q, q'], A = [0, I; A21, A22], B = [0; B2] with random blocks scaled so that
+  // theta = |A h|_1 spans 0.01 .. 8 (the halvings and doublings from 1 up). The series is
+  // truncated below the unit roundoff and the doublings are exact identities, so the two
+  // agree to the rounding of a few dozen products: 1e-13 of the entries, times 2^s for the
+  // s doublings (each squaring doubles the relative rounding of Phi).
+  std::mt19937 gen(4);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  for (const double scale : {0.5, 5.0, 30.0, 100.0, 400.0}) {
+    Matrix<double, 3, 3> a21, a22;
+    Matrix<double, 3, 2> b2;
+    for (int i = 0; i < 3; ++i)
+      for (int j = 0; j < 3; ++j) {
+        a21(i, j) = scale * u(gen);
+        a22(i, j) = 0.1 * scale * u(gen);
+      }
+    for (int i = 0; i < 3; ++i)
+      for (int j = 0; j < 2; ++j) b2(i, j) = u(gen);
+    Matrix<double, 6, 6> a = Matrix<double, 6, 6>::Zero();
+    a.topRightCorner<3, 3>().setIdentity();
+    a.bottomLeftCorner<3, 3>() = a21;
+    a.bottomRightCorner<3, 3>() = a22;
+    Matrix<double, 6, 2> b = Matrix<double, 6, 2>::Zero();
+    b.bottomRows<3>() = b2;
+    const double h = 0.01;
+    const double theta = (a * h).cwiseAbs().colwise().sum().maxCoeff();
+    const auto ref = c2d_zoh(a, b, h);
+    const auto ser = c2d_zoh_second_order<double, 3, 2>(a21, a22, b2, h);
+    ASSERT_TRUE(ser.ok);
+    const double growth = std::max(1.0, std::exp2(std::ceil(std::log2(theta))));
+    SCOPED_TRACE(testing::Message() << "theta = " << theta);
+    EXPECT_LT((ser.Phi - ref.Phi).cwiseAbs().maxCoeff(), 1e-13 * growth * ref.Phi.cwiseAbs().maxCoeff());
+    EXPECT_LT((ser.Gamma - ref.Gamma).cwiseAbs().maxCoeff(),
+              1e-13 * growth * ref.Gamma.cwiseAbs().maxCoeff());
+  }
+  const auto bad = c2d_zoh_second_order<double, 3, 2>(Matrix<double, 3, 3>::Zero(), Matrix<double, 3, 3>::Zero(),
+                                                      Matrix<double, 3, 2>::Zero(), -1.0);
+  EXPECT_FALSE(bad.ok);
+}
+
 }  // namespace

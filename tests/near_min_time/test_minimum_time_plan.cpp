@@ -17,6 +17,7 @@
 #include "rtmanip/core/integrators.hpp"
 #include "rtmanip/core/linear_plant.hpp"
 #include "rtmanip/core/simulate.hpp"
+#include "rtmanip/models/serial_arm_dh.hpp"
 
 namespace {
 using namespace rtmanip;
@@ -102,6 +103,9 @@ TEST(MinimumTimePlan, FloatCompilesAndArrivesInTheMinimumTime) {
 // ---------------------------------------------------------------- the paper's arm
 using namespace rtmanip::test::seed003;
 using Ctl = NearMinTimeController<double, 3>;
+/// The predictor the command line gives the plan on the DhArm: the equivalent serial arm
+/// with its analytical linearization (prediction_plant).
+using ArmPredictor = PlantSamplePredictor<SerialArmPlant<3>>;
 
 // The digital minimum-time limit computed by `rtmanip analyze config/near_min_time/case_X.yaml`
 // (NLopt LD_SLSQP on the nonlinear arm; tests/near_min_time/test_minimum_time.cpp checks
@@ -135,7 +139,7 @@ PlanRun run(const Case& c, double T, EtaSelection sel, double duration) {
   NearMinTimeParams<double, 3> p = plan_params();
   p.selection = sel;
   Ctl ctl(design, p);
-  const PlantSamplePredictor<Arm> predictor(arm, T);
+  const ArmPredictor predictor(prediction_plant(arm), T);
   ctl.set_predictor(&predictor);
   const X x0 = initial_state(c);
   const X xf = design.x_f;
@@ -226,7 +230,7 @@ TEST(MinimumTimePlan, StepDoesNotAllocateAndIsNoexcept) {
   const double T = 0.010;
   const auto design = design_near_min_time(paper_arm(), target(kCases[0]), T);
   static Ctl ctl(design, plan_params());  // 30 kB of plan workspace: not on the test's stack
-  const PlantSamplePredictor<Arm> predictor(paper_arm(), T);
+  const ArmPredictor predictor(prediction_plant(paper_arm()), T);
   ctl.set_predictor(&predictor);
   static_assert(noexcept(ctl.step(std::declval<const X&>(), std::declval<const X&>())));
   static_assert(noexcept(predictor.predict(std::declval<const X&>(), std::declval<const Eigen::Vector3d&>(),
@@ -254,7 +258,7 @@ TEST(MinimumTimePlan, BadSampleHoldsAndLeavesThePlanIntact) {
   const double T = 0.010;
   const auto design = design_near_min_time(paper_arm(), target(kCases[1]), T);
   static Ctl a(design, plan_params()), b(design, plan_params());
-  const PlantSamplePredictor<Arm> predictor(paper_arm(), T);
+  const ArmPredictor predictor(prediction_plant(paper_arm()), T);
   a.set_predictor(&predictor);
   b.set_predictor(&predictor);
   X x = initial_state(kCases[1]);
@@ -277,6 +281,32 @@ TEST(MinimumTimePlan, BadSampleHoldsAndLeavesThePlanIntact) {
     ASSERT_EQ(ua, ub) << "sample " << k;
     EXPECT_EQ(a.plan_samples(), b.plan_samples());
     advance<Rk4>(paper_arm(), 0.0, x, ua, T, 10);
+  }
+}
+
+TEST(MinimumTimePlan, AnalyticPredictorAgreesWithTheFiniteDifferenceOne) {
+  // Along case A's first samples: the state a sample ahead (RK4 on the serial model against
+  // RK4 on DhArm<3>: the models agree to 1e-12, tests/serial_arm/test_dh.cpp) and (Phi,
+  // Gamma) (exact Jacobians and the series ZOH against central differences, relative step
+  // 1e-6, error ~1e-9 of A's entries at these rates, and the exponential).
+  const double T = 0.010;
+  const auto design = design_near_min_time(paper_arm(), target(kCases[0]), T);
+  const ArmPredictor analytic(prediction_plant(paper_arm()), T);
+  const FiniteDifferenceSamplePredictor<Arm> fd(paper_arm(), T);
+  static Ctl ctl(design, plan_params());
+  ctl.set_predictor(&analytic);
+  X x = initial_state(kCases[0]);
+  for (int k = 0; k < 15; ++k) {
+    const Eigen::Vector3d u = ctl.step(x, design.x_f);
+    X xa, xf;
+    Eigen::Matrix<double, 6, 6> pa, pf;
+    Eigen::Matrix<double, 6, 3> ga, gf;
+    ASSERT_TRUE(analytic.predict(x, u, xa, pa, ga));
+    ASSERT_TRUE(fd.predict(x, u, xf, pf, gf));
+    EXPECT_LT((xa - xf).cwiseAbs().maxCoeff(), 1e-11 * (1.0 + xf.cwiseAbs().maxCoeff()));
+    EXPECT_LT((pa - pf).cwiseAbs().maxCoeff(), 1e-8 * pf.cwiseAbs().maxCoeff());
+    EXPECT_LT((ga - gf).cwiseAbs().maxCoeff(), 1e-8 * gf.cwiseAbs().maxCoeff());
+    advance<Rk4>(paper_arm(), 0.0, x, u, T, 10);
   }
 }
 

@@ -33,9 +33,9 @@
 // EtaSelection::minimum_time_plan (this project's rule, not the paper's): each sample,
 //   - predict the plant over the horizon under the nominal inputs (the last plan shifted by
 //     one sample, then U_f), and linearise it along that path: x_nom,k and (Phi_k, Gamma_k)
-//     from a SamplePredictor (PlantSamplePredictor: RK4 and the exact ZOH of the
-//     central-difference Jacobians at each predicted point), or without one the design's
-//     (Phi, Gamma) at X_f;
+//     from a SamplePredictor (PlantSamplePredictor: RK4 and the exact ZOH of the Jacobians
+//     at each predicted point, analytical where the plant offers them, else by central
+//     differences), or without one the design's (Phi, Gamma) at X_f;
 //   - find the fewest samples n <= horizon for which a torque sequence within the limits
 //     brings the linearised prediction exactly to X_f: the linear program
 //       sum_k G_k (U_k - U_nom,k) = X_f - x_nom,n,  G_k = Phi_(n-1) ... Phi_(k+1) Gamma_k,
@@ -46,8 +46,8 @@
 // among the shortest plans, the one that spends its torque early, so that the last samples
 // keep a margin for the prediction's error. If no plan of <= horizon samples exists, the
 // sample uses torque_reversal. Worst case per sample: horizon predictions and
-// 4 + ceil(log2(horizon)) linear programs of at most max_pivots pivots each (NX rows,
-// 2 N n columns).
+// max(4 + c, 2c - 1) linear programs, c = ceil(log2(horizon)) (9 for the default 32), of at
+// most max_pivots pivots each (NX rows, 2 N n columns).
 // The paper writes eq. (6) as U = -K dX; its U is the deviation dU from U_f.
 //
 // Any plant: the design needs only an equilibrium (X_f, U_f) and a linearisation there, so
@@ -63,6 +63,7 @@
 #include <cmath>
 #include <limits>
 #include <span>
+#include <type_traits>
 
 #include "rtmanip/core/bounded_lp.hpp"
 #include "rtmanip/core/concepts.hpp"
@@ -290,9 +291,49 @@ class SamplePredictor {
                        Matrix<Scalar, NX, N>& gamma) const noexcept = 0;
 };
 
-/// The predictor of a plant: `substeps` steps of Method (RK4) per sample, and the
-/// central-difference Jacobians (linearize) discretised by the exact ZOH (c2d_zoh) at
-/// each predicted point. Holds a copy of the plant.
+/// A plant that gives the exact linearization of its derivative about any state and input
+/// (SerialArmPlant::linearization, from the analytical ABA derivatives).
+template <class P>
+concept StateLinearizablePlant =
+    Plant<P> && requires(const P& p, const typename P::State& x, const typename P::Input& u) {
+      { p.linearization(x, u) } -> std::same_as<Linearization<P>>;
+    };
+
+/// The plant a predictor should use for P: the plant itself. A model with an equivalent
+/// plant that offers exact linearizations overloads it (DhArm<N>: the serial arm of
+/// serial_arm_spec_from_dh_arm, models/serial_arm_dh.hpp).
+template <Plant P>
+[[nodiscard]] const P& prediction_plant(const P& plant) noexcept {
+  return plant;
+}
+
+namespace detail {
+/// The exact ZOH of (A, B) at period T: by the series of c2d_zoh_second_order when the pair
+/// has the mechanical form A = [0, I; A21, A22], B = [0; B2] exactly (every exact or
+/// central-difference linearization of a [q, q'] plant), else by c2d_zoh.
+template <class S, int NX, int N>
+[[nodiscard]] DiscretePair<S, NX, N> sample_zoh(const Matrix<S, NX, NX>& A,
+                                                const Matrix<S, NX, N>& B, S T) noexcept {
+  if constexpr (NX % 2 == 0) {
+    constexpr int NQ = NX / 2;
+    const bool mechanical = (A.template topLeftCorner<NQ, NQ>().array() == S(0)).all() &&
+                            A.template topRightCorner<NQ, NQ>().isIdentity(S(0)) &&
+                            (B.template topRows<NQ>().array() == S(0)).all();
+    if (mechanical)
+      return c2d_zoh_second_order<S, NQ, N>(A.template bottomLeftCorner<NQ, NQ>(),
+                                            A.template bottomRightCorner<NQ, NQ>(),
+                                            B.template bottomRows<NQ>(), T);
+  }
+  return c2d_zoh(A, B, T);
+}
+}  // namespace detail
+
+/// The predictor of a plant: `substeps` steps of Method (RK4) per sample, and at each
+/// predicted point the Jacobians, exact where the plant offers them (StateLinearizablePlant:
+/// the serial arm, with the analytical ABA derivatives) and by central differences
+/// (linearize) otherwise, discretised by the exact ZOH (detail::sample_zoh: the truncated
+/// series of c2d_zoh_second_order for a [q, q'] plant, to rounding the exponential of
+/// c2d_zoh). Holds a copy of the plant (for DhArm<N> pass prediction_plant(arm)).
 template <Plant P, class Method = Rk4>
 class PlantSamplePredictor final
     : public SamplePredictor<typename P::Scalar, P::kInputs, P::kStates> {
@@ -302,6 +343,54 @@ class PlantSamplePredictor final
   static constexpr int NX = P::kStates;
   PlantSamplePredictor(const P& plant, Scalar sample_time, int substeps = 2,
                        Scalar rel_step = default_rel_step<Scalar>())
+      : plant_(plant), sample_time_(sample_time), substeps_(substeps < 1 ? 1 : substeps),
+        rel_step_(rel_step) {}
+  bool predict(const Vector<Scalar, NX>& x, const Vector<Scalar, N>& u, Vector<Scalar, NX>& x_next,
+               Matrix<Scalar, NX, NX>& phi, Matrix<Scalar, NX, N>& gamma) const noexcept override {
+    Linearization<P> lin;
+    if constexpr (StateLinearizablePlant<P>) {
+      lin = plant_.linearization(x, u);
+    } else {
+      lin = linearize(plant_, Scalar(0), x, u, rel_step_);
+    }
+    const Scalar h = sample_time_ / static_cast<Scalar>(substeps_);
+    if constexpr (std::is_same_v<Method, Rk4>) {
+      // The linearization's f0 is RK4's first stage at x.
+      x_next = Rk4::step_from(plant_, Scalar(0), x, lin.f0, u, h);
+      for (int k = 1; k < substeps_; ++k)
+        x_next = Rk4::step(plant_, h * static_cast<Scalar>(k), x_next, u, h);
+    } else {
+      x_next = x;
+      advance<Method>(plant_, Scalar(0), x_next, u, sample_time_, substeps_);
+    }
+    if (!lin.ok || !x_next.allFinite()) return false;
+    const auto zoh = detail::sample_zoh(lin.A, lin.B, sample_time_);
+    if (!zoh.ok) return false;
+    phi = zoh.Phi;
+    gamma = zoh.Gamma;
+    return true;
+  }
+  [[nodiscard]] int substeps() const noexcept { return substeps_; }
+
+ private:
+  P plant_;
+  Scalar sample_time_;
+  int substeps_;
+  Scalar rel_step_;
+};
+
+/// The first predictor of the minimum_time_plan rule, kept for comparison (bench/): RK4 as
+/// PlantSamplePredictor, the central-difference Jacobians (linearize) at every predicted
+/// point, whatever the plant offers, and the exponential of c2d_zoh.
+template <Plant P, class Method = Rk4>
+class FiniteDifferenceSamplePredictor final
+    : public SamplePredictor<typename P::Scalar, P::kInputs, P::kStates> {
+ public:
+  using Scalar = typename P::Scalar;
+  static constexpr int N = P::kInputs;
+  static constexpr int NX = P::kStates;
+  FiniteDifferenceSamplePredictor(const P& plant, Scalar sample_time, int substeps = 2,
+                                  Scalar rel_step = default_rel_step<Scalar>())
       : plant_(plant), sample_time_(sample_time), substeps_(substeps < 1 ? 1 : substeps),
         rel_step_(rel_step) {}
   bool predict(const Vector<Scalar, NX>& x, const Vector<Scalar, N>& u, Vector<Scalar, NX>& x_next,
@@ -316,7 +405,6 @@ class PlantSamplePredictor final
     gamma = zoh.Gamma;
     return true;
   }
-  [[nodiscard]] int substeps() const noexcept { return substeps_; }
 
  private:
   P plant_;
@@ -608,11 +696,15 @@ class NearMinTimeController {
     return true;
   }
 
-  /// minimum_time_plan: the fewest samples n <= horizon with a feasible plan. The guess is
-  /// one sample fewer than the last plan: it and its neighbour below (or above) usually
-  /// settle it in two linear programs; otherwise a bisection over the rest of [1, horizon]
-  /// (feasibility grows with n: a plan of n samples followed by U_f is one of n + 1). At most
-  /// 4 + ceil(log2(horizon)) linear programs and horizon predictions per sample.
+  /// minimum_time_plan: the fewest samples n <= horizon with a feasible plan (feasibility
+  /// grows with n: a plan of n samples followed by U_f is one of n + 1). With a previous
+  /// plan the guess is one sample fewer than it: the guess and its neighbour below (or
+  /// above) usually settle it in two linear programs, otherwise a bisection over the rest of
+  /// [1, horizon]. Without one (the first sample, after a fallback, or after a plan of the
+  /// whole horizon) n doubles from 2 until a plan is feasible, then a bisection below it, so
+  /// that the prediction goes no further than twice the plan. At most
+  /// max(4 + c, 2c - 1) linear programs, c = ceil(log2(horizon)), and horizon predictions
+  /// per sample.
   bool plan_command(const Measurement& x, const Reference& r, Command& u) noexcept {
     if (!((design_.u_f.cwiseAbs().array() < params_.u_max.array()).all())) return false;
     const int hz = params_.horizon;
@@ -621,7 +713,16 @@ class NearMinTimeController {
     // sol_ is written only by a successful try, so it keeps the plan of the last success.
     int lo = 0, hi = 0;  // lo infeasible (0: none known), hi feasible (0: none known)
     const int g = std::clamp(last_plan_ - 1, 1, hz);
-    if (try_plan(g, r)) {
+    if (last_plan_ >= hz) {
+      for (int n = std::min(2, hz);; n = std::min(2 * n, hz)) {
+        if (try_plan(n, r)) {
+          hi = n;
+          break;
+        }
+        lo = n;
+        if (n == hz) break;
+      }
+    } else if (try_plan(g, r)) {
       hi = g;
       if (g > 1) {
         if (try_plan(g - 1, r)) hi = g - 1;

@@ -12,8 +12,10 @@
 // smallest-index rule after a run of degenerate pivots, so that it cannot cycle). Phase 1
 // starts from x = 0 with one artificial variable per row and minimises their sum; the
 // problem is feasible when that sum reaches `tolerance` (scaled by 1 + |b|_1). Phase 2 keeps
-// any artificial still basic fixed at 0 and minimises c^T x. Each pivot costs m (n + m)
+// any artificial still basic fixed at 0 and minimises c^T x. Each pivot costs m n
 // operations; at most `max_pivots` pivots are made over both phases.
+#include <Eigen/Core>
+
 #include <algorithm>
 #include <array>
 #include <cmath>
@@ -36,16 +38,17 @@ class BoundedLp {
   static constexpr int kVars = V;
   static constexpr int kCols = V + M;  // variables, then one artificial per row
 
-  /// Sets the sizes and clears A, b, c and the bounds.
+  /// Sets the sizes and clears A, b, c and the bounds (within the sizes: nothing outside
+  /// them is read).
   void resize(int rows, int vars) noexcept {
     m_ = rows;
     n_ = vars;
     ok_ = rows >= 1 && rows <= M && vars >= 1 && vars <= V;
     if (!ok_) m_ = n_ = 0;
-    for (auto& r : t_) r.fill(Scalar(0));
+    for (int i = 0; i < m_; ++i) std::fill_n(t_[idx(i)].begin(), n_, Scalar(0));
     b_.fill(Scalar(0));
-    c_.fill(Scalar(0));
-    ub_.fill(Scalar(0));
+    std::fill_n(c_.begin(), n_, Scalar(0));
+    std::fill_n(ub_.begin(), n_, Scalar(0));
   }
   [[nodiscard]] int rows() const noexcept { return m_; }
   [[nodiscard]] int vars() const noexcept { return n_; }
@@ -70,19 +73,21 @@ class BoundedLp {
       if (!(ub_[idx(j)] >= Scalar(0)) || !std::isfinite(ub_[idx(j)]) || !std::isfinite(c_[idx(j)]))
         return status_;
     // Start: every variable at its lower bound 0, rows signed so that b >= 0, the
-    // artificials basic.
+    // artificials basic. (The artificials' columns of the tableau are never read: they
+    // never re-enter and the ratio test reads only the entering column, so they are not
+    // stored, and every row operation runs over the n structural columns only.)
     Scalar bnorm = Scalar(0);
     for (int i = 0; i < m_; ++i) {
       if (b_[idx(i)] < Scalar(0)) {
         b_[idx(i)] = -b_[idx(i)];
         for (int j = 0; j < n_; ++j) t_[idx(i)][idx(j)] = -t_[idx(i)][idx(j)];
       }
-      for (int k = 0; k < m_; ++k) t_[idx(i)][idx(V + k)] = i == k ? Scalar(1) : Scalar(0);
       basis_[idx(i)] = V + i;
       xb_[idx(i)] = b_[idx(i)];
       bnorm += b_[idx(i)];
     }
     for (int j = 0; j < kCols; ++j) upper_[idx(j)] = false;
+    for (int j = 0; j < n_; ++j) basic_[idx(j)] = false;
     for (int k = 0; k < m_; ++k) ub_[idx(V + k)] = std::numeric_limits<Scalar>::infinity();
     const Scalar feas_tol = tolerance * (Scalar(1) + bnorm);
 
@@ -119,14 +124,9 @@ class BoundedLp {
   static constexpr std::size_t idx(int i) noexcept { return static_cast<std::size_t>(i); }
 
   void set_phase_costs(bool phase1) noexcept {
-    // Reduced costs d_j = c_j - c_B^T T_j over every column.
-    for (int j = 0; j < kCols; ++j) {
-      const bool art = j >= V;
-      if (!art && j >= n_) {
-        d_[idx(j)] = Scalar(0);
-        continue;
-      }
-      Scalar cj = phase1 ? (art ? Scalar(1) : Scalar(0)) : (art ? Scalar(0) : c_[idx(j)]);
+    // Reduced costs d_j = c_j - c_B^T T_j over the structural columns.
+    for (int j = 0; j < n_; ++j) {
+      Scalar cj = phase1 ? Scalar(0) : c_[idx(j)];
       for (int i = 0; i < m_; ++i) {
         const int bj = basis_[idx(i)];
         const Scalar cb = phase1 ? (bj >= V ? Scalar(1) : Scalar(0)) : (bj >= V ? Scalar(0) : c_[idx(bj)]);
@@ -134,12 +134,6 @@ class BoundedLp {
       }
       d_[idx(j)] = cj;
     }
-  }
-
-  [[nodiscard]] bool is_basic(int j) const noexcept {
-    for (int i = 0; i < m_; ++i)
-      if (basis_[idx(i)] == j) return true;
-    return false;
   }
 
   LpStatus iterate(int max_pivots) noexcept {
@@ -153,7 +147,7 @@ class BoundedLp {
       int enter = -1;
       Scalar best = Scalar(0);
       for (int j = 0; j < n_; ++j) {
-        if (is_basic(j)) continue;
+        if (basic_[idx(j)]) continue;
         const Scalar dj = d_[idx(j)];
         const Scalar gain = upper_[idx(j)] ? dj : -dj;  // > 0 improves
         if (gain > dtol && (enter < 0 || (!bland && gain > best))) {
@@ -203,22 +197,28 @@ class BoundedLp {
       upper_[idx(out)] = leave_to_upper;
       upper_[idx(enter)] = false;
       // Pivot on (leave, enter).
+      // (Row operations through Eigen maps, which vectorise them; the same operations
+      // element by element.)
+      using RowMap = Eigen::Map<Eigen::Array<Scalar, Eigen::Dynamic, 1>>;
       const Scalar piv = t_[idx(leave)][idx(enter)];
-      for (int j = 0; j < kCols; ++j) t_[idx(leave)][idx(j)] /= piv;
+      RowMap prow(t_[idx(leave)].data(), n_);
+      prow /= piv;
       for (int i = 0; i < m_; ++i) {
         if (i == leave) continue;
         const Scalar f = t_[idx(i)][idx(enter)];
         if (f == Scalar(0)) continue;
-        for (int j = 0; j < kCols; ++j) t_[idx(i)][idx(j)] -= f * t_[idx(leave)][idx(j)];
+        RowMap(t_[idx(i)].data(), n_) -= f * prow;
       }
       const Scalar fd = d_[idx(enter)];
-      for (int j = 0; j < kCols; ++j) d_[idx(j)] -= fd * t_[idx(leave)][idx(j)];
+      RowMap(d_.data(), n_) -= fd * prow;
+      if (out < V) basic_[idx(out)] = false;
+      basic_[idx(enter)] = true;
       basis_[idx(leave)] = enter;
       xb_[idx(leave)] = enter_value;
     }
   }
 
-  std::array<std::array<Scalar, static_cast<std::size_t>(kCols)>, static_cast<std::size_t>(M)> t_{};
+  std::array<std::array<Scalar, static_cast<std::size_t>(V)>, static_cast<std::size_t>(M)> t_{};
   std::array<Scalar, static_cast<std::size_t>(M)> b_{};
   std::array<Scalar, static_cast<std::size_t>(M)> xb_{};
   std::array<int, static_cast<std::size_t>(M)> basis_{};
@@ -226,6 +226,7 @@ class BoundedLp {
   std::array<Scalar, static_cast<std::size_t>(kCols)> ub_{};
   std::array<Scalar, static_cast<std::size_t>(kCols)> d_{};
   std::array<bool, static_cast<std::size_t>(kCols)> upper_{};
+  std::array<bool, static_cast<std::size_t>(V)> basic_{};  ///< structural column in the basis
   int m_ = 0, n_ = 0;
   int pivots_ = 0;
   bool ok_ = false;

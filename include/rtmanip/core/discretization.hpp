@@ -4,6 +4,9 @@
 //
 //   expm(A)                        scaling and squaring with a diagonal Pade approximant
 //   c2d_zoh(A, B, h)               (Phi, Gamma) from expm([[A, B], [0, 0]] h)
+//   c2d_zoh_second_order(A21, A22, B2, h)
+//                                  the same for A = [0, I; A21, A22], B = [0; B2] by its
+//                                  Taylor series, truncated below the unit roundoff
 //   c2d_zoh(A, B, C, D, h)         the same with C, D carried over unchanged
 //   c2d_tustin(A, B, C, D, h)      bilinear transform s = (2/h)(z-1)/(z+1)
 //   DiscreteLti<S, N, M, P>        x[k+1] = Phi x[k] + Gamma u[k], y[k] = C x[k] + D u[k]
@@ -13,6 +16,7 @@
 // ok = false, a static error message, and NaN-filled matrices.
 #include <Eigen/LU>
 
+#include <algorithm>
 #include <array>
 #include <cmath>
 #include <limits>
@@ -187,6 +191,89 @@ template <class S, int N, int M>
   if (!out.Phi.allFinite() || !out.Gamma.allFinite()) {
     out.ok = false;
     out.error = "c2d_zoh: the matrix exponential overflowed";
+  }
+  return out;
+}
+
+/// The exact zero-order hold of a second-order (mechanical) system x = [q, q'],
+///   x' = A x + B u,  A = [0, I; A21, A22],  B = [0; B2]   (N positions, M inputs),
+/// by its Taylor series instead of the (2N + M)-square exponential of c2d_zoh:
+///   Psi = sum_(k=0..K) (A h)^k / (k+1)!,  Phi = I + A h Psi,  Gamma = h Psi B,
+/// evaluated by Horner's rule with the block structure of A (A X costs 4 N^3 instead of
+/// 8 N^3; A is never formed). The truncation leaves the remainder
+///   |Psi - Psi_K| <= sum_(k>K) theta^k / (k+1)! <= theta^(K+1) / (K+2)! / (1 - theta/(K+3)),
+/// theta = |A h|_1, so |Phi - e^(Ah)| <= theta |Psi - Psi_K| and |Gamma - Gamma_exact| <=
+/// h |B| |Psi - Psi_K|; K is the smallest order (at most 30) that makes this bound at most
+/// eps |Psi|, using |Psi| >= 2 - (e^theta - 1) / theta (for double, K = 6 at theta = 0.026,
+/// 11 at 0.26, 17 at 1), so the result is the exact ZOH to rounding. For theta > 1 the interval
+/// is halved s times until theta 2^-s <= 1 and the pair doubled back:
+/// Phi(2h) = Phi(h)^2, Gamma(2h) = Gamma(h) + Phi(h) Gamma(h) (exact identities of the
+/// ZOH). ok = false with NaN matrices when h is invalid or a block is not finite.
+template <class S, int N, int M>
+[[nodiscard]] DiscretePair<S, 2 * N, M> c2d_zoh_second_order(const Matrix<S, N, N>& a21,
+                                                            const Matrix<S, N, N>& a22,
+                                                            const Matrix<S, N, M>& b2,
+                                                            S h) noexcept {
+  constexpr int NX = 2 * N;
+  using Mat = Matrix<S, NX, NX>;
+  DiscretePair<S, NX, M> out;
+  if (!valid_sample_time(h) || !a21.allFinite() || !a22.allFinite() || !b2.allFinite()) {
+    out.Phi.setConstant(std::numeric_limits<S>::quiet_NaN());
+    out.Gamma.setConstant(std::numeric_limits<S>::quiet_NaN());
+    out.ok = false;
+    out.error = "c2d_zoh_second_order: the sample time must be finite and positive and A, B finite";
+    return out;
+  }
+  // theta = |A h|_1: the columns of [A21; 0] ... [I; A22] (h scaled below).
+  S col_max = S(0);
+  for (int j = 0; j < N; ++j) {
+    col_max = std::max(col_max, a21.col(j).cwiseAbs().sum());
+    col_max = std::max(col_max, S(1) + a22.col(j).cwiseAbs().sum());
+  }
+  int halvings = 0;
+  S hs = h;
+  while (col_max * hs > S(1) && halvings < 60) {
+    hs *= S(0.5);
+    ++halvings;
+  }
+  const S theta = col_max * hs;
+  // Smallest K with theta^(K+1) / (K+2)! / (1 - theta / (K+3)) <= eps |Psi|.
+  const S psi_lower = theta > S(0) ? S(2) - std::expm1(theta) / theta : S(1);
+  const S target = std::numeric_limits<S>::epsilon() * psi_lower;
+  int order = 1;
+  S term = theta * theta / S(6);  // theta^(K+1) / (K+2)! at K = 1
+  while (order < 30 && term / (S(1) - theta / static_cast<S>(order + 3)) > target) {
+    ++order;
+    term *= theta / static_cast<S>(order + 2);
+  }
+  // Horner: X_K = I, X_k = I + (A h) X_(k+1) / (k + 2), Psi = X_0.
+  const Matrix<S, N, N> a21h = a21 * hs, a22h = a22 * hs;
+  Mat X = Mat::Identity();
+  for (int k = order - 1; k >= 0; --k) {
+    const S c = S(1) / static_cast<S>(k + 2);
+    Mat Y;
+    // (A h) X = [h X_bottom; A21 h X_top + A22 h X_bottom].
+    Y.template topRows<N>() = (hs * c) * X.template bottomRows<N>();
+    Y.template bottomRows<N>().noalias() = c * (a21h * X.template topRows<N>());
+    Y.template bottomRows<N>().noalias() += c * (a22h * X.template bottomRows<N>());
+    Y.diagonal().array() += S(1);
+    X = Y;
+  }
+  // Phi = I + (A h) Psi, Gamma = h Psi B = h Psi_(:, N..) B2.
+  out.Phi.template topRows<N>() = hs * X.template bottomRows<N>();
+  out.Phi.template bottomRows<N>().noalias() = a21h * X.template topRows<N>();
+  out.Phi.template bottomRows<N>().noalias() += a22h * X.template bottomRows<N>();
+  out.Phi.diagonal().array() += S(1);
+  out.Gamma.noalias() = hs * (X.template rightCols<N>() * b2);
+  for (int i = 0; i < halvings; ++i) {
+    const Matrix<S, NX, M> g = out.Gamma + out.Phi * out.Gamma;
+    out.Gamma = g;
+    const Mat p = out.Phi * out.Phi;
+    out.Phi = p;
+  }
+  if (!out.Phi.allFinite() || !out.Gamma.allFinite()) {
+    out.ok = false;
+    out.error = "c2d_zoh_second_order: the series overflowed";
   }
   return out;
 }

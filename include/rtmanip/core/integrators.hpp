@@ -62,10 +62,18 @@ struct Rk4 {
                                               const typename P::State& x,
                                               const typename P::Input& u,
                                               typename P::Scalar h) noexcept {
+    return step_from(p, t, x, p.derivative(t, x, u), u, h);
+  }
+  /// The same step with its first stage k1 = derivative(t, x, u) already evaluated.
+  template <Plant P>
+  [[nodiscard]] static typename P::State step_from(const P& p, typename P::Scalar t,
+                                                   const typename P::State& x,
+                                                   const typename P::State& k1,
+                                                   const typename P::Input& u,
+                                                   typename P::Scalar h) noexcept {
     using S = typename P::Scalar;
     using State = typename P::State;
     const S h2 = h / S(2);
-    const State k1 = p.derivative(t, x, u);
     const State k2 = p.derivative(t + h2, detail::stage_point(x, h2, k1), u);
     const State k3 = p.derivative(t + h2, detail::stage_point(x, h2, k2), u);
     const State k4 = p.derivative(t + h, detail::stage_point(x, h, k3), u);

@@ -133,6 +133,15 @@ template <int N, class S>
   return serial_arm_spec_from_dh<N, S>(dh_rows_from_dh_arm(p), DhConvention::standard, p.gravity);
 }
 
+/// The plant that predicts DhArm<N>(p)'s motion for the minimum-time plan
+/// (control/near_min_time.hpp, prediction_plant): the serial arm of
+/// serial_arm_spec_from_dh_arm, the same dynamics to 1e-12 with the analytical
+/// linearization (SerialArmPlant::linearization) and ABA.
+template <int N, class S>
+[[nodiscard]] SerialArmPlant<N, S> prediction_plant(const DhArm<N, S>& arm) noexcept {
+  return SerialArmPlant<N, S>(SerialArmModel<N, S>(serial_arm_spec_from_dh_arm(arm.params())));
+}
+
 /// Standard-DH rows rewritten as modified-DH rows of the same arm: the modified row i takes
 /// (a_{i-1}, alpha_{i-1}) of standard row i-1 and keeps (d_i, theta_i); each link inertia
 /// moves from the distal frame i to the frame on joint i (by Tx(a_i) Rx(alpha_i)). The last
