@@ -6,15 +6,17 @@
 //             a DiscreteLti loop and the ClosedLoop of core/simulate.hpp with an exact-ZOH
 //             advancer (x <- Phi x + Gamma u), both with the same Phi, Gamma.
 //   arm       DhArm<3> (seed 003): RNEA, mass matrix, forward dynamics per call, and their
-//             values at fixed-seed random points for the cross-check.
+//             values at fixed-seed random points for the cross-check; the RNEA and ABA
+//             derivatives of its serial model (serial_arm_spec_from_dh_arm) likewise.
 //   arm_sim   2 s of the arm under the continuous law u = Kp (q_d - q) - Kd q_dot + g(q):
 //             RK4 at 1 ms through simulate(), CVODE (BDF and Adams, rtol 1e-8), and a tight
 //             CVODE run (BDF, rtol 1e-12) as a cross-check of the Python reference; states
 //             at every 0.1 s.
 //   serial_arms  the six- and seven-joint arms of config/serial_arm/ (ur5.urdf, panda.urdf)
 //             through rtmanip's URDF reader: RNEA, CRBA, ABA (and CRBA + Cholesky, gravity,
-//             the Coriolis matrix, kinematics + the last link's Jacobian) per call, and their
-//             values at fixed-seed random points for the cross-check.
+//             the Coriolis matrix, kinematics + the last link's Jacobian, rnea_derivatives and
+//             aba_derivatives) per call, and their values at fixed-seed random points for the
+//             cross-check.
 // Usage: bench_peers_rtmanip [--repetitions N]
 #include <time.h>
 
@@ -34,7 +36,9 @@
 #include "rtmanip/core/simulate.hpp"
 #include "rtmanip/models/dh_arm.hpp"
 #include "rtmanip/models/serial_arm.hpp"
+#include "rtmanip/models/serial_arm_derivatives.hpp"
 #include "rtmanip/models/serial_arm_description.hpp"
+#include "rtmanip/models/serial_arm_dh.hpp"
 #include "rtmanip/reference/urdf.hpp"
 #include "rtmanip/reference/cvode.hpp"
 
@@ -192,6 +196,39 @@ std::string linear6_section() {
   return s;
 }
 
+/// The derivative values at (q, qd, qdd) and (q, qd, u) as JSON members (leading comma), in
+/// the names of pinocchio_cpp.cpp.
+template <int N>
+std::string derivative_values(const SerialArmModel<N>& model, const Vector<double, N>& q,
+                              const Vector<double, N>& qd, const Vector<double, N>& qdd,
+                              const Vector<double, N>& u) {
+  SerialArmDerivativeData<N> dv;
+  rnea_derivatives(model, dv, q, qd, qdd);
+  std::string s = ", \"rnea_dtau_dq\": " + mat(dv.dtau_dq) + ", \"rnea_dtau_dv\": " + mat(dv.dtau_dv);
+  aba_derivatives(model, dv, q, qd, u);
+  return s + ", \"aba_ddq_dq\": " + mat(dv.ddq_dq) + ", \"aba_ddq_dv\": " + mat(dv.ddq_dv) +
+         ", \"aba_minv\": " + mat(dv.Minv);
+}
+
+/// The per-call times of rnea_derivatives and aba_derivatives (JSON members, leading comma).
+template <int N>
+std::string derivative_times(const SerialArmModel<N>& model, Vector<double, N> q,
+                             const Vector<double, N>& qd, const Vector<double, N>& qdd,
+                             const Vector<double, N>& u, double& sink) {
+  SerialArmDerivativeData<N> dv;
+  const double t_rd = min_batch_seconds_per_call([&] {
+    q(0) += 1e-9;
+    rnea_derivatives(model, dv, q, qd, qdd);
+    sink += dv.dtau_dq(0, 0);
+  });
+  const double t_ad = min_batch_seconds_per_call([&] {
+    q(0) += 1e-9;
+    aba_derivatives(model, dv, q, qd, u);
+    sink += dv.ddq_dq(0, 0);
+  });
+  return ", \"rnea_derivatives\": " + num(t_rd) + ", \"aba_derivatives\": " + num(t_ad);
+}
+
 // ---- b: the 3-link arm ------------------------------------------------------------------
 
 using Arm = DhArm<3>;
@@ -209,6 +246,8 @@ std::string arm_section(const Arm& arm) {
          ", \"com\": " + vec(l.com) + ", \"inertia_com\": " + mat(l.inertia_com) + "}";
   }
   s += "],\n  \"gravity\": " + vec(p.gravity) + ",\n  \"checks\": [";
+  // The derivatives come from the arm's serial model (the same dynamics to 1e-12).
+  const SerialArmModel<3> serial(serial_arm_spec_from_dh_arm(p));
   std::mt19937 rng(3);
   std::uniform_real_distribution<double> angle(-3.0, 3.0), rate(-2.0, 2.0), acc(-5.0, 5.0),
       torque(-50.0, 50.0);
@@ -225,7 +264,8 @@ std::string arm_section(const Arm& arm) {
          ", \"mass_matrix\": " + mat(arm.mass_matrix(q)) +
          ", \"rnea\": " + vec(arm.inverse_dynamics(q, qd, qdd)) +
          ", \"gravity\": " + vec(arm.gravity(q)) +
-         ", \"forward_dynamics\": " + vec(arm.forward_dynamics(q, qd, u)) + "}";
+         ", \"forward_dynamics\": " + vec(arm.forward_dynamics(q, qd, u)) +
+         derivative_values(serial, q, qd, qdd, u) + "}";
   }
   // Per-call timings (the inputs change each call so that nothing is hoisted).
   Vec3 q(0.1, 0.2, 0.3), qd(0.4, -0.5, 0.6), qdd(1.0, 2.0, -3.0), u(10.0, 50.0, 20.0);
@@ -243,8 +283,9 @@ std::string arm_section(const Arm& arm) {
     q(0) += 1e-9;
     sink += arm.forward_dynamics(q, qd, u)(0);
   });
+  const std::string t_deriv = derivative_times(serial, q, qd, qdd, u, sink);
   s += "],\n  \"time_s\": {\"rnea\": " + num(t_rnea) + ", \"mass_matrix\": " + num(t_mass) +
-       ", \"forward_dynamics\": " + num(t_fd) + "},\n  \"sink\": " + num(sink) + "\n}";
+       ", \"forward_dynamics\": " + num(t_fd) + t_deriv + "},\n  \"sink\": " + num(sink) + "\n}";
   return s;
 }
 
@@ -298,7 +339,8 @@ std::string serial_arm_section(const std::string& file) {
          ", \"forward_dynamics\": " + vec(aba(model, d, q, qd, u)) +
          ", \"forward_dynamics_crba\": " + vec(forward_dynamics_crba(model, d, q, qd, u)) +
          ", \"coriolis_matrix\": " + mat(coriolis_matrix(model, d, q, qd)) +
-         ", \"last_link_jacobian\": " + mat(last_link_jacobian(model, d, q)) + "}";
+         ", \"last_link_jacobian\": " + mat(last_link_jacobian(model, d, q)) +
+         derivative_values(model, q, qd, qdd, u) + "}";
   }
   V q = qs[0];
   const V qd = qds[0], qdd = qdds[0], u = us[0];
@@ -334,7 +376,8 @@ std::string serial_arm_section(const std::string& file) {
   s += "],\n    \"time_s\": {\"rnea\": " + num(t_rnea) + ", \"mass_matrix\": " + num(t_crba) +
        ", \"coriolis_matrix\": " + num(t_cor) + ", \"last_link_jacobian\": " + num(t_jac) +
        ", \"forward_dynamics\": " + num(t_aba) + ", \"forward_dynamics_crba\": " + num(t_fd_crba) +
-       ", \"gravity\": " + num(t_grav) + "}, \"sink\": " + num(sink) + "}";
+       ", \"gravity\": " + num(t_grav) + derivative_times(model, qs[0], qd, qdd, u, sink) +
+       "}, \"sink\": " + num(sink) + "}";
   return s;
 }
 

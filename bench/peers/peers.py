@@ -13,7 +13,9 @@ and this script does the same work with the same numbers:
   b. the 3-link arm of seed 003 built in Pinocchio from the same DH parameters, masses,
      centres of mass and inertias, through its Python bindings and (with --pinocchio-cpp,
      bench/peers/pinocchio_cpp.cpp) its C++ API; the mass matrix, RNEA, gravity and forward
-     dynamics must agree with rtmanip to 1e-9 before anything is timed.
+     dynamics must agree with rtmanip to 1e-9 before anything is timed, and (C++) the RNEA
+     and ABA derivatives (computeRNEADerivatives, computeABADerivatives against rtmanip's
+     rnea_derivatives and aba_derivatives on the arm's serial model) to 1e-9 relative.
   c. 2 s of the arm under the continuous law u = Kp (q_d - q) - Kd q_dot + g(q) (the same
      right-hand side on both sides): scipy solve_ivp RK45 and LSODA at rtol 1e-8
      (atol 1e-10) with Pinocchio's ABA against rtmanip's RK4 at 1 ms and CVODE
@@ -23,9 +25,10 @@ and this script does the same work with the same numbers:
   d. the six- and seven-joint arms of config/serial_arm/ (ur5.urdf, panda.urdf): rtmanip
      reads them with its URDF loader, Pinocchio with pinocchio.buildModelFromUrdf (the model
      is then passed joint by joint to bench/peers/pinocchio_cpp.cpp); the mass matrix, RNEA,
-     gravity, forward dynamics, Coriolis matrix and last-link Jacobian must agree to 1e-10
-     (relative to the largest entry) before rnea, crba, aba, gravity, computeCoriolisMatrix
-     and the Jacobian are timed in C++ (crba and aba in both of Pinocchio's conventions,
+     gravity, forward dynamics, Coriolis matrix, last-link Jacobian and (C++) the RNEA and ABA
+     derivatives (dtau/dq, dtau/dv, dqdd/dq, dqdd/dv, M^-1) must agree to 1e-10 (relative to
+     the largest entry) before rnea, crba, aba, gravity, computeCoriolisMatrix, the Jacobian,
+     computeRNEADerivatives and computeABADerivatives are timed in C++ (crba and aba in both of Pinocchio's conventions,
      LOCAL and WORLD; the faster is compared). These times are the smallest per call over 400
      batches of 500 calls in each program (the least disturbed batch), not the best of the
      repetitions.
@@ -44,6 +47,7 @@ import time
 import numpy as np
 
 TOL_MODEL = 1e-9
+DERIVATIVE_KEYS = ("rnea_dtau_dq", "rnea_dtau_dv", "aba_ddq_dq", "aba_ddq_dv", "aba_minv")
 
 
 def cpu_best(fn, repetitions, calls=1):
@@ -218,9 +222,17 @@ def arm_check_and_time(arm, reps, pinocchio_cpp=None):
         "rnea": cpu_best(lambda: pin.rnea(model, data, q, qd, qdd), reps, calls),
         "mass_matrix": cpu_best(lambda: pin.crba(model, data, q), reps, calls),
         "forward_dynamics": cpu_best(lambda: pin.aba(model, data, q, qd, u), reps, calls),
+        "rnea_derivatives": cpu_best(lambda: pin.computeRNEADerivatives(model, data, q, qd, qdd),
+                                     reps, calls),
+        "aba_derivatives": cpu_best(lambda: pin.computeABADerivatives(model, data, q, qd, u),
+                                    reps, calls),
     }
     names = {"rnea": "RNEA (pin.rnea)", "mass_matrix": "mass matrix (pin.crba)",
-             "forward_dynamics": "forward dynamics (pin.aba; rtmanip: LDLT of M)"}
+             "forward_dynamics": "forward dynamics (pin.aba; rtmanip: LDLT of M)",
+             "rnea_derivatives": "RNEA derivatives (computeRNEADerivatives; rtmanip: "
+                                 "rnea_derivatives on the serial model)",
+             "aba_derivatives": "ABA derivatives (computeABADerivatives; rtmanip: "
+                                "aba_derivatives on the serial model)"}
     rows = []
     for key, tp in times.items():
         row = {"what": names[key], "peer_s": tp, "rtmanip_s": arm["time_s"][key],
@@ -254,7 +266,9 @@ def pinocchio_cpp_run(exe, arm):
     for key in ("mass_matrix", "rnea", "gravity", "forward_dynamics"):
         worst[key] = max(float(np.max(np.abs(np.array(p[key]) - np.array(c[key]))))
                          for p, c in zip(res["checks"], arm["checks"]))
-    print("model check, Pinocchio C++ vs rtmanip (max abs difference): " +
+    for key in DERIVATIVE_KEYS:
+        worst[key] = max(rel_diff(c[key], p[key]) for p, c in zip(res["checks"], arm["checks"]))
+    print("model check, Pinocchio C++ vs rtmanip (max abs difference; derivatives relative): " +
           ", ".join(f"{k} {v:.3e}" for k, v in worst.items()))
     if any(v > TOL_MODEL for v in worst.values()):
         raise RuntimeError("the C++ Pinocchio model does not match rtmanip's DhArm<3>")
@@ -412,7 +426,8 @@ def serial_arms(arms, pinocchio_cpp):
                              ("forward_dynamics", "forward_dynamics"),
                              ("forward_dynamics_world", "forward_dynamics"),
                              ("coriolis_matrix", "coriolis_matrix"),
-                             ("last_link_jacobian", "last_link_jacobian")):
+                             ("last_link_jacobian", "last_link_jacobian")) + tuple(
+                                 (k, k) for k in DERIVATIVE_KEYS):
                 cworst[key] = max(rel_diff(c[ref], p_[key]) for p_, c in zip(res["checks"], arm["checks"]))
             print(f"{name}: Pinocchio C++ vs rtmanip (relative): " +
                   ", ".join(f"{k} {v:.1e}" for k, v in cworst.items()))
@@ -503,6 +518,12 @@ def markdown(res):
                 lines.append(f"| {label} | kinematics + last-link Jacobian | {fmt_time(p_['last_link_jacobian'])} "
                              f"| | {fmt_time(r_['last_link_jacobian'])} | "
                              f"{p_['last_link_jacobian'] / r_['last_link_jacobian']:.2f}x |")
+                lines.append(f"| {label} | RNEA derivatives | {fmt_time(p_['rnea_derivatives'])} | | "
+                             f"{fmt_time(r_['rnea_derivatives'])} | "
+                             f"{p_['rnea_derivatives'] / r_['rnea_derivatives']:.2f}x |")
+                lines.append(f"| {label} | ABA derivatives | {fmt_time(p_['aba_derivatives'])} | | "
+                             f"{fmt_time(r_['aba_derivatives'])} | "
+                             f"{p_['aba_derivatives'] / r_['aba_derivatives']:.2f}x |")
                 lines.append(f"| {label} | rtmanip CRBA + Cholesky forward dynamics | | | "
                              f"{fmt_time(r_['forward_dynamics_crba'])} | "
                              f"{p_['forward_dynamics'] / r_['forward_dynamics_crba']:.2f}x |")

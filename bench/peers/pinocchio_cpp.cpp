@@ -18,8 +18,10 @@
 // and aba in both of Pinocchio's conventions (LOCAL, the default, and WORLD), the
 // mass_matrix and forward_dynamics times being the faster of the two, and also gravity,
 // computeCoriolisMatrix and the last joint's Jacobian (computeJointJacobians +
-// getJointJacobian, LOCAL_WORLD_ALIGNED), each the smallest time per call over 400 batches
-// of 500 calls.
+// getJointJacobian, LOCAL_WORLD_ALIGNED), computeRNEADerivatives and computeABADerivatives
+// (values: dtau/dq, dtau/dv, dqdd/dq, dqdd/dv, M^-1), each the smallest time per call over
+// 400 batches of 500 calls. The DH input (the 3-link arm) also gives the two derivative
+// algorithms' values and times by the same rule.
 #include <time.h>
 
 #include <algorithm>
@@ -29,9 +31,11 @@
 #include <string>
 #include <vector>
 
+#include <pinocchio/algorithm/aba-derivatives.hpp>
 #include <pinocchio/algorithm/aba.hpp>
 #include <pinocchio/algorithm/crba.hpp>
 #include <pinocchio/algorithm/jacobian.hpp>
+#include <pinocchio/algorithm/rnea-derivatives.hpp>
 #include <pinocchio/algorithm/rnea.hpp>
 #include <pinocchio/multibody.hpp>
 
@@ -84,6 +88,37 @@ std::string json(const Eigen::MatrixXd& m) {
     s += "]";
   }
   return s + "]";
+}
+
+/// The derivative values at (q, qd, qdd) and (q, qd, u): JSON members (leading comma).
+std::string derivative_values(const pinocchio::Model& model, pinocchio::Data& data,
+                              const Eigen::VectorXd& q, const Eigen::VectorXd& qd,
+                              const Eigen::VectorXd& qdd, const Eigen::VectorXd& u) {
+  pinocchio::computeRNEADerivatives(model, data, q, qd, qdd);
+  const Eigen::MatrixXd dq = data.dtau_dq, dv = data.dtau_dv;
+  pinocchio::computeABADerivatives(model, data, q, qd, u);
+  Eigen::MatrixXd minv = data.Minv;
+  minv.triangularView<Eigen::StrictlyLower>() = minv.transpose().triangularView<Eigen::StrictlyLower>();
+  return ", \"rnea_dtau_dq\": " + json(dq) + ", \"rnea_dtau_dv\": " + json(dv) +
+         ", \"aba_ddq_dq\": " + json(data.ddq_dq) + ", \"aba_ddq_dv\": " + json(data.ddq_dv) +
+         ", \"aba_minv\": " + json(minv);
+}
+
+/// The times of computeRNEADerivatives and computeABADerivatives (JSON members, leading comma).
+std::string derivative_times(const pinocchio::Model& model, pinocchio::Data& data, Eigen::VectorXd q,
+                             const Eigen::VectorXd& qd, const Eigen::VectorXd& qdd,
+                             const Eigen::VectorXd& u, double& sink) {
+  const double t_rd = min_batch_seconds_per_call([&] {
+    q(0) += 1e-9;
+    pinocchio::computeRNEADerivatives(model, data, q, qd, qdd);
+    sink += data.dtau_dq(0, 0);
+  });
+  const double t_ad = min_batch_seconds_per_call([&] {
+    q(0) += 1e-9;
+    pinocchio::computeABADerivatives(model, data, q, qd, u);
+    sink += data.ddq_dq(0, 0);
+  });
+  return ", \"rnea_derivatives\": " + num(t_rd) + ", \"aba_derivatives\": " + num(t_ad);
 }
 
 Eigen::Matrix3d rot_x(double a) {
@@ -176,7 +211,8 @@ int run_model_input() {
     out += std::string(c ? ", " : "") + "{\"mass_matrix\": " + json(m) + ", \"mass_matrix_world\": " +
            json(mw) + ", \"rnea\": " + json(tau) + ", \"gravity\": " + json(grav) +
            ", \"forward_dynamics\": " + json(acc) + ", \"forward_dynamics_world\": " + json(acc_world) +
-           ", \"coriolis_matrix\": " + json(cor) + ", \"last_link_jacobian\": " + json(jac) + "}";
+           ", \"coriolis_matrix\": " + json(cor) + ", \"last_link_jacobian\": " + json(jac) +
+           derivative_values(model, data, q, qd, qdd, u) + "}";
   }
   if (checks < 1) {
     std::fprintf(stderr, "pinocchio_cpp: no check points\n");
@@ -227,7 +263,7 @@ int run_model_input() {
          ", \"forward_dynamics\": " + num(std::min(t_aba_local, t_aba_world)) +
          ", \"forward_dynamics_local\": " + num(t_aba_local) +
          ", \"forward_dynamics_world\": " + num(t_aba_world) + ", \"gravity\": " + num(t_grav) +
-         "}, \"sink\": " + num(sink) + "}";
+         derivative_times(model, data, q0, qd0, qdd0, u0, sink) + "}, \"sink\": " + num(sink) + "}";
   std::printf("%s\n", out.c_str());
   return 0;
 }
@@ -291,7 +327,8 @@ int main() {
     const Eigen::VectorXd grav = pinocchio::computeGeneralizedGravity(model, data, q);
     const Eigen::VectorXd acc = pinocchio::aba(model, data, q, qd, u);
     out += std::string(c ? ", " : "") + "{\"mass_matrix\": " + json(m) + ", \"rnea\": " + json(tau) +
-           ", \"gravity\": " + json(grav) + ", \"forward_dynamics\": " + json(acc) + "}";
+           ", \"gravity\": " + json(grav) + ", \"forward_dynamics\": " + json(acc) +
+           derivative_values(model, data, q, qd, qdd, u) + "}";
   }
 
   Eigen::VectorXd q(n), qd(n), qdd(n), u(n);
@@ -314,7 +351,8 @@ int main() {
     sink += pinocchio::aba(model, data, q, qd, u)(0);
   });
   out += "], \"time_s\": {\"rnea\": " + num(t_rnea) + ", \"mass_matrix\": " + num(t_crba) +
-         ", \"forward_dynamics\": " + num(t_aba) + "}, \"sink\": " + num(sink) + "}";
+         ", \"forward_dynamics\": " + num(t_aba) + derivative_times(model, data, q, qd, qdd, u, sink) +
+         "}, \"sink\": " + num(sink) + "}";
   std::printf("%s\n", out.c_str());
   return 0;
 }
