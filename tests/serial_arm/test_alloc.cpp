@@ -97,7 +97,12 @@ TEST(SerialArmAllocation, TheCountersSeeAllocations) {
   // The check is live: one heap vector is seen by the operator-new counter and by the
   // malloc wrapper (count() is the larger of the two, so each is checked on its own).
   const std::size_t news = rtmanip::test::allocation_count(), mallocs = rtmanip::test::c_allocation_count();
-  { std::vector<double> v(100, 1.0); EXPECT_EQ(v.size(), 100u); }
+  // Through a volatile pointer: an optimiser may elide a new-expression's allocation (a
+  // std::vector's, which clang does at -O1), never a call it cannot see through.
+  void* (*volatile allocate)(std::size_t) = static_cast<void* (*)(std::size_t)>(&::operator new);
+  void* p = allocate(800);
+  ASSERT_NE(p, nullptr);
+  ::operator delete(p);
   EXPECT_GE(rtmanip::test::allocation_count() - news, 1u);
   EXPECT_GE(rtmanip::test::c_allocation_count() - mallocs, 1u);
 }
