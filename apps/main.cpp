@@ -13,7 +13,8 @@
 //   rtmanip list [--json]
 //
 // Exit codes: 0 success; 2 bad input (scenario or command line), with one message naming
-// the file, the line and the key (or the option); 3 a solver failed; 1 anything else.
+// the file, the line and the key (or the option); 3 a solver failed; 4 the run diverged (its
+// state became non-finite: the time, the state and the probable cause); 1 anything else.
 // Outputs are streamed to temporary files in --out and renamed only when the command
 // succeeded; a failure or an interrupt (SIGINT, SIGTERM) leaves none behind.
 #include <CLI/CLI.hpp>
@@ -39,6 +40,7 @@
 #include "rtmanip/reference/scenario.hpp"
 #include "rtmanip/reference/solver_error.hpp"
 #include "runner/command.hpp"
+#include "runner/divergence.hpp"
 #include "runner/registry.hpp"
 #include "runner/sweep.hpp"
 
@@ -48,7 +50,7 @@ using namespace rtmanip;
 
 namespace {
 
-enum ExitCode { kOk = 0, kFailure = 1, kBadInput = 2, kSolverFailed = 3 };
+enum ExitCode { kOk = 0, kFailure = 1, kBadInput = 2, kSolverFailed = 3, kDiverged = 4 };
 
 fs::path config_dir() {
   if (const char* env = std::getenv("RTMANIP_CONFIG_DIR"); env != nullptr && *env != '\0') {
@@ -439,6 +441,9 @@ int main(int argc, char** argv) {
   } catch (const reference::SolverError& e) {
     std::cerr << "rtmanip: solver failed: " << e.what() << "\n";
     return kSolverFailed;
+  } catch (const cli::DivergedError& e) {
+    std::cerr << "rtmanip: error: " << e.what() << "\n" << "rtmanip: " << e.cause() << "\n";
+    return kDiverged;
   } catch (const std::exception& e) {
     std::cerr << "rtmanip: error: " << e.what() << "\n";
     return kFailure;

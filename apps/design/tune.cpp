@@ -21,6 +21,7 @@
 
 #include "rtmanip/reference/optimize.hpp"
 #include "rtmanip/reference/solver_error.hpp"
+#include "runner/divergence.hpp"
 #include "runner/units.hpp"
 
 namespace rtmanip::cli {
@@ -308,6 +309,7 @@ class Tuner {
   Tuner(io::Scenario sc, Options opt, TuneSpec spec)
       : sc_(std::move(sc)), opt_(std::move(opt)), spec_(std::move(spec)) {
     opt_.progress = false;
+    opt_.warnings = false;  // the scenario itself was prepared, and warned about, once
     plants_.push_back({});
     SplitMix rng(spec_.robust_seed);
     for (int s = 0; s < spec_.samples; ++s) {
@@ -361,6 +363,10 @@ class Tuner {
       Result res;
       try {
         res = run(o);
+      } catch (const DivergedError& e) {
+        r.failure = std::string(k == 0 ? "nominal" : "perturbed") + " run failed: " + e.what() +
+                    "; " + e.cause();
+        return r;
       } catch (const std::exception& e) {
         r.failure = std::string(k == 0 ? "nominal" : "perturbed") + " run failed: " + e.what();
         return r;
@@ -630,6 +636,7 @@ std::unique_ptr<Job> prepare_tune(const io::Scenario& sc, const Options& opt) {
   (void)prepare_closed_loop(sc, opt);  // checks every key of the scenario itself
   Options inner = opt;
   inner.progress = false;
+  inner.warnings = false;
   // Each parameter's bounds must be values the scenario accepts.
   const io::Params ps = sc.root.child("tune").named_entries("parameters");
   for (const auto& p : spec.parameters) {

@@ -2,9 +2,11 @@
 
 #include <filesystem>
 #include <fstream>
+#include <iostream>
 #include <map>
 #include <sstream>
 
+#include "advance.hpp"
 #include "rtmanip/core/simulate.hpp"
 
 namespace rtmanip::cli {
@@ -294,6 +296,23 @@ std::unique_ptr<Job> prepare_closed_loop(const io::Scenario& sc, const Options& 
       if (!opt.integrator.empty()) throw io::ScenarioError("--integrator", 0, "", msg);
       sc.root.fail("integrator", msg);
     }
+  }
+  // A decay beyond the integrator's stability bound (a maker's URDF damping on a light link
+  // under euler or heun): one line, not an error (the run stops if it diverges, run.hpp).
+  if (opt.warnings) {
+    std::visit(
+        [&](const auto& p) {
+          using P = std::decay_t<decltype(p)>;
+          if constexpr (!std::is_same_v<P, std::monostate>) {
+            const Stiffness st = explicit_stiffness(p, typename P::State(model.x0), spec.loop,
+                                                    model.joint_names);
+            if (st.beyond())
+              std::cerr << "rtmanip: warning: " << sc.file << ": "
+                        << (opt.integrator.empty() ? "integrator" : "--integrator") << ": "
+                        << stiffness_message(st, spec.loop) << "\n";
+          }
+        },
+        model.plant);
   }
   return ce->prepare(spec);
 }

@@ -54,6 +54,9 @@ struct Options {
   std::vector<double> kp;      ///< analyze --kp
   long max_rows = 100000000;   ///< --max-rows: largest planned time-series table
   bool progress = false;       ///< a progress line on stderr (a terminal, not --json)
+  /// Prepare's warnings on stderr (an integrator beyond its stability bound): off for the
+  /// runs of a sweep or tune, whose scenario was prepared (and warned about) once before.
+  bool warnings = true;
   /// Called with true once the first sample of a sampled closed loop has run and with false
   /// after its last: between the two, every sample (controller, plant, integrator,
   /// recording) must allocate nothing (tests/composition/test_pairing.cpp counts it).

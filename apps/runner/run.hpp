@@ -12,7 +12,9 @@
 //   - the time series streamed to <out>/<scenario>_timeseries.csv every record_every
 //     samples: t_s, the state, the reference, the command, the controller's fault bits,
 //     then the model's and the controller's own columns;
-//   - the model's report (ModelReport<P>, apps/models/<type>.hpp) and the controller's.
+//   - the model's report (ModelReport<P>, apps/models/<type>.hpp) and the controller's;
+//   - a stop at the first sample whose state is not finite (DivergedError, divergence.hpp:
+//     exit 4), naming the state that diverged and the probable cause.
 // Memory does not grow with the run's length.
 #include <unistd.h>
 
@@ -26,6 +28,7 @@
 #include <vector>
 
 #include "advance.hpp"
+#include "divergence.hpp"
 #include "external_control.hpp"
 #include "loop_control.hpp"
 #include "realtime.hpp"
@@ -199,6 +202,10 @@ class RunRecorder {
   /// The same, with the reference value at t given (the one the controller was stepped with).
   void record(long k, double t, const State& x, const Joints& r, const Input& u, Fault fault);
   void progress(long k, double t);
+  /// Stops a run whose state x at time t is not finite: throws DivergedError naming the
+  /// state that diverged first (of the non-finite ones, the largest at the last finite
+  /// state `last`) and the probable cause (explicit_stiffness at `last`, advance.hpp).
+  [[noreturn]] void diverged(double t, const State& last, const State& x) const;
   /// The metrics, the model's report and the one-line summary.
   [[nodiscard]] Result finish(const State& x_final, const std::vector<reference::CvodeEvent>& events,
                               const reference::CvodeStats& stats, const std::string& controller_name);
@@ -281,6 +288,28 @@ void RunRecorder<P>::progress(long k, double t) {
 }
 
 template <class P>
+void RunRecorder<P>::diverged(double t, const State& last, const State& x) const {
+  Eigen::Index first = -1;
+  for (Eigen::Index i = 0; i < x.size(); ++i) {
+    if (std::isfinite(x(i))) continue;
+    if (first < 0 || std::abs(last(i)) > std::abs(last(first))) first = i;
+  }
+  const auto& cols = spec_.model().state_columns;
+  const auto at = static_cast<std::size_t>(first);
+  const std::string state = first < 0        ? "the loop's own state (the law's integral)"
+                            : at < cols.size() ? cols[at]
+                                               : "state " + std::to_string(at);
+  const Stiffness st = explicit_stiffness(plant_, last, spec_.loop, spec_.model().joint_names);
+  const std::string cause =
+      st.beyond() ? "probable cause: " + stiffness_message(st, spec_.loop)
+                  : "probable cause: the closed loop grew without bound (no friction or drive "
+                    "beyond " + spec_.loop.integrator + "'s stability bound at the last finite "
+                    "state); try a smaller sample_time_s, more substeps, integrator cvode or "
+                    "smaller gains";
+  throw DivergedError(t, state, cause);
+}
+
+template <class P>
 Result RunRecorder<P>::finish(const State& x_final, const std::vector<reference::CvodeEvent>& events,
                               const reference::CvodeStats& stats, const std::string& controller_name) {
   const LoopSettings& ls = spec_.loop;
@@ -322,9 +351,12 @@ Result run_plant_loop(const RunSpec& spec, const P& plant, LoopControl<P>& contr
     rec.record(s.k, s.t, s.x, s.r.value, s.u, s.fault);  // s.r: the reference at s.t
   };
   const auto& probe = spec.options.loop_probe;
+  typename P::State last = rec.initial_state();  // the last finite state
   for (long k = 0; k < ls.samples; ++k) {
     loop.step(sink);
     if (k == 0 && probe) probe(true);
+    if (!loop.state().allFinite()) rec.diverged(loop.time(), last, loop.state());
+    last = loop.state();
     rec.progress(k, loop.time());
   }
   if (probe) probe(false);
@@ -436,7 +468,13 @@ Result run_analog(const RunSpec& spec, const P& plant, const C& controller, ToRe
       rec.record(k, t, xp, law.u, fault);
       rec.progress(k, t);
     };
-    for (long k = 0; k < n; ++k) loop.step(sink);
+    State last = x.template head<NX>();  // the last finite state
+    for (long k = 0; k < n; ++k) {
+      loop.step(sink);
+      const State xp = loop.state().template head<NX>();
+      if (!loop.state().allFinite()) rec.diverged(t0 + loop.time(), last, xp);
+      last = xp;
+    }
     loop.sample(sink);
     x = loop.state();
     for (const auto& e : loop.advancer().events()) events.push_back(e);

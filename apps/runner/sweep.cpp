@@ -11,6 +11,7 @@
 #include <thread>
 
 #include "command.hpp"
+#include "divergence.hpp"
 #include "rtmanip/reference/solver_error.hpp"
 
 namespace rtmanip::cli {
@@ -242,7 +243,9 @@ std::vector<SweepSample> plan_sweep(const io::Scenario& sc, const std::vector<Sw
       for (std::size_t j = 0; j < axes.size(); ++j)
         o.push_back({axes[j].key, io::override_number(j == i ? v : centre[j])});
       try {
-        (void)prepare_command("run", io::reload(sc, o), options);
+        Options quiet = options;
+        quiet.warnings = false;  // the scenario itself was prepared, and warned about, once
+        (void)prepare_command("run", io::reload(sc, o), quiet);
       } catch (const io::ScenarioError& e) {
         // Named after the axis of the key at fault (the one varied if it is none of them).
         std::size_t at = i;
@@ -273,13 +276,17 @@ SampleOutcome run_sample(const io::Scenario& sc, const std::vector<io::Override>
                          const Options& options) {
   SampleOutcome out;
   try {
-    const PreparedCommand p = prepare_command("run", io::reload(sc, overrides), options);
+    Options quiet = options;
+    quiet.warnings = false;
+    const PreparedCommand p = prepare_command("run", io::reload(sc, overrides), quiet);
     const MemoryRun r = run_in_memory(p, false);
     flatten_metrics(r.report["metrics"], "", out.metrics);
   } catch (const io::ScenarioError& e) {
     out.error = e.what();
   } catch (const reference::SolverError& e) {
     out.error = std::string("solver failed: ") + e.what();
+  } catch (const DivergedError& e) {
+    out.error = std::string(e.what()) + "; " + e.cause();
   } catch (const std::exception& e) {
     out.error = e.what();
   }

@@ -10,12 +10,12 @@ parameter sweeps (locally or on a Dask cluster), the models and controllers.
 The metrics are those of ``rtmanip run --json`` bit for bit: both come from the same C++
 prepare/run/report steps (apps/runner/command.hpp). The GIL is released while C++ runs.
 """
-from ._core import ScenarioError, SolverError
+from ._core import DivergedError, ScenarioError, SolverError
 from ._scenario import Result, Scenario, load, loads, model, simulate
 from ._sweep import grid, normal, random, relative, sweep, uniform
 from . import controllers
 
 __all__ = [
-    "ScenarioError", "SolverError", "Scenario", "Result", "load", "loads", "model", "simulate",
-    "sweep", "grid", "random", "normal", "uniform", "relative", "controllers",
+    "ScenarioError", "SolverError", "DivergedError", "Scenario", "Result", "load", "loads",
+    "model", "simulate", "sweep", "grid", "random", "normal", "uniform", "relative", "controllers",
 ]

@@ -60,7 +60,8 @@ class Scenario:
     def run(self, integrator: str | None = None, timeseries: bool = True, command: str = "run") -> "Result":
         """Runs the closed loop (or the paper experiment) as `rtmanip run` does, in memory;
         command="analyze" or "modes" as those commands do. Raises ScenarioError for bad
-        input, SolverError when a solver fails."""
+        input, SolverError when a solver fails, DivergedError when the state becomes
+        non-finite."""
         integrator = integrator if integrator is not None else self.integrator
         if command == self._prepared.command and integrator == self._prepared.integrator:
             report, outputs = self._prepared.run(timeseries)

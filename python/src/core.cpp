@@ -45,6 +45,7 @@ using VecRef = Eigen::Ref<const Eigen::VectorXd>;
 
 PyObject* scenario_error_type = nullptr;
 PyObject* solver_error_type = nullptr;
+PyObject* diverged_error_type = nullptr;
 
 std::vector<io::Override> to_overrides(const Overrides& o) {
   std::vector<io::Override> out;
@@ -520,8 +521,14 @@ NB_MODULE(_core, m) {
   solver_error_type = PyErr_NewExceptionWithDoc(
       "rtmanip._core.SolverError", "A numerical solver failed (CVODE, NLopt): attributes solver and where.",
       PyExc_RuntimeError, nullptr);
+  diverged_error_type = PyErr_NewExceptionWithDoc(
+      "rtmanip._core.DivergedError",
+      "The run's state became non-finite (exit code 4 on the command line): attributes time "
+      "(s), state (the state column that diverged first) and cause (the probable cause).",
+      PyExc_RuntimeError, nullptr);
   m.attr("ScenarioError") = nb::handle(scenario_error_type);
   m.attr("SolverError") = nb::handle(solver_error_type);
+  m.attr("DivergedError") = nb::handle(diverged_error_type);
   nb::register_exception_translator([](const std::exception_ptr& p, void*) {
     try {
       std::rethrow_exception(p);
@@ -536,6 +543,12 @@ NB_MODULE(_core, m) {
       inst.attr("solver") = e.solver();
       inst.attr("where") = e.where();
       PyErr_SetObject(solver_error_type, inst.ptr());
+    } catch (const cli::DivergedError& e) {
+      nb::object inst = nb::handle(diverged_error_type)(std::string(e.what()) + "; " + e.cause());
+      inst.attr("time") = e.time();
+      inst.attr("state") = e.state();
+      inst.attr("cause") = e.cause();
+      PyErr_SetObject(diverged_error_type, inst.ptr());
     }
   });
 

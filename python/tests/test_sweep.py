@@ -62,6 +62,16 @@ def test_a_failed_sample_is_a_row_with_its_error(scenario):
     assert pd.isna(df.loc[1, "ise"])
 
 
+def test_a_diverging_sample_is_a_failed_row(scenario):
+    # damping 1e5 diverges (test_errors.py, test_a_diverging_run_raises_diverged_error).
+    df = rtmanip.sweep(scenario, [{"model.damping": 0.05}, {"model.damping": 1e5}],
+                       jobs=1, progress=False)
+    assert pd.isna(df.loc[0, "error"])
+    assert df.loc[1, "error"].startswith("the run diverged at t = ")
+    assert "probable cause: " in df.loc[1, "error"]
+    assert pd.isna(df.loc[1, "ise"])
+
+
 def test_a_key_the_scenario_does_not_read_is_bad_input(scenario):
     with pytest.raises(rtmanip.ScenarioError) as e:
         rtmanip.sweep(scenario, [{"controller.kq": 1.0}], progress=False)

@@ -222,6 +222,26 @@ TEST_F(Sweep, ASolverFailureIsARowNamingTheSolver) {
   EXPECT_EQ(rows[2][err], "");
 }
 
+// A hinge damping c = 1e5 N m s/rad on m l^2 = 0.25 kg m^2 is a decay rate of 4e5 1/s, h c /
+// (m l^2) = 400 at h = 1 ms, which RK4 (taking the pendulum's damping explicitly) amplifies by
+// |1 - 400 + 400^2/2 - 400^3/6 + 400^4/24| = 1.06e9 a sample. The rate leaves rest when the
+// step at 0.05 s brings the command (u_max 6 N m), and passes 1.8e308 from |q'| < 1e2 within
+// 35 samples: before t = 0.09 s. c = 0.05 is the scenario's own. The diverged sample is a row
+// with its error (the time, the state, the probable cause) and the sweep goes on (exit 0).
+TEST_F(Sweep, ADivergedRunIsAFailedRow) {
+  const auto r = rtmanip("sweep p.yaml --grid model.damping=0.05:100000:2 --out r.csv --json");
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_EQ(json::parse(r.out)["failed"].get<long>(), 1);
+  const auto rows = parse_csv(slurp(dir_ / "r.csv"));
+  ASSERT_EQ(rows.size(), 3u);
+  const auto err = static_cast<std::size_t>(column(rows[0], "error"));
+  const auto ise = static_cast<std::size_t>(column(rows[0], "ise"));
+  EXPECT_EQ(rows[1][err], "");
+  EXPECT_EQ(rows[2][err].rfind("the run diverged at t = 0.08", 0), 0u) << rows[2][err];
+  EXPECT_NE(rows[2][err].find("probable cause: "), std::string::npos) << rows[2][err];
+  EXPECT_EQ(rows[2][ise], "");
+}
+
 // Bad input: exit 2, one line naming the option or file and the key, nothing written, and
 // no run (a run of this 1e4 s scenario would take minutes; the check takes well under 10 s).
 TEST_F(Sweep, BadKeysAndRangesExit2BeforeAnyRun) {
