@@ -2,8 +2,11 @@
 // (exit 2, the scenario's file:line:key with the URDF's own file:line, element and reason,
 // no output), locked_joints and drop_beyond_tip refused at their keys, the locked joints and
 // merged links in the reports, `rtmanip dynamics --json` against the library and, on the
-// official Panda with its hand, against Pinocchio's values (tests/data/real_robots/), and
-// the pinned results of the shipped scenarios.
+// official Panda with its hand, against Pinocchio's values (tests/data/real_robots/), the
+// pinned results of the shipped scenarios, and the xArm 7 from its maker's URDF (joint
+// friction) under computed torque at 1 ms: tracking with friction compensation against a
+// derived bound, the old error without it, and the stop of an explicit integrator's
+// diverging run (exit 4, the prepare warning).
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -430,6 +433,120 @@ TEST_F(SerialArmCli, ShippedScenariosComputeWhatTheDocsState) {
       EXPECT_LT(final_error_norm(m), 2e-3) << p.file;
       EXPECT_GT(final_error_norm(m), 1e-5) << p.file << ": a 5 % error leaves no static error?";
     }
+  }
+}
+
+// ---- the xArm 7 (config/serial_arm/xarm7_computed_torque.yaml) ------------------------------
+
+json run_json(const CliRun& r) {
+  EXPECT_EQ(r.code, 0) << r.err;
+  return r.code == 0 ? json::parse(r.out) : json::object();
+}
+
+// Computed torque with friction compensation on the maker's URDF at h = 1 ms, RK4 (the
+// friction implicit): a bound of the tracking error, per joint, from a linear model of the
+// sampled loop. The reference is a minimum-jerk move of at most 0.8 rad in T = 2 s:
+// max|q_d''| = (10 / sqrt 3) 0.8 / T^2 = 1.1547 rad/s^2, max|q_d'''| = 60 * 0.8 / T^3 = 6.
+// (1) The zero-order hold: on the exact model the error obeys e'' + Kd e' + Kp e = f with
+// |f| <= h (|q_d'''| + Kd |q_d''|) / 2 (the hold delays the acceleration by h/2; a joint whose
+// friction time constant is below h reaches its new velocity at once, which turns the delay
+// into a lead of the position by h q_d'' / 2 per Kd); its poles are a double -20, whose
+// impulse response is positive with integral 1 / Kp: |e| <= 1e-3 (6 + 40 * 1.1547) / 800 =
+// 6.5e-5. (2) RK4's implicit part steps a friction transient of rate D/M by R(-h D/M) in
+// place of e^(-h D/M), which leaves at most rho = max_x |R(-x) - e^-x| = 0.1713 (x = 19) of
+// each sample's velocity change undone: the joint then follows (1 - rho) of the commanded
+// acceleration, e = rho q_d'' / ((1 - rho) Kp) quasi-statically, at most
+// 0.2067 * 1.1547 / 400 = 6.0e-4 (the poles move to 18.3 rad/s, zeta 0.91: the impulse
+// response's integral stays within 0.2 % of 1 / ((1 - rho) Kp)). Bound: 6.6e-4 rad.
+// After the move (1 s at rest) the error decays at zeta w >= 16.7 1/s: below
+// 6.6e-4 e^-16.7 (1 + 18.3) / sqrt(1 - 0.91^2) = 1.7e-9; 1e-8 allows the nonlinear coupling
+// six times that.
+TEST_F(SerialArmCli, Xarm7ComputedTorqueTracksAtOneMillisecondWithRk4) {
+  const CliRun r =
+      run_cli("run '" + config("serial_arm/xarm7_computed_torque.yaml") + "' --json --out out", dir_);
+  const json m = run_json(r)["metrics"];
+  EXPECT_TRUE(r.err.empty()) << r.err;  // rk4 takes the friction implicitly: no warning
+  ASSERT_TRUE(m.contains("finite")) << r.out;
+  EXPECT_TRUE(m["finite"].get<bool>());
+  EXPECT_LE(m["max_abs_error"].get<double>(), 6.6e-4);
+  for (const auto& e : m["final_error"]) EXPECT_LE(std::abs(e.get<double>()), 1e-8);
+  EXPECT_LE(m["max_abs_command"].get<double>(), 50.0);
+}
+
+// The same with semi_implicit_euler (backward Euler in the friction): rho = max_x
+// |1/(1 + x) - e^-x| = 0.2036 (x = 2.5), so the bound is 0.2036 / 0.7964 * 1.1547 / 400 +
+// 6.5e-5 = 8.0e-4 rad.
+TEST_F(SerialArmCli, Xarm7ComputedTorqueTracksWithSemiImplicitEuler) {
+  const CliRun r = run_cli("run '" + config("serial_arm/xarm7_computed_torque.yaml") +
+                               "' --integrator semi_implicit_euler --json --out out",
+                           dir_);
+  const json m = run_json(r)["metrics"];
+  ASSERT_TRUE(m.contains("finite")) << r.out;
+  EXPECT_TRUE(m["finite"].get<bool>());
+  EXPECT_LE(m["max_abs_error"].get<double>(), 8.0e-4);
+}
+
+// Without friction compensation the wrist (M_77 = 1.4e-4 kg m^2, 1 N m of Coulomb friction
+// smoothed over 0.01 rad/s) cannot move: the law's M_77 Kp e is 0.056 e N m, far below the
+// Coulomb force for any error, so the joint creeps at M_77 Kp e / (D = 102 N m s/rad),
+// e' = -5.5e-4 e: over 3 s its error stays above 0.8 (1 - 3 * 5.5e-4) = 0.7987 rad.
+TEST_F(SerialArmCli, Xarm7WithoutFrictionCompensationKeepsTheOldError) {
+  const CliRun r = run_cli("run '" + config("serial_arm/xarm7_computed_torque.yaml") +
+                               "' --set controller.friction_compensation=false --json --out out",
+                           dir_);
+  const json m = run_json(r)["metrics"];
+  ASSERT_TRUE(m.contains("final_error")) << r.out;
+  EXPECT_TRUE(m["finite"].get<bool>());
+  EXPECT_GE(m["final_error"][6].get<double>(), 0.7987);
+  EXPECT_LE(m["final_error"][6].get<double>(), 0.8);
+}
+
+// Explicit Euler and Heun take the friction explicitly: prepare warns (one line naming the
+// joint and h D / M = 730 against the bound 2), the wrist's rate grows by at least
+// |1 - 730| = 729 a step (Heun: |1 - x + x^2/2| = 2.7e5) from at least round-off, 1e-16 rad/s,
+// so it passes 1.8e308 within ln(1.8e324) / ln(729) = 113 steps: the run stops before
+// t = 0.2 s, at the first non-finite sample, with exit 4, the time, the state that diverged
+// first (one of the wrist's) and the probable cause; nothing is written. Friction compensation is off:
+// with it, one explicit Euler step per sample sees the very friction the law cancelled, at the
+// sampled q', and the wrist stays stable (Heun's second stage does not), so the run would
+// not show the integrator's bound.
+TEST_F(SerialArmCli, Xarm7UnderAnExplicitIntegratorStopsWhenItDiverges) {
+  for (const char* integrator : {"euler", "heun"}) {
+    SCOPED_TRACE(integrator);
+    const CliRun r = run_cli("run '" + config("serial_arm/xarm7_computed_torque.yaml") +
+                                 "' --integrator " + integrator +
+                                 " --set controller.friction_compensation=false --out out",
+                             dir_);
+    EXPECT_EQ(r.code, 4) << r.err;
+    std::istringstream lines(r.err);
+    std::string warning, error, cause, rest;
+    std::getline(lines, warning);
+    std::getline(lines, error);
+    std::getline(lines, cause);
+    EXPECT_FALSE(std::getline(lines, rest)) << r.err;
+    EXPECT_EQ(warning.rfind("rtmanip: warning: ", 0), 0u) << r.err;
+    EXPECT_NE(warning.find("xarm7_computed_torque.yaml: --integrator: joint7's friction slope"),
+              std::string::npos) << warning;
+    EXPECT_NE(warning.find(std::string("beyond ") + integrator + "'s stability bound 2 "),
+              std::string::npos)
+        << warning;
+    const std::string lead = "rtmanip: error: the run diverged at t = ";
+    ASSERT_EQ(error.rfind(lead, 0), 0u) << error;
+    const double t = std::stod(error.substr(lead.size()));
+    EXPECT_GT(t, 0.0);
+    EXPECT_LT(t, 0.2);
+    // The wrist's three joints are each beyond the bound on their own (h D / M_ii = 27.5, 8.8
+    // and 730 at the start, M_ii from `rtmanip dynamics`); through M's coupling any of their
+    // rates can overflow first.
+    const bool wrist = error.find(" s: joint5_dot") != std::string::npos ||
+                       error.find(" s: joint6_dot") != std::string::npos ||
+                       error.find(" s: joint7_dot") != std::string::npos;
+    EXPECT_TRUE(wrist) << error;
+    EXPECT_EQ(cause.rfind("rtmanip: probable cause: joint7's friction slope over its inertia", 0),
+              0u)
+        << cause;
+    EXPECT_TRUE(r.out.empty()) << r.out;
+    EXPECT_FALSE(has_outputs());
   }
 }
 
