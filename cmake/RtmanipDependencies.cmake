@@ -1,12 +1,15 @@
 # Every dependency comes from a Debian 12 package and its own CMake config.
-# A missing one stops configuration with the name of the package to install.
+# A missing one stops configuration with the name of the package to install and the README
+# command that installs it: scripts/setup.sh (command 1) installs what the command line
+# needs, scripts/test.sh (command 2) that and the test toolchain (scripts/deps.sh).
+set(_rtmanip_installer "scripts/setup.sh (README command 1)")
 macro(rtmanip_require pkg debian)
   find_package(${pkg} ${ARGN} QUIET)
   if(NOT ${pkg}_FOUND)
     message(FATAL_ERROR
       "rtmanip: ${pkg} was not found (${${pkg}_NOT_FOUND_MESSAGE}). Install it with:\n"
       "    apt-get install ${debian}\n"
-      "(or run scripts/setup.sh, which installs every missing dependency).")
+      "or run ${_rtmanip_installer}, which installs it with every other missing package.")
   endif()
 endmacro()
 
@@ -26,6 +29,8 @@ endif()
 if(RTMANIP_BUILD_APPS)
   rtmanip_require(CLI11 libcli11-dev)
 endif()
+# The test toolchain: README command 2 installs it, command 1 does not.
+set(_rtmanip_installer "scripts/test.sh (README command 2)")
 if(RTMANIP_BUILD_TESTS)
   rtmanip_require(GTest libgtest-dev)
 endif()
