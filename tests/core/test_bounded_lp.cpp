@@ -1,11 +1,18 @@
 // The bounded-variable simplex (rtmanip/core/bounded_lp.hpp): hand-solved programs, an
-// infeasible one, redundant and sign-flipped rows, and random programs against the
-// enumeration of every vertex. Solving allocates nothing.
+// infeasible one, redundant and sign-flipped rows, random programs against the
+// enumeration of every vertex, programs of the near-minimum-time controller's size (6 rows,
+// up to 192 variables) against HiGHS's optimum, Chvatal's cycling example, the pivot cap.
+// Solving allocates nothing.
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <filesystem>
+#include <fstream>
 #include <limits>
+#include <nlohmann/json.hpp>
 #include <random>
+#include <string>
+#include <vector>
 
 #include "alloc_counter.hpp"
 #include "rtmanip/core/bounded_lp.hpp"
@@ -201,6 +208,138 @@ TEST(BoundedLp, SolveAllocatesNothing) {
   const LpStatus st = lp.solve(400, 1e-12);
   EXPECT_EQ(counter.count(), 0u);
   EXPECT_EQ(st, LpStatus::optimal);
+}
+
+// Chvatal's example of cycling (V. Chvatal, Linear Programming, 1983, ch. 3): maximise
+// 10 x1 - 57 x2 - 9 x3 - 24 x4 subject to
+//   0.5 x1 - 5.5 x2 - 2.5 x3 + 9 x4 <= 0,   0.5 x1 - 1.5 x2 - 0.5 x3 + x4 <= 0,   x1 <= 1,
+// x >= 0, with slacks x5, x6, x7. Its optimum is 1 at x = (1, 0, 1, 0), slacks (2, 0, 0):
+// both first rows are degenerate at the start, and the largest-coefficient rule cycles
+// through six degenerate bases without end. Here it is the minimisation of the negated
+// cost, every bound 100 (none binding at the optimum). With the largest-coefficient rule
+// alone (Bland's rule switched off) this solve cycles until max_pivots and returns
+// pivot_limit; Bland's smallest-index rule, taken after a run of degenerate pivots, ends it.
+TEST(BoundedLp, SolvesChvatalsCyclingExampleByBlandsRule) {
+  const double A[3][7] = {{0.5, -5.5, -2.5, 9.0, 1.0, 0.0, 0.0},
+                          {0.5, -1.5, -0.5, 1.0, 0.0, 1.0, 0.0},
+                          {1.0, 0.0, 0.0, 0.0, 0.0, 0.0, 1.0}};
+  const double b[3] = {0.0, 0.0, 1.0};
+  const double c[7] = {-10.0, 57.0, 9.0, 24.0, 0.0, 0.0, 0.0};
+  BoundedLp<double, 3, 7> lp;
+  lp.resize(3, 7);
+  for (int i = 0; i < 3; ++i) {
+    for (int j = 0; j < 7; ++j) lp.a(i, j) = A[i][j];
+    lp.b(i) = b[i];
+  }
+  for (int j = 0; j < 7; ++j) {
+    lp.cost(j) = c[j];
+    lp.upper(j) = 100.0;
+  }
+  ASSERT_EQ(lp.solve(1000, 1e-12), LpStatus::optimal) << lp.pivots() << " pivots";
+  const double x_opt[7] = {1.0, 0.0, 1.0, 0.0, 2.0, 0.0, 0.0};
+  double cost = 0.0;
+  for (int j = 0; j < 7; ++j) {
+    EXPECT_NEAR(lp.x(j), x_opt[j], 1e-12) << "x" << j + 1;
+    cost += c[j] * lp.x(j);
+  }
+  EXPECT_NEAR(cost, -1.0, 1e-12);
+}
+
+// The cap on pivots: min x0 - x1 subject to x0 + x1 = 1, 0 <= x <= 1. Phase 1 (the
+// largest-gain rule, the first of equal gains): pivot 1 takes x0 to its bound of 1 (a bound
+// flip, the artificial down to 0), pivot 2 brings x1 into the basis at 0 in the artificial's
+// place (degenerate); the point (1, 0) is feasible, with cost 1. Phase 2 needs pivot 3 to
+// move to the optimum (0, 1), cost -1. With max_pivots 2 the solve stops at the feasible,
+// not optimal, point and says so; with 3 it reaches the optimum.
+TEST(BoundedLp, PivotCapInPhaseTwoIsPivotLimitAtAFeasiblePoint) {
+  const auto solve = [](int cap, BoundedLp<double, 1, 2>& lp) {
+    lp.resize(1, 2);
+    lp.a(0, 0) = 1.0;
+    lp.a(0, 1) = 1.0;
+    lp.b(0) = 1.0;
+    lp.cost(0) = 1.0;
+    lp.cost(1) = -1.0;
+    lp.upper(0) = 1.0;
+    lp.upper(1) = 1.0;
+    return lp.solve(cap, 1e-12);
+  };
+  BoundedLp<double, 1, 2> lp;
+  EXPECT_EQ(solve(2, lp), LpStatus::pivot_limit);
+  EXPECT_TRUE(lp.feasible());
+  EXPECT_EQ(lp.pivots(), 2);
+  EXPECT_NEAR(lp.x(0), 1.0, kTol);
+  EXPECT_NEAR(lp.x(1), 0.0, kTol);
+  EXPECT_EQ(solve(3, lp), LpStatus::optimal);
+  EXPECT_EQ(lp.pivots(), 3);
+  EXPECT_NEAR(lp.x(0), 0.0, kTol);
+  EXPECT_NEAR(lp.x(1), 1.0, kTol);
+}
+
+// Programs of the near-minimum-time controller's form and size (6 equality rows, 2 N n
+// variables for N = 3 inputs and horizons n up to its capacity of 32: 192 variables), drawn
+// and solved by HiGHS in tests/data/bounded_lp/make_programs.py (which states how they are
+// built and why each optimum is known to within its value_tolerance). Solved here with the
+// controller's settings: max_pivots 400 and tolerance sqrt(eps) / 100.
+TEST(BoundedLp, ControllerSizedProgramsMatchHighs) {
+  const std::filesystem::path file =
+      std::filesystem::path(RTMANIP_SOURCE_DIR) / "tests/data/bounded_lp/programs.json";
+  std::ifstream in(file);
+  ASSERT_TRUE(in) << file;
+  const nlohmann::json doc = nlohmann::json::parse(in);
+  constexpr int kM = 6, kV = 192;
+  const double tolerance = std::sqrt(std::numeric_limits<double>::epsilon()) * 1e-2;
+  int feasible = 0, infeasible = 0, largest = 0;
+  BoundedLp<double, kM, kV> lp;
+  for (std::size_t p = 0; p < doc.at("programs").size(); ++p) {
+    const auto& prog = doc.at("programs")[p];
+    const int m = prog.at("rows").get<int>(), n = prog.at("vars").get<int>();
+    ASSERT_EQ(m, kM) << "program " << p;
+    ASSERT_LE(n, kV) << "program " << p;
+    largest = std::max(largest, n);
+    const auto A = prog.at("A").get<std::vector<std::vector<double>>>();
+    const auto b = prog.at("b").get<std::vector<double>>();
+    const auto ub = prog.at("upper").get<std::vector<double>>();
+    const auto c = prog.at("cost").get<std::vector<double>>();
+    lp.resize(m, n);
+    double b1 = 0.0;
+    for (int i = 0; i < m; ++i) {
+      for (int j = 0; j < n; ++j) lp.a(i, j) = A[static_cast<std::size_t>(i)][static_cast<std::size_t>(j)];
+      lp.b(i) = b[static_cast<std::size_t>(i)];
+      b1 += std::abs(b[static_cast<std::size_t>(i)]);
+    }
+    for (int j = 0; j < n; ++j) {
+      lp.cost(j) = c[static_cast<std::size_t>(j)];
+      lp.upper(j) = ub[static_cast<std::size_t>(j)];
+    }
+    const LpStatus st = lp.solve(400, tolerance);
+    if (!prog.at("feasible").get<bool>()) {
+      ++infeasible;
+      EXPECT_EQ(st, LpStatus::infeasible) << "program " << p << " (" << n << " variables)";
+      continue;
+    }
+    ++feasible;
+    ASSERT_EQ(st, LpStatus::optimal) << "program " << p << " (" << n << " variables), " << lp.pivots()
+                                     << " pivots";
+    // The point: within its bounds, on the rows to the acceptance bound of phase 1
+    // (tolerance (1 + |b|_1)), and its cost HiGHS's optimum to the stated tolerance.
+    double cost = 0.0;
+    std::vector<double> r(b);
+    for (int j = 0; j < n; ++j) {
+      const double xj = lp.x(j);
+      EXPECT_GE(xj, 0.0);
+      EXPECT_LE(xj, ub[static_cast<std::size_t>(j)]);
+      cost += c[static_cast<std::size_t>(j)] * xj;
+      for (int i = 0; i < m; ++i) r[static_cast<std::size_t>(i)] -= A[static_cast<std::size_t>(i)][static_cast<std::size_t>(j)] * xj;
+    }
+    for (int i = 0; i < m; ++i)
+      EXPECT_LE(std::abs(r[static_cast<std::size_t>(i)]), tolerance * (1.0 + b1)) << "program " << p << ", row " << i;
+    EXPECT_NEAR(cost, prog.at("optimum").get<double>(), prog.at("value_tolerance").get<double>())
+        << "program " << p << " (" << n << " variables), " << lp.pivots() << " pivots";
+  }
+  // The data holds what it claims: both outcomes, and the controller's largest program.
+  EXPECT_GE(feasible, 10);
+  EXPECT_GE(infeasible, 3);
+  EXPECT_EQ(largest, kV);
 }
 
 }  // namespace
