@@ -13,17 +13,13 @@
 #include <vector>
 
 #include "cli_run.hpp"
+#include "slurp.hpp"
+#include "temp_dir.hpp"
 
 namespace {
 namespace fs = std::filesystem;
 using rtmanip::test::run_cli;
-
-std::string slurp(const fs::path& p) {
-  std::ifstream f(p);
-  std::stringstream s;
-  s << f.rdbuf();
-  return s.str();
-}
+using rtmanip::test::slurp;
 
 struct Edited {
   std::string text;
@@ -57,16 +53,7 @@ struct Case {
 // Test names in ctest's list: the case's name, not its bytes.
 void PrintTo(const Case& c, std::ostream* os) { *os << c.name; }
 
-class BadInput : public ::testing::TestWithParam<Case> {
- protected:
-  void SetUp() override {
-    dir_ = fs::temp_directory_path() / ("rtmanip_bad_" + GetParam().name + "_" + std::to_string(::getpid()));
-    fs::remove_all(dir_);
-    fs::create_directories(dir_);
-  }
-  void TearDown() override { fs::remove_all(dir_); }
-  fs::path dir_;
-};
+class BadInput : public rtmanip::test::TempDirTest<::testing::TestWithParam<Case>> {};
 
 std::size_t files_under(const fs::path& d) {
   if (!fs::exists(d) || !fs::is_directory(d)) return 0;

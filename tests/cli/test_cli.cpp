@@ -11,31 +11,18 @@
 #include <string>
 
 #include "cli_run.hpp"
+#include "slurp.hpp"
+#include "temp_dir.hpp"
 
 namespace fs = std::filesystem;
 
 namespace {
 
 using rtmanip::test::CliRun;
+using rtmanip::test::slurp;
 
-std::string slurp(const fs::path& p) {
-  std::ifstream f(p);
-  std::stringstream s;
-  s << f.rdbuf();
-  return s.str();
-}
-
-class Cli : public ::testing::Test {
+class Cli : public rtmanip::test::TempDirTest<> {
  protected:
-  void SetUp() override {
-    const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
-    dir_ = fs::temp_directory_path() / (std::string("rtmanip_cli_") + info->name() + "_" +
-                                        std::to_string(::getpid()));
-    fs::remove_all(dir_);
-    fs::create_directories(dir_);
-  }
-  void TearDown() override { fs::remove_all(dir_); }
-
   CliRun rtmanip(const std::string& args) const { return ::rtmanip::test::run_cli(args, dir_); }
 
   fs::path write(const std::string& name, const std::string& text) const {
@@ -52,8 +39,6 @@ class Cli : public ::testing::Test {
     for (const auto& e : fs::recursive_directory_iterator(out)) n += e.is_regular_file() ? 1 : 0;
     return n;
   }
-
-  fs::path dir_;
 };
 
 // A valid pendulum scenario; line numbers below refer to this text.

@@ -21,18 +21,15 @@
 #include <vector>
 
 #include "rtmanip/reference/output.hpp"
+#include "slurp.hpp"
+#include "temp_dir.hpp"
 
 namespace {
 namespace fs = std::filesystem;
 
-constexpr long kRssBoundKb = 100 * 1024;
+using rtmanip::test::slurp;
 
-std::string slurp(const fs::path& p) {
-  std::ifstream f(p, std::ios::binary);
-  std::stringstream s;
-  s << f.rdbuf();
-  return s.str();
-}
+constexpr long kRssBoundKb = 100 * 1024;
 
 struct Child {
   pid_t pid = -1;
@@ -79,20 +76,10 @@ Outcome wait_for(const Child& c) {
   return o;
 }
 
-class LongRun : public ::testing::Test {
+class LongRun : public rtmanip::test::TempDirTest<> {
  protected:
-  void SetUp() override {
-    const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
-    dir_ = fs::temp_directory_path() / (std::string("rtmanip_long_") + info->name() + "_" +
-                                        std::to_string(::getpid()));
-    fs::remove_all(dir_);
-    fs::create_directories(dir_);
-    // The shipped pendulum PD scenario (1 ms samples), with its duration and decimation set.
-    scenario_ = (fs::path(RTMANIP_SOURCE_DIR) / "config/pendulum/pd_step.yaml").string();
-  }
-  void TearDown() override { fs::remove_all(dir_); }
-  fs::path dir_;
-  std::string scenario_;
+  // The shipped pendulum PD scenario (1 ms samples), with its duration and decimation set.
+  std::string scenario_ = (fs::path(RTMANIP_SOURCE_DIR) / "config/pendulum/pd_step.yaml").string();
 };
 
 TEST_F(LongRun, TenMillionSamplesDecimatedStayUnderTheMemoryBound) {

@@ -12,23 +12,18 @@
 #include <string>
 
 #include "cli_run.hpp"
+#include "slurp.hpp"
 
 namespace {
 namespace fs = std::filesystem;
 using nlohmann::json;
 using rtmanip::test::run_cli;
+using rtmanip::test::slurp;
 
 fs::path fresh_dir(const std::string& name) {
   const fs::path d = fs::temp_directory_path() / ("rtmanip_rt_" + name + "_" + std::to_string(::getpid()));
   fs::remove_all(d);
   return d;
-}
-
-std::string slurp(const fs::path& p) {
-  std::ifstream f(p);
-  std::stringstream s;
-  s << f.rdbuf();
-  return s.str();
 }
 
 TEST(RtCommand, SimulatedPlantGivesTheTrajectoryOfRun) {

@@ -14,6 +14,7 @@
 #include <string>
 
 #include "cli_run.hpp"
+#include "temp_dir.hpp"
 #include "rtmanip/models/serial_arm_description.hpp"
 #include "rtmanip/reference/scenario.hpp"
 #include "rtmanip/reference/urdf.hpp"
@@ -25,22 +26,13 @@ using nlohmann::json;
 using rtmanip::test::CliRun;
 using rtmanip::test::run_cli;
 
-class SerialArmCli : public ::testing::Test {
+class SerialArmCli : public rtmanip::test::TempDirTest<> {
  protected:
-  void SetUp() override {
-    const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
-    dir_ = fs::temp_directory_path() / (std::string("rtmanip_serial_cli_") + info->name() + "_" +
-                                        std::to_string(::getpid()));
-    fs::remove_all(dir_);
-    fs::create_directories(dir_);
-  }
-  void TearDown() override { fs::remove_all(dir_); }
   fs::path write(const std::string& name, const std::string& text) const {
     std::ofstream(dir_ / name) << text;
     return dir_ / name;
   }
   [[nodiscard]] bool has_outputs() const { return fs::exists(dir_ / "out") && !fs::is_empty(dir_ / "out"); }
-  fs::path dir_;
 };
 
 std::string config(const std::string& file) {

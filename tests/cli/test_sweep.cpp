@@ -14,18 +14,14 @@
 #include <vector>
 
 #include "cli_run.hpp"
+#include "slurp.hpp"
+#include "temp_dir.hpp"
 
 namespace fs = std::filesystem;
 using nlohmann::json;
+using rtmanip::test::slurp;
 
 namespace {
-
-std::string slurp(const fs::path& p) {
-  std::ifstream f(p);
-  std::stringstream s;
-  s << f.rdbuf();
-  return s.str();
-}
 
 /// A CSV with quoted cells (as sweep_csv writes text): rows of cells.
 std::vector<std::vector<std::string>> parse_csv(const std::string& text) {
@@ -66,24 +62,18 @@ int column(const std::vector<std::string>& header, const std::string& name) {
   return -1;
 }
 
-class Sweep : public ::testing::Test {
+class Sweep : public rtmanip::test::TempDirTest<> {
  protected:
   void SetUp() override {
-    const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
-    dir_ = fs::temp_directory_path() /
-           (std::string("rtmanip_sweep_") + info->name() + "_" + std::to_string(::getpid()));
-    fs::remove_all(dir_);
-    fs::create_directories(dir_);
+    TempDirTest::SetUp();
     std::ofstream(dir_ / "p.yaml") << kScenario;
   }
-  void TearDown() override { fs::remove_all(dir_); }
   rtmanip::test::CliRun rtmanip(const std::string& args) const { return rtmanip::test::run_cli(args, dir_); }
   std::size_t files() const {
     std::size_t n = 0;
     for (const auto& e : fs::recursive_directory_iterator(dir_)) n += e.is_regular_file() ? 1 : 0;
     return n;
   }
-  fs::path dir_;
   // Line numbers matter for the messages checked below.
   static constexpr const char* kScenario =
       "name: sweep_pendulum\n"         // 1

@@ -8,9 +8,9 @@
 #include <array>
 #include <cstdio>
 #include <filesystem>
-#include <fstream>
-#include <sstream>
 #include <string>
+
+#include "slurp.hpp"
 
 namespace rtmanip::test {
 
@@ -35,10 +35,7 @@ inline CliRun run_cli(const std::string& args, const std::filesystem::path& dir 
   while ((n = std::fread(buf.data(), 1, buf.size(), p)) > 0) r.out.append(buf.data(), n);
   const int status = ::pclose(p);
   r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  std::ifstream f(err);
-  std::stringstream s;
-  s << f.rdbuf();
-  r.err = s.str();
+  r.err = slurp(err);
   std::filesystem::remove(err);
   return r;
 }

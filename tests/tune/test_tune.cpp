@@ -27,11 +27,14 @@
 #include <vector>
 
 #include "cli_run.hpp"
+#include "slurp.hpp"
+#include "temp_dir.hpp"
 #include "rtmanip/reference/scenario.hpp"
 
 namespace fs = std::filesystem;
 using nlohmann::json;
 using rtmanip::test::run_cli;
+using rtmanip::test::slurp;
 
 /// How closely the closed form and a run's ISE agree (TheSampledLoopFormulaIsTheRunsIse).
 constexpr double kAgree = 1e-10;
@@ -39,13 +42,6 @@ constexpr double kAgree = 1e-10;
 namespace {
 
 const fs::path kScenario = fs::path(RTMANIP_SOURCE_DIR) / "config" / "pendulum" / "tune_pd_ise.yaml";
-
-std::string slurp(const fs::path& p) {
-  std::ifstream f(p);
-  std::stringstream s;
-  s << f.rdbuf();
-  return s.str();
-}
 
 /// The physical data of the shipped scenario, read from the file so that the derivation
 /// follows it.
@@ -197,16 +193,8 @@ Optimum optimum_at(const SampledLoop& loop, const Plant& p, double kp) {
   return o;
 }
 
-class Tune : public ::testing::Test {
+class Tune : public rtmanip::test::TempDirTest<> {
  protected:
-  void SetUp() override {
-    const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
-    dir_ = fs::temp_directory_path() / (std::string("rtmanip_tune_") + info->name() + "_" + std::to_string(::getpid()));
-    fs::remove_all(dir_);
-    fs::create_directories(dir_);
-  }
-  void TearDown() override { fs::remove_all(dir_); }
-
   /// rtmanip tune <file> --json --out <dir>/<out> [extra]; the parsed report.
   json tune(const fs::path& file, const std::string& out, const std::string& extra = "") const {
     const auto r = run_cli("tune '" + file.string() + "' --json --out '" + (dir_ / out).string() + "' " + extra);
@@ -228,8 +216,6 @@ class Tune : public ::testing::Test {
     for (const auto& e : fs::recursive_directory_iterator(o)) n += e.is_regular_file() ? 1 : 0;
     return n;
   }
-
-  fs::path dir_;
 };
 
 /// The shipped scenario without its tune: block, and a tune: block of our own after it.
