@@ -38,6 +38,15 @@ function(rtmanip_add_gtest name)
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES LABELS "${ARG_LABELS}")
 endfunction()
 
+# Test programs this configuration cannot build, as "<program>: needs <what>". None is
+# dropped silently: test_programs_left_out (below) fails and names them with the reason.
+set_property(GLOBAL PROPERTY RTMANIP_TESTS_LEFT_OUT "")
+function(rtmanip_leave_out_test name why)
+  set_property(GLOBAL APPEND PROPERTY RTMANIP_TESTS_LEFT_OUT "${name}: needs ${why}")
+endfunction()
+set(RTMANIP_NEEDS_REFERENCE "rtmanip_reference (RTMANIP_BUILD_REFERENCE=ON)")
+set(RTMANIP_NEEDS_RUNNER "the command line's runner (RTMANIP_BUILD_APPS=ON and RTMANIP_BUILD_REFERENCE=ON)")
+
 # Every tests/<area>/test_*.cpp is one test program. Areas that need the compiled
 # reference library (CVODE, NLopt, YAML) or the CLI link it.
 file(GLOB RTMANIP_TEST_AREAS LIST_DIRECTORIES true CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*)
@@ -58,23 +67,30 @@ foreach(area_dir ${RTMANIP_TEST_AREAS})
   foreach(src ${area_tests})
     get_filename_component(stem ${src} NAME_WE)
     set(libs "")
+    set(missing "")
     if(TARGET rtmanip_reference)
       list(APPEND libs rtmanip_reference)
     elseif(NOT area STREQUAL "core")
-      continue()
+      list(APPEND missing "${RTMANIP_NEEDS_REFERENCE}")
     endif()
     # A test that runs the CLI as a user would (it mentions RTMANIP_CLI) is built only with
     # the CLI, which is then built first; its path is RTMANIP_CLI.
     file(STRINGS ${src} uses_cli REGEX "RTMANIP_CLI|cli_run.hpp")
     if(uses_cli AND NOT TARGET rtmanip)
-      continue()
+      list(APPEND missing "the rtmanip command line (RTMANIP_BUILD_APPS=ON and RTMANIP_BUILD_REFERENCE=ON)")
     endif()
     # The real-time loop (Linux only) also links rtmanip::rt.
     if(area STREQUAL "rt")
-      if(NOT TARGET rtmanip_rt)
-        continue()
+      if(TARGET rtmanip_rt)
+        list(APPEND libs rtmanip_rt)
+      else()
+        list(APPEND missing "rtmanip_rt (Linux only)")
       endif()
-      list(APPEND libs rtmanip_rt)
+    endif()
+    if(missing)
+      string(JOIN ", " why ${missing})
+      rtmanip_leave_out_test(${area}_${stem} "${why}")
+      continue()
     endif()
     rtmanip_add_gtest(${area}_${stem} ${src} LIBS ${libs} LABELS ${area})
     if(uses_cli)
@@ -83,6 +99,18 @@ foreach(area_dir ${RTMANIP_TEST_AREAS})
     endif()
   endforeach()
 endforeach()
+
+# The programs left out, if any: a test that fails and lists them (and a configure warning).
+get_property(left_out GLOBAL PROPERTY RTMANIP_TESTS_LEFT_OUT)
+if(left_out)
+  list(LENGTH left_out n_left_out)
+  string(JOIN "\n  " left_out_text ${left_out})
+  set(left_out_text "${n_left_out} test program(s) cannot be built in this configuration and do not run:\n  ${left_out_text}")
+  message(WARNING "${left_out_text}\n(the ctest test test_programs_left_out fails with this list)")
+  file(WRITE ${CMAKE_CURRENT_BINARY_DIR}/test_programs_left_out.cmake "message(FATAL_ERROR [==[${left_out_text}]==])\n")
+  add_test(NAME test_programs_left_out
+           COMMAND ${CMAKE_COMMAND} -P ${CMAKE_CURRENT_BINARY_DIR}/test_programs_left_out.cmake)
+endif()
 
 # Packaging: install into a scratch prefix, then configure, build and run a consumer
 # project that uses find_package(rtmanip CONFIG REQUIRED).
