@@ -13,6 +13,7 @@
 #include "rtmanip/core/simulate.hpp"
 #include "rtmanip/models/serial_arm_seeds.hpp"
 #include "rtmanip/reference/cvode.hpp"
+#include "rtmanip/reference/solver_error.hpp"
 
 namespace rtmanip::test {
 
@@ -46,6 +47,14 @@ struct RunSummary {
     return m;
   }
 };
+
+/// CVODE's CV_TOO_MUCH_WORK: max_steps internal steps taken without reaching the next output
+/// time, which is how a run of a diverging loop ends (src/cvode.cpp names the flag first in
+/// where(): "CV_TOO_MUCH_WORK at t = ..."). The tests that count it as divergence rethrow
+/// every other SolverError, and let every other exception through, so those fail the test.
+inline bool is_cvode_too_much_work(const reference::SolverError& e) {
+  return e.solver() == "CVODE" && e.where().rfind("CV_TOO_MUCH_WORK", 0) == 0;
+}
 
 inline reference::CvodeOptions closed_loop_cvode(double rtol = 1e-10, double atol = 1e-12) {
   reference::CvodeOptions o;

@@ -265,12 +265,40 @@ TEST(FeedbackLinearization, OverestimatedResistiveDropDestabilises) {
     try {
       const RunSummary run = run_analog(plant, ctrl, traj, holding_start(plant, traj), 1.0, 0.01, o);
       return !run.finite || run.max_abs_error.maxCoeff() > 1.0;
-    } catch (const std::exception&) {
+    } catch (const reference::SolverError& ex) {
+      if (!is_cvode_too_much_work(ex)) throw;  // not divergence: the test fails
       return true;  // CVODE ran out of steps on the exploding solution
     }
   };
   EXPECT_FALSE(diverges(0.05, -1));  // the paper's pattern: bounded, within the step bound
   EXPECT_TRUE(diverges(0.05, +1));   // every parameter +5 %
+}
+
+TEST(FeedbackLinearization, OnlyCvodesStepBoundCountsAsDivergence) {
+  // The divergence tests (here, test_lyapunov.cpp, test_integral.cpp) count a run that ends
+  // in CV_TOO_MUCH_WORK as a diverging loop and nothing else. The predicate against CVODE
+  // itself: one internal step per 10 ms output interval is too few for this loop (the step
+  // bound is what a blowing-up solution hits), while invalid options are a SolverError too
+  // but say nothing about the loop.
+  const ArmatureArmParams<double> p;
+  const ArmD plant = seed001_plant(p);
+  const TrajD traj = paper_trajectory();
+  const ControllerD ctrl(seed001_arm(p), Gains{}, 0.01);
+  const auto failure = [&](const reference::CvodeOptions& o) -> std::string {
+    try {
+      (void)run_analog(plant, ctrl, traj, holding_start(plant, traj), 0.1, 0.01, o);
+    } catch (const reference::SolverError& e) {
+      return is_cvode_too_much_work(e) ? "too much work" : e.what();
+    }
+    return "none";
+  };
+  reference::CvodeOptions one_step = closed_loop_cvode(1e-8, 1e-10);
+  one_step.max_steps = 1;
+  EXPECT_EQ(failure(one_step), "too much work");
+  reference::CvodeOptions bad = closed_loop_cvode(1e-8, 1e-10);
+  bad.rtol = -1.0;
+  EXPECT_NE(failure(bad).find("CVODE: invalid options"), std::string::npos) << failure(bad);
+  EXPECT_EQ(failure(closed_loop_cvode(1e-8, 1e-10)), "none");
 }
 
 TEST(FeedbackLinearization, FaultsHoldTheLastCommandAndLeaveTheStateAlone) {
