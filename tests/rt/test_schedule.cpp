@@ -184,6 +184,28 @@ TEST(RtSchedule, SkipPolicyCountsTheOverrunAndResumesAtTheNextPeriodBoundary) {
   EXPECT_EQ(r.written_at[6], r.first + 8 * kMs + 100 * kUs);
 }
 
+TEST(RtSchedule, SkipPastTheLastSampleCountsOnlyTheRunsInstants) {
+  // 12 instants (k = 0 .. 11); sample 10 costs 2.5 periods and ends after d11 and d12: the
+  // next deadline ahead is d13, past the run's end. The run skipped instant 11 only; d12
+  // and later are not part of it. Every instant is run or skipped, once.
+  ManualTime time{0};
+  ScriptedHardware hw{&time};
+  hw.overrun_k = 10;
+  hw.overrun_ns = 2500 * kUs;
+  EchoController ctl;
+  LoopOptions o;
+  o.overrun = OverrunPolicy::skip;
+  o.telemetry_capacity = 0;
+  PeriodicLoop loop(hw, ctl, ZeroReference{}, 1e-3, o, ManualClock{&time}, ManualSleeper<>{&time});
+  loop.start_at(12, 10 * kMs);
+  while (loop.cycle()) {
+  }
+  EXPECT_EQ(loop.counters().samples, 11);
+  EXPECT_EQ(loop.counters().deadline_misses, 1);
+  EXPECT_EQ(loop.counters().skipped, 1);
+  EXPECT_EQ(loop.counters().samples + loop.counters().skipped, loop.counters().requested);
+}
+
 TEST(RtSchedule, CatchUpPolicyRunsTheLateSamplesBackToBack) {
   const OverrunRun r = run_with_overrun(OverrunPolicy::catch_up, DtSource::nominal);
   EXPECT_EQ(r.k, (std::vector<long>{0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11}));

@@ -204,7 +204,8 @@ class PeriodicLoop {
       ++counters_.deadline_misses;
       if (options_.overrun == OverrunPolicy::skip) {
         next = first_sample_after(end);
-        counters_.skipped += next - k_ - 1;
+        // Instants past the last requested one are not the run's: not counted as skipped.
+        counters_.skipped += std::min(next, counters_.requested) - k_ - 1;
       }
     }
     prev_k_ = k_;
