@@ -175,6 +175,21 @@ TEST(IntegralAction, Table1WithIntegralAction) {
   // Pinned: the documented max error and error at 2 s (deg), to 1e-3 deg (the rounding of
   // the printed figures; CVODE at rtol 1e-10 reproduces them far closer). The paper's
   // Table 1 (0.39-0.84 deg max) is not reproduced by either law: see the seed 001 page.
+  //
+  // The static error removed: the integral loop's rest point has e1 = 0, so what is left
+  // after the move is a transient, whose slowest mode decays as e^(-sigma (t - 2 s)), sigma
+  // the slowest rate at the rest point. At t_c = 2 s + ln(10^3) / sigma it is 10^-3 of the
+  // transient at the end of the move, |e(2 s)| (7-27 deg here), which is of the order of the
+  // plain law's static error k1^-1 D_c^-1 (P - P_c) (11-43 deg on joints 2 and 3; at most
+  // 2.5 times smaller than |e(2 s)|): so |e_j(t_c)| is expected at about 10^-3 (at most 2.5e-3)
+  // of |static_j|, and 0.01 |static_j| holds with a margin of at least four, joint by joint
+  // (measured: 2.4e-4 .. 2.5e-3). On joint 1 the plain law has no static error (exactly 0:
+  // D_c^-1 (P - P_c) has no first component); there the scale is the joint's own transient,
+  // its largest error during the move. t_c is 9.8, 9.4, 16.8 and 16.0 s for the four cases.
+  // (At 10 s, 8 s after the move, the decay e^(-8 sigma) is 8e-4 and 6e-4 for delta = 5 %
+  // (sigma 0.89, 0.94 1/s) but 2.4e-2 and 1.9e-2 for delta = 10 % (sigma 0.47, 0.49 1/s): 0.01
+  // of the static error is not the order reached by 10 s there, and the 2 kg case is above
+  // it on joint 2, 1.08e-2.)
   struct Pin {
     double max_deg[3], e2_deg[3];
   };
@@ -194,12 +209,15 @@ TEST(IntegralAction, Table1WithIntegralAction) {
       const ArmD plant = seed001_plant(p);
       const IControllerD ctrl(est, ig, 0.01);
       const double sigma = slowest_rate(plant, ctrl, traj, rest_point(p, est, ig, traj.q_final));
-      EXPECT_GT(sigma, 0.0) << "delta " << delta << " payload " << payload;
-      const RunSummary ir = run_analog_loop<ILoop>(plant, ctrl, traj, holding_start(plant, traj), 10.0, 0.01);
+      ASSERT_GT(sigma, 0.0) << "delta " << delta << " payload " << payload;
+      const double t_c = traj.duration + std::log(1e3) / sigma;
+      ASSERT_LT(t_c, 30.0);
+      const RunSummary ir =
+          run_analog_loop<ILoop>(plant, ctrl, traj, holding_start(plant, traj), std::max(10.0, t_c), 0.01);
       ASSERT_TRUE(ir.finite);
       Vec3d max2 = Vec3d::Zero();
       for (std::size_t k = 0; k < ir.t.size() && ir.t[k] <= 2.0 + 1e-9; ++k) max2 = max2.cwiseMax(ir.error[k].cwiseAbs());
-      const Vec3d e2 = ir.error_at(2.0), e10 = ir.error.back();
+      const Vec3d e2 = ir.error_at(2.0), e10 = ir.error_at(10.0), e_c = ir.error_at(t_c);
       const Vec3d plain_static = predicted_static_error(seed001_arm(p), est, Gains{}, traj.q_final);
       std::printf("table1 integral delta %.2f payload %.0f kg: slowest rate %.3f 1/s | max(0..2 s) %.3f %.3f %.3f deg | "
                   "e(2 s) %.4f %.4f %.4f deg | e(10 s) %.2e %.2e %.2e deg | plain static %.3f %.3f %.3f deg\n",
@@ -210,6 +228,12 @@ TEST(IntegralAction, Table1WithIntegralAction) {
       for (int j = 0; j < 3; ++j) {
         EXPECT_NEAR(max2(j) * kDeg, pin.max_deg[j], 1e-3) << "joint " << j + 1;
         EXPECT_NEAR(e2(j) * kDeg, pin.e2_deg[j], 1e-3) << "joint " << j + 1;
+        const bool has_static = plain_static(j) != 0.0;
+        const double scale = has_static ? std::abs(plain_static(j)) : max2(j);
+        std::printf("  joint %d: |e(t_c = %.1f s)| = %.2e deg, %.2e of its %s\n", j + 1, t_c, std::abs(e_c(j)) * kDeg,
+                    std::abs(e_c(j)) / scale, has_static ? "plain static error" : "largest error over the move");
+        EXPECT_LE(std::abs(e_c(j)), 0.01 * scale)
+            << "delta " << delta << " payload " << payload << ", joint " << j + 1 << " at t_c = " << t_c << " s";
       }
     }
   }

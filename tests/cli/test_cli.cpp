@@ -266,8 +266,12 @@ TEST_F(Cli, IntegralActionRemovesTheStaticErrorOfTheTable1Run) {
   // the closed-form arm (tests/armature_arm/test_integral.cpp, Table1WithIntegralAction):
   // over the 2 s move the max error and the error at T = 2 s agree to its pins' 1e-3 deg.
   // The plain law on the same run settles at its static error k1 e1 = D_c^-1 (P - P_c)
-  // (18.2 and 10.8 deg on joints 2 and 3, documented to 0.1 deg); with integral action the
-  // error at 10 s is at least a hundred times smaller on every joint, analog and sampled.
+  // (18.2 and 10.8 deg on joints 2 and 3, documented to 0.1 deg; none on joint 1). With
+  // integral action the rest point has no static error: what is left at 10 s is the move's
+  // transient decayed for 8 s at the loop's slowest rate, 0.89 1/s here (test_integral.cpp),
+  // e^(-8 x 0.89) = 8e-4 of the error at T (9.7 and 15.6 deg, at most 1.5 times the static
+  // error): about 1e-3 of the static error, so at most a hundredth of it on joints 2 and 3,
+  // analog and sampled. On joint 1 the scale is the joint's own largest error over the move.
   const fs::path file = fs::path(RTMANIP_SOURCE_DIR) / "config/armature_arm/table1_integral_err5_payload0.yaml";
   const auto run = [&](const std::string& extra) {
     const CliRun r = rtmanip("run '" + file.string() + "' --json --out out" + extra);
@@ -300,7 +304,8 @@ TEST_F(Cli, IntegralActionRemovesTheStaticErrorOfTheTable1Run) {
       const double e_plain = plain.at("metrics").at("final_error_deg")[j].get<double>();
       const double e_integral = integral.at("metrics").at("final_error_deg")[j].get<double>();
       EXPECT_NEAR(e_plain, plain_static[j], 0.05) << implementation << ", joint " << j + 1;
-      EXPECT_LT(std::abs(e_integral), 1e-2 * 18.2) << implementation << ", joint " << j + 1;
+      const double scale = plain_static[j] != 0.0 ? std::abs(e_plain) : pin_max[j];
+      EXPECT_LT(std::abs(e_integral), 1e-2 * scale) << implementation << ", joint " << j + 1;
     }
   }
   // Bad input at the key: integral_pole without integral, three eigenvalues for four.
