@@ -5,6 +5,7 @@
 
 #include <cmath>
 #include <filesystem>
+#include <limits>
 #include <string>
 
 #include "rtmanip/models/dh_arm.hpp"
@@ -20,8 +21,15 @@ namespace fs = std::filesystem;
 const fs::path kCombos = fs::path(RTMANIP_SOURCE_DIR) / "config" / "combos";
 
 struct ComboRun {
+  io::Scenario scenario;  ///< as loaded, overrides applied
   cli::Result result;
   io::Table series;
+  /// The number at a dotted path of the scenario (e.g. "controller.kp", "reference.value.0").
+  [[nodiscard]] double value(const std::string& path) const {
+    const auto v = io::number_at(scenario, path);
+    EXPECT_TRUE(v.has_value()) << path;
+    return v.value_or(std::numeric_limits<double>::quiet_NaN());
+  }
   [[nodiscard]] double last(const std::string& column) const {
     const auto it = std::find(series.columns.begin(), series.columns.end(), column);
     EXPECT_NE(it, series.columns.end()) << column;
@@ -44,6 +52,7 @@ ComboRun run_combo(const std::string& file, const std::vector<io::Override>& set
   fs::create_directories(dir);
   io::OutputSet out(dir);
   ComboRun r;
+  r.scenario = sc;
   r.result = job->execute(out);
   const auto written = out.commit();
   r.series = io::read_csv(written.at(0));
@@ -118,13 +127,19 @@ TEST(Combos, NearMinTimeOnTheLinearizedFlexibleLinkEndsAtItsEquilibrium) {
 
 TEST(Combos, ModifiedPidOnThePendulumRemovesTheStaticErrorByIntegralAction) {
   const ComboRun r = run_combo("pendulum_modified_pid.yaml");
-  const double target = 0.7853981633974483;
+  // The plant and the gains as the run read them (the scenario's values, overrides applied).
+  const double m = r.value("model.mass"), l = r.value("model.length"), c = r.value("model.damping"),
+               g = r.value("model.g"), target = r.value("reference.value.0");
+  const double kp = r.value("controller.kp"), ki = r.value("controller.ki"), kd = r.value("controller.kd");
   EXPECT_LT(std::abs(r.result.metrics.at("final_error")[0].get<double>()), 1e-6);
   // At rest the integrator alone supplies the holding torque m g l sin(theta*).
-  EXPECT_NEAR(r.last("torque_Nm"), 1.0 * 9.81 * 0.5 * std::sin(target), 1e-5);
-  // The rigid closed loop m l^2 s^3 + Kd s^2 + (Kp + m g l cos theta*) s + Ki is stable
-  // (Routh: a2 a1 > a3 a0), consistent with the decay seen.
-  const double a3 = 0.25, a2 = 1.768047, a1 = 2.443423 + 9.81 * 0.5 * std::cos(target), a0 = 5.019812;
+  EXPECT_NEAR(r.last("torque_Nm"), m * g * l * std::sin(target), 1e-5);
+  // The rigid closed loop m l^2 s^3 + (Kd + c) s^2 + (Kp + m g l cos theta*) s + Ki is
+  // stable (Routh: a3 = m l^2 > 0, the others > 0 and a2 a1 > a3 a0), consistent with the decay seen.
+  const double a3 = m * l * l, a2 = kd + c, a1 = kp + m * g * l * std::cos(target), a0 = ki;
+  EXPECT_GT(a2, 0.0);
+  EXPECT_GT(a1, 0.0);
+  EXPECT_GT(a0, 0.0);
   EXPECT_GT(a2 * a1, a3 * a0);
 }
 
