@@ -45,7 +45,7 @@ struct Case {
   std::string config;  ///< shipped scenario to edit ("" = none)
   std::string from, to;
   std::string key;     ///< must appear in the message (key path or option)
-  std::string what;    ///< must appear in the message
+  std::string what;    ///< must appear in the message (never empty: "" is in every message)
   std::string args;    ///< extra arguments
   bool check_line = true;
 };
@@ -64,6 +64,8 @@ std::size_t files_under(const fs::path& d) {
 
 TEST_P(BadInput, ExitsTwoWithOneLineNamingFileLineAndKeyAndWritesNothing) {
   const Case& c = GetParam();
+  ASSERT_FALSE(c.key.empty()) << "a case must name the key its message holds";
+  ASSERT_FALSE(c.what.empty()) << "a case must give the message it must contain";
   std::string scenario = "pendulum/pd_step.yaml";
   int line = 0;
   if (!c.config.empty()) {
@@ -118,21 +120,23 @@ const std::vector<Case> kCases = {
      "duration_s", "one sample", ""},
     {"output_over_the_row_limit", "pendulum/pd_step.yaml", "duration_s: 5.0", "duration_s: 1.0e6",
      "duration_s", "record_every", ""},
-    {"zero_substeps_in_the_file", "pendulum/pd_step.yaml", "substeps: 1", "substeps: 0", "substeps", "", ""},
+    {"zero_substeps_in_the_file", "pendulum/pd_step.yaml", "substeps: 1", "substeps: 0", "substeps",
+     "must be an integer in [1, 100000]", ""},
     {"yaml_syntax_error", "pendulum/pd_step.yaml", "  length: 0.5", "\tlength: 0.5", "(syntax)",
      "end of map not found", ""},
     {"unknown_model_type", "pendulum/pd_step.yaml", "type: pendulum", "type: helicopter", "model.type",
      "unknown model type", ""},
     // A negative mass (or inertia, where the model has no mass) for every model.
-    {"negative_mass_pendulum", "pendulum/pd_step.yaml", "mass: 1.0", "mass: -1.0", "model.mass", "", ""},
+    {"negative_mass_pendulum", "pendulum/pd_step.yaml", "mass: 1.0", "mass: -1.0", "model.mass",
+     "must be > 0, got -1", ""},
     {"negative_mass_flexible_link", "flexible_link/position_pid.yaml", "end_mass: 3.21640e-3",
-     "end_mass: -3.21640e-3", "model.end_mass", "", ""},
+     "end_mass: -3.21640e-3", "model.end_mass", "must be >= 0, got -0.0032164", ""},
     {"negative_mass_armature_arm", "armature_arm/sampled_1ms_exact.yaml", "mass2_kg: 10.0",
-     "mass2_kg: -10.0", "model.mass2_kg", "", ""},
+     "mass2_kg: -10.0", "model.mass2_kg", "must be > 0, got -10", ""},
     {"negative_inertia_master_slave", "master_slave/sim1.yaml", "j1: 318.5e-6", "j1: -318.5e-6",
-     "model.j1", "", ""},
+     "model.j1", "j1 (master link inertia) must be finite and > 0", ""},
     {"negative_mass_dh_arm", "near_min_time/case_a.yaml", "mass_kg: 13.1339", "mass_kg: -13.1339",
-     "mass_kg", "", ""},
+     "model.links[0].mass_kg", "must be > 0, got -13.1339", ""},
 };
 
 INSTANTIATE_TEST_SUITE_P(Cli, BadInput, ::testing::ValuesIn(kCases),

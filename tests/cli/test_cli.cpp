@@ -68,6 +68,7 @@ std::string replace_line(const std::string& text, int line, const std::string& w
 
 void expect_bad_input(const CliRun& r, const std::string& file, const std::string& line,
                       const std::string& key, const std::string& what) {
+  ASSERT_FALSE(key.empty() || what.empty()) << "give the key and the message to look for";
   EXPECT_EQ(r.code, 2) << r.err;
   EXPECT_NE(r.err.find(file), std::string::npos) << r.err;
   if (!line.empty()) {
@@ -209,7 +210,7 @@ TEST_F(Cli, YamlSyntaxErrorNamesTheLine) {
   // A tab where YAML allows none, on line 9: the parser stops there.
   const auto f = write("bad.yaml", replace_line(kGood, 9, "\tlength: 0.5"));
   const CliRun r = rtmanip("run '" + f.string() + "' --out out");
-  expect_bad_input(r, "bad.yaml", "9", "(syntax)", "");
+  expect_bad_input(r, "bad.yaml", "9", "(syntax)", "illegal tab when looking for indentation");
   EXPECT_EQ(output_files(), 0u);
 }
 
