@@ -79,6 +79,16 @@ foreach(area_dir ${RTMANIP_TEST_AREAS})
     if(uses_cli AND NOT TARGET rtmanip)
       list(APPEND missing "the rtmanip command line (RTMANIP_BUILD_APPS=ON and RTMANIP_BUILD_REFERENCE=ON)")
     endif()
+    # A test that includes the command line's runner ("runner/...", e.g. to run a scenario
+    # in memory beside the CLI's run) links it.
+    file(STRINGS ${src} uses_runner REGEX "#include \"runner/")
+    if(uses_runner)
+      if(TARGET rtmanip_runner)
+        list(APPEND libs rtmanip_runner)
+      else()
+        list(APPEND missing "${RTMANIP_NEEDS_RUNNER}")
+      endif()
+    endif()
     # The real-time loop (Linux only) also links rtmanip::rt.
     if(area STREQUAL "rt")
       if(TARGET rtmanip_rt)

@@ -1,5 +1,6 @@
 // Long runs: memory does not grow with duration, the streamed CSV is the one the in-memory
-// writer gives, and a run killed mid-way leaves nothing behind.
+// writer gives for the same run (made here by the runner, linked in), and a run killed
+// mid-way leaves nothing behind.
 //
 // Peak resident memory is measured by the kernel for the child process (wait4's rusage,
 // ru_maxrss), not by timing anything. The bound, 100 MB, is what issue 13 states; the
@@ -12,6 +13,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <chrono>
 #include <filesystem>
 #include <fstream>
@@ -21,6 +23,8 @@
 #include <vector>
 
 #include "rtmanip/reference/output.hpp"
+#include "rtmanip/reference/scenario.hpp"
+#include "runner/command.hpp"
 #include "slurp.hpp"
 #include "temp_dir.hpp"
 
@@ -102,13 +106,46 @@ TEST_F(LongRun, TwoMillionStreamedRowsAreTheInMemoryWritersCsv) {
   ASSERT_EQ(o.code, 0) << slurp(dir_ / "stderr.txt");
   std::printf("peak RSS, 2e6 rows streamed: %ld KB\n", o.max_rss_kb);
   EXPECT_LT(o.max_rss_kb, kRssBoundKb);
-  // The file the run streamed is, byte for byte, what the in-memory writer (to_csv of the
-  // whole table, as before streaming) makes of the same numbers.
-  const fs::path csv = dir_ / "out/pendulum_pd_step_timeseries.csv";
-  const std::string streamed = slurp(csv);
-  const auto table = rtmanip::io::read_csv(csv);
-  EXPECT_EQ(table.rows.size(), 2000001u);
-  EXPECT_TRUE(streamed == rtmanip::io::to_csv(table)) << "streamed and in-memory CSV differ";
+  // The same scenario and override run here, in this process, by the runner the CLI is
+  // built from, with its outputs in memory (cli::run_in_memory, the Python module's path:
+  // the rows kept as numbers, no file, no stream). The file the CLI streamed is, byte for
+  // byte, what the in-memory writer (to_csv, as before streaming) makes of those numbers.
+  // Compared 10^4 rows at a time: the whole text is about 200 MB.
+  namespace io = rtmanip::io;
+  namespace cli = rtmanip::cli;
+  const cli::PreparedCommand prepared =
+      cli::prepare_command("run", io::load_scenario(scenario_, {io::parse_override("duration_s=2000")}), cli::Options{});
+  const cli::MemoryRun mem = cli::run_in_memory(prepared, true);
+  const io::MemoryOutput* series = nullptr;
+  for (const auto& m : mem.outputs)
+    if (m.file_name == "pendulum_pd_step_timeseries.csv") series = &m;
+  ASSERT_NE(series, nullptr) << "the in-memory run has no time series";
+  ASSERT_EQ(series->rows, 2000001);
+  const auto rows = static_cast<std::size_t>(series->rows);
+  std::ifstream streamed(dir_ / "out/pendulum_pd_step_timeseries.csv", std::ios::binary);
+  ASSERT_TRUE(streamed);
+  const auto read = [&streamed](std::size_t n) {
+    std::string s(n, '\0');
+    streamed.read(s.data(), static_cast<std::streamsize>(n));
+    s.resize(static_cast<std::size_t>(streamed.gcount()));
+    return s;
+  };
+  io::Table chunk{"", series->columns, {}};
+  const std::string header = io::to_csv(chunk);
+  ASSERT_EQ(read(header.size()), header);
+  for (std::size_t begin = 0; begin < rows; begin += 10000) {
+    chunk.rows.clear();
+    for (std::size_t k = begin; k < std::min(rows, begin + 10000); ++k) {
+      std::vector<double> row(series->columns.size());
+      for (std::size_t c = 0; c < row.size(); ++c) row[c] = series->values[c * rows + k];
+      chunk.rows.push_back(std::move(row));
+    }
+    const std::string expected = io::to_csv(chunk).substr(header.size());
+    const std::string got = read(expected.size());
+    ASSERT_TRUE(got == expected) << "streamed and in-memory CSV differ in rows " << begin << " .. "
+                                 << begin + chunk.rows.size() - 1;
+  }
+  EXPECT_EQ(read(1), "") << "the streamed file has more than " << rows << " rows";
 }
 
 void kill_mid_way(const fs::path& dir, const std::string& scenario, int sig, int expected_code) {
