@@ -6,9 +6,9 @@
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
+#include <cstdio>
 #include <filesystem>
 #include <fstream>
-#include <sstream>
 #include <string>
 
 #include "cli_run.hpp"
@@ -19,6 +19,32 @@ namespace fs = std::filesystem;
 using nlohmann::json;
 using rtmanip::test::run_cli;
 using rtmanip::test::slurp;
+
+/// What the timing report of any live run must satisfy, whatever the machine's timing: each
+/// sample instant run or skipped; the loop never wakes before a deadline; the last sample
+/// run is not before its deadline, so the run lasts at least (its index) periods; a deadline
+/// miss (a cycle ending after the next deadline) needs a wake-up latency plus a cycle time
+/// above one period (1 ns rounding of the deadlines, 1 ns of the report's %.3f us); under the
+/// skip policy each miss skips at least one instant, except a miss of the run's last sample
+/// (the instants it would skip are past the run), and nothing is skipped without a miss.
+void expect_consistent_timing(const json& rep) {
+  const long requested = rep.at("requested").get<long>(), samples = rep.at("samples").get<long>(),
+             skipped = rep.at("skipped").get<long>(), misses = rep.at("deadline_misses").get<long>();
+  const double h_us = rep.at("sample_time_s").get<double>() * 1e6;
+  EXPECT_EQ(samples + skipped, requested);
+  EXPECT_GE(samples, 1);
+  EXPECT_LE(misses, samples);
+  EXPECT_GE(rep.at("wakeup_latency_us").at("min").get<double>(), 0.0);
+  EXPECT_GE(rep.at("wall_time_s").get<double>(), static_cast<double>(samples - 1) * h_us * 1e-6 - 1e-6);
+  const double worst = rep.at("wakeup_latency_us").at("max").get<double>() + rep.at("cycle_time_us").at("max").get<double>();
+  if (misses > 0) EXPECT_GT(worst, h_us - 0.002) << misses << " deadline misses";
+  if (rep.at("overrun_policy").get<std::string>() == "skip") {
+    EXPECT_GE(skipped, misses - 1) << skipped << " skipped, " << misses << " misses";
+    if (misses == 0) EXPECT_EQ(skipped, 0) << "skipped without a deadline miss";
+  } else {
+    EXPECT_EQ(skipped, 0);
+  }
+}
 
 fs::path fresh_dir(const std::string& name) {
   const fs::path d = fs::temp_directory_path() / ("rtmanip_rt_" + name + "_" + std::to_string(::getpid()));
@@ -41,7 +67,7 @@ TEST(RtCommand, SimulatedPlantGivesTheTrajectoryOfRun) {
   EXPECT_EQ(rep.at("skipped").get<long>(), 0);
   EXPECT_EQ(rep.at("telemetry_dropped").get<long>(), 0);
   EXPECT_EQ(rep.at("overrun_policy").get<std::string>(), "catch_up");
-  EXPECT_GE(rep.at("deadline_misses").get<long>(), 0);
+  expect_consistent_timing(rep);
   EXPECT_TRUE(rep.at("realtime_thread").get<bool>());
   EXPECT_TRUE(rep.at("privileges").contains("sched_fifo"));
   EXPECT_EQ(rep.at("wakeup_latency_us").at("count").get<long>(), 501);
@@ -72,9 +98,25 @@ TEST(RtCommand, NmtOnTheDhArmRunsLive) {
   const json j = json::parse(r.out);
   const json& rep = j.at("realtime");
   EXPECT_EQ(rep.at("requested").get<long>(), 31);  // 0.3 s at h = 10 ms: k = 0 .. 30
-  // Every instant is either run or skipped, never lost.
-  EXPECT_EQ(rep.at("samples").get<long>() + rep.at("skipped").get<long>(), 31);
+  expect_consistent_timing(rep);
   EXPECT_TRUE(j.at("metrics").contains("max_abs_error"));
+  // With no instant skipped the controller saw the samples rtmanip run gives it: every
+  // metric the live run reports (the loop's; rtmanip run adds the controller's report) is
+  // rtmanip run's. (A skipped instant holds the command one period longer: another run.)
+  if (rep.at("skipped").get<long>() == 0) {
+    const fs::path off = fresh_dir("nmt_offline");
+    const auto o = run_cli("run near_min_time/case_a.yaml --set duration_s=0.3 --json --out '" + off.string() + "'");
+    ASSERT_EQ(o.code, 0) << o.err;
+    const json offline = json::parse(o.out).at("metrics");
+    EXPECT_GE(j.at("metrics").size(), 10u);
+    for (auto it = j.at("metrics").begin(); it != j.at("metrics").end(); ++it) {
+      ASSERT_TRUE(offline.contains(it.key())) << it.key();
+      EXPECT_EQ(it.value(), offline.at(it.key())) << it.key();
+    }
+    fs::remove_all(off);
+  } else {
+    std::printf("%ld instants skipped: the live metrics are not rtmanip run's\n", rep.at("skipped").get<long>());
+  }
   fs::remove_all(d);
 }
 
@@ -88,8 +130,8 @@ TEST(RtCommand, MissingPrivilegeIsReportedNotFatal) {
   EXPECT_FALSE(rep.at("privileges").at("affinity").get<bool>());
   EXPECT_NE(rep.at("privileges").at("affinity_errno").get<int>(), 0);
   EXPECT_NE(r.err.find("affinity=denied"), std::string::npos) << r.err;
-  const long samples = rep.at("samples").get<long>(), skipped = rep.at("skipped").get<long>();
-  EXPECT_EQ(samples + skipped, 201);  // 0.2 s at 1 ms: k = 0 .. 200
+  EXPECT_EQ(rep.at("requested").get<long>(), 201);  // 0.2 s at 1 ms: k = 0 .. 200
+  expect_consistent_timing(rep);
   fs::remove_all(d);
 }
 

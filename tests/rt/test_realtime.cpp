@@ -44,6 +44,7 @@ struct ThreadProbe {
   long end_k = -1;                 ///< ... to this sample's write()
   std::size_t new_start = 0, malloc_start = 0;
   std::atomic<long> new_count{-1}, malloc_count{-1};
+  std::atomic<long> fresh_in_window{0};  ///< samples start_k .. end_k read fresh (hardware with fresh())
 };
 
 template <class Inner>
@@ -76,7 +77,11 @@ struct Probed {
       probe->new_start = test::allocation_count();
       probe->malloc_start = test::c_allocation_count();
     }
-    return inner->read(tick);
+    Measurement y = inner->read(tick);
+    if constexpr (requires { inner->fresh(); }) {
+      if (tick.k >= probe->start_k && tick.k <= probe->end_k && inner->fresh()) ++probe->fresh_in_window;
+    }
+    return y;
   }
   void write(const Tick<Scalar>& tick, const Command& u) noexcept {
     inner->write(tick, u);
@@ -328,6 +333,8 @@ TEST(RtRealtime, TheUdpLoopThreadDoesNotAllocateInItsSteadyState) {
   expect_consistent_counts(rep);
   EXPECT_EQ(probe.new_count.load(), 0);
   EXPECT_EQ(probe.malloc_count.load(), 0);
+  // The window counted received packets (not only dropouts): the receive path ran in it.
+  EXPECT_GT(probe.fresh_in_window.load(), 0);
   // The counts add up whatever the timing was: each sample is fresh or a dropout, each
   // command sent or refused.
   EXPECT_EQ(rep.hardware.fresh + rep.hardware.dropouts, static_cast<std::uint64_t>(rep.samples));
