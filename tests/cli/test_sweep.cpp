@@ -2,10 +2,16 @@
 // ... --json` bit for bit, on one thread or several; a bad key or range exits 2 before any
 // run and writes nothing; a failed sample is a row with its error; the same seed draws the
 // same samples; the CSV is renamed into place (no temporary left).
+#include <fcntl.h>
 #include <gtest/gtest.h>
+#include <pty.h>
+#include <sys/wait.h>
+#include <unistd.h>
 
-#include <chrono>
+#include <array>
+#include <cerrno>
 #include <cstdlib>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
@@ -60,6 +66,44 @@ int column(const std::vector<std::string>& header, const std::string& name) {
   for (std::size_t i = 0; i < header.size(); ++i)
     if (header[i] == name) return static_cast<int>(i);
   return -1;
+}
+
+/// What `rtmanip <args>` (a shell command line, run in `dir`) wrote to its stderr when that
+/// is a terminal (a pseudo-terminal; stdout to /dev/null), and its exit code (-1 if it did
+/// not exit). On a terminal `rtmanip sweep` draws its progress bar ("<done> / <total>
+/// samples"), at the latest once every sample has run: a sweep that ran anything has it.
+rtmanip::test::CliRun run_on_terminal(const std::string& args, const fs::path& dir) {
+  rtmanip::test::CliRun r;
+  int master = -1, slave = -1;
+  if (::openpty(&master, &slave, nullptr, nullptr, nullptr) != 0) {
+    ADD_FAILURE() << "openpty: " << std::strerror(errno);
+    return r;
+  }
+  const std::string cmd = "cd '" + dir.string() + "' && exec '" + RTMANIP_CLI + "' " + args;
+  const pid_t pid = ::fork();
+  if (pid == 0) {
+    ::close(master);
+    const int null = ::open("/dev/null", O_WRONLY);
+    if (null < 0 || ::dup2(null, STDOUT_FILENO) < 0 || ::dup2(slave, STDERR_FILENO) < 0) ::_exit(127);
+    ::execl("/bin/sh", "sh", "-c", cmd.c_str(), static_cast<char*>(nullptr));
+    ::_exit(127);
+  }
+  ::close(slave);
+  std::array<char, 4096> buf{};
+  for (;;) {
+    const ssize_t n = ::read(master, buf.data(), buf.size());
+    if (n > 0) {
+      r.err.append(buf.data(), static_cast<std::size_t>(n));
+    } else if (n < 0 && errno == EINTR) {
+      continue;
+    } else {
+      break;  // EIO: every writer of the terminal has closed it
+    }
+  }
+  ::close(master);
+  int status = 0;
+  if (::waitpid(pid, &status, 0) == pid && WIFEXITED(status)) r.code = WEXITSTATUS(status);
+  return r;
 }
 
 class Sweep : public rtmanip::test::TempDirTest<> {
@@ -212,8 +256,18 @@ TEST_F(Sweep, ASolverFailureIsARowNamingTheSolver) {
   EXPECT_EQ(rows[2][err], "");
 }
 
+// The progress bar on a terminal is what BadKeysAndRangesExit2BeforeAnyRun looks for to
+// see whether samples ran: a sweep that runs draws it.
+TEST_F(Sweep, ASweepOnATerminalDrawsItsProgressBar) {
+  const auto r = run_on_terminal("sweep p.yaml --grid controller.kp=20:80:2 --out r.csv", dir_);
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_NE(r.err.find("2 / 2 samples, 0 failed"), std::string::npos) << r.err;
+  EXPECT_TRUE(fs::exists(dir_ / "r.csv"));
+}
+
 // Bad input: exit 2, one line naming the option or file and the key, nothing written, and
-// no run (a run of this 1e4 s scenario would take minutes; the check takes well under 10 s).
+// no run: stderr is a terminal, where running any sample would have drawn the progress bar
+// (ASweepOnATerminalDrawsItsProgressBar); the terminal shows the one error line only.
 TEST_F(Sweep, BadKeysAndRangesExit2BeforeAnyRun) {
   struct Case {
     std::string args, message;
@@ -238,12 +292,11 @@ TEST_F(Sweep, BadKeysAndRangesExit2BeforeAnyRun) {
       {"", "--grid: give at least one --grid or --random axis"},
   };
   for (const auto& c : cases) {
-    const auto start = std::chrono::steady_clock::now();
-    const auto r = rtmanip("sweep p.yaml --set duration_s=10000 " + c.args + " --out r.csv");
-    const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    const auto r = run_on_terminal("sweep p.yaml " + c.args + " --out r.csv", dir_);
     EXPECT_EQ(r.code, 2) << c.args << "\n" << r.err;
-    EXPECT_EQ(r.err, "rtmanip: error: " + c.message + "\n") << c.args;
-    EXPECT_LT(s, 10.0) << c.args;
+    // The terminal turns the line's \n into \r\n; a progress bar would be here as well.
+    EXPECT_EQ(r.err, "rtmanip: error: " + c.message + "\r\n") << c.args;
+    EXPECT_EQ(r.err.find(" samples"), std::string::npos) << c.args << ": samples ran";
     EXPECT_FALSE(fs::exists(dir_ / "r.csv")) << c.args;
   }
   EXPECT_EQ(files(), 1u);
