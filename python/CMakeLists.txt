@@ -52,8 +52,11 @@ else()
   if(RTMANIP_BUILD_TESTS AND TARGET rtmanip)
     # pytest under the build's sanitizers: a module built with -fsanitize=address needs the
     # ASan runtime loaded first into the (uninstrumented) interpreter.
+    # RTMANIP_PYTEST_UNDER_CTEST: a test that lacks what it needs fails instead of skipping
+    # (python/tests/conftest.py).
     set(py_env "PYTHONPATH=${CMAKE_CURRENT_BINARY_DIR}" "RTMANIP_CLI=$<TARGET_FILE:rtmanip>"
-               "RTMANIP_SOURCE_DIR=${PROJECT_SOURCE_DIR}" "PYTHONDONTWRITEBYTECODE=1")
+               "RTMANIP_SOURCE_DIR=${PROJECT_SOURCE_DIR}" "PYTHONDONTWRITEBYTECODE=1"
+               "RTMANIP_PYTEST_UNDER_CTEST=1")
     if(CMAKE_CXX_FLAGS MATCHES "-fsanitize=[^ ]*address")
       execute_process(COMMAND ${CMAKE_CXX_COMPILER} -print-file-name=libclang_rt.asan-x86_64.so
                       OUTPUT_VARIABLE asan_rt OUTPUT_STRIP_TRAILING_WHITESPACE)

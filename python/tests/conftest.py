@@ -1,8 +1,12 @@
 """Shared by the pytest suite. Under ctest (python_pytest) RTMANIP_CLI names the build
-tree's rtmanip and RTMANIP_SOURCE_DIR the repository; tests that compare with the command
-line are skipped, saying so, where there is no CLI (e.g. after `pip install ./python`)."""
+tree's rtmanip, RTMANIP_SOURCE_DIR the repository and RTMANIP_PYTEST_UNDER_CTEST is 1:
+there every test must run, and one that lacks what it needs (the CLI, dask.distributed)
+fails saying what is missing. Run by hand (e.g. after `pip install ./python`, with no CLI),
+the tests that compare with the command line are skipped, saying so; a missing
+dask.distributed (`pip install ./python[test]`) fails there too."""
 from __future__ import annotations
 
+import importlib
 import json
 import os
 import subprocess
@@ -13,6 +17,16 @@ import pytest
 SOURCE = Path(os.environ.get("RTMANIP_SOURCE_DIR", Path(__file__).resolve().parents[2]))
 CONFIG = SOURCE / "config"
 CLI = os.environ.get("RTMANIP_CLI")
+UNDER_CTEST = os.environ.get("RTMANIP_PYTEST_UNDER_CTEST") == "1"
+
+
+def require_module(name: str):
+    """The module, or a failure naming it (never a skip: the suite's own dependency)."""
+    try:
+        return importlib.import_module(name)
+    except ImportError as e:
+        pytest.fail(f"{name} is not importable ({e}): install the test dependencies "
+                    f"(pip install './python[test]'; scripts/deps.sh puts them in .venv)", pytrace=False)
 
 
 class Cli:
@@ -31,10 +45,27 @@ class Cli:
         return json.loads(out)
 
 
+@pytest.hookimpl(hookwrapper=True)
+def pytest_runtest_makereport(item, call):
+    """Under ctest no test is skipped: a skip, whatever raised it, is reported as a failure."""
+    outcome = yield
+    report = outcome.get_result()
+    if UNDER_CTEST and report.skipped and not hasattr(report, "wasxfail"):
+        reason = report.longrepr[2] if isinstance(report.longrepr, tuple) else str(report.longrepr)
+        report.outcome = "failed"
+        report.longrepr = f"skipped under ctest, where every test must run: {reason}"
+
+
 @pytest.fixture
 def cli(tmp_path) -> Cli:
     if not CLI:
-        pytest.skip("RTMANIP_CLI is not set: no command line to compare with")
+        if UNDER_CTEST:
+            pytest.fail("RTMANIP_CLI is not set under ctest: python/CMakeLists.txt must pass the CLI's path",
+                        pytrace=False)
+        pytest.skip("RTMANIP_CLI is not set: this test compares with the rtmanip command line and is skipped "
+                    "(set RTMANIP_CLI=<build>/apps/rtmanip to run it; ctest's python_pytest always does)")
+    if not os.access(CLI, os.X_OK):
+        pytest.fail(f"RTMANIP_CLI={CLI} is not an executable", pytrace=False)
     return Cli(CLI, tmp_path)
 
 

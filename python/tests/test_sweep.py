@@ -6,6 +6,7 @@ import pandas as pd
 import pytest
 
 import rtmanip
+from conftest import require_module
 
 
 @pytest.fixture
@@ -70,7 +71,7 @@ def test_a_key_the_scenario_does_not_read_is_bad_input(scenario):
 
 
 def test_a_dask_local_cluster_gives_the_serial_frame(scenario):
-    distributed = pytest.importorskip("distributed")
+    distributed = require_module("distributed")
     failing = samples().to_dict("records") + [{"model.mass": -2.0}]
     serial = rtmanip.sweep(scenario, failing, jobs=1, progress=False)
     many = rtmanip.grid({"controller.kp": (20.0, 80.0, 20), "controller.kd": [2.0, 4.0]})  # tasks of 3 samples
