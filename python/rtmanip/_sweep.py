@@ -135,6 +135,9 @@ def sweep(scenario: Scenario, samples, client=None, progress: bool = True, jobs:
     - client=a dask.distributed.Client: on that cluster; the scenario ships as text plus
       overrides, workers import rtmanip, results come back in sample order.
 
+    A failed sample is a row with its error, and so is a sample whose worker process dies
+    (the other samples of a lost Dask task or a broken process pool run again).
+
     The same sample gives bit-identical metrics whichever way it runs, and the same as
     `rtmanip run --set ... --json`."""
     keys, dicts = _sample_dicts(samples)
@@ -172,18 +175,46 @@ def _check_keys(scenario: Scenario, keys, dicts, integrator):
 
 
 def _processes(payload, texts, jobs, bar):
-    from concurrent.futures import ProcessPoolExecutor
+    """The samples on a pool of `jobs` worker processes. A worker that dies (a crash, the
+    OOM killer, os._exit) breaks the pool and every sample it had not returned: those run
+    again on a fresh pool of one worker, which takes them in sample order, so the next
+    death is on the sample that causes it. That sample is an error row; the rest go back to
+    `jobs` workers. A sample that does not kill its worker twice is not lost."""
+    from concurrent.futures import ProcessPoolExecutor, as_completed
+    from concurrent.futures.process import BrokenProcessPool
     import multiprocessing as mp
     ctx = mp.get_context("spawn")  # no fork of a process that may hold C++ threads
     rows = [None] * len(texts)
-    with ProcessPoolExecutor(max_workers=jobs, mp_context=ctx) as ex:
-        futs = {ex.submit(run_payload, payload, t): i for i, t in enumerate(texts)}
-        from concurrent.futures import as_completed
-        failed = 0
-        for done, f in enumerate(as_completed(futs), 1):
-            rows[futs[f]] = f.result()
-            failed += 1 if rows[futs[f]][1] else 0
+    done = failed = 0
+    pending, workers = list(range(len(texts))), jobs
+    while pending:
+        lost, broken = [], None
+        with ProcessPoolExecutor(max_workers=min(workers, len(pending)), mp_context=ctx) as ex:
+            futs = {ex.submit(run_payload, payload, texts[i]): i for i in pending}
+            for f in as_completed(futs):
+                i = futs[f]
+                try:
+                    rows[i] = f.result()
+                except BrokenProcessPool as e:
+                    lost.append(i)
+                    broken = e
+                    continue
+                except Exception as e:  # noqa: BLE001 - e.g. a result that does not unpickle
+                    rows[i] = ([], f"{type(e).__name__}: {e}")
+                done += 1
+                failed += 1 if rows[i][1] else 0
+                bar(done, failed)
+        lost.sort()
+        if lost and workers == 1:
+            i = lost.pop(0)  # the one the single worker was running when it died
+            rows[i] = ([], f"worker process died running this sample ({type(broken).__name__}: {broken})")
+            done += 1
+            failed += 1
             bar(done, failed)
+            workers = jobs
+        elif lost:
+            workers = 1
+        pending = lost
     return rows
 
 
@@ -214,8 +245,18 @@ def _dask(client, payload, texts, bar):
     for i, f in enumerate(futures):
         if i in results:
             rows += results[i]
-        else:  # the task itself failed (e.g. its worker died): every sample of it is an error row
-            rows += [([], f"{type(f.exception()).__name__}: {f.exception()}")] * len(chunks[i])
+        else:
+            # The task itself failed: its worker died (KilledWorker), e.g. killed by one of
+            # its samples, or the worker died with another task that was queued with it
+            # there. Each sample of it runs again alone, one task at a time with the
+            # scenario sent along (the scattered copy may have gone with the worker): only
+            # a sample whose own task fails again is an error row.
+            for t in chunks[i]:
+                one = client.submit(run_payload, payload, t, pure=False)
+                try:
+                    rows.append(one.result())
+                except Exception as e:  # noqa: BLE001 - a lost sample is a row, not a lost sweep
+                    rows.append(([], f"{type(e).__name__}: {e}"))
     return rows
 
 

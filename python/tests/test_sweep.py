@@ -1,12 +1,40 @@
 """rtmanip.sweep: the same DataFrame serially, on C++ threads, on worker processes and on a
-Dask LocalCluster; the rows of `rtmanip sweep`; a failed sample is a row with its error."""
+Dask LocalCluster; the rows of `rtmanip sweep`; a failed sample is a row with its error,
+and so is a sample whose worker process dies."""
 from __future__ import annotations
+
+import os
+import sys
 
 import pandas as pd
 import pytest
 
 import rtmanip
+from rtmanip import _sweep
 from conftest import require_module
+
+# The sample that makes the worker process running it exit (os._exit, as a crash would end
+# it): model.mass at this value. Any other sample runs as rtmanip.sweep runs it.
+KILLER_MASS = 0.75
+_RUN_PAYLOAD = _sweep.run_payload  # the module's own, before a test replaces it
+
+
+def _run_payload_or_exit(payload, sample):
+    if dict(sample).get("model.mass") == _sweep.value_text(KILLER_MASS):
+        os._exit(17)
+    return _RUN_PAYLOAD(payload, sample)
+
+
+def _run_chunk_or_exit(payload, samples):
+    return [_run_payload_or_exit(payload, s) for s in samples]
+
+
+def _masses(n):
+    """n distinct valid masses, the killer's at index 2."""
+    m = [0.5 + 0.05 * i for i in range(n)]
+    m = [x if abs(x - KILLER_MASS) > 1e-9 else x + 0.01 for x in m]
+    m[2] = KILLER_MASS
+    return [{"model.mass": x} for x in m]
 
 
 @pytest.fixture
@@ -85,3 +113,53 @@ def test_a_dask_local_cluster_gives_the_serial_frame(scenario):
     pd.testing.assert_frame_equal(serial, on_dask, check_exact=True)
     pd.testing.assert_frame_equal(many_serial, again, check_exact=True)
     assert on_dask["error"].notna().tolist() == [False] * 6 + [True]
+
+
+def test_a_process_pool_worker_that_dies_loses_only_its_sample(scenario, monkeypatch):
+    # The pool's workers run _run_payload_or_exit (imported by reference from this module),
+    # which ends its process on the killer sample. The sweep still returns one row per
+    # sample: the killer's an error saying its worker died, every other the serial run's.
+    samples = _masses(7)
+    serial = rtmanip.sweep(scenario, samples, jobs=1, progress=False)
+    monkeypatch.setattr(_sweep, "run_payload", _run_payload_or_exit)
+    procs = rtmanip.sweep(scenario, samples, jobs=2, pool="processes", progress=False)
+    assert len(procs) == len(samples)
+    assert procs["error"].notna().tolist() == [i == 2 for i in range(len(samples))]
+    assert procs.loc[2, "error"].startswith("worker process died running this sample (BrokenProcessPool")
+    assert pd.isna(procs.loc[2, "ise"])
+    keep = procs["error"].isna()
+    # The error row's NaN makes integer metric columns float: the values must be equal.
+    pd.testing.assert_frame_equal(procs[keep], serial[keep], check_exact=True, check_dtype=False)
+
+
+def test_a_dask_worker_that_dies_loses_only_its_sample(scenario, monkeypatch):
+    # 40 samples on 2 workers: tasks of 3 samples. The task holding the killer sample ends
+    # its worker (the nanny starts another); with allowed-failures 0 the scheduler gives it
+    # up at once (KilledWorker), as it does a task that was queued on that worker. Their
+    # samples run again one by one: the killer's ends a worker again and is an error row,
+    # the others give the serial run's rows. Queued tasks are held at the scheduler
+    # (worker-saturation 1): a worker holds only the task it runs.
+    distributed = require_module("distributed")
+    dask = require_module("dask")
+    cloudpickle = require_module("cloudpickle")
+    samples = _masses(40)
+    serial = rtmanip.sweep(scenario, samples, jobs=1, progress=False)
+    monkeypatch.setattr(_sweep, "run_payload", _run_payload_or_exit)
+    monkeypatch.setattr(_sweep, "run_chunk", _run_chunk_or_exit)
+    module = sys.modules[__name__]
+    cloudpickle.register_pickle_by_value(module)  # the workers need not import this file
+    try:
+        with dask.config.set({"distributed.scheduler.allowed-failures": 0,
+                              "distributed.scheduler.worker-saturation": 1.0}), \
+             distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True, host="127.0.0.1",
+                                      dashboard_address=None) as cluster, distributed.Client(cluster) as client:
+            on_dask = rtmanip.sweep(scenario, samples, client=client, progress=False)
+    finally:
+        cloudpickle.unregister_pickle_by_value(module)
+    assert len(on_dask) == len(samples)
+    assert on_dask["error"].notna().tolist() == [i == 2 for i in range(len(samples))]
+    assert on_dask.loc[2, "error"].startswith("KilledWorker: ")
+    keep = on_dask["error"].isna()
+    # The error row's NaN makes integer metric columns float: the values must be equal.
+    pd.testing.assert_frame_equal(on_dask[keep], serial[keep], check_exact=True, check_dtype=False)
+
