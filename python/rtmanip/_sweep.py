@@ -3,6 +3,7 @@ them on a C++ thread pool (the default), a local process pool, or a Dask cluster
 from __future__ import annotations
 
 import itertools
+import math
 import os
 import sys
 import time
@@ -45,18 +46,30 @@ def _pandas():
     return pd
 
 
+def _finite(key: str, v) -> float:
+    """v as a float; NaN and infinities are refused as `--grid` refuses them, naming the key."""
+    x = float(v)
+    if not math.isfinite(x):
+        e = _core.ScenarioError(f"--grid: {key}: '{value_text(x)}' is not a finite number")
+        e.file, e.line, e.key = "--grid", 0, key
+        raise e
+    return x
+
+
 def grid(axes: Mapping) -> "pandas.DataFrame":
     """The Cartesian product of the axes (the last varies fastest), as `--grid key=lo:hi:n`:
-    each value is (lo, hi, n) or a list of values."""
+    each value is (lo, hi, n) or a list of values. A value that is not a finite number
+    raises ScenarioError naming its key, as `--grid` does."""
     keys, values = [], []
     for key, spec in axes.items():
         keys.append(key)
         if isinstance(spec, tuple) and len(spec) == 3:
             lo, hi, n = spec
-            kind, k, a, b, n = _core.parse_axis("grid", f"{key}={value_text(float(lo))}:{value_text(float(hi))}:{int(n)}")
+            lo, hi = _finite(key, lo), _finite(key, hi)
+            kind, k, a, b, n = _core.parse_axis("grid", f"{key}={value_text(lo)}:{value_text(hi)}:{int(n)}")
             values.append([v[0] for v in _core.make_samples([(kind, k, a, b, n)], [0.0], 0, 0)])
         else:
-            values.append([float(v) for v in spec])
+            values.append([_finite(key, v) for v in spec])
     rows = list(itertools.product(*values))
     return _pandas().DataFrame(rows, columns=keys)
 

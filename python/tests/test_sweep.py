@@ -1,8 +1,9 @@
 """rtmanip.sweep: the same DataFrame serially, on C++ threads, on worker processes and on a
 Dask LocalCluster; the rows of `rtmanip sweep`; a failed sample is a row with its error,
-and so is a sample whose worker process dies."""
+and so is a sample whose worker process dies; grid values must be finite."""
 from __future__ import annotations
 
+import math
 import os
 import sys
 
@@ -163,3 +164,20 @@ def test_a_dask_worker_that_dies_loses_only_its_sample(scenario, monkeypatch):
     # The error row's NaN makes integer metric columns float: the values must be equal.
     pd.testing.assert_frame_equal(on_dask[keep], serial[keep], check_exact=True, check_dtype=False)
 
+
+@pytest.mark.parametrize("bad", [math.nan, math.inf, -math.inf])
+def test_grid_refuses_a_value_that_is_not_finite_naming_its_key(bad):
+    text = _sweep.value_text(bad)
+    for axes in ({"controller.kp": [20.0, bad]}, {"controller.kp": (bad, 80.0, 3)}, {"controller.kp": (20.0, bad, 3)}):
+        with pytest.raises(rtmanip.ScenarioError) as e:
+            rtmanip.grid({"controller.kd": [2.0], **axes})
+        assert e.value.key == "controller.kp"
+        assert str(e.value) == f"--grid: controller.kp: '{text}' is not a finite number"
+
+
+def test_the_clis_grid_refuses_a_value_that_is_not_finite_naming_its_key(cli, pendulum_file):
+    for spec, text in (("nan:80:3", "nan"), ("20:inf:3", "inf"), ("-inf:80:3", "-inf")):
+        code, _, err = cli("sweep", str(pendulum_file), "--grid", f"controller.kp={spec}", "--out", "g.csv")
+        assert code == 2, err
+        assert err == f"rtmanip: error: --grid: controller.kp: '{text}' is not a finite number\n"
+        assert not (cli.cwd / "g.csv").exists()
