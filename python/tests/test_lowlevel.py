@@ -112,7 +112,8 @@ controller: {type: pid, kp: 40.0, ki: 5.0, kd: 3.0, u_max: 6.0}
 
 
 def a_run_of_about(pendulum_file, wall_s: float) -> rtmanip.Scenario:
-    """The pendulum scenario lengthened to a run of about wall_s seconds on this build."""
+    """The pendulum scenario lengthened to a run of about wall_s seconds on this build (long
+    enough for the other thread to be scheduled while it runs; nothing asserts a time)."""
     import time
     t0 = time.perf_counter()
     rtmanip.load(pendulum_file, set={"duration_s": 10.0}).run(timeseries=False)
@@ -121,32 +122,35 @@ def a_run_of_about(pendulum_file, wall_s: float) -> rtmanip.Scenario:
 
 
 def test_the_gil_is_released_while_cpp_runs(pendulum_file):
-    """A Python thread keeps running while another runs a scenario: with the GIL held the
-    main loop below would stop for the whole run (one gap as long as the run)."""
+    """A Python thread runs while another runs a scenario. The interpreter's switch interval
+    is made so long that a thread holding the GIL never has it taken away: the main thread
+    can only run Python between the worker's `started` and `done` events if the worker gave
+    the GIL up itself, and the only place it can do that is inside Scenario.run (C++). With
+    the GIL held for the whole run, the main thread would first run again once the worker
+    has set `done` and ended: it would count 0 turns."""
+    import sys
     import threading
-    import time
     sc = a_run_of_about(pendulum_file, 0.5)
-    done = threading.Event()
-    times = {}
+    started, done = threading.Event(), threading.Event()
 
     def work():
-        times["start"] = time.perf_counter()
+        started.set()
         sc.run(timeseries=False)
-        times["end"] = time.perf_counter()
         done.set()
 
-    t = threading.Thread(target=work)
-    last, gap = time.perf_counter(), 0.0
-    t.start()  # with the GIL held by the run, this would not return before the run ends
-    while True:
-        now = time.perf_counter()
-        gap, last = max(gap, now - last), now
-        if done.is_set():
-            break
-    t.join()
-    run = times["end"] - times["start"]
-    assert run > 0.1
-    assert gap < run / 4, (gap, run)
+    interval = sys.getswitchinterval()
+    sys.setswitchinterval(1000.0)
+    try:
+        t = threading.Thread(target=work)
+        t.start()
+        started.wait()
+        turns = 0
+        while not done.wait(0.001):  # waiting gives the GIL up: the worker can take it to end
+            turns += 1
+        t.join()
+    finally:
+        sys.setswitchinterval(interval)
+    assert turns > 0
 
 
 def test_a_scenarios_runs_do_not_carry_a_reports_counts_over():
@@ -163,26 +167,32 @@ def test_a_scenarios_runs_do_not_carry_a_reports_counts_over():
 
 def test_one_scenario_run_from_two_threads_at_once_gives_each_the_same_run(pendulum_file):
     """Scenario.run uses the state load() prepared; a second thread that finds it in use
-    prepares its own. Both runs, overlapping in time, equal the run made alone."""
+    prepares its own. Both runs, overlapping in time, equal the run made alone. They
+    overlapped if each had started before the other ended: each thread sets its `started`
+    event before its run and `done` after it, and records whether the other had ended when
+    it started and whether the other had started when it ended."""
     import threading
-    import time
     sc = a_run_of_about(pendulum_file, 0.3)
     alone = sc.run()
     start = threading.Barrier(2)
-    got, spans = [None, None], [None, None]
+    started, done = [threading.Event(), threading.Event()], [threading.Event(), threading.Event()]
+    got, other_done_at_start, other_started_at_end = [None, None], [None, None], [None, None]
 
     def work(i):
         start.wait()
-        t = time.perf_counter()
+        started[i].set()
+        other_done_at_start[i] = done[1 - i].is_set()
         got[i] = sc.run()
-        spans[i] = (t, time.perf_counter())
+        other_started_at_end[i] = started[1 - i].is_set()
+        done[i].set()
 
     threads = [threading.Thread(target=work, args=(i,)) for i in range(2)]
     for t in threads:
         t.start()
     for t in threads:
         t.join()
-    assert max(s[0] for s in spans) < min(s[1] for s in spans), spans  # they did overlap
+    assert other_done_at_start == [False, False]  # neither started after the other ended
+    assert other_started_at_end == [True, True]   # neither ended before the other started
     for r in got:
         assert r.report == alone.report
         for c in alone.timeseries:
