@@ -2,10 +2,16 @@
 // ... --json` bit for bit, on one thread or several; a bad key or range exits 2 before any
 // run and writes nothing; a failed sample is a row with its error; the same seed draws the
 // same samples; the CSV is renamed into place (no temporary left).
+#include <fcntl.h>
 #include <gtest/gtest.h>
+#include <pty.h>
+#include <sys/wait.h>
+#include <unistd.h>
 
-#include <chrono>
+#include <array>
+#include <cerrno>
 #include <cstdlib>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
@@ -14,18 +20,14 @@
 #include <vector>
 
 #include "cli_run.hpp"
+#include "slurp.hpp"
+#include "temp_dir.hpp"
 
 namespace fs = std::filesystem;
 using nlohmann::json;
+using rtmanip::test::slurp;
 
 namespace {
-
-std::string slurp(const fs::path& p) {
-  std::ifstream f(p);
-  std::stringstream s;
-  s << f.rdbuf();
-  return s.str();
-}
 
 /// A CSV with quoted cells (as sweep_csv writes text): rows of cells.
 std::vector<std::vector<std::string>> parse_csv(const std::string& text) {
@@ -66,24 +68,56 @@ int column(const std::vector<std::string>& header, const std::string& name) {
   return -1;
 }
 
-class Sweep : public ::testing::Test {
+/// What `rtmanip <args>` (a shell command line, run in `dir`) wrote to its stderr when that
+/// is a terminal (a pseudo-terminal; stdout to /dev/null), and its exit code (-1 if it did
+/// not exit). On a terminal `rtmanip sweep` draws its progress bar ("<done> / <total>
+/// samples"), at the latest once every sample has run: a sweep that ran anything has it.
+rtmanip::test::CliRun run_on_terminal(const std::string& args, const fs::path& dir) {
+  rtmanip::test::CliRun r;
+  int master = -1, slave = -1;
+  if (::openpty(&master, &slave, nullptr, nullptr, nullptr) != 0) {
+    ADD_FAILURE() << "openpty: " << std::strerror(errno);
+    return r;
+  }
+  const std::string cmd = "cd '" + dir.string() + "' && exec '" + RTMANIP_CLI + "' " + args;
+  const pid_t pid = ::fork();
+  if (pid == 0) {
+    ::close(master);
+    const int null = ::open("/dev/null", O_WRONLY);
+    if (null < 0 || ::dup2(null, STDOUT_FILENO) < 0 || ::dup2(slave, STDERR_FILENO) < 0) ::_exit(127);
+    ::execl("/bin/sh", "sh", "-c", cmd.c_str(), static_cast<char*>(nullptr));
+    ::_exit(127);
+  }
+  ::close(slave);
+  std::array<char, 4096> buf{};
+  for (;;) {
+    const ssize_t n = ::read(master, buf.data(), buf.size());
+    if (n > 0) {
+      r.err.append(buf.data(), static_cast<std::size_t>(n));
+    } else if (n < 0 && errno == EINTR) {
+      continue;
+    } else {
+      break;  // EIO: every writer of the terminal has closed it
+    }
+  }
+  ::close(master);
+  int status = 0;
+  if (::waitpid(pid, &status, 0) == pid && WIFEXITED(status)) r.code = WEXITSTATUS(status);
+  return r;
+}
+
+class Sweep : public rtmanip::test::TempDirTest<> {
  protected:
   void SetUp() override {
-    const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
-    dir_ = fs::temp_directory_path() /
-           (std::string("rtmanip_sweep_") + info->name() + "_" + std::to_string(::getpid()));
-    fs::remove_all(dir_);
-    fs::create_directories(dir_);
+    TempDirTest::SetUp();
     std::ofstream(dir_ / "p.yaml") << kScenario;
   }
-  void TearDown() override { fs::remove_all(dir_); }
   rtmanip::test::CliRun rtmanip(const std::string& args) const { return rtmanip::test::run_cli(args, dir_); }
   std::size_t files() const {
     std::size_t n = 0;
     for (const auto& e : fs::recursive_directory_iterator(dir_)) n += e.is_regular_file() ? 1 : 0;
     return n;
   }
-  fs::path dir_;
   // Line numbers matter for the messages checked below.
   static constexpr const char* kScenario =
       "name: sweep_pendulum\n"         // 1
@@ -242,8 +276,18 @@ TEST_F(Sweep, ADivergedRunIsAFailedRow) {
   EXPECT_EQ(rows[2][ise], "");
 }
 
+// The progress bar on a terminal is what BadKeysAndRangesExit2BeforeAnyRun looks for to
+// see whether samples ran: a sweep that runs draws it.
+TEST_F(Sweep, ASweepOnATerminalDrawsItsProgressBar) {
+  const auto r = run_on_terminal("sweep p.yaml --grid controller.kp=20:80:2 --out r.csv", dir_);
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_NE(r.err.find("2 / 2 samples, 0 failed"), std::string::npos) << r.err;
+  EXPECT_TRUE(fs::exists(dir_ / "r.csv"));
+}
+
 // Bad input: exit 2, one line naming the option or file and the key, nothing written, and
-// no run (a run of this 1e4 s scenario would take minutes; the check takes well under 10 s).
+// no run: stderr is a terminal, where running any sample would have drawn the progress bar
+// (ASweepOnATerminalDrawsItsProgressBar); the terminal shows the one error line only.
 TEST_F(Sweep, BadKeysAndRangesExit2BeforeAnyRun) {
   struct Case {
     std::string args, message;
@@ -255,6 +299,9 @@ TEST_F(Sweep, BadKeysAndRangesExit2BeforeAnyRun) {
       {"--grid controller.kp=1:2", "--grid: controller.kp: expected lo:hi:n, got '1:2'"},
       {"--grid controller.kp=1:2:0", "--grid: controller.kp: the number of points must be an integer in [1, 1e8], got '0'"},
       {"--grid controller.kp=a:2:3", "--grid: controller.kp: 'a' is not a finite number"},
+      {"--grid controller.kp=nan:2:3", "--grid: controller.kp: 'nan' is not a finite number"},
+      {"--grid controller.kp=1:inf:3", "--grid: controller.kp: 'inf' is not a finite number"},
+      {"--grid controller.kp=-inf:2:3", "--grid: controller.kp: '-inf' is not a finite number"},
       {"--random 'model.mass=gauss(1,2)' --samples 3", "--random: model.mass: unknown distribution 'gauss' (normal, uniform, relative)"},
       {"--random 'model.mass=normal(1)' --samples 3", "--random: model.mass: normal takes 2 arguments, got 'normal(1)'"},
       {"--random 'model.mass=uniform(2,1)' --samples 3", "--random: model.mass: uniform(lo,hi) needs lo < hi"},
@@ -268,12 +315,11 @@ TEST_F(Sweep, BadKeysAndRangesExit2BeforeAnyRun) {
       {"", "--grid: give at least one --grid or --random axis"},
   };
   for (const auto& c : cases) {
-    const auto start = std::chrono::steady_clock::now();
-    const auto r = rtmanip("sweep p.yaml --set duration_s=10000 " + c.args + " --out r.csv");
-    const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    const auto r = run_on_terminal("sweep p.yaml " + c.args + " --out r.csv", dir_);
     EXPECT_EQ(r.code, 2) << c.args << "\n" << r.err;
-    EXPECT_EQ(r.err, "rtmanip: error: " + c.message + "\n") << c.args;
-    EXPECT_LT(s, 10.0) << c.args;
+    // The terminal turns the line's \n into \r\n; a progress bar would be here as well.
+    EXPECT_EQ(r.err, "rtmanip: error: " + c.message + "\r\n") << c.args;
+    EXPECT_EQ(r.err.find(" samples"), std::string::npos) << c.args << ": samples ran";
     EXPECT_FALSE(fs::exists(dir_ / "r.csv")) << c.args;
   }
   EXPECT_EQ(files(), 1u);
