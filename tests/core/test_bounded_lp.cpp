@@ -1,6 +1,6 @@
 // The bounded-variable simplex (rtmanip/core/bounded_lp.hpp): hand-solved programs, an
 // infeasible one, redundant and sign-flipped rows, and random programs against the
-// enumeration of every vertex. Solving allocates nothing.
+// enumeration of every vertex, solved cold and warm-started. Solving allocates nothing.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -161,10 +161,21 @@ TEST(BoundedLp, MatchesVertexEnumerationOnRandomPrograms) {
       lp.cost(j) = c[j];
       lp.upper(j) = ub[j];
     }
+    // The same program warm-started from a random corner of the box: the same decision
+    // and the same optimal cost.
+    BoundedLp<double, m, n> warm = lp;
+    for (int j = 0; j < n; ++j) warm.start_at_upper(j, ((trial * 7 + j * 3) % 5) < 2);
     const LpStatus st = lp.solve(200, 1e-12);
+    const LpStatus wst = warm.solve(200, 1e-12);
+    EXPECT_EQ(wst, st) << "trial " << trial;
     if (!std::isfinite(best)) {
       EXPECT_EQ(st, LpStatus::infeasible) << "trial " << trial;
       continue;
+    }
+    if (wst == LpStatus::optimal) {
+      double wcost = 0.0;
+      for (int j = 0; j < n; ++j) wcost += c[j] * warm.x(j);
+      EXPECT_NEAR(wcost, best, 1e-10) << "trial " << trial;
     }
     ++feasible_cases;
     ASSERT_EQ(st, LpStatus::optimal) << "trial " << trial;

@@ -14,6 +14,13 @@
 // problem is feasible when that sum reaches `tolerance` (scaled by 1 + |b|_1). Phase 2 keeps
 // any artificial still basic fixed at 0 and minimises c^T x. Each pivot costs m n
 // operations; at most `max_pivots` pivots are made over both phases.
+//
+// Warm start: start_at_upper(j) makes phase 1 start with x_j at its upper bound instead of 0
+// (the artificials then carry the residual b - A x_start). A caller that knows a nearly
+// optimal point (a receding-horizon plan shifted by one sample) puts each variable at the
+// bound nearer to it, and phase 1 has only the residual to remove. The program solved is the
+// same: the feasibility test keeps its tolerance scaled by 1 + |b|_1 of the original b, and
+// the optimum is the same (a different vertex only where several have the optimal cost).
 #include <Eigen/Core>
 
 #include <algorithm>
@@ -49,6 +56,7 @@ class BoundedLp {
     b_.fill(Scalar(0));
     std::fill_n(c_.begin(), n_, Scalar(0));
     std::fill_n(ub_.begin(), n_, Scalar(0));
+    std::fill_n(start_upper_.begin(), n_, false);
   }
   [[nodiscard]] int rows() const noexcept { return m_; }
   [[nodiscard]] int vars() const noexcept { return n_; }
@@ -56,6 +64,8 @@ class BoundedLp {
   Scalar& b(int i) noexcept { return b_[idx(i)]; }
   Scalar& cost(int j) noexcept { return c_[idx(j)]; }
   Scalar& upper(int j) noexcept { return ub_[idx(j)]; }
+  /// Phase 1 starts with x_j at its upper bound (default: at 0). Cleared by resize().
+  void start_at_upper(int j, bool at_upper = true) noexcept { start_upper_[idx(j)] = at_upper; }
 
   /// Solves; A, b and the bounds are overwritten by the tableau (set them again before the
   /// next solve). The solution is read with x(j).
@@ -77,6 +87,14 @@ class BoundedLp {
     // never re-enter and the ratio test reads only the entering column, so they are not
     // stored, and every row operation runs over the n structural columns only.)
     Scalar bnorm = Scalar(0);
+    for (int i = 0; i < m_; ++i) bnorm += std::abs(b_[idx(i)]);
+    // Variables started at their upper bound move their columns to the right-hand side.
+    for (int j = 0; j < n_; ++j) {
+      upper_[idx(j)] = start_upper_[idx(j)];
+      if (!start_upper_[idx(j)]) continue;
+      const Scalar u = ub_[idx(j)];
+      for (int i = 0; i < m_; ++i) b_[idx(i)] -= t_[idx(i)][idx(j)] * u;
+    }
     for (int i = 0; i < m_; ++i) {
       if (b_[idx(i)] < Scalar(0)) {
         b_[idx(i)] = -b_[idx(i)];
@@ -84,9 +102,8 @@ class BoundedLp {
       }
       basis_[idx(i)] = V + i;
       xb_[idx(i)] = b_[idx(i)];
-      bnorm += b_[idx(i)];
     }
-    for (int j = 0; j < kCols; ++j) upper_[idx(j)] = false;
+    for (int j = n_; j < kCols; ++j) upper_[idx(j)] = false;
     for (int j = 0; j < n_; ++j) basic_[idx(j)] = false;
     for (int k = 0; k < m_; ++k) ub_[idx(V + k)] = std::numeric_limits<Scalar>::infinity();
     const Scalar feas_tol = tolerance * (Scalar(1) + bnorm);
@@ -227,6 +244,7 @@ class BoundedLp {
   std::array<Scalar, static_cast<std::size_t>(kCols)> d_{};
   std::array<bool, static_cast<std::size_t>(kCols)> upper_{};
   std::array<bool, static_cast<std::size_t>(V)> basic_{};  ///< structural column in the basis
+  std::array<bool, static_cast<std::size_t>(V)> start_upper_{};  ///< warm start (phase 1)
   int m_ = 0, n_ = 0;
   int pivots_ = 0;
   bool ok_ = false;
