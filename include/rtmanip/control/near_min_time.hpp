@@ -40,7 +40,11 @@
 //     brings the linearised prediction exactly to X_f: the linear program
 //       sum_k G_k (U_k - U_nom,k) = X_f - x_nom,n,  G_k = Phi_(n-1) ... Phi_(k+1) Gamma_k,
 //       |U_k,i| <= U_max,i,  minimise sum_k (k + 1)^p sum_i |U_k,i - U_f,i| / U_max,i
-//     (core/bounded_lp.hpp), searched from one sample fewer than the last plan;
+//     (core/bounded_lp.hpp), searched from one sample fewer than the last plan; each
+//     program starts with every variable at the bound nearer to a hint (the last plan
+//     shifted, then this sample's last program's point), and a program with a row that no
+//     torque within the limits reaches is refused without the simplex (the same decision:
+//     phase 1 could not bring that row's artificial below its tolerance);
 //   - apply the plan's first torque and keep the rest as the next nominal inputs.
 // On a linear plant this is the digital minimum-time control (bang-bang). The cost picks,
 // among the shortest plans, the one that spends its torque early, so that the last samples
@@ -363,12 +367,10 @@ class PlantSamplePredictor final
       x_next = x;
       advance<Method>(plant_, Scalar(0), x_next, u, sample_time_, substeps_);
     }
-    if (!lin.ok || !x_next.allFinite()) return false;
     const auto zoh = detail::sample_zoh(lin.A, lin.B, sample_time_);
-    if (!zoh.ok) return false;
-    phi = zoh.Phi;
+    phi = zoh.Phi;  // NaN when not ok
     gamma = zoh.Gamma;
-    return true;
+    return lin.ok && x_next.allFinite() && zoh.ok;
   }
   [[nodiscard]] int substeps() const noexcept { return substeps_; }
 
@@ -398,12 +400,10 @@ class FiniteDifferenceSamplePredictor final
     x_next = x;
     advance<Method>(plant_, Scalar(0), x_next, u, sample_time_, substeps_);
     const Linearization<P> lin = linearize(plant_, Scalar(0), x, u, rel_step_);
-    if (!lin.ok || !x_next.allFinite()) return false;
     const auto zoh = c2d_zoh(lin.A, lin.B, sample_time_);
-    if (!zoh.ok) return false;
-    phi = zoh.Phi;
+    phi = zoh.Phi;  // NaN when not ok
     gamma = zoh.Gamma;
-    return true;
+    return lin.ok && x_next.allFinite() && zoh.ok;
   }
 
  private:
@@ -670,6 +670,11 @@ class NearMinTimeController {
         lp_.upper(jp + 1) = (params_.u_max(i) + design_.u_f(i)) * inv_u_max_(i);
         lp_.cost(jp) = w;
         lp_.cost(jp + 1) = w;
+        // Warm start at the hint (the last plan shifted, or this sample's last program):
+        // each part at the bound nearer to it.
+        const Scalar v = (hint_[uz(k)](i) - design_.u_f(i)) * inv_u_max_(i);
+        if (v > Scalar(0.5) * lp_.upper(jp)) lp_.start_at_upper(jp);
+        if (-v > Scalar(0.5) * lp_.upper(jp + 1)) lp_.start_at_upper(jp + 1);
       }
       acc = acc * phi_[uz(k)];
     }
@@ -684,23 +689,45 @@ class NearMinTimeController {
       for (int j = 0; j < 2 * N * n; ++j) lp_.a(row, j) /= m;
       lp_.b(row) = rhs(row) / m;
     }
-    lp_.solve(params_.max_pivots, std::sqrt(std::numeric_limits<Scalar>::epsilon()) * Scalar(1e-2));
+    const Scalar tol = std::sqrt(std::numeric_limits<Scalar>::epsilon()) * Scalar(1e-2);
+    // A row that no point of the box reaches: |a_row x - b_row| >= gap for every x within
+    // the bounds, so phase 1's least artificial sum is >= gap; beyond the simplex's
+    // feasibility tolerance the program is infeasible without solving it.
+    {
+      Scalar bnorm = Scalar(0);
+      for (int row = 0; row < kStates; ++row) bnorm += std::abs(lp_.b(row));
+      const Scalar feas_tol = tol * (Scalar(1) + bnorm);
+      for (int row = 0; row < kStates; ++row) {
+        Scalar lo = Scalar(0), up = Scalar(0);
+        for (int j = 0; j < 2 * N * n; ++j) {
+          const Scalar t = lp_.a(row, j) * lp_.upper(j);
+          (t > Scalar(0) ? up : lo) += t;
+        }
+        if (lp_.b(row) - up > feas_tol || lo - lp_.b(row) > feas_tol) return false;
+      }
+    }
+    lp_.solve(params_.max_pivots, tol);
     pivots_ += lp_.pivots();
-    if (!lp_.feasible()) return false;
+    if (lp_.status() == LpStatus::bad_input) return false;
+    // The point reached (the plan, or phase 1's least infeasible point) starts the next
+    // program of this sample.
     for (int k = 0; k < n; ++k)
       for (int i = 0; i < N; ++i) {
         const int jp = 2 * (k * N + i);
         const Scalar v = design_.u_f(i) + params_.u_max(i) * (lp_.x(jp) - lp_.x(jp + 1));
-        sol_[uz(k)](i) = std::clamp(v, -params_.u_max(i), params_.u_max(i));
+        hint_[uz(k)](i) = std::clamp(v, -params_.u_max(i), params_.u_max(i));
       }
+    if (!lp_.feasible()) return false;
+    for (int k = 0; k < n; ++k) sol_[uz(k)] = hint_[uz(k)];
     return true;
   }
 
   /// minimum_time_plan: the fewest samples n <= horizon with a feasible plan (feasibility
   /// grows with n: a plan of n samples followed by U_f is one of n + 1). With a previous
   /// plan the guess is one sample fewer than it: the guess and its neighbour below (or
-  /// above) usually settle it in two linear programs, otherwise a bisection over the rest of
-  /// [1, horizon]. Without one (the first sample, after a fallback, or after a plan of the
+  /// above) usually settle it in two linear programs; when both are infeasible, twice the
+  /// guess above, then the whole horizon, and a bisection between the last infeasible and
+  /// the first feasible. Without one (the first sample, after a fallback, or after a plan of the
   /// whole horizon) n doubles from 2 until a plan is feasible, then a bisection below it, so
   /// that the prediction goes no further than twice the plan. At most
   /// max(4 + c, 2c - 1) linear programs, c = ceil(log2(horizon)), and horizon predictions
@@ -710,6 +737,7 @@ class NearMinTimeController {
     const int hz = params_.horizon;
     x_nom_[0] = x;
     predicted_ = 0;
+    for (int k = 0; k < hz; ++k) hint_[uz(k)] = nominal_input(k);
     // sol_ is written only by a successful try, so it keeps the plan of the last success.
     int lo = 0, hi = 0;  // lo infeasible (0: none known), hi feasible (0: none known)
     const int g = std::clamp(last_plan_ - 1, 1, hz);
@@ -730,8 +758,17 @@ class NearMinTimeController {
       }
     } else {
       lo = g;
-      if (g < hz && try_plan(g + 1, r)) hi = g + 1;
-      else if (g + 1 < hz && try_plan(hz, r)) { lo = g + 1; hi = hz; }
+      if (g < hz && try_plan(g + 1, r)) {
+        hi = g + 1;
+      } else if (g + 1 < hz) {
+        // Twice as far first when that is at most half the horizon (the prediction then
+        // goes no further than twice the plan when one exists there), else the whole
+        // horizon.
+        lo = g + 1;
+        const int far = 4 * (g + 1) <= hz ? 2 * (g + 1) : hz;
+        if (try_plan(far, r)) hi = far;
+        else if (far < hz && try_plan(hz, r)) { lo = far; hi = hz; }
+      }
     }
     if (hi > 0) {
       while (hi - lo > 1) {
@@ -783,6 +820,7 @@ class NearMinTimeController {
   const SamplePredictor<Scalar, N, NX>* predictor_ = nullptr;
   std::array<Command, static_cast<std::size_t>(H)> plan_{};  ///< last plan, shifted
   std::array<Command, static_cast<std::size_t>(H)> sol_{};
+  std::array<Command, static_cast<std::size_t>(H)> hint_{};  ///< warm start of the programs
   std::array<Scalar, static_cast<std::size_t>(H)> weight_{};
   std::array<Measurement, static_cast<std::size_t>(H + 1)> x_nom_{};
   std::array<StateMatrix, static_cast<std::size_t>(H)> phi_{};
