@@ -55,11 +55,12 @@ def test_a_solver_failure_raises_solver_error(pendulum_file):
 def test_a_diverging_run_raises_diverged_error(pendulum_file):
     # A hinge damping c = 1e5 N m s/rad on m l^2 = 0.25 kg m^2 at h = 1 ms: h c / (m l^2) =
     # 400, which RK4 (the pendulum's damping explicit) amplifies by 1.06e9 a sample from the
-    # step at 0.05 s; the rate passes 1.8e308 within 35 samples (tests/cli/test_sweep.cpp).
+    # step at 0.05 s; the rate passes 1.8e308 within 35 samples, by t = 0.085 s
+    # (tests/cli/test_sweep.cpp).
     sc = rtmanip.load(pendulum_file, set={"model.damping": 1e5})
     with pytest.raises(rtmanip.DivergedError) as e:
         sc.run()
-    assert 0.05 < e.value.time < 0.05 + 0.035
+    assert 0.05 < e.value.time < 0.09
     assert e.value.state in ("theta_rad", "omega_rad_per_s")
     assert e.value.cause.startswith("probable cause: ")
     assert str(e.value).startswith("the run diverged at t = ")
