@@ -81,7 +81,7 @@ void check_no_allocation(const SerialArmModel<N>& model) {
       acc += dv.dtau_dq(0, 0) + dv.dtau_dv(0, 0);
       aba_derivatives(model, dv, q, qd, u);
       acc += dv.ddq_dq(0, 0) + dv.ddq_dv(0, 0) + dv.Minv(0, 0);
-      acc += joint_friction_derivative(model, qd)(0) + plant.linearization(x, u).A(N, 0);
+      acc += joint_friction_slope(model, qd)(0) + plant.linearization(x, u).A(N, 0);
     }
     EXPECT_EQ(guard.count(), 0u);
   }

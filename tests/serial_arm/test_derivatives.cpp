@@ -213,13 +213,13 @@ TEST(SerialArmDerivatives, PlantLinearizationWithFrictionMatchesCentralDifferenc
 }
 
 TEST(SerialArmDerivatives, InverseDynamicsFrictionTermIsTheDiagonalSlope) {
-  // d/dqd of RNEA + tau_f = dtau_dv + diag(joint_friction_derivative): central differences
+  // d/dqd of RNEA + tau_f = dtau_dv + diag(joint_friction_slope): central differences
   // of joint_friction (h = 1e-6, the tanh's h^2 |f'''| / 6 ~ 3e-10, round-off 2e-10).
   const SerialArmModel<5> model = mixed_arm();
   Random<5> rnd;
   for (int s = 0; s < 5; ++s) {
     const Vec<5> qd = rnd(0.1);
-    const Vec<5> df = joint_friction_derivative(model, qd);
+    const Vec<5> df = joint_friction_slope(model, qd);
     for (int i = 0; i < 5; ++i) {
       Vec<5> p = qd, m = qd;
       p(i) += 1e-6;

@@ -6,12 +6,12 @@
 //   aba_derivatives(model, data, q, qd, tau)    qdd = FD(q, qd, tau) (data.ddq) and
 //                                               dqdd/dq, dqdd/dqd, dqdd/dtau = M^-1
 //                                               (data.ddq_dq, ddq_dv, Minv), M (data.M)
-//   joint_friction_derivative(model, qd)        the diagonal of dtau_f/dqd
+//   joint_friction_slope(model, qd)        the diagonal of dtau_f/dqd
 //
 // Both are the rigid-body and armature terms without friction, as rnea() and aba(). With the
 // joint friction tau_f(qd) of the model (viscous qd + coulomb tanh(qd / width), whose
 // derivative is diagonal):
-//   * inverse dynamics tau = RNEA + tau_f: add joint_friction_derivative(model, qd) to the
+//   * inverse dynamics tau = RNEA + tau_f: add joint_friction_slope(model, qd) to the
 //     diagonal of dtau_dv;
 //   * forward dynamics qdd = FD(q, qd, u - tau_f(qd)) (SerialArmPlant): call
 //     aba_derivatives with tau = u - tau_f(qd) and subtract Minv diag(tau_f') from ddq_dv
@@ -200,7 +200,7 @@ inline void assemble_rnea_derivatives(SerialArmDerivativeData<N, S>& d) noexcept
 
 /// tau = RNEA(q, qd, qdd) (data.tau, as rnea()) and its partial derivatives dtau/dq
 /// (data.dtau_dq) and dtau/dqd (data.dtau_dv); no friction (add
-/// joint_friction_derivative(model, qd) to the diagonal of dtau_dv for it). dtau/dqdd is
+/// joint_friction_slope(model, qd) to the diagonal of dtau_dv for it). dtau/dqdd is
 /// M + diag(armature) (crba()).
 template <int N, class S>
 void rnea_derivatives(const SerialArmModel<N, S>& model, SerialArmDerivativeData<N, S>& data,
@@ -285,24 +285,6 @@ void aba_derivatives(const SerialArmModel<N, S>& model, SerialArmDerivativeData<
   data.ddq_dv.noalias() = -data.Minv * data.dtau_dv;
 }
 
-/// d tau_f / d qd, the diagonal of the friction's Jacobian:
-/// viscous + coulomb / width (1 - tanh^2(qd / width)).
-template <int N, class S>
-[[nodiscard]] Vector<S, N> joint_friction_derivative(const SerialArmModel<N, S>& model,
-                                                     const JointVector<N, S>& qd) noexcept {
-  using std::tanh;
-  const auto& t = model.tree();
-  Vector<S, N> d;
-  for (int i = 0; i < N; ++i) {
-    d(i) = t.viscous(i);
-    if (t.coulomb(i) != S(0)) {
-      const S th = tanh(qd(i) / t.coulomb_width(i));
-      d(i) += t.coulomb(i) / t.coulomb_width(i) * (S(1) - th * th);
-    }
-  }
-  return d;
-}
-
 /// The exact linearization of plant.derivative() about any (x, u), friction included
 /// (SerialArmPlant::linearization):
 ///   A = [0, I; dqdd/dq, dqdd/dqd - M^-1 diag(tau_f'(qd))],  B = [0; M^-1],
@@ -319,7 +301,7 @@ template <int N, class S>
   const Joint qd = x.template tail<N>();
   SerialArmDerivativeData<N, S> d;
   aba_derivatives(model, d, q, qd, Joint(u - joint_friction(model, qd)));
-  const Joint df = joint_friction_derivative(model, qd);
+  const Joint df = joint_friction_slope(model, qd);
   lin.A.template topLeftCorner<N, N>().setZero();
   lin.A.template topRightCorner<N, N>().setIdentity();
   lin.A.template bottomLeftCorner<N, N>() = d.ddq_dq;
