@@ -50,6 +50,7 @@
 // no spatial transforms (base coordinates).
 #include <Eigen/Core>
 
+#include <algorithm>
 #include <array>
 #include <cmath>
 #include <cstdint>
@@ -207,6 +208,16 @@ struct SerialArmTree {
   std::array<bool, N> permuted{};
   std::array<std::array<std::uint8_t, 3>, N> perm{};
   std::array<Vec3, N> sign{};
+  /// The inverse permutation and its signs: R0 x = (isign_r x_{iperm_r})_r.
+  std::array<std::array<std::uint8_t, 3>, N> iperm{};
+  std::array<Vec3, N> isign{};
+  /// Where body i's origin lies in body i-1 (revolute joints, for which p_i = p0_i at every
+  /// q): kOriginAtParent (p0 = 0), 0, 1 or 2 (p0 on that axis of body i-1, the common
+  /// DH/URDF case) or kOriginGeneral (also every prismatic joint). CRBA uses it to skip
+  /// the products by the zero coordinates.
+  std::array<std::uint8_t, N> origin_axis{};
+  static constexpr std::uint8_t kOriginAtParent = 3;
+  static constexpr std::uint8_t kOriginGeneral = 4;
   std::array<S, N> mass{};
   std::array<Vec3, N> com{};  ///< body frame
   std::array<Vec3, N> h{};    ///< mass * com, body frame
@@ -230,6 +241,9 @@ struct SerialArmTree {
       t.permuted[i] = permuted[i];
       t.perm[i] = perm[i];
       t.sign[i] = sign[i].template cast<T>();
+      t.origin_axis[i] = origin_axis[i];
+      t.iperm[i] = iperm[i];
+      t.isign[i] = isign[i].template cast<T>();
       t.mass[i] = T(mass[i]);
       t.com[i] = com[i].template cast<T>();
       t.h[i] = h[i].template cast<T>();
@@ -297,6 +311,7 @@ class SerialArmModel {
       tree_.R0[i] = parent_link_in_body * j.placement.R * A;
       tree_.p0[i] = parent_link_in_body * j.placement.p;
       snap_to_permutation(i);
+      classify_origin(i);
       tree_.mass[i] = j.link.mass;
       tree_.com[i] = At * j.link.com;
       tree_.h[i] = j.link.mass * tree_.com[i];
@@ -412,6 +427,29 @@ class SerialArmModel {
     tree_.permuted[i] = true;
     tree_.perm[i] = perm;
     tree_.sign[i] = sign;
+    for (int k = 0; k < 3; ++k) {
+      const std::uint8_t r = perm[static_cast<std::size_t>(k)];
+      tree_.iperm[i][r] = static_cast<std::uint8_t>(k);
+      tree_.isign[i](r) = sign(k);
+    }
+  }
+
+  /// Tree::origin_axis of joint i: which coordinates of p0_i are exactly zero.
+  void classify_origin(std::size_t i) noexcept {
+    const Vec3& p = tree_.p0[i];
+    int nonzero = 0, axis = 0;
+    for (int k = 0; k < 3; ++k) {
+      if (p(k) != S(0)) {
+        ++nonzero;
+        axis = k;
+      }
+    }
+    if (tree_.type[i] != JointType::revolute || nonzero > 1)
+      tree_.origin_axis[i] = Tree::kOriginGeneral;
+    else if (nonzero == 0)
+      tree_.origin_axis[i] = Tree::kOriginAtParent;
+    else
+      tree_.origin_axis[i] = static_cast<std::uint8_t>(axis);
   }
 
   static Spec default_spec() noexcept {
@@ -726,79 +764,146 @@ inline void world_inertia(const SerialArmTree<N, S>& t, const SerialArmData<N, S
   }
 }
 
+/// The composite inertias of CRBA, leaf to root: Y_i (bodies i..N-1; mass, first moment h
+/// and inertia about body i's origin, body axes) into d.Ym, d.Yh, d.YI. The composite being
+/// built is carried in locals and each Y_i stored once (storing entries one by one and
+/// reading them back as pairs in the next step stalled on store forwarding). Moving Y_i to
+/// body i-1 is (m, R h + m p, R I R^T - [p]x[R h]x - [R h + m p]x[p]x).
+template <int N, class S>
+inline void crba_composites(const SerialArmTree<N, S>& t, SerialArmData<N, S>& d) noexcept {
+  std::size_t i = static_cast<std::size_t>(N) - 1;
+  S m = t.mass[i];
+  S h[3] = {t.h[i](0), t.h[i](1), t.h[i](2)};
+  S Y[3][3];
+  for (int r = 0; r < 3; ++r)
+    for (int k = 0; k < 3; ++k) Y[r][k] = t.Io[i](r, k);
+  for (;; --i) {
+    d.Ym[i] = m;
+    for (int r = 0; r < 3; ++r) {
+      d.Yh[i](r) = h[r];
+      for (int k = 0; k < 3; ++k) d.YI[i](r, k) = Y[r][k];
+    }
+    if (i == 0) break;
+    // hr = R h and Z = R Y R^T (upper triangle), R = R0 Rz(q).
+    S hr[3], Z[3][3];
+    if (t.permuted[i]) {
+      // Turn about z, then gather through the inverse permutation: entry r of R x is
+      // isign_r (Rz x)_iperm_r.
+      const S c = d.cq[i], s = d.sq[i];
+      const S u[3] = {c * h[0] - s * h[1], s * h[0] + c * h[1], h[2]};
+      const S cc = c * c, ss = s * s, cs = c * s;
+      const S b01 = cs * (Y[0][0] - Y[1][1]) + (cc - ss) * Y[0][1];
+      const S b02 = c * Y[0][2] - s * Y[1][2], b12 = s * Y[0][2] + c * Y[1][2];
+      const S B[3][3] = {{cc * Y[0][0] - S(2) * cs * Y[0][1] + ss * Y[1][1], b01, b02},
+                         {b01, ss * Y[0][0] + S(2) * cs * Y[0][1] + cc * Y[1][1], b12},
+                         {b02, b12, Y[2][2]}};
+      const auto& Q = t.iperm[i];
+      const Vector<S, 3>& gq = t.isign[i];
+      for (int r = 0; r < 3; ++r) {
+        hr[r] = gq(r) * u[Q[r]];
+        for (int k = r; k < 3; ++k) Z[r][k] = gq(r) * gq(k) * B[Q[r]][Q[k]];
+      }
+    } else {
+      const SquareMatrix<S, 3>& R = d.R[i];
+      S T[3][3];  // R Y
+      for (int r = 0; r < 3; ++r) {
+        hr[r] = R(r, 0) * h[0] + R(r, 1) * h[1] + R(r, 2) * h[2];
+        for (int k = 0; k < 3; ++k)
+          T[r][k] = R(r, 0) * Y[0][k] + R(r, 1) * Y[1][k] + R(r, 2) * Y[2][k];
+      }
+      for (int r = 0; r < 3; ++r)
+        for (int k = r; k < 3; ++k)
+          Z[r][k] = T[r][0] * R(k, 0) + T[r][1] * R(k, 1) + T[r][2] * R(k, 2);
+    }
+    const Vector<S, 3>& p = d.p[i];
+    const std::uint8_t axis = t.origin_axis[i];
+    if (axis == SerialArmTree<N, S>::kOriginGeneral) {
+      const S diag = m * p.squaredNorm() + S(2) * (p(0) * hr[0] + p(1) * hr[1] + p(2) * hr[2]);
+      for (int r = 0; r < 3; ++r) {
+        for (int k = r; k < 3; ++k) {
+          Z[r][k] -= m * p(r) * p(k) + hr[r] * p(k) + p(r) * hr[k];
+        }
+        Z[r][r] += diag;
+      }
+      for (int r = 0; r < 3; ++r) hr[r] += m * p(r);
+    } else if (axis != SerialArmTree<N, S>::kOriginAtParent) {
+      // p = a e_x (x = axis, then y, z cyclic): the parallel-axis terms are
+      // a (m a + 2 hr_x) on the y and z diagonal and -a hr_y, -a hr_z in row x.
+      const int x = axis, y = x == 2 ? 0 : x + 1, z = x == 0 ? 2 : x - 1;
+      const S a = p(x);
+      const S dd = a * (m * a + S(2) * hr[x]);
+      Z[y][y] += dd;
+      Z[z][z] += dd;
+      Z[std::min(x, y)][std::max(x, y)] -= a * hr[y];
+      Z[std::min(x, z)][std::max(x, z)] -= a * hr[z];
+      hr[x] += m * a;
+    }
+    // Add body i-1 itself.
+    const std::size_t b = i - 1;
+    m += t.mass[b];
+    for (int r = 0; r < 3; ++r) {
+      h[r] = hr[r] + t.h[b](r);
+      for (int k = r; k < 3; ++k) Y[r][k] = Z[r][k] + t.Io[b](r, k);
+    }
+    Y[1][0] = Y[0][1];
+    Y[2][0] = Y[0][2];
+    Y[2][1] = Y[1][2];
+  }
+}
+
 /// Composite-rigid-body algorithm (Featherstone, ch. 6) on the transforms in d, in body
-/// frames: the composite inertia Y_i of bodies i..N-1 (m, h, I about body i's origin) is
-/// built leaf to root, and the forces F_k = Y_k S_k of every body k >= i are carried up
-/// together as the columns of a 3 x N block (so the N(N-1)/2 transforms are independent,
-/// not one long dependency chain); M_ik = S_i . F_k in frame i is a component of F (the
-/// joint axes are body z axes). M without the armature (added by the callers).
+/// frames. First the composite inertias Y_i of bodies i..N-1 (m, h, I about body i's
+/// origin), leaf to root (crba_composites). Then, for each k, the force
+/// F_k = Y_k S_k is carried towards the root in registers, F <- X_j^* F, and
+/// M_(j-1)k = S_(j-1) . F is a component of F in frame j-1 (the joint axes are body z
+/// axes). The N chains are independent of each other, and no force is stored: an earlier
+/// form carried all the columns together as a 3 x N block in memory, whose rows, loaded as
+/// pairs right after single entries were written, stalled on store forwarding. M without
+/// the armature (added by the callers).
 template <int N, class S>
 inline void crba_pass(const SerialArmTree<N, S>& t, SerialArmData<N, S>& d) noexcept {
   using Vec3 = Vector<S, 3>;
-  // Row-major so that the row operations below are contiguous (a 3 x 1 block must be
-  // column-major).
-  using Block = Eigen::Matrix<S, 3, N, N == 1 ? Eigen::ColMajor : Eigen::RowMajor>;
-  Block Ff, Fn;
-  Ff.setZero();
-  Fn.setZero();
-  for (std::size_t i = 0; i < static_cast<std::size_t>(N); ++i) {
-    d.Ym[i] = t.mass[i];
-    d.Yh[i] = t.h[i];
-    d.YI[i] = t.Io[i];
+  using Mat3 = SquareMatrix<S, 3>;
+  constexpr auto n = static_cast<std::size_t>(N);
+  crba_composites(t, d);
+  // The joint rotations R_j = R0_j Rz(q_j) as matrices (joint_transforms forms them only
+  // for the joints whose R0 is not a signed permutation).
+  std::array<Mat3, N> R;
+  for (std::size_t j = 1; j < n; ++j) {
+    if (t.permuted[j]) {
+      const S c = d.cq[j], s = d.sq[j];
+      const Mat3& R0 = t.R0[j];
+      R[j].col(0) = c * R0.col(0) + s * R0.col(1);
+      R[j].col(1) = c * R0.col(1) - s * R0.col(0);
+      R[j].col(2) = R0.col(2);
+    } else {
+      R[j] = d.R[j];
+    }
   }
-  for (std::size_t i = static_cast<std::size_t>(N); i-- > 0;) {
-    const auto ei = static_cast<Eigen::Index>(i);
-    const Vec3& h = d.Yh[i];
-    if (t.type[i] == JointType::revolute) {
-      Ff.col(ei) = Vec3(-h(1), h(0), S(0));
-      Fn.col(ei) = d.YI[i].col(2);
-      for (int k = static_cast<int>(i); k < N; ++k) d.M(ei, k) = Fn(2, k);
+  for (std::size_t k = 0; k < n; ++k) {
+    const auto ek = static_cast<Eigen::Index>(k);
+    const Vec3& h = d.Yh[k];
+    Vec3 f, nn;
+    if (t.type[k] == JointType::revolute) {
+      f = Vec3(-h(1), h(0), S(0));
+      nn = d.YI[k].col(2);
     } else {
-      Ff.col(ei) = Vec3(S(0), S(0), d.Ym[i]);
-      Fn.col(ei) = Vec3(h(1), -h(0), S(0));
-      for (int k = static_cast<int>(i); k < N; ++k) d.M(ei, k) = Ff(2, k);
+      f = Vec3(S(0), S(0), d.Ym[k]);
+      nn = Vec3(h(1), -h(0), S(0));
     }
-    if (i == 0) break;
-    // Every carried column to frame i-1.
-    const Vec3& p = d.p[i];
-    Block Gf, Gn;
-    if (t.permuted[i]) {
-      const S c = d.cq[i], s = d.sq[i];
-      const auto& P = t.perm[i];
-      const auto& g = t.sign[i];
-      Gf.row(P[0]) = g(0) * (c * Ff.row(0) - s * Ff.row(1));
-      Gf.row(P[1]) = g(1) * (s * Ff.row(0) + c * Ff.row(1));
-      Gf.row(P[2]) = g(2) * Ff.row(2);
-      Gn.row(P[0]) = g(0) * (c * Fn.row(0) - s * Fn.row(1));
-      Gn.row(P[1]) = g(1) * (s * Fn.row(0) + c * Fn.row(1));
-      Gn.row(P[2]) = g(2) * Fn.row(2);
-    } else {
-      Gf.noalias() = d.R[i] * Ff;
-      Gn.noalias() = d.R[i] * Fn;
+    d.M(ek, ek) = t.type[k] == JointType::revolute ? nn(2) : f(2);
+    for (std::size_t j = k; j > 0; --j) {
+      const Vec3 fr = R[j] * f;
+      nn = R[j] * nn + d.p[j].cross(fr);
+      f = fr;
+      d.M(static_cast<Eigen::Index>(j - 1), ek) =
+          t.type[j - 1] == JointType::revolute ? nn(2) : f(2);
     }
-    Fn.row(0) = Gn.row(0) + p(1) * Gf.row(2) - p(2) * Gf.row(1);
-    Fn.row(1) = Gn.row(1) + p(2) * Gf.row(0) - p(0) * Gf.row(2);
-    Fn.row(2) = Gn.row(2) + p(0) * Gf.row(1) - p(1) * Gf.row(0);
-    Ff = Gf;
-    const S m = d.Ym[i];
-    const Vec3 hr = to_parent(t, d, i, h);
-    SquareMatrix<S, 3> I = rotate_to_parent(t, d, i, d.YI[i]);
-    const S diag = m * p.squaredNorm() + S(2) * p.dot(hr);
-    for (int r = 0; r < 3; ++r) {
-      for (int k = r; k < 3; ++k) {
-        S v = I(r, k) - m * p(r) * p(k) - hr(r) * p(k) - p(r) * hr(k);
-        if (r == k) v += diag;
-        I(r, k) = v;
-        I(k, r) = v;
-      }
-    }
-    d.Ym[i - 1] += m;
-    d.Yh[i - 1] += hr + m * p;
-    d.YI[i - 1] += I;
   }
   for (int i = 0; i < N; ++i)
     for (int j = 0; j < i; ++j) d.M(i, j) = d.M(j, i);
 }
+
 /// In-place Cholesky M = L L^T (lower triangle of M overwritten) and solve of M x = b.
 /// False (x untouched) when M is not positive definite.
 template <int N, class S>
