@@ -6,8 +6,8 @@
 //             a DiscreteLti loop and the ClosedLoop of core/simulate.hpp with an exact-ZOH
 //             advancer (x <- Phi x + Gamma u), both with the same Phi, Gamma.
 //   arm       DhArm<3> (seed 003): RNEA, mass matrix, forward dynamics per call, and their
-//             values at fixed-seed random points for the cross-check; the RNEA and ABA
-//             derivatives of its serial model (serial_arm_spec_from_dh_arm) likewise.
+//             values at fixed-seed random points for the cross-check; the CRBA and the RNEA
+//             and ABA derivatives of its serial model (serial_arm_spec_from_dh_arm) likewise.
 //   arm_sim   2 s of the arm under the continuous law u = Kp (q_d - q) - Kd q_dot + g(q):
 //             RK4 at 1 ms through simulate(), CVODE (BDF and Adams, rtol 1e-8), and a tight
 //             CVODE run (BDF, rtol 1e-12) as a cross-check of the Python reference; states
@@ -248,6 +248,7 @@ std::string arm_section(const Arm& arm) {
   s += "],\n  \"gravity\": " + vec(p.gravity) + ",\n  \"checks\": [";
   // The derivatives come from the arm's serial model (the same dynamics to 1e-12).
   const SerialArmModel<3> serial(serial_arm_spec_from_dh_arm(p));
+  SerialArmData<3> sd;
   std::mt19937 rng(3);
   std::uniform_real_distribution<double> angle(-3.0, 3.0), rate(-2.0, 2.0), acc(-5.0, 5.0),
       torque(-50.0, 50.0);
@@ -262,6 +263,7 @@ std::string arm_section(const Arm& arm) {
     s += std::string(c ? ",\n    " : "\n    ") + "{\"q\": " + vec(q) + ", \"qd\": " + vec(qd) +
          ", \"qdd\": " + vec(qdd) + ", \"u\": " + vec(u) +
          ", \"mass_matrix\": " + mat(arm.mass_matrix(q)) +
+         ", \"mass_matrix_serial\": " + mat(crba(serial, sd, q)) +
          ", \"rnea\": " + vec(arm.inverse_dynamics(q, qd, qdd)) +
          ", \"gravity\": " + vec(arm.gravity(q)) +
          ", \"forward_dynamics\": " + vec(arm.forward_dynamics(q, qd, u)) +
@@ -279,12 +281,17 @@ std::string arm_section(const Arm& arm) {
     q(0) += 1e-9;
     sink += arm.mass_matrix(q)(0, 0);
   });
+  const double t_mass_serial = best_seconds_per_call(calls, [&] {
+    q(0) += 1e-9;
+    sink += crba(serial, sd, q)(0, 0);
+  });
   const double t_fd = best_seconds_per_call(calls, [&] {
     q(0) += 1e-9;
     sink += arm.forward_dynamics(q, qd, u)(0);
   });
   const std::string t_deriv = derivative_times(serial, q, qd, qdd, u, sink);
   s += "],\n  \"time_s\": {\"rnea\": " + num(t_rnea) + ", \"mass_matrix\": " + num(t_mass) +
+       ", \"mass_matrix_serial\": " + num(t_mass_serial) +
        ", \"forward_dynamics\": " + num(t_fd) + t_deriv + "},\n  \"sink\": " + num(sink) + "\n}";
   return s;
 }

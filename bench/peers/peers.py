@@ -13,7 +13,8 @@ and this script does the same work with the same numbers:
   b. the 3-link arm of seed 003 built in Pinocchio from the same DH parameters, masses,
      centres of mass and inertias, through its Python bindings and (with --pinocchio-cpp,
      bench/peers/pinocchio_cpp.cpp) its C++ API; the mass matrix, RNEA, gravity and forward
-     dynamics must agree with rtmanip to 1e-9 before anything is timed, and (C++) the RNEA
+     dynamics (and the mass matrix from the CRBA of the arm's serial model,
+     serial_arm_spec_from_dh_arm) must agree with rtmanip to 1e-9 before anything is timed, and (C++) the RNEA
      and ABA derivatives (computeRNEADerivatives, computeABADerivatives against rtmanip's
      rnea_derivatives and aba_derivatives on the arm's serial model) to 1e-9 relative.
   c. 2 s of the arm under the continuous law u = Kp (q_d - q) - Kd q_dot + g(q) (the same
@@ -191,11 +192,13 @@ def arm_check_and_time(arm, reps, pinocchio_cpp=None):
     import pinocchio as pin
 
     model, data = build_pinocchio(arm)
-    worst = {"mass_matrix": 0.0, "rnea": 0.0, "gravity": 0.0, "forward_dynamics": 0.0}
+    worst = {"mass_matrix": 0.0, "mass_matrix_serial": 0.0, "rnea": 0.0, "gravity": 0.0,
+             "forward_dynamics": 0.0}
     for c in arm["checks"]:
         q, qd, qdd, u = (np.array(c[key]) for key in ("q", "qd", "qdd", "u"))
-        worst["mass_matrix"] = max(worst["mass_matrix"], float(np.max(np.abs(
-            full_mass_matrix(model, data, q) - np.array(c["mass_matrix"])))))
+        for key in ("mass_matrix", "mass_matrix_serial"):
+            worst[key] = max(worst[key], float(np.max(np.abs(
+                full_mass_matrix(model, data, q) - np.array(c[key])))))
         worst["rnea"] = max(worst["rnea"], float(np.max(np.abs(
             pin.rnea(model, data, q, qd, qdd) - np.array(c["rnea"])))))
         worst["gravity"] = max(worst["gravity"], float(np.max(np.abs(
@@ -233,13 +236,17 @@ def arm_check_and_time(arm, reps, pinocchio_cpp=None):
                                  "rnea_derivatives on the serial model)",
              "aba_derivatives": "ABA derivatives (computeABADerivatives; rtmanip: "
                                 "aba_derivatives on the serial model)"}
+    # The serial arm's CRBA against the same Pinocchio crba times as the DhArm mass matrix.
+    times["mass_matrix_serial"] = times["mass_matrix"]
+    names["mass_matrix_serial"] = "mass matrix, serial arm (pin.crba; rtmanip: crba on the serial model)"
     rows = []
     for key, tp in times.items():
+        peer_key = "mass_matrix" if key == "mass_matrix_serial" else key
         row = {"what": names[key], "peer_s": tp, "rtmanip_s": arm["time_s"][key],
                "ratio": tp / arm["time_s"][key]}
         if cpp:
-            row["peer_cpp_s"] = cpp["time_s"][key]
-            row["ratio_cpp"] = cpp["time_s"][key] / arm["time_s"][key]
+            row["peer_cpp_s"] = cpp["time_s"][peer_key]
+            row["ratio_cpp"] = cpp["time_s"][peer_key] / arm["time_s"][key]
         rows.append(row)
     out = {"check_max_abs_diff": worst, "rows": rows}
     if cpp:
@@ -266,6 +273,9 @@ def pinocchio_cpp_run(exe, arm):
     for key in ("mass_matrix", "rnea", "gravity", "forward_dynamics"):
         worst[key] = max(float(np.max(np.abs(np.array(p[key]) - np.array(c[key]))))
                          for p, c in zip(res["checks"], arm["checks"]))
+    worst["mass_matrix_serial"] = max(
+        float(np.max(np.abs(np.array(p["mass_matrix"]) - np.array(c["mass_matrix_serial"]))))
+        for p, c in zip(res["checks"], arm["checks"]))
     for key in DERIVATIVE_KEYS:
         worst[key] = max(rel_diff(c[key], p[key]) for p, c in zip(res["checks"], arm["checks"]))
     print("model check, Pinocchio C++ vs rtmanip (max abs difference; derivatives relative): " +
