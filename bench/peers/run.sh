@@ -9,7 +9,7 @@
 # It builds the bench_peers_rtmanip target, creates a virtual environment in
 # <build-dir>/peers-venv on first use (pip install numpy scipy control pin), compiles
 # bench/peers/pinocchio_cpp.cpp against the headers of the pin package, and runs
-# bench/peers/peers.py.
+# bench/peers/peers.py, then bench/peers/mujoco_closed_loop.py where the venv has the module and mujoco.
 set -eu
 here=$(CDPATH= cd -- "$(dirname -- "$0")" && pwd)
 build=${1:-build/release}
@@ -47,3 +47,12 @@ fi
 
 "$venv/bin/python" "$here/peers.py" --rtmanip "$build/bench/bench_peers_rtmanip" \
   --pinocchio-cpp "$exe" --out "$out" --repetitions "${REPETITIONS:-5}"
+
+# The closed loop against MuJoCo (section e of bench/README.md) needs the Release Python
+# module and mujoco in the same venv: `$venv/bin/pip install ./python mujoco` once.
+if "$venv/bin/python" -c "import rtmanip, mujoco" 2>/dev/null; then
+  "$venv/bin/python" "$here/mujoco_closed_loop.py" --repetitions "${REPETITIONS:-5}" > "$out/mujoco.json"
+  cat "$out/mujoco.json"
+else
+  echo "run.sh: the MuJoCo closed loop needs '$venv/bin/pip install ./python mujoco' (not run)" >&2
+fi
