@@ -148,9 +148,7 @@ namespace {
 
 // Exit 3: a solver that fails names itself, its flag and the time, and nothing is written.
 TEST(SolverFailure, CvodeOutOfStepsExitsThreeNamingFlagAndTime) {
-  const fs::path dir = fs::temp_directory_path() / ("rtmanip_solver_" + std::to_string(::getpid()));
-  fs::remove_all(dir);
-  fs::create_directories(dir);
+  const fs::path dir = rtmanip::test::fresh_test_dir();
   const Edited e = edit("pendulum/pd_step.yaml", "substeps: 1", "substeps: 1\ncvode: {max_steps: 1}");
   std::ofstream(dir / "cvode.yaml") << e.text;
   const auto r = run_cli("run cvode.yaml --integrator cvode --out out", dir);

@@ -18,6 +18,7 @@
 #include <string>
 
 #include "cli_run.hpp"
+#include "temp_dir.hpp"
 
 namespace {
 namespace fs = std::filesystem;
@@ -25,9 +26,9 @@ using nlohmann::json;
 using rtmanip::test::run_cli;
 
 json run_json(const std::string& args) {
-  const fs::path out = fs::temp_directory_path() / ("rtmanip_paper_" + std::to_string(::getpid()));
-  const auto r = run_cli(args + " --json --out '" + out.string() + "'");
-  fs::remove_all(out);
+  const fs::path dir = rtmanip::test::fresh_test_dir();
+  const auto r = run_cli(args + " --json --out '" + (dir / "out").string() + "'");
+  fs::remove_all(dir);
   EXPECT_EQ(r.code, 0) << args << ": " << r.err;
   if (r.code != 0) return json::object();
   return json::parse(r.out);

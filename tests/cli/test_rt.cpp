@@ -13,6 +13,7 @@
 
 #include "cli_run.hpp"
 #include "slurp.hpp"
+#include "temp_dir.hpp"
 
 namespace {
 namespace fs = std::filesystem;
@@ -47,9 +48,7 @@ void expect_consistent_timing(const json& rep) {
 }
 
 fs::path fresh_dir(const std::string& name) {
-  const fs::path d = fs::temp_directory_path() / ("rtmanip_rt_" + name + "_" + std::to_string(::getpid()));
-  fs::remove_all(d);
-  return d;
+  return rtmanip::test::fresh_test_dir() / name;
 }
 
 TEST(RtCommand, SimulatedPlantGivesTheTrajectoryOfRun) {

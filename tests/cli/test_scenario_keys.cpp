@@ -13,6 +13,7 @@
 #include <string>
 
 #include "cli_run.hpp"
+#include "temp_dir.hpp"
 
 namespace {
 namespace fs = std::filesystem;
@@ -39,8 +40,7 @@ bool is_documented(const std::string& key, const std::set<std::string>& doc) {
 }
 
 TEST(ScenarioKeys, EveryKeyTheCodeReadsIsDocumented) {
-  const fs::path log = fs::temp_directory_path() / ("rtmanip_keys_" + std::to_string(::getpid()) + ".log");
-  fs::remove(log);
+  const fs::path log = rtmanip::test::fresh_test_dir() / "keys.log";
   ASSERT_EQ(::setenv("RTMANIP_KEY_LOG", log.c_str(), 1), 0);
   std::size_t files = 0;
   for (const auto& e : fs::recursive_directory_iterator(fs::path(RTMANIP_SOURCE_DIR) / "config")) {

@@ -12,6 +12,7 @@
 #include "rtmanip/models/pendulum.hpp"
 #include "rtmanip/reference/output.hpp"
 #include "runner/registry.hpp"
+#include "temp_dir.hpp"
 
 namespace {
 
@@ -48,8 +49,7 @@ ComboRun run_combo(const std::string& file, const std::vector<io::Override>& set
   const io::Scenario sc = io::load_scenario((kCombos / file).string(), sets);
   auto job = cli::prepare("run", sc, cli::Options{});
   sc.finish();
-  const fs::path dir = fs::temp_directory_path() / ("rtmanip_combo_" + std::to_string(::getpid()));
-  fs::create_directories(dir);
+  const fs::path dir = rtmanip::test::fresh_test_dir();
   io::OutputSet out(dir);
   ComboRun r;
   r.scenario = sc;

@@ -8,6 +8,7 @@
 
 #include "rtmanip/reference/output.hpp"
 #include "rtmanip/reference/scenario.hpp"
+#include "temp_dir.hpp"
 
 namespace {
 using namespace rtmanip::io;
@@ -152,8 +153,7 @@ TEST(Output, CsvHasHeaderAndFullPrecision) {
 }
 
 TEST(Output, AtomicSetLeavesNothingUntilCommit) {
-  const fs::path dir = fs::temp_directory_path() / ("rtmanip_atomic_" + std::to_string(::getpid()));
-  fs::remove_all(dir);
+  const fs::path dir = rtmanip::test::fresh_test_dir() / "set";
   {
     AtomicFileSet set;
     set.stage(dir / "a.csv", "1\n");
@@ -175,7 +175,7 @@ TEST(Output, AtomicSetLeavesNothingUntilCommit) {
   std::size_t n = 0;
   for ([[maybe_unused]] const auto& e : fs::directory_iterator(dir)) ++n;
   EXPECT_EQ(n, 1u);
-  fs::remove_all(dir);
+  fs::remove_all(dir.parent_path());
 }
 
 // An in-memory set keeps a streamed table column by column (what the Python module hands

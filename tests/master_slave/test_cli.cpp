@@ -12,6 +12,7 @@
 #include <nlohmann/json.hpp>
 
 #include "cli_run.hpp"
+#include "temp_dir.hpp"
 
 namespace {
 namespace fs = std::filesystem;
@@ -27,13 +28,10 @@ CliRun invoke(const std::string& args) {
   return {r.code, r.out + r.err};
 }
 
-class MasterSlaveCli : public ::testing::Test {
- protected:
-  fs::path out_ = fs::temp_directory_path() / "rtmanip_master_slave_cli";
-};
+class MasterSlaveCli : public rtmanip::test::TempDirTest<> {};
 
 TEST_F(MasterSlaveCli, AnalyzeSim1) {
-  const CliRun r = invoke("analyze " + (kConfig / "sim1.yaml").string() + " --json --kp 10 --kp 100 --out " + out_.string());
+  const CliRun r = invoke("analyze " + (kConfig / "sim1.yaml").string() + " --json --kp 10 --kp 100 --out " + dir_.string());
   ASSERT_EQ(r.status, 0) << r.out;
   const auto j = nlohmann::json::parse(r.out);
   for (const char* k : {"open_loop_hz", "uncontrollable_modes_hz", "gains", "closed_loop_hz",
@@ -53,7 +51,7 @@ TEST_F(MasterSlaveCli, AnalyzeSim1) {
 }
 
 TEST_F(MasterSlaveCli, AnalyzeSim3TendonChoice) {
-  const CliRun r = invoke("analyze " + (kConfig / "sim3_case1.yaml").string() + " --json --out " + out_.string());
+  const CliRun r = invoke("analyze " + (kConfig / "sim3_case1.yaml").string() + " --json --out " + dir_.string());
   ASSERT_EQ(r.status, 0) << r.out;
   const auto j = nlohmann::json::parse(r.out);
   ASSERT_TRUE(j.contains("tendon_choice"));
@@ -64,7 +62,7 @@ TEST_F(MasterSlaveCli, AnalyzeSim3TendonChoice) {
 }
 
 TEST_F(MasterSlaveCli, RunSim1MeasuresTheResidualOscillation) {
-  const CliRun r = invoke("run " + (kConfig / "sim1.yaml").string() + " --json --out " + out_.string());
+  const CliRun r = invoke("run " + (kConfig / "sim1.yaml").string() + " --json --out " + dir_.string());
   ASSERT_EQ(r.status, 0) << r.out;
   const auto j = nlohmann::json::parse(r.out);
   EXPECT_NEAR(j["metrics"]["residual_oscillation_hz"].get<double>(), 84.7, 0.05);
@@ -79,7 +77,7 @@ TEST_F(MasterSlaveCli, BadInputIsRejected) {
       {"model.bogus=1", "model.bogus"}};
   for (const auto& [set, key] : cases) {
     const rtmanip::test::CliRun r = rtmanip::test::run_cli(
-        "analyze " + (kConfig / "sim3_case1.yaml").string() + " --set " + set + " --out " + out_.string());
+        "analyze " + (kConfig / "sim3_case1.yaml").string() + " --set " + set + " --out " + dir_.string());
     EXPECT_EQ(r.code, 2) << set << ": " << r.err;
     EXPECT_NE(r.err.find("sim3_case1.yaml"), std::string::npos) << r.err;
     EXPECT_NE(r.err.find(key), std::string::npos) << r.err;

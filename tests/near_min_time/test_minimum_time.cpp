@@ -23,6 +23,7 @@
 #include <nlohmann/json.hpp>
 
 #include "cli_run.hpp"
+#include "temp_dir.hpp"
 
 namespace fs = std::filesystem;
 using rtmanip::test::run_cli;
@@ -47,18 +48,12 @@ int exact_limit(double d, double T, double u_max) {
   return n;
 }
 
-class MinimumTime : public ::testing::Test {
+class MinimumTime : public rtmanip::test::TempDirTest<> {
  protected:
-  void SetUp() override {
-    dir_ = fs::temp_directory_path() / ("rtmanip_minimum_time_" + std::to_string(::getpid()));
-    fs::create_directories(dir_);
-  }
-  void TearDown() override { fs::remove_all(dir_); }
   fs::path write(const std::string& name, const std::string& text) const {
     std::ofstream(dir_ / name) << text;
     return dir_ / name;
   }
-  fs::path dir_;
 };
 
 TEST_F(MinimumTime, DoubleIntegratorLimitIsTheClosedForm) {
