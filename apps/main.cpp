@@ -84,12 +84,7 @@ struct CommonArgs {
 io::Scenario load(const CommonArgs& a, const std::string& fallback_file) {
   std::vector<io::Override> overrides;
   for (const auto& s : a.sets) overrides.push_back(io::parse_override(s));
-  if (a.duration > 0) {
-    std::ostringstream d;
-    d.precision(17);
-    d << "duration_s=" << a.duration;
-    overrides.push_back(io::parse_override(d.str()));
-  }
+  if (a.duration > 0) overrides.push_back(io::parse_override("duration_s=" + io::override_number(a.duration)));
   if (!a.scenario.empty()) return io::load_scenario(resolve_scenario(a.scenario), overrides);
   if (!fallback_file.empty()) return io::load_scenario(resolve_scenario(fallback_file), overrides);
   return io::load_scenario_text(cli::kDefaultScenarioText,

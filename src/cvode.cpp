@@ -5,6 +5,7 @@
 // own diagnostics go to an error handler that stores them (nothing is printed), and every
 // failing flag is turned into a SolverError naming the flag, the time and that message.
 #include "rtmanip/reference/cvode.hpp"
+#include "rtmanip/reference/format.hpp"
 
 #include <cvode/cvode.h>
 #include <nvector/nvector_serial.h>
@@ -16,20 +17,12 @@
 #include <cstdlib>
 #include <exception>
 #include <limits>
-#include <sstream>
 #include <string>
 #include <utility>
 #include <vector>
 
 namespace rtmanip::reference {
 namespace {
-
-std::string format_number(double v) {
-  std::ostringstream os;
-  os.precision(12);
-  os << v;
-  return os.str();
-}
 
 std::string flag_name(int flag) {
   char* name = CVodeGetReturnFlagName(flag);  // malloc'ed by SUNDIALS
@@ -46,14 +39,14 @@ void check_options(int n_states, CvodeSolver::Rhs rhs, const CvodeOptions& o) {
   if (n_states < 1) throw_option_error("n_states = " + std::to_string(n_states) + " must be >= 1");
   if (rhs == nullptr) throw_option_error("the right-hand side function is null");
   if (!std::isfinite(o.rtol) || o.rtol < 0.0)
-    throw_option_error("rtol = " + format_number(o.rtol) + " must be finite and >= 0");
+    throw_option_error("rtol = " + io::format_number(o.rtol) + " must be finite and >= 0");
   if (!std::isfinite(o.atol) || o.atol < 0.0)
-    throw_option_error("atol = " + format_number(o.atol) + " must be finite and >= 0");
+    throw_option_error("atol = " + io::format_number(o.atol) + " must be finite and >= 0");
   if (o.rtol == 0.0 && o.atol == 0.0) throw_option_error("rtol and atol are both 0");
   if (o.max_steps < 1)
     throw_option_error("max_steps = " + std::to_string(o.max_steps) + " must be >= 1");
   if (!std::isfinite(o.max_step) || o.max_step < 0.0)
-    throw_option_error("max_step = " + format_number(o.max_step) +
+    throw_option_error("max_step = " + io::format_number(o.max_step) +
                        " must be finite and >= 0 (0: no limit)");
 }
 
@@ -140,7 +133,7 @@ struct CvodeSolver::Impl {
     }
     std::string detail = cvode_messages.empty() ? std::string(call) + " failed" : messages();
     if (!callback_failure.empty()) detail = callback_failure + "; " + detail;
-    throw SolverError("CVODE", flag_name(flag) + " at t = " + format_number(t), detail);
+    throw SolverError("CVODE", flag_name(flag) + " at t = " + io::format_number(t), detail);
   }
 
   static void error_handler(int /*error_code*/, const char* module, const char* function,
@@ -161,22 +154,22 @@ struct CvodeSolver::Impl {
       self->rhs(self->user, t, x, xdot);
     } catch (...) {
       self->pending_exception = std::current_exception();
-      self->callback_failure = "the right-hand side threw at t = " + format_number(t);
+      self->callback_failure = "the right-hand side threw at t = " + io::format_number(t);
       return -1;  // unrecoverable: CVODE stops and advance_to() rethrows
     }
     for (int i = 0; i < self->n; ++i) {
       if (!std::isfinite(xdot[i])) {
         if (self->callback_failure.empty()) {
           self->callback_failure = "right-hand side returned NaN/Inf at t = " +
-                                   format_number(t) + " (component " + std::to_string(i) +
-                                   " = " + format_number(xdot[i]) + ")";
+                                   io::format_number(t) + " (component " + std::to_string(i) +
+                                   " = " + io::format_number(xdot[i]) + ")";
         }
         // Recoverable at first: a trial step too large may have left the model's domain,
         // and CVODE retries with a smaller one. If it keeps happening the model itself is
         // broken there; stop instead of letting CVODE creep towards that time.
         if (++self->non_finite_rhs < kNonFiniteRhsBudget) return 1;
         self->callback_failure += ", " + std::to_string(self->non_finite_rhs) +
-                                  " times in this call, last at t = " + format_number(t);
+                                  " times in this call, last at t = " + io::format_number(t);
         return -1;
       }
     }
@@ -189,13 +182,13 @@ struct CvodeSolver::Impl {
       self->root_fn(self->user, t, N_VGetArrayPointer(y_in), g);
     } catch (...) {
       self->pending_exception = std::current_exception();
-      self->callback_failure = "the root function threw at t = " + format_number(t);
+      self->callback_failure = "the root function threw at t = " + io::format_number(t);
       return -1;
     }
     for (int i = 0; i < self->n_roots; ++i) {
       if (!std::isfinite(g[i])) {
-        self->callback_failure = "root function returned NaN/Inf at t = " + format_number(t) +
-                                 " (g[" + std::to_string(i) + "] = " + format_number(g[i]) +
+        self->callback_failure = "root function returned NaN/Inf at t = " + io::format_number(t) +
+                                 " (g[" + std::to_string(i) + "] = " + io::format_number(g[i]) +
                                  ")";
         return -1;
       }
@@ -258,13 +251,13 @@ void CvodeSolver::set_root_function(int n_roots, RootFn g) {
 void CvodeSolver::reset(double t0, const double* x0) {
   Impl& m = *impl_;
   if (!std::isfinite(t0)) {
-    throw SolverError("CVODE", "reset at t = " + format_number(t0), "the start time is not finite");
+    throw SolverError("CVODE", "reset at t = " + io::format_number(t0), "the start time is not finite");
   }
   for (int i = 0; i < m.n; ++i) {
     if (!std::isfinite(x0[i])) {
-      throw SolverError("CVODE", "reset at t = " + format_number(t0),
+      throw SolverError("CVODE", "reset at t = " + io::format_number(t0),
                         "initial state component " + std::to_string(i) + " = " +
-                            format_number(x0[i]) + " is not finite");
+                            io::format_number(x0[i]) + " is not finite");
     }
   }
   m.begin_call();
@@ -285,13 +278,13 @@ double CvodeSolver::advance_to(double t_out, double* x) {
   Impl& m = *impl_;
   m.events.clear();
   if (!m.ready) {
-    throw SolverError("CVODE", "advance_to " + format_number(t_out),
+    throw SolverError("CVODE", "advance_to " + io::format_number(t_out),
                       "the solver needs reset() first (never started, or a previous call failed)");
   }
   if (!std::isfinite(t_out) || t_out < m.t_current) {
-    throw SolverError("CVODE", "advance_to " + format_number(t_out),
+    throw SolverError("CVODE", "advance_to " + io::format_number(t_out),
                       "the output time must be finite and >= the current time " +
-                          format_number(m.t_current));
+                          io::format_number(m.t_current));
   }
   const double* y = N_VGetArrayPointer(m.y);
   if (t_out == m.t_current) {

@@ -4,6 +4,7 @@
 // the failure codes into exceptions of different types). One Search object per call keeps
 // the evaluation cache, the records (best feasible, least infeasible) and the budget.
 #include "rtmanip/reference/optimize.hpp"
+#include "rtmanip/reference/format.hpp"
 
 #include <nlopt.h>
 
@@ -11,7 +12,6 @@
 #include <cmath>
 #include <exception>
 #include <limits>
-#include <sstream>
 #include <string>
 #include <vector>
 
@@ -32,13 +32,6 @@ nlopt_algorithm algorithm_of(const std::string& name) {
     if (s != nullptr && name == s) return a;
   }
   return NLOPT_NUM_ALGORITHMS;
-}
-
-std::string num(double v) {
-  std::ostringstream os;
-  os.precision(10);
-  os << v;
-  return os.str();
 }
 
 struct Record {
@@ -390,8 +383,8 @@ void validate(const OptimizeProblem& p, const OptimizeOptions& o) {
     throw SolverError("NLopt", where, "lower, upper and x0 must have the same size");
   for (std::size_t i = 0; i < n; ++i) {
     if (!std::isfinite(p.lower[i]) || !std::isfinite(p.upper[i]) || !(p.lower[i] <= p.upper[i]))
-      throw SolverError("NLopt", where, "variable " + std::to_string(i) + ": the bounds [" + num(p.lower[i]) +
-                                            ", " + num(p.upper[i]) + "] must be finite with lower <= upper");
+      throw SolverError("NLopt", where, "variable " + std::to_string(i) + ": the bounds [" + io::format_number(p.lower[i]) +
+                                            ", " + io::format_number(p.upper[i]) + "] must be finite with lower <= upper");
     if (!std::isfinite(p.x0[i])) throw SolverError("NLopt", where, "x0 must be finite");
   }
   if (p.inequality_count < 0 || p.equality_count < 0) throw SolverError("NLopt", where, "negative constraint count");

@@ -4,6 +4,7 @@
 // |f| that is not a root, so every evaluation also maintains a sign-change bracket, and
 // the answer is accepted only when that bracket is tight around it.
 #include "rtmanip/reference/root_finding.hpp"
+#include "rtmanip/reference/format.hpp"
 
 #include <nlopt.hpp>
 
@@ -12,7 +13,6 @@
 #include <exception>
 #include <limits>
 #include <new>
-#include <sstream>
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -21,13 +21,6 @@ namespace rtmanip::reference {
 namespace {
 
 constexpr double kEps = std::numeric_limits<double>::epsilon();
-
-std::string num(double v) {
-  std::ostringstream os;
-  os.precision(15);
-  os << v;
-  return os.str();
-}
 
 std::string nlopt_name(nlopt_result r) {
   const char* s = nlopt_result_to_string(r);
@@ -46,7 +39,7 @@ class Search {
     const double fx = f_(x);
     ++evaluations;
     if (!std::isfinite(fx)) {
-      throw SolverError("NLopt", where_, "f(" + num(x) + ") = " + num(fx) + " is not finite");
+      throw SolverError("NLopt", where_, "f(" + io::format_number(x, 15) + ") = " + io::format_number(fx, 15) + " is not finite");
     }
     if (x > lo && x < hi) {
       if (fx == 0.0) {
@@ -173,7 +166,7 @@ bool verify(Search& s, double x, const RootOptions& o) {
 
 RootResult find_root(const std::function<double(double)>& f, double a, double b,
                      const RootOptions& options, const std::string& what) {
-  const std::string where = what + " on [" + num(a) + ", " + num(b) + "]";
+  const std::string where = what + " on [" + io::format_number(a, 15) + ", " + io::format_number(b, 15) + "]";
   if (!f) throw SolverError("NLopt", where, "no function given");
   if (!std::isfinite(a) || !std::isfinite(b) || a > b) {
     throw SolverError("NLopt", where, "invalid bracket: need finite a <= b");
@@ -201,7 +194,7 @@ RootResult find_root(const std::function<double(double)>& f, double a, double b,
     return res;
   }
   if (!opposite_signs(fa, fb)) {
-    throw SolverError("NLopt", where, "no sign change: f(a) = " + num(fa) + ", f(b) = " + num(fb));
+    throw SolverError("NLopt", where, "no sign change: f(a) = " + io::format_number(fa, 15) + ", f(b) = " + io::format_number(fb, 15));
   }
   s.lo = a;
   s.flo = fa;
@@ -229,15 +222,15 @@ RootResult find_root(const std::function<double(double)>& f, double a, double b,
     }
   }
   throw SolverError("NLopt", where,
-                    "root missed: NLopt (" + run.status + ") ended at x = " + num(run.x) +
+                    "root missed: NLopt (" + run.status + ") ended at x = " + io::format_number(run.x, 15) +
                         " where no sign change is within tolerance; the sign change is in [" +
-                        num(s.lo) + ", " + num(s.hi) + "] (width " + num(s.hi - s.lo) +
+                        io::format_number(s.lo, 15) + ", " + io::format_number(s.hi, 15) + "] (width " + io::format_number(s.hi - s.lo, 15) +
                         ") after " + std::to_string(res.restarts) + " restart(s)");
 }
 
 std::vector<std::pair<double, double>> bracket_sign_changes(const std::function<double(double)>& f,
                                                             double a, double b, int n) {
-  const std::string where = "sign-change scan of [" + num(a) + ", " + num(b) + "] in " +
+  const std::string where = "sign-change scan of [" + io::format_number(a, 15) + ", " + io::format_number(b, 15) + "] in " +
                             std::to_string(n) + " intervals";
   if (!f) throw SolverError("root scan", where, "no function given");
   if (n < 1 || !std::isfinite(a) || !std::isfinite(b) || !(a < b)) {
@@ -249,7 +242,7 @@ std::vector<std::pair<double, double>> bracket_sign_changes(const std::function<
   auto value = [&](double x) {
     const double fx = f(x);
     if (!std::isfinite(fx)) {
-      throw SolverError("root scan", where, "f(" + num(x) + ") = " + num(fx) + " is not finite");
+      throw SolverError("root scan", where, "f(" + io::format_number(x, 15) + ") = " + io::format_number(fx, 15) + " is not finite");
     }
     return fx;
   };

@@ -1,4 +1,5 @@
 #include "rtmanip/reference/scenario.hpp"
+#include "rtmanip/reference/format.hpp"
 
 #include <yaml-cpp/yaml.h>
 
@@ -63,13 +64,6 @@ std::string normalized_path(const std::string& p) {
     }
   }
   return out;
-}
-
-std::string format_number(double v) {
-  std::ostringstream s;
-  s.precision(10);
-  s << v;
-  return s.str();
 }
 
 }  // namespace
@@ -240,13 +234,13 @@ double Params::number(std::string_view key) const { return impl_->to_number(key,
 double Params::positive(std::string_view key) const {
   const YAML::Node n = impl_->require(key);
   const double v = impl_->to_number(key, n);
-  if (!(v > 0.0)) impl_->fail_at(key, &n, "must be > 0, got " + format_number(v));
+  if (!(v > 0.0)) impl_->fail_at(key, &n, "must be > 0, got " + io::format_number(v));
   return v;
 }
 double Params::non_negative(std::string_view key) const {
   const YAML::Node n = impl_->require(key);
   const double v = impl_->to_number(key, n);
-  if (v < 0.0) impl_->fail_at(key, &n, "must be >= 0, got " + format_number(v));
+  if (v < 0.0) impl_->fail_at(key, &n, "must be >= 0, got " + io::format_number(v));
   return v;
 }
 long Params::integer(std::string_view key) const { return impl_->to_integer(key, impl_->require(key)); }
@@ -576,11 +570,7 @@ std::optional<double> number_at(const Scenario& scenario, const std::string& pat
   return std::nullopt;
 }
 
-std::string override_number(double v) {
-  char buf[40];
-  std::snprintf(buf, sizeof buf, "%.17g", v);
-  return buf;
-}
+std::string override_number(double v) { return format_number(v, 17); }
 
 std::string override_numbers(const std::vector<double>& v) {
   std::string s = "[";

@@ -1,6 +1,7 @@
 // Serial arms from URDF (rtmanip/reference/urdf.hpp), on urdfdom; TinyXML, urdfdom's own XML
 // parser, gives the line of a syntax error and of every <link> and <joint>.
 #include "rtmanip/reference/urdf.hpp"
+#include "rtmanip/reference/format.hpp"
 
 #include <console_bridge/console.h>
 #include <tinyxml.h>
@@ -40,12 +41,6 @@ std::string located(const std::string& file, int line, const std::string& elemen
 
 std::string quoted(const char* kind, const std::string& name) {
   return std::string(kind) + " '" + name + "'";
-}
-
-std::string number(double v) {
-  std::ostringstream s;
-  s << v;
-  return s.str();
 }
 
 /// Collects console_bridge output (urdfdom's diagnostics) instead of printing it.
@@ -444,8 +439,8 @@ class ChainBuilder {
                          "takes no value", option);
       if (!std::isfinite(value)) fail_joint(name, "the locked value must be finite", option);
       if (has_limits(*j) && !(value >= j->limits->lower && value <= j->limits->upper))
-        fail_joint(name, "the locked value " + number(value) + " is outside the joint's limits [" +
-                             number(j->limits->lower) + ", " + number(j->limits->upper) + "]",
+        fail_joint(name, "the locked value " + io::format_number(value, 6) + " is outside the joint's limits [" +
+                             io::format_number(j->limits->lower, 6) + ", " + io::format_number(j->limits->upper, 6) + "]",
                    option);
     }
   }

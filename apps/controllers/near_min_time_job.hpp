@@ -93,9 +93,9 @@ struct NearMinTimeReport {
       text << "  minimum-time plan: " << plan_steps << " samples planned, at most " << max_lp_solves
            << " linear programs and " << max_pivots << " pivots in a sample\n";
     }
-    text << "  near-minimum-time: rise time " << fmt(rise_ms, 1) << " ms, max |U_i|/U_max,i "
-         << fmt(max_ratio, 6) << ", saturated samples " << c.saturated_samples() << ", |X - X_f| "
-         << (x_last - xf).norm() << ", eta_max " << fmt(eta_max, 4) << "\n";
+    text << "  near-minimum-time: rise time " << io::format_fixed(rise_ms, 1) << " ms, max |U_i|/U_max,i "
+         << io::format_fixed(max_ratio, 6) << ", saturated samples " << c.saturated_samples() << ", |X - X_f| "
+         << (x_last - xf).norm() << ", eta_max " << io::format_fixed(eta_max, 4) << "\n";
   }
 };
 
@@ -156,9 +156,9 @@ Result minimum_time_limit(const RunSpec& spec, const P& plant, Ctl ctl, const ty
   if (std::isfinite(paper.kahn_roth_ms)) res.extra["kahn_roth_rise_time_ms"] = paper.kahn_roth_ms;
   std::ostringstream s;
   s << "digital minimum-time limit (T = " << 1e3 * ls.sample_time << " ms, inputs within u_max, X_f reached to "
-    << settings.tolerance << "): " << lim.samples << " samples = " << fmt(limit_ms, 1) << " ms (residual "
+    << settings.tolerance << "): " << lim.samples << " samples = " << io::format_fixed(limit_ms, 1) << " ms (residual "
     << lim.residual << "; one sample sooner the optimizer reached " << lim.residual_below << ")\n"
-    << "near_min_time: rise time " << fmt(rise_ms, 1) << " ms = " << fmt(rise_ms / limit_ms, 3)
+    << "near_min_time: rise time " << io::format_fixed(rise_ms, 1) << " ms = " << io::format_fixed(rise_ms / limit_ms, 3)
     << " x the limit; within 1e-3 of X_f after " << arrival << " samples\n";
   res.text = s.str();
   return res;

@@ -426,12 +426,8 @@ class Tuner {
   bool show_progress_ = false;
 };
 
-std::string g(double v) {
-  if (!std::isfinite(v)) return fmt(v);
-  std::ostringstream s;
-  s << std::setprecision(6) << v;
-  return s.str();
-}
+/// A number of the tuning report: 6 significant digits; "-" for NaN, "inf", "-inf".
+std::string g(double v) { return std::isfinite(v) ? io::format_number(v, 6) : io::format_fixed(v); }
 
 Result execute_tune(const Tuner& tuner, io::OutputSet& out) {
   const TuneSpec& spec = tuner.spec();

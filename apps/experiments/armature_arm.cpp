@@ -77,8 +77,8 @@ std::unique_ptr<Job> prepare_table1(const io::Scenario& sc, const Options& opt) 
         const double pm = c.paper.present ? c.paper.max_error_deg(j) : std::nan("");
         const double pf = c.paper.present ? c.paper.final_error_deg(j) : std::nan("");
         s << "  " << j + 1 << "   " << std::setw(4) << c.payload << " kg  " << std::setw(5)
-          << fmt(c.delta * 100, 0) << " %   " << std::setw(9) << fmt(mx(j)) << " | " << std::setw(7)
-          << fmt(pm) << "   " << std::setw(9) << fmt(fe(j)) << " | " << std::setw(7) << fmt(pf) << "\n";
+          << io::format_fixed(c.delta * 100, 0) << " %   " << std::setw(9) << io::format_fixed(mx(j)) << " | " << std::setw(7)
+          << io::format_fixed(pm) << "   " << std::setw(9) << io::format_fixed(fe(j)) << " | " << std::setw(7) << io::format_fixed(pf) << "\n";
         tab.rows.push_back({static_cast<double>(j + 1), c.payload, c.delta, mx(j), pm, fe(j), pf});
       }
     }

@@ -137,9 +137,9 @@ void compare_paper(Result& res) {
         const double perr = 100.0 * (meas - pc) / meas, oerr = 100.0 * (meas - ours) / meas;
         if (!std::isnan(oerr)) worst = std::max(worst, std::abs(oerr));
         s << "  " << std::setw(4) << mode + 1 << "  " << std::setw(4) << mc + 1 << "  "
-          << std::setw(8) << fmt(meas, 2) << "  " << std::setw(11) << fmt(pc, 2) << "  "
-          << std::setw(10) << fmt(perr, 2) << "  " << std::setw(7) << fmt(ours, 3) << "  "
-          << std::setw(12) << fmt(oerr, 2) << "  " << std::setw(16) << fmt(ex, 3) << "\n";
+          << std::setw(8) << io::format_fixed(meas, 2) << "  " << std::setw(11) << io::format_fixed(pc, 2) << "  "
+          << std::setw(10) << io::format_fixed(perr, 2) << "  " << std::setw(7) << io::format_fixed(ours, 3) << "  "
+          << std::setw(12) << io::format_fixed(oerr, 2) << "  " << std::setw(16) << io::format_fixed(ex, 3) << "\n";
         json row{{"table", tab.table},       {"length_m", tab.length},
                  {"mode", mode + 1},         {"end_mass_case", mc + 1},
                  {"computed_hz", ours},      {"computed_exact_shortening_hz", ex},
@@ -159,10 +159,10 @@ void compare_paper(Result& res) {
   s << "\nalpha / C table (L = 1 m, end mass 1): printed | rtmanip\n";
   json at = json::array();
   for (int k = 0; k < 3; ++k) {
-    s << "  mode " << k + 1 << ": alpha " << fmt(pt.alpha[k], 5) << " | "
-      << fmt(modes.alpha[static_cast<std::size_t>(k)], 5) << "   C2 " << fmt(pt.c[1][k], 5)
-      << " | " << fmt(modes.coefficients(1, k), 5) << "   C4 " << fmt(pt.c[3][k], 5) << " | "
-      << fmt(modes.coefficients(3, k), 5) << "\n";
+    s << "  mode " << k + 1 << ": alpha " << io::format_fixed(pt.alpha[k], 5) << " | "
+      << io::format_fixed(modes.alpha[static_cast<std::size_t>(k)], 5) << "   C2 " << io::format_fixed(pt.c[1][k], 5)
+      << " | " << io::format_fixed(modes.coefficients(1, k), 5) << "   C4 " << io::format_fixed(pt.c[3][k], 5) << " | "
+      << io::format_fixed(modes.coefficients(3, k), 5) << "\n";
     at.push_back({{"mode", k + 1},
                   {"alpha_printed", pt.alpha[k]},
                   {"alpha", modes.alpha[static_cast<std::size_t>(k)]},
@@ -200,19 +200,19 @@ std::unique_ptr<Job> prepare_modes(const io::Scenario& sc, const Options& opt) {
       alpha.push_back(a);
       coeffs.push_back({modes.coefficients(0, i), modes.coefficients(1, i),
                         modes.coefficients(2, i), modes.coefficients(3, i)});
-      s << "  " << std::setw(4) << i + 1 << "  " << std::setw(11) << fmt(a, 6) << "  "
-        << std::setw(8) << fmt(a * p.length, 6) << "  " << std::setw(8)
-        << fmt(modes.coefficients(0, i), 5) << "  " << std::setw(10)
-        << fmt(modes.coefficients(1, i), 6) << "  " << std::setw(8)
-        << fmt(modes.coefficients(2, i), 5) << "  " << std::setw(10)
-        << fmt(modes.coefficients(3, i), 6) << "  " << std::setw(8)
-        << fmt(none.clamped_hz[static_cast<std::size_t>(i)]) << "  " << std::setw(22)
-        << fmt(with.clamped_hz[static_cast<std::size_t>(i)]) << "  " << std::setw(22)
-        << fmt(exact.clamped_hz[static_cast<std::size_t>(i)]) << "\n";
+      s << "  " << std::setw(4) << i + 1 << "  " << std::setw(11) << io::format_fixed(a, 6) << "  "
+        << std::setw(8) << io::format_fixed(a * p.length, 6) << "  " << std::setw(8)
+        << io::format_fixed(modes.coefficients(0, i), 5) << "  " << std::setw(10)
+        << io::format_fixed(modes.coefficients(1, i), 6) << "  " << std::setw(8)
+        << io::format_fixed(modes.coefficients(2, i), 5) << "  " << std::setw(10)
+        << io::format_fixed(modes.coefficients(3, i), 6) << "  " << std::setw(8)
+        << io::format_fixed(none.clamped_hz[static_cast<std::size_t>(i)]) << "  " << std::setw(22)
+        << io::format_fixed(with.clamped_hz[static_cast<std::size_t>(i)]) << "  " << std::setw(22)
+        << io::format_fixed(exact.clamped_hz[static_cast<std::size_t>(i)]) << "\n";
     }
     s << "  hub free (J_h = " << p.hub_inertia << " kg m^2, " << to_string(sh)
       << " shortening), Hz:";
-    for (double f : with.free_hz) s << " " << fmt(f);
+    for (double f : with.free_hz) s << " " << io::format_fixed(f);
     s << "\n";
     res.text = s.str();
     res.extra["alpha"] = alpha;

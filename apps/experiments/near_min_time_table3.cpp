@@ -89,7 +89,7 @@ std::unique_ptr<Job> prepare_table3(const io::Scenario& sc, const Options& opt) 
          "within 1 % of its commanded displacement (this model | the paper)\n        ";
     for (double T : periods) {
       char head[64];
-      std::snprintf(head, sizeof head, "%21s", ("T = " + fmt(T * 1e3, 0) + " ms       ").c_str());
+      std::snprintf(head, sizeof head, "%21s", ("T = " + io::format_fixed(T * 1e3, 0) + " ms       ").c_str());
       s << head;
     }
     s << "  Kahn-Roth [1,2]\n";
@@ -109,11 +109,11 @@ std::unique_ptr<Job> prepare_table3(const io::Scenario& sc, const Options& opt) 
         const double eta = r.metrics["eta_max"].get<double>();
         const double paper = k < c.paper_ms.size() ? c.paper_ms[k] : std::nan("");
         char cell[64];
-        std::snprintf(cell, sizeof cell, "  %7s | %-6s   ", fmt(rise, 1).c_str(), fmt(paper, 0).c_str());
+        std::snprintf(cell, sizeof cell, "  %7s | %-6s   ", io::format_fixed(rise, 1).c_str(), io::format_fixed(paper, 0).c_str());
         s << cell;
         tab.add_row({static_cast<double>(ci), periods[k] * 1e3, rise, paper, c.kahn_roth_ms, ratio,
                      static_cast<double>(sat), err, eta});
-        const std::string key = c.name + "_T" + fmt(periods[k] * 1e3, 0) + "ms";
+        const std::string key = c.name + "_T" + io::format_fixed(periods[k] * 1e3, 0) + "ms";
         res.metrics["rise_time_ms_" + key] = number(rise);
         res.metrics["max_torque_ratio_" + key] = ratio;
         res.metrics["final_state_error_" + key] = err;
@@ -121,7 +121,7 @@ std::unique_ptr<Job> prepare_table3(const io::Scenario& sc, const Options& opt) 
         res.metrics["saturated_samples_" + key] = sat;
         total_sat += sat;
       }
-      s << "  " << fmt(c.kahn_roth_ms, 1) << "\n";
+      s << "  " << io::format_fixed(c.kahn_roth_ms, 1) << "\n";
     }
     s << "saturated samples (last resort) over the table: " << total_sat << "\n";
     res.metrics["saturated_samples"] = total_sat;

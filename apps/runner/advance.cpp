@@ -1,8 +1,10 @@
 #include "advance.hpp"
 
 #include <cmath>
+#include <sstream>
 
 #include "divergence.hpp"
+#include "rtmanip/reference/format.hpp"
 
 namespace rtmanip::cli {
 
@@ -32,10 +34,9 @@ std::string stiffness_message(const Stiffness& s, const LoopSettings& ls) {
   const auto needed =
       static_cast<long>(std::ceil(static_cast<double>(substeps) * s.ratio / s.bound));
   std::ostringstream m;
-  m.precision(3);
-  m << s.what << ", times the step h = " << ls.sample_time / static_cast<double>(substeps)
-    << " s is " << s.ratio << ", beyond " << ls.integrator << "'s stability bound " << s.bound
-    << " on the negative real axis (";
+  m << s.what << ", times the step h = " << io::format_number(ls.sample_time / static_cast<double>(substeps), 3)
+    << " s is " << io::format_number(s.ratio, 3) << ", beyond " << ls.integrator << "'s stability bound "
+    << io::format_number(s.bound, 3) << " on the negative real axis (";
   if (s.what.find("friction") != std::string::npos)
     m << "rk4 and semi_implicit_euler integrate the friction implicitly; or ";
   m << "substeps >= " << needed << ")";
@@ -44,11 +45,8 @@ std::string stiffness_message(const Stiffness& s, const LoopSettings& ls) {
 
 DivergedError::DivergedError(double time, std::string state, std::string cause)
     : std::runtime_error([&] {
-        std::ostringstream m;
-        m.precision(6);
-        m << "the run diverged at t = " << time << " s: " << state
-          << " is not finite (the first state to diverge)";
-        return m.str();
+        return "the run diverged at t = " + io::format_number(time, 6) + " s: " + state +
+               " is not finite (the first state to diverge)";
       }()),
       time_(time),
       state_(std::move(state)),

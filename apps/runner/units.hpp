@@ -1,6 +1,7 @@
 #pragma once
-// The command line's shared helpers: units, number formatting, fixed-size vector readers,
-// JSON of Eigen vectors and of step metrics. Every app file uses these, none has its own.
+// The command line's shared helpers: units, fixed-size vector readers, JSON of Eigen
+// vectors and of step metrics. Every app file uses these, none has its own. Numbers as
+// text: io::format_number and io::format_fixed (rtmanip/reference/format.hpp).
 #include <cmath>
 #include <cstdio>
 #include <numbers>
@@ -12,6 +13,7 @@
 
 #include "rtmanip/core/metrics.hpp"
 #include "rtmanip/core/types.hpp"
+#include "rtmanip/reference/format.hpp"
 #include "rtmanip/reference/scenario.hpp"
 
 namespace rtmanip::cli {
@@ -19,15 +21,6 @@ namespace rtmanip::cli {
 /// Degrees to radians (multiply a value in degrees) and back.
 inline constexpr double kRadPerDeg = std::numbers::pi / 180.0;
 inline constexpr double kDegPerRad = 180.0 / std::numbers::pi;
-
-/// A number with `precision` decimals ("-" for NaN, "inf"/"-inf").
-inline std::string fmt(double v, int precision = 4) {
-  if (std::isnan(v)) return "-";
-  if (std::isinf(v)) return v > 0 ? "inf" : "-inf";
-  char buf[64];
-  std::snprintf(buf, sizeof buf, "%.*f", precision, v);
-  return buf;
-}
 
 /// A list of exactly N numbers (times `scale`), e.g. read_vector<3>(p, "q0_deg", kRadPerDeg).
 template <int N>

@@ -12,6 +12,7 @@
 #include "runner/registry.hpp"
 #include "runner/units.hpp"
 #include "rtmanip/models/serial_arm_dh.hpp"
+#include "rtmanip/reference/format.hpp"
 
 namespace rtmanip::cli {
 DhArmParams<3, double> read_dh_arm_params(const io::Params& m);  // apps/models/dh_arm.cpp
@@ -21,11 +22,7 @@ namespace {
 
 using namespace rtmanip;
 
-std::string num(double v) {
-  char b[40];
-  std::snprintf(b, sizeof b, "%.17g", v);
-  return b;
-}
+std::string num(double v) { return rtmanip::io::format_number(v, 17); }
 template <class V>
 std::string list(const V& v) {
   std::string s = "[";

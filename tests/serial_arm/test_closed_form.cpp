@@ -91,6 +91,7 @@
 #include <string>
 
 #include "arms.hpp"
+#include "rtmanip/reference/format.hpp"
 
 namespace {
 using namespace rtmanip;
@@ -381,11 +382,7 @@ SerialArmModel<3> from_spec(const TwistedArm& a) {
   return checked(make_serial_arm_model(s));
 }
 
-std::string num(double v) {
-  char buf[40];
-  std::snprintf(buf, sizeof buf, "%.17g", v);
-  return buf;
-}
+std::string num(double v) { return rtmanip::io::format_number(v, 17); }
 std::string triple(const Vec3& v) { return num(v(0)) + " " + num(v(1)) + " " + num(v(2)); }
 std::string origin(const Vec3& xyz, const Vec3& e) {
   return "<origin xyz=\"" + triple(xyz) + "\" rpy=\"" + triple(e) + "\"/>";

@@ -14,6 +14,7 @@
 #include "rtmanip/control/near_min_time.hpp"
 #include "rtmanip/core/integrators.hpp"
 #include "rtmanip/core/simulate.hpp"
+#include "rtmanip/reference/format.hpp"
 
 namespace {
 using namespace rtmanip;
@@ -219,11 +220,7 @@ TEST(SerialArmDh, StandardAndModifiedTablesWithPrismaticJointsAndOffsets) {
 
 // ---- the seed 003 arm three ways --------------------------------------------------------
 
-std::string num(double v) {
-  char buf[40];
-  std::snprintf(buf, sizeof buf, "%.17g", v);
-  return buf;
-}
+std::string num(double v) { return rtmanip::io::format_number(v, 17); }
 
 /// A URDF of a standard-DH arm (revolute joints), written the way config/serial_arm/ur5.urdf
 /// is: link i's frame is DH frame i-1 turned by q_i; joint i+1's origin is

@@ -17,6 +17,8 @@
 #include <vector>
 
 #include "arms.hpp"
+#include "temp_dir.hpp"
+#include "rtmanip/reference/format.hpp"
 
 namespace {
 using namespace rtmanip;
@@ -204,12 +206,7 @@ TEST(Urdf, DynamicsLimitsAndPrismaticJoints) {
   EXPECT_NEAR(plant.friction(qd)(0), 3.5 * 0.01 + 1.25 * std::tanh(0.01 / 0.02), 1e-15);
 }
 
-std::string num(double v) {
-  std::ostringstream s;
-  s.precision(17);
-  s << v;
-  return s.str();
-}
+std::string num(double v) { return rtmanip::io::format_number(v, 17); }
 /// A diagonal tensor as <inertia> attributes.
 std::string diag(double ixx, double iyy, double izz) {
   return "ixx=\"" + num(ixx) + "\" ixy=\"0\" ixz=\"0\" iyy=\"" + num(iyy) + "\" iyz=\"0\" izz=\"" +
@@ -708,7 +705,7 @@ TEST(Urdf, FilesAndDirectories) {
   EXPECT_EQ(a.dof(), 6);
   EXPECT_EQ(b.dof(), 6);
   // A URDF error inside a file names the file.
-  const std::filesystem::path tmp = std::filesystem::temp_directory_path() / "rtmanip_bad_arm.urdf";
+  const std::filesystem::path tmp = rtmanip::test::fresh_test_dir() / "bad_arm.urdf";
   {
     std::ofstream out(tmp);
     out << robot(link("base") + link("a", inertial(-1.0)) + joint("j1", "revolute", "base", "a"));
