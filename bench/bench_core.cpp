@@ -187,7 +187,8 @@ void BM_PdStep(benchmark::State& state) {
   g.u_max(0) = S(1);
   PdController<S, N> pd(g, S(1e-3));
   Vector<S, 2 * N> y = Vector<S, 2 * N>::Constant(S(0.1));
-  const Vector<S, N> r = Vector<S, N>::Constant(S(0.8));
+  Vector<S, 2 * N> r = Vector<S, 2 * N>::Zero();  // the set-point [q_d, 0]
+  r.template head<N>().setConstant(S(0.8));
   per_call(state, [&] {
     y(0) += S(1e-7);
     benchmark::DoNotOptimize(y);

@@ -66,7 +66,7 @@ struct PendulumSetup {
     g.kd << 4.0;
     return g;
   }();
-  static Vector<double, 1> reference(double) { return Vector<double, 1>(1.0); }
+  static Vector<double, 2> reference(double) { return Vector<double, 2>(1.0, 0.0); }  // [q_d, 0]
 };
 
 void BM_CvodePendulumPd(benchmark::State& state) {

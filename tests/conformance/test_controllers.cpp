@@ -51,7 +51,8 @@ struct PdCase {
     return C(g, S(1e-3));
   }
   static Stream<C> stream() {
-    return {typename C::Measurement(S(0.1), S(-0.2), S(0.0), S(0.1)), typename C::Reference(S(0.5), S(0.3))};
+    return {typename C::Measurement(S(0.1), S(-0.2), S(0.0), S(0.1)),
+            typename C::Reference(S(0.5), S(0.3), S(0), S(0))};  // set-point [q_d, 0]
   }
 };
 

@@ -83,10 +83,10 @@ TEST(Simulate, InnerStepDoesNotAllocate) {
   g.kp << 40.0;
   g.kd << 3.0;
   PdController<double, 1> pd(g, 1e-3);
-  const Vector<double, 1> r = Vector<double, 1>::Constant(0.8);
+  const Vector<double, 2> r(0.8, 0.0);  // set-point [q_d, 0]
   auto ref = [r](double) { return r; };
   ClosedLoop loop(plant, pd, ref, FixedStep<Rk4>{2}, 1e-3, Pendulum<double>::State::Zero());
-  RecordingSink<Pendulum<double>, Vector<double, 1>> sink(2000);
+  RecordingSink<Pendulum<double>, Vector<double, 2>> sink(2000);
   {
     test::AllocationCounter guard;
     for (int k = 0; k < 1000; ++k) loop.step(sink);
@@ -104,7 +104,7 @@ TEST(Simulate, FloatLoopRuns) {
   g.kd << 3.0f;
   g.feedforward << 9.81f * 0.5f * std::sin(0.8f);
   PdController<float, 1> pd(g, 1e-3f);
-  const Vector<float, 1> r = Vector<float, 1>::Constant(0.8f);
+  const Vector<float, 2> r(0.8f, 0.0f);  // set-point [q_d, 0]
   const auto x = simulate(plant, pd, [r](float) { return r; }, FixedStep<Rk4>{1}, 1e-3f,
                           Pendulum<float>::State::Zero(), 5000, NullSink{});
   EXPECT_NEAR(x(0), 0.8f, 1e-4f);

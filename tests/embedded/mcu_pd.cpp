@@ -1,4 +1,4 @@
-// Cortex-M4 object: the plain PD of control/pd.hpp (float, one axis).
+// Cortex-M4 object: the PD of control/pd.hpp (float, one axis) at a set-point [q_d, 0].
 #include "mcu_units.hpp"
 #include "rtmanip/control/pd.hpp"
 
@@ -14,6 +14,6 @@ void pd_init() noexcept {
   pd.emplace(g, 1e-3f);
 }
 float pd_step(float q, float q_dot, float setpoint) noexcept {
-  return pd->step(Vector<float, 2>(q, q_dot), Vector<float, 1>::Constant(setpoint))(0);
+  return pd->step(Vector<float, 2>(q, q_dot), Vector<float, 2>(setpoint, 0.0f))(0);  // [q_d, 0]
 }
 }  // namespace rtmanip::mcu

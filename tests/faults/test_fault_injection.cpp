@@ -261,13 +261,18 @@ struct ConstRef1 {
   Vec1 r;
   Vec1 operator()(double) const { return r; }
 };
+/// A PD set-point q_d: the reference [q_d, 0].
+struct SetPoint1 {
+  double q_d;
+  Vector<double, 2> operator()(double) const { return Vector<double, 2>(q_d, 0.0); }
+};
 
 TEST(FaultInjection, PdOnPendulum) {
   using P = Pendulum<double>;
   using C = PdController<double, 1>;
   PendulumParams<double> pp;
   pp.damping = 0.05;
-  Rig<P, C, ConstRef1> rig{"pd/pendulum", P(pp), nullptr, nullptr, ConstRef1{Vec1(0.5)},
+  Rig<P, C, SetPoint1> rig{"pd/pendulum", P(pp), nullptr, nullptr, SetPoint1{0.5},
                            P::State::Zero()};
   rig.make = [] {
     PdGains<double, 1> g;
@@ -439,7 +444,7 @@ TEST(FaultInjection, LoopAndChecksDoNotAllocate) {
   plan.add(InjectedFault::jitter, 50, 90);
   plan.add(InjectedFault::actuator_saturation, 0, 100);
   plan.actuator_limit(0) = 1.0;
-  FaultInjectingLoop loop(plant, c, ConstRef1{Vec1(0.5)}, FixedStep<Rk4>{2}, 1e-3,
+  FaultInjectingLoop loop(plant, c, SetPoint1{0.5}, FixedStep<Rk4>{2}, 1e-3,
                           P::State::Zero().eval(), plan);
   const test::AllocationCounter count;
   for (int k = 0; k < 100; ++k) loop.step(NullSink{});

@@ -169,8 +169,8 @@ TEST_P(CvodeMethods, ClosedLoopHoldsTheCommandLikeFixedStep) {
   const double h = 0.01;
   const long n = 200;  // 2 s
   const Pendulum<double>::State x0(0.0, 0.0);
-  const auto ref = [](double) { return Vector<double, 1>(1.0); };
-  using Sink = RecordingSink<Pendulum<double>, Vector<double, 1>>;
+  const auto ref = [](double) { return Vector<double, 2>(1.0, 0.0); };  // set-point [q_d, 0]
+  using Sink = RecordingSink<Pendulum<double>, Vector<double, 2>>;
 
   PdController<double, 1> pd_rk4(gains, h);
   Sink rk4(n + 1);
@@ -197,7 +197,7 @@ TEST_P(CvodeMethods, ClosedLoopHoldsTheCommandLikeFixedStep) {
               stats.rhs_evals, stats.reinits);
   const double bound = global_error_bound(GetParam(), 1e-10);
   EXPECT_LT(max_dx, bound);
-  EXPECT_LT(max_du, (20.0 + 4.0) * bound);  // u = kp e - kd w with kp = 20, kd = 4
+  EXPECT_LT(max_du, (20.0 + 4.0) * bound);  // u = kp e + kd (0 - w), kp = 20, kd = 4
   EXPECT_EQ(stats.reinits, n);
 
   // Continuous PD (command recomputed at every RK4 substep): not what a sampled loop does.
@@ -375,7 +375,7 @@ TEST(CvodeEvents, OscillatorZeroCrossingsAndTurningPointsInTheLoop) {
   const EventOscillator p;
   PdGains<double, 1> zero_gains;
   PdController<double, 1> pd(zero_gains, 0.1);
-  ClosedLoop loop(p, pd, [](double) { return Vector<double, 1>(0.0); },
+  ClosedLoop loop(p, pd, [](double) { return Vector<double, 2>(0.0, 0.0); },
                   CvodeAdvancer<EventOscillator>(tight(Method::bdf)), 0.1,
                   EventOscillator::State(1.0, 0.0));
   const long n = 50;  // 5 s

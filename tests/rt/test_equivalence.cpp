@@ -70,7 +70,10 @@ struct PendulumRig {
     g.u_max << 5.0;  // the step saturates at first
     return g;
   }
-  static Vector<double, 1> reference(double t) { return Vector<double, 1>(t < 1.0 ? 1.0 : -0.5); }
+  // Set-points [q_d, 0]: a step to 1, then to -0.5.
+  static Vector<double, 2> reference(double t) {
+    return Vector<double, 2>(t < 1.0 ? 1.0 : -0.5, 0.0);
+  }
 };
 
 TEST(RtEquivalence, PendulumPdOnAManualClockMatchesSimulateBitForBit) {

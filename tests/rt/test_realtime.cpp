@@ -171,7 +171,7 @@ TEST(RtRealtime, AShortRealRunIsConsistentAndReportsThePrivilegesItGot) {
   SimulatedPlant sim(rig.plant, FixedStep<Rk4>{4}, x0, kH);
   ThreadProbe probe;
   Probed<decltype(sim)> hw{&sim, &probe};
-  const auto r = [](double) { return Vector<double, 1>(1.0); };
+  const auto r = [](double) { return Vector<double, 2>(1.0, 0.0); };  // set-point [q_d, 0]
   PeriodicLoop loop(hw, rig.pd, r, kH);
   RtThreadOptions t;  // SCHED_FIFO 80 and mlockall requested
   t.cpu = 0;
@@ -229,7 +229,7 @@ TEST(RtRealtime, AShortRealRunIsConsistentAndReportsThePrivilegesItGot) {
   EXPECT_LE(p.timer_slack_ns, 1);
   // The CSV has a header and one row per drained sample.
   const std::string text = csv.str();
-  EXPECT_EQ(text.rfind("k,t_s,y0,y1,r0,u0,faults,fresh,latency_us,step_us,cycle_us\n", 0), 0u);
+  EXPECT_EQ(text.rfind("k,t_s,y0,y1,r0,r1,u0,faults,fresh,latency_us,step_us,cycle_us\n", 0), 0u);
   EXPECT_EQ(static_cast<long>(std::count(text.begin(), text.end(), '\n')), drained + 1);
 }
 
@@ -243,7 +243,7 @@ TEST(RtRealtime, AShortRealRunIsConsistentAndReportsThePrivilegesItGot) {
   PendulumPlant rig;
   const Vector<double, 2> x0(0.2, 0.0);
   SimulatedPlant sim(rig.plant, FixedStep<Rk4>{4}, x0, kH);
-  const auto r = [](double) { return Vector<double, 1>(1.0); };
+  const auto r = [](double) { return Vector<double, 2>(1.0, 0.0); };  // set-point [q_d, 0]
   PeriodicLoop loop(sim, rig.pd, r, kH);
   RtThreadOptions t;
   t.cpu = CPU_SETSIZE - 1;
@@ -276,7 +276,7 @@ TEST(RtRealtime, TheLoopThreadDoesNotAllocateInItsSteadyState) {
   const long n = samples_for_duration(0.3, kH);
   probe.end_k = n - 1;
   Probed<decltype(sim)> hw{&sim, &probe};
-  const auto r = [](double t) { return Vector<double, 1>(t < 0.1 ? 1.0 : 0.0); };
+  const auto r = [](double t) { return Vector<double, 2>(t < 0.1 ? 1.0 : 0.0, 0.0); };
   LoopOptions o;
   o.overrun = OverrunPolicy::catch_up;  // every sample runs, the probes at 50 and n-1 too
   PeriodicLoop loop(hw, rig.pd, r, kH, o);
@@ -321,7 +321,7 @@ TEST(RtRealtime, TheUdpLoopThreadDoesNotAllocateInItsSteadyState) {
   const long n = samples_for_duration(0.3, kH);
   probe.end_k = n - 1;
   Probed<decltype(udp)> hw{&udp, &probe};
-  const auto r = [](double) { return Vector<double, 1>(0.0); };
+  const auto r = [](double) { return Vector<double, 2>(0.0, 0.0); };
   LoopOptions o;
   o.overrun = OverrunPolicy::catch_up;
   PeriodicLoop loop(hw, rig.pd, r, kH, o);

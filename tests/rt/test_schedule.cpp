@@ -260,7 +260,7 @@ TEST(RtSchedule, TheCommandIsHeldAcrossSkippedSamples) {
   SimulatedPlant sim(plant, FixedStep<Rk4>{2}, x0, 1e-3);
   ManualTime time{0};
   SlowRead<decltype(sim)> hw{&sim, &time, 5};
-  const auto r = [](double) { return Vector<double, 1>(1.0); };
+  const auto r = [](double) { return Vector<double, 2>(1.0, 0.0); };  // set-point [q_d, 0]
   LoopOptions o;
   o.telemetry_capacity = 64;
   PeriodicLoop loop(hw, pd, r, 1e-3, o, ManualClock{&time}, ManualSleeper<>{&time});

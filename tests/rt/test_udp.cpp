@@ -170,7 +170,7 @@ TEST(RtUdp, RoundTripWithDropoutMalformedLateAndDuplicatePackets) {
   ManualTime time{0};
   LoopOptions o;
   o.telemetry_capacity = kSamples;
-  const auto r = [](double) { return Vector<double, 1>(1.0); };
+  const auto r = [](double) { return Vector<double, 2>(1.0, 0.0); };  // set-point [q_d, 0]
   PeriodicLoop loop(hw, pd, r, kH, o, ManualClock{&time}, PlantSyncSleeper{&time, &plant, &hw});
   std::thread plant_thread([&plant] { plant.run(); });
   loop.run(kSamples);
@@ -230,7 +230,7 @@ TEST(RtUdp, WithoutAPeerEverySampleIsADropoutAndTheLoopGoesOn) {
   ManualTime time{0};
   LoopOptions o;
   o.telemetry_capacity = 0;
-  const auto r = [](double) { return Vector<double, 1>(1.0); };
+  const auto r = [](double) { return Vector<double, 2>(1.0, 0.0); };  // set-point [q_d, 0]
   PeriodicLoop loop(hw, pd, r, kH, o, ManualClock{&time}, ManualSleeper<>{&time});
   loop.run(50);
   EXPECT_EQ(loop.counters().samples, 50);

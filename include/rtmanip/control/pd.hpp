@@ -1,8 +1,10 @@
 #pragma once
 // Joint-space PD control with an optional constant feed-forward and output limits:
-//     u = Kp (q_d - q) - Kd q_dot + u_ff,   clipped to [-u_max, u_max] when limits are set.
-// Measurement [q, q_dot] (2N), reference q_d (N), command u (N). For per-joint PID with
-// integral action, reference rates, gravity compensation and anti-windup see pid.hpp.
+//     u = Kp (q_d - q) + Kd (q_d' - q') + u_ff,   clipped to [-u_max, u_max] when limits are set.
+// Measurement [q, q'] (2N), reference [q_d, q_d'] (2N), command u (N). This is the law the
+// command line and Python call `pd` (JointPid with ki = 0, pid.hpp): PD in rtmanip is one
+// law. A set-point q_d is the reference [q_d, 0]. For per-joint PID with integral action,
+// gravity compensation and anti-windup see pid.hpp.
 #include <cmath>
 
 #include "rtmanip/core/fault.hpp"
@@ -34,7 +36,7 @@ class PdController {
  public:
   using Scalar = ScalarT;
   using Measurement = Vector<Scalar, 2 * N>;
-  using Reference = Vector<Scalar, N>;
+  using Reference = Vector<Scalar, 2 * N>;
   using Command = Vector<Scalar, N>;
 
   PdController(const PdGains<Scalar, N>& gains, Scalar sample_time) noexcept
@@ -64,8 +66,9 @@ class PdController {
   /// non-finite input hold the last command and raise a fault (core/step_guard.hpp).
   [[nodiscard]] Command step(const Measurement& y, const Reference& r, Scalar dt) noexcept {
     if (guard_.holds(faults_, configured_, dt, h_, y.allFinite() && r.allFinite(), y)) return u_;
-    Command u = gains_.kp.cwiseProduct(r - y.template head<N>()) -
-                gains_.kd.cwiseProduct(y.template tail<N>()) + gains_.feedforward;
+    Command u = gains_.kp.cwiseProduct(r.template head<N>() - y.template head<N>()) +
+                gains_.kd.cwiseProduct(r.template tail<N>() - y.template tail<N>()) +
+                gains_.feedforward;
     clip_command(u, gains_.u_max, faults_);
     u_ = u;
     return u_;

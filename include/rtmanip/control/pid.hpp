@@ -9,8 +9,9 @@
 // friction_compensation is cleared; NoCompensation: 0), and, on a
 // saturated joint, anti-windup by conditional integration (the integrator holds while the
 // error would push the command further into the limit) or back-calculation
-// I <- I + dt/Tt (u_sat - u). With Ki = 0 this is the PD law of pd.hpp with a rate
-// reference. Measurement [q, q'] (2N), reference [q_d, q_d'] (2N), command u (N).
+// I <- I + dt/Tt (u_sat - u). With Ki = 0 (and no compensation) this is the same law as
+// PdController of pd.hpp: PD in rtmanip is one law. Measurement [q, q'] (2N), reference
+// [q_d, q_d'] (2N), command u (N).
 //
 // Invalid gains, a bad dt or a NaN/Inf input hold the last command and raise a fault
 // (core/step_guard.hpp); step() is noexcept and never allocates.
