@@ -201,7 +201,7 @@ struct Params::Impl {
     if (it != children.end()) return it->second;
     auto c = std::make_shared<Impl>();
     c->doc = doc;
-    c->node = std::move(n);
+    c->node = n;
     c->path = std::move(child_path);
     c->line = at_line > 0 ? at_line : line_of(c->node);
     children.emplace(name, c);
@@ -304,7 +304,7 @@ std::vector<double> Params::numbers(std::string_view key, std::vector<double> fa
 }
 std::string Params::choice(std::string_view key, const std::vector<std::string>& choices,
                            std::string fallback) const {
-  const std::string v = text(key, std::move(fallback));
+  std::string v = text(key, std::move(fallback));
   for (const auto& c : choices) {
     if (c == v) return v;
   }

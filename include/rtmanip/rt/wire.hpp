@@ -31,7 +31,7 @@ inline constexpr std::uint32_t kMagic = 0x504D5452u;
 inline constexpr std::uint16_t kVersion = 1;
 inline constexpr std::size_t kHeaderBytes = 32;
 inline constexpr std::uint32_t kMaxValues = 64;
-inline constexpr std::size_t kMaxPacketBytes = kHeaderBytes + 8 * kMaxValues;
+inline constexpr std::size_t kMaxPacketBytes = kHeaderBytes + 8 * std::size_t{kMaxValues};
 
 enum class Kind : std::uint16_t { command = 1, measurement = 2 };
 
@@ -164,7 +164,7 @@ struct Decoded {
 
 /// Value i of a packet that decode() accepted.
 [[nodiscard]] inline double value(std::span<const std::byte> in, std::uint32_t i) noexcept {
-  return std::bit_cast<double>(detail::get<std::uint64_t>(in.data() + kHeaderBytes + 8 * i));
+  return std::bit_cast<double>(detail::get<std::uint64_t>(in.data() + kHeaderBytes + 8 * std::size_t{i}));
 }
 
 }  // namespace rtmanip::rt::wire
