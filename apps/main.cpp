@@ -76,7 +76,7 @@ struct CommonArgs {
   std::string out = "out";
   std::vector<std::string> sets;
   std::string integrator;
-  bool check = false;  ///< parse and validate only
+  bool check = false;   ///< parse and validate only
   double duration = 0;  ///< rt --duration (0: the scenario's duration_s)
   cli::Options options;
 };
@@ -84,7 +84,8 @@ struct CommonArgs {
 io::Scenario load(const CommonArgs& a, const std::string& fallback_file) {
   std::vector<io::Override> overrides;
   for (const auto& s : a.sets) overrides.push_back(io::parse_override(s));
-  if (a.duration > 0) overrides.push_back(io::parse_override("duration_s=" + io::override_number(a.duration)));
+  if (a.duration > 0)
+    overrides.push_back(io::parse_override("duration_s=" + io::override_number(a.duration)));
   if (!a.scenario.empty()) return io::load_scenario(resolve_scenario(a.scenario), overrides);
   if (!fallback_file.empty()) return io::load_scenario(resolve_scenario(fallback_file), overrides);
   return io::load_scenario_text(cli::kDefaultScenarioText,
@@ -97,7 +98,8 @@ int execute(const std::string& command, const CommonArgs& a, const std::string& 
   opt.integrator = a.integrator;
   opt.progress = command != "rt" && !a.json && ::isatty(STDERR_FILENO) == 1;
   opt.live.enabled = command == "rt";
-  const cli::PreparedCommand prepared = cli::prepare_command(command, load(a, fallback_file), opt);  // throws ScenarioError
+  const cli::PreparedCommand prepared =
+      cli::prepare_command(command, load(a, fallback_file), opt);  // throws ScenarioError
   const io::Scenario& sc = prepared.scenario;
   if (a.check) {
     std::cout << sc.file << ": ok (" << command << ", model " << sc.model_type << ", controller "
@@ -146,18 +148,23 @@ int sweep(const SweepArgs& s) {
   for (const auto& r : s.random) axes.push_back(cli::parse_random(r));
   (void)cli::prepare_command("run", sc, opt);  // the scenario itself, every key read
   const std::vector<cli::SweepSample> samples = cli::plan_sweep(sc, axes, s.samples, s.seed, opt);
-  const fs::path out = a.out.empty() || a.out == "out" ? fs::path("out") / (sc.name + "_sweep.csv") : fs::path(a.out);
+  const fs::path out = a.out.empty() || a.out == "out" ? fs::path("out") / (sc.name + "_sweep.csv")
+                                                       : fs::path(a.out);
   std::error_code ec;
-  if (fs::is_directory(out, ec)) throw io::ScenarioError("--out", 0, "", "'" + out.string() + "' is a directory; give the CSV file");
+  if (fs::is_directory(out, ec))
+    throw io::ScenarioError("--out", 0, "",
+                            "'" + out.string() + "' is a directory; give the CSV file");
   try {
     io::prepare_output_directory(out.has_parent_path() ? out.parent_path() : fs::path("."));
   } catch (const std::invalid_argument& e) {
     throw io::ScenarioError("--out", 0, "", e.what());
   }
-  const int jobs = s.jobs > 0 ? s.jobs : std::max(1, static_cast<int>(std::thread::hardware_concurrency()));
+  const int jobs =
+      s.jobs > 0 ? s.jobs : std::max(1, static_cast<int>(std::thread::hardware_concurrency()));
   if (a.check) {
     std::cout << sc.file << ": ok (sweep, " << samples.size() << " samples, model " << sc.model_type
-              << ", controller " << (sc.controller_type.empty() ? "none" : sc.controller_type) << ")\n";
+              << ", controller " << (sc.controller_type.empty() ? "none" : sc.controller_type)
+              << ")\n";
     return kOk;
   }
   const bool bar = !a.json && ::isatty(STDERR_FILENO) == 1;
@@ -166,15 +173,18 @@ int sweep(const SweepArgs& s) {
   double shown = -1.0;
   const auto progress = [&](long done, long failed) {
     if (!bar) return;
-    const double el = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    const double el =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     if (done < total && el - shown < 0.2) return;  // at most five updates a second
     shown = el;
-    const double eta = done > 0 ? el * static_cast<double>(total - done) / static_cast<double>(done) : 0.0;
+    const double eta =
+        done > 0 ? el * static_cast<double>(total - done) / static_cast<double>(done) : 0.0;
     const int width = 30;
     const int fill = static_cast<int>(width * done / std::max(1L, total));
     std::fprintf(stderr, "\r  [%s%s] %ld / %ld samples, %ld failed, ETA %.0f s ",
                  std::string(static_cast<std::size_t>(fill), '#').c_str(),
-                 std::string(static_cast<std::size_t>(width - fill), '.').c_str(), done, total, failed, eta);
+                 std::string(static_cast<std::size_t>(width - fill), '.').c_str(), done, total,
+                 failed, eta);
     if (done == total) std::fputs("\r\033[K", stderr);
     std::fflush(stderr);
   };
@@ -182,14 +192,22 @@ int sweep(const SweepArgs& s) {
   io::write_file_atomic(out, cli::sweep_csv(axes, samples, outcomes));
   long failed = 0;
   for (const auto& o : outcomes) failed += o.error.empty() ? 0 : 1;
-  const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  const double seconds =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   if (a.json) {
     json axes_json = json::array();
     for (const auto& x : axes) axes_json.push_back({{"option", x.option}, {"axis", x.text}});
-    std::cout << json{{"command", "sweep"}, {"scenario", sc.name}, {"file", sc.file},
-                      {"axes", axes_json}, {"samples", total}, {"failed", failed},
-                      {"jobs", jobs}, {"seed", s.seed}, {"seconds", seconds},
-                      {"columns", cli::metric_columns(outcomes)}, {"outputs", json::array({out.string()})}}
+    std::cout << json{{"command", "sweep"},
+                      {"scenario", sc.name},
+                      {"file", sc.file},
+                      {"axes", axes_json},
+                      {"samples", total},
+                      {"failed", failed},
+                      {"jobs", jobs},
+                      {"seed", s.seed},
+                      {"seconds", seconds},
+                      {"columns", cli::metric_columns(outcomes)},
+                      {"outputs", json::array({out.string()})}}
                      .dump(2)
               << "\n";
   } else {
@@ -228,8 +246,8 @@ int dynamics(const CommonArgs& a) {
 json scenario_list(const fs::path& dir) {
   std::vector<fs::path> files;
   std::error_code ec;
-  for (auto it = fs::recursive_directory_iterator(dir, ec); !ec && it != fs::recursive_directory_iterator();
-       it.increment(ec)) {
+  for (auto it = fs::recursive_directory_iterator(dir, ec);
+       !ec && it != fs::recursive_directory_iterator(); it.increment(ec)) {
     if (it->is_regular_file() && it->path().extension() == ".yaml") files.push_back(it->path());
   }
   std::sort(files.begin(), files.end());
@@ -253,7 +271,8 @@ json scenario_list(const fs::path& dir) {
 
 bool compatible(const cli::ModelEntry& m, const cli::ControllerEntry& c) {
   for (cli::Capability need : c.needs)
-    if (std::find(m.info.offers.begin(), m.info.offers.end(), need) == m.info.offers.end()) return false;
+    if (std::find(m.info.offers.begin(), m.info.offers.end(), need) == m.info.offers.end())
+      return false;
   return true;
 }
 
@@ -264,8 +283,12 @@ int list_all(bool as_json) {
   for (const auto* m : cli::models()) {
     json offers = json::array();
     for (auto c : m->info.offers) offers.push_back(cli::name(c));
-    models.push_back({{"type", m->info.type}, {"summary", m->info.summary}, {"dof", m->info.dof},
-                      {"inputs", m->info.inputs}, {"outputs", m->info.outputs}, {"offers", offers}});
+    models.push_back({{"type", m->info.type},
+                      {"summary", m->info.summary},
+                      {"dof", m->info.dof},
+                      {"inputs", m->info.inputs},
+                      {"outputs", m->info.outputs},
+                      {"offers", offers}});
   }
   for (const auto* c : cli::controllers()) {
     json needs = json::array();
@@ -276,13 +299,15 @@ int list_all(bool as_json) {
     for (const auto* c : cli::controllers())
       if (compatible(*m, *c)) pairs.push_back({{"model", m->info.type}, {"controller", c->type}});
   for (const auto* e : cli::experiments())
-    experiments.push_back({{"name", e->name}, {"command", e->command}, {"model", e->model_type},
+    experiments.push_back({{"name", e->name},
+                           {"command", e->command},
+                           {"model", e->model_type},
                            {"summary", e->summary}});
   const json scenarios = scenario_list(dir);
   if (as_json) {
-    std::cout << json{{"config_dir", dir.string()},   {"models", models},
-                      {"controllers", controllers},   {"pairs", pairs},
-                      {"experiments", experiments},   {"scenarios", scenarios}}
+    std::cout << json{{"config_dir", dir.string()}, {"models", models},
+                      {"controllers", controllers}, {"pairs", pairs},
+                      {"experiments", experiments}, {"scenarios", scenarios}}
                      .dump(2)
               << "\n";
     return kOk;
@@ -303,32 +328,37 @@ int list_all(bool as_json) {
   }
   std::cout << "compatible pairs (model / controller):\n";
   for (const auto& p : pairs)
-    std::cout << "  " << p["model"].get<std::string>() << " / " << p["controller"].get<std::string>() << "\n";
+    std::cout << "  " << p["model"].get<std::string>() << " / "
+              << p["controller"].get<std::string>() << "\n";
   std::cout << "paper experiments:\n";
   for (const auto& e : experiments)
-    std::cout << "  " << e["command"].get<std::string>() << " " << e["model"].get<std::string>() << ": "
-              << e["name"].get<std::string>() << " - " << e["summary"].get<std::string>() << "\n";
+    std::cout << "  " << e["command"].get<std::string>() << " " << e["model"].get<std::string>()
+              << ": " << e["name"].get<std::string>() << " - " << e["summary"].get<std::string>()
+              << "\n";
   std::cout << "scenarios in " << dir.string() << ":\n";
   for (const auto& e : scenarios) {
     std::cout << "  " << e["file"].get<std::string>();
     if (e.contains("error")) {
       std::cout << "  (invalid: " << e["error"].get<std::string>() << ")\n";
     } else {
-      std::cout << "  [" << e["model"].get<std::string>() << " / " << e["controller"].get<std::string>()
-                << "]  " << e["description"].get<std::string>() << "\n";
+      std::cout << "  [" << e["model"].get<std::string>() << " / "
+                << e["controller"].get<std::string>() << "]  "
+                << e["description"].get<std::string>() << "\n";
     }
   }
   return kOk;
 }
 
 void add_common(CLI::App* sub, CommonArgs& a, bool scenario_required) {
-  auto* opt = sub->add_option("scenario", a.scenario, "scenario YAML file (path, or relative to the config directory)");
+  auto* opt = sub->add_option("scenario", a.scenario,
+                              "scenario YAML file (path, or relative to the config directory)");
   if (scenario_required) opt->required();
   sub->add_flag("--json", a.json, "print one JSON object on stdout");
   sub->add_option("--out", a.out, "directory for CSV outputs (default ./out)");
   sub->add_option("--set", a.sets, "override a scenario value: key.path=value (repeatable)");
   sub->add_flag("--check", a.check, "only parse and validate the scenario, then exit");
-  sub->add_option("--max-rows", a.options.max_rows, "largest time series a run may write (default 1e8 rows)")
+  sub->add_option("--max-rows", a.options.max_rows,
+                  "largest time series a run may write (default 1e8 rows)")
       ->check(CLI::PositiveNumber);
 }
 
@@ -351,11 +381,14 @@ int main(int argc, char** argv) {
   CommonArgs run_args, modes_args, analyze_args, rt_args, tune_args;
   bool list_json = false;
 
-  auto* run = app.add_subcommand("run", "simulate a scenario (the embedded default if none is given)");
+  auto* run =
+      app.add_subcommand("run", "simulate a scenario (the embedded default if none is given)");
   add_common(run, run_args, false);
-  run->add_option("--integrator", run_args.integrator, "integrator: euler|heun|rk4|semi_implicit_euler|cvode")
+  run->add_option("--integrator", run_args.integrator,
+                  "integrator: euler|heun|rk4|semi_implicit_euler|cvode")
       ->check(CLI::IsMember(io::integrator_names()));
-  run->add_flag("--table", run_args.options.table, "print the paper's table where the scenario is one of its rows");
+  run->add_flag("--table", run_args.options.table,
+                "print the paper's table where the scenario is one of its rows");
 
   auto* modes = app.add_subcommand("modes", "mode shapes and natural frequencies");
   add_common(modes, modes_args, false);
@@ -364,50 +397,67 @@ int main(int argc, char** argv) {
 
   auto* analyze = app.add_subcommand("analyze", "linear analysis of a scenario");
   add_common(analyze, analyze_args, true);
-  analyze->add_option("--kp", analyze_args.options.kp, "proportional gain(s) to analyse (repeatable)");
+  analyze->add_option("--kp", analyze_args.options.kp,
+                      "proportional gain(s) to analyse (repeatable)");
 
-  auto* rt = app.add_subcommand("rt", "run the closed loop live on a periodic real-time thread (Linux)");
+  auto* rt =
+      app.add_subcommand("rt", "run the closed loop live on a periodic real-time thread (Linux)");
   add_common(rt, rt_args, false);
   rt->add_option("--integrator", rt_args.integrator, "fixed-step integrator of the simulated plant")
-      ->check(CLI::IsMember(std::vector<std::string>{"euler", "heun", "rk4", "semi_implicit_euler"}));
-  rt->add_option("--duration", rt_args.duration, "seconds to run (default: the scenario's duration_s)")
+      ->check(
+          CLI::IsMember(std::vector<std::string>{"euler", "heun", "rk4", "semi_implicit_euler"}));
+  rt->add_option("--duration", rt_args.duration,
+                 "seconds to run (default: the scenario's duration_s)")
       ->check(CLI::PositiveNumber);
   rt->add_option("--priority", rt_args.options.live.priority, "SCHED_FIFO priority (default 80)")
       ->check(CLI::Range(1, 99));
-  rt->add_option("--cpu", rt_args.options.live.cpu, "pin the loop thread to this CPU")->check(CLI::NonNegativeNumber);
+  rt->add_option("--cpu", rt_args.options.live.cpu, "pin the loop thread to this CPU")
+      ->check(CLI::NonNegativeNumber);
   rt->add_option("--udp", rt_args.options.live.udp_port,
                  "receive measurements on this loopback port (an external plant; docs/realtime.md)")
       ->check(CLI::Range(1, 65535));
-  rt->add_option("--udp-peer", rt_args.options.live.udp_peer_port, "send commands to this port (default --udp + 1)")
+  rt->add_option("--udp-peer", rt_args.options.live.udp_peer_port,
+                 "send commands to this port (default --udp + 1)")
       ->check(CLI::Range(1, 65535));
-  rt->add_option("--overrun", rt_args.options.live.overrun, "after a missed deadline: skip (default) or catch_up")
+  rt->add_option("--overrun", rt_args.options.live.overrun,
+                 "after a missed deadline: skip (default) or catch_up")
       ->check(CLI::IsMember(std::vector<std::string>{"skip", "catch_up"}));
   rt->add_flag("!--no-fifo", rt_args.options.live.sched_fifo, "do not ask for SCHED_FIFO");
   rt->add_flag("!--no-mlock", rt_args.options.live.lock_memory, "do not ask for mlockall");
-  auto* tune = app.add_subcommand("tune", "tune the values named in the scenario's tune: block (NLopt)");
+  auto* tune =
+      app.add_subcommand("tune", "tune the values named in the scenario's tune: block (NLopt)");
   add_common(tune, tune_args, true);
 
   SweepArgs sweep_args;
-  auto* sw = app.add_subcommand("sweep", "run a scenario over a grid or random samples of its values (CSV)");
+  auto* sw = app.add_subcommand("sweep",
+                                "run a scenario over a grid or random samples of its values (CSV)");
   add_common(sw, sweep_args.common, true);
   sw->get_option("--out")->description("the CSV file (default out/<name>_sweep.csv)");
-  sw->add_option("--grid", sweep_args.grid, "key.path=lo:hi:n: n values from lo to hi (repeatable)");
+  sw->add_option("--grid", sweep_args.grid,
+                 "key.path=lo:hi:n: n values from lo to hi (repeatable)");
   sw->add_option("--random", sweep_args.random,
                  "key.path=normal(mu,sigma) | uniform(lo,hi) | relative(delta) (repeatable)");
-  sw->add_option("--samples", sweep_args.samples, "random draws (per grid point)")->check(CLI::PositiveNumber);
+  sw->add_option("--samples", sweep_args.samples, "random draws (per grid point)")
+      ->check(CLI::PositiveNumber);
   sw->add_option("--seed", sweep_args.seed, "seed of the random draws (default 1)");
-  sw->add_option("--jobs,-j", sweep_args.jobs, "threads (default: every core)")->check(CLI::PositiveNumber);
-  sw->add_option("--integrator", sweep_args.common.integrator, "integrator: euler|heun|rk4|semi_implicit_euler|cvode")
+  sw->add_option("--jobs,-j", sweep_args.jobs, "threads (default: every core)")
+      ->check(CLI::PositiveNumber);
+  sw->add_option("--integrator", sweep_args.common.integrator,
+                 "integrator: euler|heun|rk4|semi_implicit_euler|cvode")
       ->check(CLI::IsMember(io::integrator_names()));
 
   CommonArgs dynamics_args;
-  auto* dyn = app.add_subcommand("dynamics", "mass matrix, gravity and bias torques, free acceleration at the initial state");
-  dyn->add_option("scenario", dynamics_args.scenario, "scenario YAML file (path, or relative to the config directory)")
+  auto* dyn = app.add_subcommand(
+      "dynamics", "mass matrix, gravity and bias torques, free acceleration at the initial state");
+  dyn->add_option("scenario", dynamics_args.scenario,
+                  "scenario YAML file (path, or relative to the config directory)")
       ->required();
   dyn->add_flag("--json", dynamics_args.json, "print one JSON object on stdout");
-  dyn->add_option("--set", dynamics_args.sets, "override a scenario value: key.path=value (repeatable)");
+  dyn->add_option("--set", dynamics_args.sets,
+                  "override a scenario value: key.path=value (repeatable)");
 
-  auto* list = app.add_subcommand("list", "list the models, controllers, compatible pairs and scenarios");
+  auto* list =
+      app.add_subcommand("list", "list the models, controllers, compatible pairs and scenarios");
   list->add_flag("--json", list_json, "print JSON");
 
   try {
@@ -437,7 +487,8 @@ int main(int argc, char** argv) {
     std::cerr << "rtmanip: solver failed: " << e.what() << "\n";
     return kSolverFailed;
   } catch (const cli::DivergedError& e) {
-    std::cerr << "rtmanip: error: " << e.what() << "\n" << "rtmanip: " << e.cause() << "\n";
+    std::cerr << "rtmanip: error: " << e.what() << "\n"
+              << "rtmanip: " << e.cause() << "\n";
     return kDiverged;
   } catch (const std::exception& e) {
     std::cerr << "rtmanip: error: " << e.what() << "\n";

@@ -56,8 +56,8 @@ void BM_ControllerStep(benchmark::State& state) {
   const Arm plant(p);
   const auto source =
       state.range(0) == 0 ? AccelerationSource::measured : AccelerationSource::from_current;
-  Controller ctrl(Model(scaled_parameters(p, -0.05)), FeedbackLinearizationGains<double, 3>{},
-                  1e-3, source);
+  Controller ctrl(Model(scaled_parameters(p, -0.05)), FeedbackLinearizationGains<double, 3>{}, 1e-3,
+                  source);
   const Traj traj = paper_trajectory();
   Arm::State x = plant.holding_state(Vec3(0.1, 0.9, 0.2));
   x.segment<3>(3) = Vec3(0.3, -0.4, 0.5);
@@ -134,8 +134,8 @@ void BM_Run2sRk4(benchmark::State& state) {
                             plant.holding_state(traj.q_initial), n, NullSink{});
     benchmark::DoNotOptimize(x);
   }
-  state.counters["sim_s_per_wall_s"] =
-      benchmark::Counter(2.0 * static_cast<double>(state.iterations()), benchmark::Counter::kIsRate);
+  state.counters["sim_s_per_wall_s"] = benchmark::Counter(
+      2.0 * static_cast<double>(state.iterations()), benchmark::Counter::kIsRate);
 }
 BENCHMARK(BM_Run2sRk4)->Unit(benchmark::kMillisecond);
 
@@ -154,8 +154,8 @@ void BM_Run2sCvode(benchmark::State& state) {
                             plant.holding_state(traj.q_initial), n, NullSink{});
     benchmark::DoNotOptimize(x);
   }
-  state.counters["sim_s_per_wall_s"] =
-      benchmark::Counter(2.0 * static_cast<double>(state.iterations()), benchmark::Counter::kIsRate);
+  state.counters["sim_s_per_wall_s"] = benchmark::Counter(
+      2.0 * static_cast<double>(state.iterations()), benchmark::Counter::kIsRate);
 }
 BENCHMARK(BM_Run2sCvode)->Unit(benchmark::kMillisecond);
 
@@ -171,15 +171,16 @@ void BM_Run2sAnalogCvode(benchmark::State& state) {
   o.atol = 1e-10;
   using Loop = AnalogFeedbackLoop<Arm, Controller, Traj>;
   for (auto _ : state) {
-    const Controller ctrl(Model(scaled_parameters(p, -0.05)), FeedbackLinearizationGains<double, 3>{}, h);
+    const Controller ctrl(Model(scaled_parameters(p, -0.05)),
+                          FeedbackLinearizationGains<double, 3>{}, h);
     const Loop loop(plant, ctrl, traj);
     ZeroCommand<double, 3, Traj::Reference> none;
     Arm::State x = simulate(loop, none, traj, reference::CvodeAdvancer<Loop>(o), h,
                             plant.holding_state(traj.q_initial), n, NullSink{});
     benchmark::DoNotOptimize(x);
   }
-  state.counters["sim_s_per_wall_s"] =
-      benchmark::Counter(2.0 * static_cast<double>(state.iterations()), benchmark::Counter::kIsRate);
+  state.counters["sim_s_per_wall_s"] = benchmark::Counter(
+      2.0 * static_cast<double>(state.iterations()), benchmark::Counter::kIsRate);
 }
 BENCHMARK(BM_Run2sAnalogCvode)->Unit(benchmark::kMillisecond);
 

@@ -225,13 +225,18 @@ void BM_ConstantCommandStepDt(benchmark::State& state) {
 
 BENCHMARK_TEMPLATE(BM_Rk4Pendulum, double)->Name(per_call_name("Rk4::step/Pendulum<double>"));
 BENCHMARK_TEMPLATE(BM_Rk4Pendulum, float)->Name(per_call_name("Rk4::step/Pendulum<float>"));
-BENCHMARK_TEMPLATE(BM_Rk4PendulumHandWritten, double)->Name(per_call_name("peer/Rk4ByHand/Pendulum<double>"));
+BENCHMARK_TEMPLATE(BM_Rk4PendulumHandWritten, double)
+    ->Name(per_call_name("peer/Rk4ByHand/Pendulum<double>"));
 BENCHMARK_TEMPLATE(BM_Rk4Linear6, double)->Name(per_call_name("Rk4::step/LinearPlant<double,6,2>"));
 BENCHMARK_TEMPLATE(BM_Rk4Linear6, float)->Name(per_call_name("Rk4::step/LinearPlant<float,6,2>"));
-BENCHMARK_TEMPLATE(BM_DiscreteLtiStep, double)->Name(per_call_name("DiscreteLti<double,6,2,6>::step"));
-BENCHMARK_TEMPLATE(BM_DiscreteLtiStep, float)->Name(per_call_name("DiscreteLti<float,6,2,6>::step"));
-BENCHMARK_TEMPLATE(BM_PendulumDerivative, double)->Name(per_call_name("Pendulum<double>::derivative"));
-BENCHMARK_TEMPLATE(BM_PendulumDerivative, float)->Name(per_call_name("Pendulum<float>::derivative"));
+BENCHMARK_TEMPLATE(BM_DiscreteLtiStep, double)
+    ->Name(per_call_name("DiscreteLti<double,6,2,6>::step"));
+BENCHMARK_TEMPLATE(BM_DiscreteLtiStep, float)
+    ->Name(per_call_name("DiscreteLti<float,6,2,6>::step"));
+BENCHMARK_TEMPLATE(BM_PendulumDerivative, double)
+    ->Name(per_call_name("Pendulum<double>::derivative"));
+BENCHMARK_TEMPLATE(BM_PendulumDerivative, float)
+    ->Name(per_call_name("Pendulum<float>::derivative"));
 BENCHMARK_TEMPLATE(BM_LinearPlantDerivative, double)
     ->Name(per_call_name("LinearPlant<double,6,2>::derivative"));
 BENCHMARK_TEMPLATE(BM_LinearPlantDerivative, float)

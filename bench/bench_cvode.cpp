@@ -75,9 +75,8 @@ void BM_CvodePendulumPd(benchmark::State& state) {
   reference::CvodeStats total;
   for (auto _ : state) {
     PdController<double, 1> pd(s.gains, kSampleTime);
-    ClosedLoop loop(s.plant, pd, &PendulumSetup::reference,
-                    CvodeAdvancer<Pendulum<double>>(o), kSampleTime,
-                    Pendulum<double>::State(0.0, 0.0));
+    ClosedLoop loop(s.plant, pd, &PendulumSetup::reference, CvodeAdvancer<Pendulum<double>>(o),
+                    kSampleTime, Pendulum<double>::State(0.0, 0.0));
     for (long k = 0; k < kSamplesPerSecond; ++k) loop.step(NullSink{});
     benchmark::DoNotOptimize(loop.state());
     total += loop.advancer().stats();

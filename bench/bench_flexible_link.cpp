@@ -99,14 +99,14 @@ void run_scenario(benchmark::State& state, MakeAdvancer make) {
   for (auto _ : state) {
     rtmanip::ModifiedPid<double> pid(paper_gains(), 1e-3);
     const auto t0 = std::chrono::steady_clock::now();
-    auto x = rtmanip::simulate(plant, pid, [r](double) { return r; }, make(), 1e-3,
-                               rtmanip::FlexibleLink<2>::State::Zero().eval(),
-                               rtmanip::sample_count(duration, 1e-3), rtmanip::NullSink{});
+    auto x = rtmanip::simulate(
+        plant, pid, [r](double) { return r; }, make(), 1e-3,
+        rtmanip::FlexibleLink<2>::State::Zero().eval(), rtmanip::sample_count(duration, 1e-3),
+        rtmanip::NullSink{});
     wall += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     benchmark::DoNotOptimize(x);
   }
-  state.counters["sim_s_per_wall_s"] =
-      static_cast<double>(state.iterations()) * duration / wall;
+  state.counters["sim_s_per_wall_s"] = static_cast<double>(state.iterations()) * duration / wall;
 }
 
 void BM_PositionScenarioRk4(benchmark::State& state) {

@@ -106,8 +106,9 @@ void BM_ContactRk4(benchmark::State& state) {
   const int substeps = static_cast<int>(state.range(0));
   for (auto _ : state) {
     BilateralPd<double> pd(paper_gains(), 1e-4);
-    auto xf = simulate(plant, pd, [](double) { return Ref(); }, FixedStep<Rk4>{substeps}, 1e-4,
-                       Plant::State::Zero(), 10000, NullSink{});
+    auto xf = simulate(
+        plant, pd, [](double) { return Ref(); }, FixedStep<Rk4>{substeps}, 1e-4,
+        Plant::State::Zero(), 10000, NullSink{});
     benchmark::DoNotOptimize(xf);
   }
   state.counters["sim_s_per_wall_s"] =
@@ -122,8 +123,9 @@ void BM_ContactCvode(benchmark::State& state) {
   o.atol = 1e-12;
   for (auto _ : state) {
     BilateralPd<double> pd(paper_gains(), 1e-4);
-    auto xf = simulate(plant, pd, [](double) { return Ref(); }, reference::CvodeAdvancer<Plant>(o),
-                       1e-4, Plant::State::Zero(), 10000, NullSink{});
+    auto xf = simulate(
+        plant, pd, [](double) { return Ref(); }, reference::CvodeAdvancer<Plant>(o), 1e-4,
+        Plant::State::Zero(), 10000, NullSink{});
     benchmark::DoNotOptimize(xf);
   }
   state.counters["sim_s_per_wall_s"] =
@@ -144,8 +146,9 @@ void BM_Sim1Rk4At1ms(benchmark::State& state) {
   const int substeps = static_cast<int>(state.range(0));
   for (auto _ : state) {
     BilateralPd<double> pd(g, 1e-3);
-    auto xf = simulate(plant, pd, [](double) { return Ref(); }, FixedStep<Rk4>{substeps}, 1e-3,
-                       x0, 1000, NullSink{});
+    auto xf = simulate(
+        plant, pd, [](double) { return Ref(); }, FixedStep<Rk4>{substeps}, 1e-3, x0, 1000,
+        NullSink{});
     benchmark::DoNotOptimize(xf);
   }
   state.counters["sim_s_per_wall_s"] =

@@ -256,7 +256,7 @@ struct PlanCase {
   NearMinTimeParams<double, N> params;
   std::unique_ptr<SamplePredictor<double, N, 2 * N>> analytic, finite_differences;
   std::function<State(const State&, const Input&)> advance;  // the plant, RK4, 10 sub-steps
-  std::vector<std::vector<State>> states;  // per run, with the analytic predictor
+  std::vector<std::vector<State>> states;                    // per run, with the analytic predictor
 };
 
 template <int N>
@@ -285,7 +285,8 @@ PlanCase<3>& seed003_case() {
                               {-52.17, -71.55, 12.40, 0.56, 4.48, -35.8}};
     for (const auto& r : x0s) p.x0.push_back(Eigen::Map<const X>(r) * kDeg);
     p.params = plan_params_seed003();
-    p.analytic = std::make_unique<PlantSamplePredictor<SerialArmPlant<3>>>(prediction_plant(arm()), 0.010);
+    p.analytic =
+        std::make_unique<PlantSamplePredictor<SerialArmPlant<3>>>(prediction_plant(arm()), 0.010);
     p.finite_differences = std::make_unique<FiniteDifferenceSamplePredictor<Arm>>(arm(), 0.010);
     p.advance = [](const X& x, const Eigen::Vector3d& u) { return advance_state(x, u); };
     p.states = record(p);
@@ -313,7 +314,8 @@ PlanCase<N> serial_case(const char* name, const char* urdf, const std::vector<do
   p.params.u_max = plant.effort_limit();
   p.params.selection = EtaSelection::minimum_time_plan;
   p.analytic = std::make_unique<PlantSamplePredictor<SerialArmPlant<N>>>(plant, 0.010);
-  p.finite_differences = std::make_unique<FiniteDifferenceSamplePredictor<SerialArmPlant<N>>>(plant, 0.010);
+  p.finite_differences =
+      std::make_unique<FiniteDifferenceSamplePredictor<SerialArmPlant<N>>>(plant, 0.010);
   p.advance = [plant](const Vector<double, 2 * N>& x, const Vector<double, N>& u) {
     Vector<double, 2 * N> y = x;
     advance<Rk4>(plant, 0.0, y, u, 0.010, 10);
@@ -323,16 +325,16 @@ PlanCase<N> serial_case(const char* name, const char* urdf, const std::vector<do
   return p;
 }
 PlanCase<6>& ur5_case() {
-  static PlanCase<6> c = serial_case<6>("ur5", "ur5.urdf", {0.714, 0.714, 0.714, 0.153, 0.153, 0.153},
-                                        {0.0, -1.5707963267948966, 1.5707963267948966,
-                                         -1.5707963267948966, -1.5707963267948966, 0.0},
-                                        {0.6, -1.0, 1.2, -1.8, -1.2, 0.5});
+  static PlanCase<6> c = serial_case<6>(
+      "ur5", "ur5.urdf", {0.714, 0.714, 0.714, 0.153, 0.153, 0.153},
+      {0.0, -1.5707963267948966, 1.5707963267948966, -1.5707963267948966, -1.5707963267948966, 0.0},
+      {0.6, -1.0, 1.2, -1.8, -1.2, 0.5});
   return c;
 }
 PlanCase<7>& panda_case() {
-  static PlanCase<7> c = serial_case<7>("panda", "panda.urdf", {},
-                                        {0.0, -0.785, 0.0, -2.356, 0.0, 1.571, 0.785},
-                                        {0.5, -0.3, 0.3, -1.8, 0.3, 1.8, 1.2});
+  static PlanCase<7> c =
+      serial_case<7>("panda", "panda.urdf", {}, {0.0, -0.785, 0.0, -2.356, 0.0, 1.571, 0.785},
+                     {0.5, -0.3, 0.3, -1.8, 0.3, 1.8, 1.2});
   return c;
 }
 
@@ -345,7 +347,7 @@ template <int N>
 void plan_predict(benchmark::State& st, PlanCase<N>& (*get)(), bool analytic) {
   PlanCase<N>& c = get();
   const auto& pred = predictor_of(c, analytic);
-  Vector<double, 2 * N> x = c.x0[0], xn;
+  Vector<double, 2 *N> x = c.x0[0], xn;
   Matrix<double, 2 * N, 2 * N> phi;
   Matrix<double, 2 * N, N> gamma;
   per_call(st, [&] {
@@ -431,8 +433,9 @@ int register_plan_benchmarks(const char* label, PlanCase<N>& (*get)()) {
     const std::string base = std::string("minimum_time_plan/") + label + "/";
     benchmark::RegisterBenchmark(per_call_name(base + "predict/" + kind).c_str(),
                                  [get, a](benchmark::State& st) { plan_predict<N>(st, get, a); });
-    benchmark::RegisterBenchmark(per_call_name(base + "first_sample/" + kind).c_str(),
-                                 [get, a](benchmark::State& st) { plan_first_sample<N>(st, get, a); });
+    benchmark::RegisterBenchmark(
+        per_call_name(base + "first_sample/" + kind).c_str(),
+        [get, a](benchmark::State& st) { plan_first_sample<N>(st, get, a); });
     benchmark::RegisterBenchmark(per_call_name(base + "mean_first_0.3s/" + kind).c_str(),
                                  [get, a](benchmark::State& st) { plan_mean<N>(st, get, a); });
   }
@@ -449,12 +452,12 @@ void BM_SimulateCaseARk4(benchmark::State& st) {
   for (auto _ : st) {
     Ctl ctl(d, params());
     const X xf = d.x_f;
-    auto x = simulate(arm(), ctl, [xf](double) { return xf; }, FixedStep<Rk4>{10}, T,
-                      case_a_x0(), n, NullSink{});
+    auto x = simulate(
+        arm(), ctl, [xf](double) { return xf; }, FixedStep<Rk4>{10}, T, case_a_x0(), n, NullSink{});
     benchmark::DoNotOptimize(x);
   }
-  st.counters["sim_s_per_wall_s"] =
-      benchmark::Counter(duration * static_cast<double>(st.iterations()), benchmark::Counter::kIsRate);
+  st.counters["sim_s_per_wall_s"] = benchmark::Counter(
+      duration * static_cast<double>(st.iterations()), benchmark::Counter::kIsRate);
 }
 BENCHMARK(BM_SimulateCaseARk4)->Unit(benchmark::kMillisecond);
 

@@ -75,69 +75,75 @@ void register_all() {
   static Inputs<N> in;
   static SerialArmData<N> d;
   (void)arm<N>();
-  benchmark::RegisterBenchmark(per_call_name(name("serial_arm::rnea", N)).c_str(), [](benchmark::State& st) {
-    per_call(st, [] {
-      benchmark::DoNotOptimize(in.q);
-      benchmark::DoNotOptimize(rnea(arm<N>(), d, in.q, in.qd, in.qdd));
-    });
-  });
-  benchmark::RegisterBenchmark(per_call_name(name("serial_arm::bias", N)).c_str(), [](benchmark::State& st) {
-    per_call(st, [] {
-      benchmark::DoNotOptimize(in.q);
-      benchmark::DoNotOptimize(bias(arm<N>(), d, in.q, in.qd));
-    });
-  });
-  benchmark::RegisterBenchmark(per_call_name(name("serial_arm::gravity", N)).c_str(), [](benchmark::State& st) {
-    per_call(st, [] {
-      benchmark::DoNotOptimize(in.q);
-      benchmark::DoNotOptimize(gravity(arm<N>(), d, in.q));
-    });
-  });
-  benchmark::RegisterBenchmark(per_call_name(name("serial_arm::crba", N)).c_str(), [](benchmark::State& st) {
-    per_call(st, [] {
-      benchmark::DoNotOptimize(in.q);
-      benchmark::DoNotOptimize(crba(arm<N>(), d, in.q));
-    });
-  });
-  benchmark::RegisterBenchmark(per_call_name(name("serial_arm::aba", N)).c_str(), [](benchmark::State& st) {
-    per_call(st, [] {
-      benchmark::DoNotOptimize(in.q);
-      benchmark::DoNotOptimize(aba(arm<N>(), d, in.q, in.qd, in.tau));
-    });
-  });
-  benchmark::RegisterBenchmark(per_call_name(name("serial_arm::forward_dynamics_crba", N)).c_str(),
+  benchmark::RegisterBenchmark(per_call_name(name("serial_arm::rnea", N)).c_str(),
                                [](benchmark::State& st) {
                                  per_call(st, [] {
                                    benchmark::DoNotOptimize(in.q);
-                                   benchmark::DoNotOptimize(
-                                       forward_dynamics_crba(arm<N>(), d, in.q, in.qd, in.tau));
+                                   benchmark::DoNotOptimize(rnea(arm<N>(), d, in.q, in.qd, in.qdd));
                                  });
                                });
-  benchmark::RegisterBenchmark(per_call_name(name("serial_arm::coriolis_matrix", N)).c_str(),
+  benchmark::RegisterBenchmark(per_call_name(name("serial_arm::bias", N)).c_str(),
                                [](benchmark::State& st) {
                                  per_call(st, [] {
                                    benchmark::DoNotOptimize(in.q);
-                                   benchmark::DoNotOptimize(coriolis_matrix(arm<N>(), d, in.q, in.qd));
+                                   benchmark::DoNotOptimize(bias(arm<N>(), d, in.q, in.qd));
                                  });
                                });
-  benchmark::RegisterBenchmark(per_call_name(name("serial_arm::forward_kinematics+tip_jacobian", N)).c_str(),
+  benchmark::RegisterBenchmark(per_call_name(name("serial_arm::gravity", N)).c_str(),
                                [](benchmark::State& st) {
                                  per_call(st, [] {
                                    benchmark::DoNotOptimize(in.q);
-                                   forward_kinematics(arm<N>(), d, in.q);
-                                   auto J = tip_jacobian(arm<N>(), d);
-                                   benchmark::DoNotOptimize(J);
+                                   benchmark::DoNotOptimize(gravity(arm<N>(), d, in.q));
                                  });
                                });
-  benchmark::RegisterBenchmark(per_call_name(name("serial_arm::kinetic+potential_energy", N)).c_str(),
+  benchmark::RegisterBenchmark(per_call_name(name("serial_arm::crba", N)).c_str(),
                                [](benchmark::State& st) {
                                  per_call(st, [] {
                                    benchmark::DoNotOptimize(in.q);
-                                   double e = kinetic_energy(arm<N>(), d, in.q, in.qd) +
-                                              potential_energy(arm<N>(), d, in.q);
-                                   benchmark::DoNotOptimize(e);
+                                   benchmark::DoNotOptimize(crba(arm<N>(), d, in.q));
                                  });
                                });
+  benchmark::RegisterBenchmark(per_call_name(name("serial_arm::aba", N)).c_str(),
+                               [](benchmark::State& st) {
+                                 per_call(st, [] {
+                                   benchmark::DoNotOptimize(in.q);
+                                   benchmark::DoNotOptimize(aba(arm<N>(), d, in.q, in.qd, in.tau));
+                                 });
+                               });
+  benchmark::RegisterBenchmark(
+      per_call_name(name("serial_arm::forward_dynamics_crba", N)).c_str(),
+      [](benchmark::State& st) {
+        per_call(st, [] {
+          benchmark::DoNotOptimize(in.q);
+          benchmark::DoNotOptimize(forward_dynamics_crba(arm<N>(), d, in.q, in.qd, in.tau));
+        });
+      });
+  benchmark::RegisterBenchmark(
+      per_call_name(name("serial_arm::coriolis_matrix", N)).c_str(), [](benchmark::State& st) {
+        per_call(st, [] {
+          benchmark::DoNotOptimize(in.q);
+          benchmark::DoNotOptimize(coriolis_matrix(arm<N>(), d, in.q, in.qd));
+        });
+      });
+  benchmark::RegisterBenchmark(
+      per_call_name(name("serial_arm::forward_kinematics+tip_jacobian", N)).c_str(),
+      [](benchmark::State& st) {
+        per_call(st, [] {
+          benchmark::DoNotOptimize(in.q);
+          forward_kinematics(arm<N>(), d, in.q);
+          auto J = tip_jacobian(arm<N>(), d);
+          benchmark::DoNotOptimize(J);
+        });
+      });
+  benchmark::RegisterBenchmark(
+      per_call_name(name("serial_arm::kinetic+potential_energy", N)).c_str(),
+      [](benchmark::State& st) {
+        per_call(st, [] {
+          benchmark::DoNotOptimize(in.q);
+          double e = kinetic_energy(arm<N>(), d, in.q, in.qd) + potential_energy(arm<N>(), d, in.q);
+          benchmark::DoNotOptimize(e);
+        });
+      });
   benchmark::RegisterBenchmark(per_call_name(name("SerialArmPlant::derivative", N)).c_str(),
                                [](benchmark::State& st) {
                                  static const SerialArmPlant<N> plant(arm<N>());
@@ -156,14 +162,15 @@ void register_all() {
     dr.rotor_inertia.setConstant(2e-5);
     return DrivenSerialArm<N>(arm<N>(), dr);
   }();
-  benchmark::RegisterBenchmark(per_call_name(name("DrivenSerialArmDynamics::third_order_terms", N)).c_str(),
-                               [](benchmark::State& st) {
-                                 per_call(st, [] {
-                                   benchmark::DoNotOptimize(in.q);
-                                   auto t = driven.third_order_terms(in.q, in.qd, in.qdd);
-                                   benchmark::DoNotOptimize(t);
-                                 });
-                               });
+  benchmark::RegisterBenchmark(
+      per_call_name(name("DrivenSerialArmDynamics::third_order_terms", N)).c_str(),
+      [](benchmark::State& st) {
+        per_call(st, [] {
+          benchmark::DoNotOptimize(in.q);
+          auto t = driven.third_order_terms(in.q, in.qd, in.qdd);
+          benchmark::DoNotOptimize(t);
+        });
+      });
   benchmark::RegisterBenchmark(per_call_name(name("DrivenSerialArm::derivative", N)).c_str(),
                                [](benchmark::State& st) {
                                  Vector<double, 3 * N> x;
@@ -175,7 +182,8 @@ void register_all() {
                                  });
                                });
   benchmark::RegisterBenchmark(
-      per_call_name(name("FeedbackLinearizationController<DrivenSerialArmDynamics>::step", N)).c_str(),
+      per_call_name(name("FeedbackLinearizationController<DrivenSerialArmDynamics>::step", N))
+          .c_str(),
       [](benchmark::State& st) {
         FeedbackLinearizationController<DrivenSerialArmDynamics<N>> ctl(
             driven, FeedbackLinearizationGains<double, N>{}, 1e-3);

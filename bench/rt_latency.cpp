@@ -63,16 +63,26 @@ Args parse(int argc, char** argv) {
       if (i + 1 >= argc) usage(("missing value after " + k).c_str());
       return argv[++i];
     };
-    if (k == "--controller") a.controller = value();
-    else if (k == "--duration") a.duration = std::atof(value().c_str());
-    else if (k == "--priority") a.priority = std::atoi(value().c_str());
-    else if (k == "--cpu") a.cpu = std::atoi(value().c_str());
-    else if (k == "--no-mlock") a.mlock = false;
-    else if (k == "--label") a.label = value();
-    else if (k == "--histogram") a.histogram = value();
-    else if (k == "--step-histogram") a.step_histogram = value();
-    else if (k == "--merge-bins") a.merge_bins = static_cast<std::size_t>(std::atoi(value().c_str()));
-    else usage(("unknown option " + k).c_str());
+    if (k == "--controller")
+      a.controller = value();
+    else if (k == "--duration")
+      a.duration = std::atof(value().c_str());
+    else if (k == "--priority")
+      a.priority = std::atoi(value().c_str());
+    else if (k == "--cpu")
+      a.cpu = std::atoi(value().c_str());
+    else if (k == "--no-mlock")
+      a.mlock = false;
+    else if (k == "--label")
+      a.label = value();
+    else if (k == "--histogram")
+      a.histogram = value();
+    else if (k == "--step-histogram")
+      a.step_histogram = value();
+    else if (k == "--merge-bins")
+      a.merge_bins = static_cast<std::size_t>(std::atoi(value().c_str()));
+    else
+      usage(("unknown option " + k).c_str());
   }
   if (a.controller != "near_min_time" && a.controller != "modified_pid")
     usage("--controller is near_min_time or modified_pid");
@@ -142,7 +152,8 @@ int run_near_min_time(const Args& a) {
   SimulatedPlant sim(arm, FixedStep<Rk4>{1}, x0, kH);
   Repeating<decltype(sim)> hw{&sim, x0, 2000};
   const auto x_f = design.x_f;
-  PeriodicLoop loop(hw, ctl, [x_f](double) { return x_f; }, kH);
+  PeriodicLoop loop(
+      hw, ctl, [x_f](double) { return x_f; }, kH);
   return run(loop, a);
 }
 
@@ -157,7 +168,8 @@ int run_modified_pid(const Args& a) {
   g.n = 5000;
   ModifiedPid<double> pid(g, kH);
   SimulatedPlant sim(plant, FixedStep<Rk4>{1}, FlexibleLink<2>::State::Zero().eval(), kH);
-  PeriodicLoop loop(sim, pid, [](double) { return Vector<double, 1>(std::numbers::pi / 4); }, kH);
+  PeriodicLoop loop(
+      sim, pid, [](double) { return Vector<double, 1>(std::numbers::pi / 4); }, kH);
   return run(loop, a);
 }
 

@@ -136,12 +136,12 @@ struct CvodeSolver::Impl {
     throw SolverError("CVODE", flag_name(flag) + " at t = " + io::format_number(t), detail);
   }
 
-  static void error_handler(int /*error_code*/, const char* module, const char* function,
-                            char* msg, void* data) {
+  static void error_handler(int /*error_code*/, const char* module, const char* function, char* msg,
+                            void* data) {
     auto* self = static_cast<Impl*>(data);
     if (self->cvode_messages.size() > 100) self->cvode_messages.pop_back();  // keep the last
-    self->cvode_messages.push_back(std::string(module != nullptr ? module : "CVODE") + "::" +
-                                   (function != nullptr ? function : "?") + ": " +
+    self->cvode_messages.push_back(std::string(module != nullptr ? module : "CVODE") +
+                                   "::" + (function != nullptr ? function : "?") + ": " +
                                    (msg != nullptr ? msg : ""));
   }
 
@@ -160,9 +160,9 @@ struct CvodeSolver::Impl {
     for (int i = 0; i < self->n; ++i) {
       if (!std::isfinite(xdot[i])) {
         if (self->callback_failure.empty()) {
-          self->callback_failure = "right-hand side returned NaN/Inf at t = " +
-                                   io::format_number(t) + " (component " + std::to_string(i) +
-                                   " = " + io::format_number(xdot[i]) + ")";
+          self->callback_failure =
+              "right-hand side returned NaN/Inf at t = " + io::format_number(t) + " (component " +
+              std::to_string(i) + " = " + io::format_number(xdot[i]) + ")";
         }
         // Recoverable at first: a trial step too large may have left the model's domain,
         // and CVODE retries with a smaller one. If it keeps happening the model itself is
@@ -237,9 +237,9 @@ CvodeSolver& CvodeSolver::operator=(CvodeSolver&&) noexcept = default;
 void CvodeSolver::set_root_function(int n_roots, RootFn g) {
   Impl& m = *impl_;
   if (n_roots < 0 || (n_roots > 0 && g == nullptr))
-    throw SolverError("CVODE", "CVodeRootInit",
-                      "need n_roots >= 0 and a root function (n_roots = " +
-                          std::to_string(n_roots) + ")");
+    throw SolverError(
+        "CVODE", "CVodeRootInit",
+        "need n_roots >= 0 and a root function (n_roots = " + std::to_string(n_roots) + ")");
   m.begin_call();
   m.n_roots = n_roots;
   m.root_fn = g;
@@ -251,7 +251,8 @@ void CvodeSolver::set_root_function(int n_roots, RootFn g) {
 void CvodeSolver::reset(double t0, const double* x0) {
   Impl& m = *impl_;
   if (!std::isfinite(t0)) {
-    throw SolverError("CVODE", "reset at t = " + io::format_number(t0), "the start time is not finite");
+    throw SolverError("CVODE", "reset at t = " + io::format_number(t0),
+                      "the start time is not finite");
   }
   for (int i = 0; i < m.n; ++i) {
     if (!std::isfinite(x0[i])) {
@@ -282,9 +283,9 @@ double CvodeSolver::advance_to(double t_out, double* x) {
                       "the solver needs reset() first (never started, or a previous call failed)");
   }
   if (!std::isfinite(t_out) || t_out < m.t_current) {
-    throw SolverError("CVODE", "advance_to " + io::format_number(t_out),
-                      "the output time must be finite and >= the current time " +
-                          io::format_number(m.t_current));
+    throw SolverError(
+        "CVODE", "advance_to " + io::format_number(t_out),
+        "the output time must be finite and >= the current time " + io::format_number(m.t_current));
   }
   const double* y = N_VGetArrayPointer(m.y);
   if (t_out == m.t_current) {

@@ -38,10 +38,10 @@ Eigen::Matrix4d boundary_matrix(double lambda, Ratios r) {
   const double s = std::sin(lambda), c = std::cos(lambda), e = std::exp(-lambda);
   const double l3j = lambda * lambda * lambda * r.j, lm = lambda * r.mu;
   Eigen::Matrix4d b;
-  b << 0.0, 1.0, 1.0, e,                                           // eq. (1)
-      1.0, 0.0, -1.0, e,                                           // eq. (2)
-      -s - l3j * c, -c + l3j * s, e * (1.0 + l3j), 1.0 - l3j,      // eq. (3)
-      -c + lm * s, s + lm * c, e * (lm - 1.0), 1.0 + lm;           // eq. (4), corrected row
+  b << 0.0, 1.0, 1.0, e,                                       // eq. (1)
+      1.0, 0.0, -1.0, e,                                       // eq. (2)
+      -s - l3j * c, -c + l3j * s, e * (1.0 + l3j), 1.0 - l3j,  // eq. (3)
+      -c + lm * s, s + lm * c, e * (lm - 1.0), 1.0 + lm;       // eq. (4), corrected row
   return b;
 }
 
@@ -206,8 +206,7 @@ double mode_shape(const FlexibleModes& modes, int i, double x, int k) {
 // ---------------------------------------------------------------------------------------
 // The paper's data.
 
-FlexibleLinkParams<double> paper_table1(int length_case, int end_mass_case,
-                                        Shortening shortening) {
+FlexibleLinkParams<double> paper_table1(int length_case, int end_mass_case, Shortening shortening) {
   static constexpr double kLength[3] = {1.0, 0.8, 0.6};
   // Printed 3.21640e-8 ... 1.34860e-7 kg, read x 1e5 (Section 7: 3.22e-3 kg for case 1).
   static constexpr double kEndMass[4] = {3.21640e-3, 7.30463e-3, 1.03964e-2, 1.34860e-2};
@@ -233,7 +232,9 @@ FlexibleLinkParams<double> paper_table1(int length_case, int end_mass_case,
 const std::array<PaperFrequencyTable, 4>& paper_frequency_tables() {
   constexpr double nan = std::numeric_limits<double>::quiet_NaN();
   static const std::array<PaperFrequencyTable, 4> tables{{
-      {2, 0.6, false,
+      {2,
+       0.6,
+       false,
        {{2.88, 2.30, 2.08, 1.91},
         {19.08, 17.25, 16.75, 16.25},
         {56.25, 52.50, 51.75, 50.75},
@@ -242,7 +243,9 @@ const std::array<PaperFrequencyTable, 4>& paper_frequency_tables() {
         {19.26, 17.93, 17.45, 17.11},
         {56.46, 54.12, 52.99, 51.81},
         {113.56, 109.24, 105.90, 101.42}}},
-      {3, 0.8, false,
+      {3,
+       0.8,
+       false,
        {{1.75, 1.48, 1.35, 1.25},
         {10.88, 9.85, 9.55, 9.38},
         {32.10, 30.25, 29.83, 29.48},
@@ -251,7 +254,9 @@ const std::array<PaperFrequencyTable, 4>& paper_frequency_tables() {
         {10.76, 10.00, 9.72, 9.53},
         {31.20, 29.93, 29.44, 29.04},
         {62.53, 60.67, 59.69, 58.60}}},
-      {4, 1.0, false,
+      {4,
+       1.0,
+       false,
        {{1.23, 1.08, 1.00, 0.94},
         {7.00, 6.48, 6.28, 6.16},
         {20.50, 19.44, 19.19, 19.00},
@@ -261,7 +266,9 @@ const std::array<PaperFrequencyTable, 4>& paper_frequency_tables() {
         {19.82, 18.99, 18.69, 18.47},
         {39.57, 38.44, 37.96, 37.53}}},
       // Table 5: the extraction lost the 2nd-mode row of end mass 4 (NaN).
-      {5, 1.0, true,
+      {5,
+       1.0,
+       true,
        {{1.23, 1.08, 1.00, 0.94},
         {7.00, 6.48, 6.28, nan},
         {20.50, 19.44, 19.19, 19.00},

@@ -87,7 +87,8 @@ class Search {
     const bool constrained = p_.inequality_count > 0 || p_.equality_count > 0;
     const bool takes_in = optimizer_takes_inequalities(st.algorithm);
     const bool takes_eq = optimizer_takes_equalities(st.algorithm);
-    penalty_ = constrained && !((p_.inequality_count == 0 || takes_in) && (p_.equality_count == 0 || takes_eq));
+    penalty_ = constrained &&
+               !((p_.inequality_count == 0 || takes_in) && (p_.equality_count == 0 || takes_eq));
     out.used_penalty = penalty_;
     stage_ = static_cast<int>(index);
     stage_name_ = &st.algorithm;
@@ -97,7 +98,8 @@ class Search {
     cache_valid_ = false;
 
     opt_ = nlopt_create(alg, static_cast<unsigned>(n_));
-    if (opt_ == nullptr) throw SolverError("NLopt", o_.what + ": " + st.algorithm, "nlopt_create failed");
+    if (opt_ == nullptr)
+      throw SolverError("NLopt", o_.what + ": " + st.algorithm, "nlopt_create failed");
     nlopt_opt local = nullptr;
     struct Cleanup {
       nlopt_opt& a;
@@ -111,7 +113,8 @@ class Search {
 
     auto check = [&](nlopt_result r, const char* what) {
       if (r < 0)
-        throw SolverError("NLopt", o_.what + ": " + st.algorithm, std::string(what) + ": " + nlopt_result_name(r));
+        throw SolverError("NLopt", o_.what + ": " + st.algorithm,
+                          std::string(what) + ": " + nlopt_result_name(r));
     };
     check(nlopt_set_lower_bounds(opt_, p_.lower.data()), "set_lower_bounds");
     check(nlopt_set_upper_bounds(opt_, p_.upper.data()), "set_upper_bounds");
@@ -125,7 +128,8 @@ class Search {
               "add_inequality_mconstraint");
       }
       if (p_.equality_count > 0) {
-        const std::vector<double> tol(static_cast<std::size_t>(p_.equality_count), p_.equality_tolerance);
+        const std::vector<double> tol(static_cast<std::size_t>(p_.equality_count),
+                                      p_.equality_tolerance);
         check(nlopt_add_equality_mconstraint(opt_, static_cast<unsigned>(p_.equality_count),
                                              &Search::equality, this, tol.data()),
               "add_equality_mconstraint");
@@ -135,16 +139,20 @@ class Search {
     if (st.xtol_rel > 0.0) check(nlopt_set_xtol_rel(opt_, st.xtol_rel), "set_xtol_rel");
     if (st.ftol_rel > 0.0) check(nlopt_set_ftol_rel(opt_, st.ftol_rel), "set_ftol_rel");
     if (st.ftol_abs > 0.0) check(nlopt_set_ftol_abs(opt_, st.ftol_abs), "set_ftol_abs");
-    if (st.population > 0) check(nlopt_set_population(opt_, static_cast<unsigned>(st.population)), "set_population");
+    if (st.population > 0)
+      check(nlopt_set_population(opt_, static_cast<unsigned>(st.population)), "set_population");
     if (st.initial_step > 0.0) {
       std::vector<double> dx(n_);
-      for (std::size_t i = 0; i < n_; ++i) dx[i] = std::max(st.initial_step * (p_.upper[i] - p_.lower[i]), 1e-300);
+      for (std::size_t i = 0; i < n_; ++i)
+        dx[i] = std::max(st.initial_step * (p_.upper[i] - p_.lower[i]), 1e-300);
       check(nlopt_set_initial_step(opt_, dx.data()), "set_initial_step");
     }
-    if (alg == NLOPT_AUGLAG || alg == NLOPT_AUGLAG_EQ || alg == NLOPT_G_MLSL || alg == NLOPT_G_MLSL_LDS) {
+    if (alg == NLOPT_AUGLAG || alg == NLOPT_AUGLAG_EQ || alg == NLOPT_G_MLSL ||
+        alg == NLOPT_G_MLSL_LDS) {
       local = nlopt_create(algorithm_of(st.local_algorithm), static_cast<unsigned>(n_));
       if (local == nullptr)
-        throw SolverError("NLopt", o_.what + ": " + st.algorithm, "nlopt_create failed for " + st.local_algorithm);
+        throw SolverError("NLopt", o_.what + ": " + st.algorithm,
+                          "nlopt_create failed for " + st.local_algorithm);
       if (st.xtol_rel > 0.0) check(nlopt_set_xtol_rel(local, st.xtol_rel), "set_xtol_rel (local)");
       if (st.ftol_rel > 0.0) check(nlopt_set_ftol_rel(local, st.ftol_rel), "set_ftol_rel (local)");
       if (st.ftol_abs > 0.0) check(nlopt_set_ftol_abs(local, st.ftol_abs), "set_ftol_abs (local)");
@@ -230,7 +238,8 @@ class Search {
       pr.stage = stage_;
       pr.algorithm = stage_name_;
       pr.feasible = feasible_.have;
-      pr.best = feasible_.have ? feasible_.key : (infeasible_.have ? infeasible_.e.objective : kInf);
+      pr.best =
+          feasible_.have ? feasible_.key : (infeasible_.have ? infeasible_.e.objective : kInf);
       o_.progress(pr);
     }
     return e;
@@ -269,8 +278,10 @@ class Search {
     cache_gradient_ = want_gradient;
     if (want_gradient && cache_e_.ok && !p_.supplies_gradients) differences(cache_x_, cache_e_);
     if (want_gradient && cache_e_.ok && p_.supplies_gradients) {
-      const std::size_t m = static_cast<std::size_t>(p_.inequality_count), q = static_cast<std::size_t>(p_.equality_count);
-      if (cache_e_.objective_gradient.size() != n_ || cache_e_.inequality_jacobian.size() != m * n_ ||
+      const std::size_t m = static_cast<std::size_t>(p_.inequality_count),
+                        q = static_cast<std::size_t>(p_.equality_count);
+      if (cache_e_.objective_gradient.size() != n_ ||
+          cache_e_.inequality_jacobian.size() != m * n_ ||
           cache_e_.equality_jacobian.size() != q * n_)
         throw SolverError("NLopt", o_.what, "the problem's gradients have the wrong size");
     }
@@ -279,7 +290,8 @@ class Search {
 
   // Central differences of f, c, h (one-sided at a bound).
   void differences(const std::vector<double>& x, Evaluation& e) {
-    const std::size_t m = static_cast<std::size_t>(p_.inequality_count), q = static_cast<std::size_t>(p_.equality_count);
+    const std::size_t m = static_cast<std::size_t>(p_.inequality_count),
+                      q = static_cast<std::size_t>(p_.equality_count);
     e.objective_gradient.assign(n_, 0.0);
     e.inequality_jacobian.assign(m * n_, 0.0);
     e.equality_jacobian.assign(q * n_, 0.0);
@@ -301,8 +313,10 @@ class Search {
       }
       const double d = hi - lo;
       e.objective_gradient[i] = (ep.objective - em.objective) / d;
-      for (std::size_t k = 0; k < m; ++k) e.inequality_jacobian[k * n_ + i] = (ep.inequality[k] - em.inequality[k]) / d;
-      for (std::size_t k = 0; k < q; ++k) e.equality_jacobian[k * n_ + i] = (ep.equality[k] - em.equality[k]) / d;
+      for (std::size_t k = 0; k < m; ++k)
+        e.inequality_jacobian[k * n_ + i] = (ep.inequality[k] - em.inequality[k]) / d;
+      for (std::size_t k = 0; k < q; ++k)
+        e.equality_jacobian[k * n_ + i] = (ep.equality[k] - em.equality[k]) / d;
     }
   }
 
@@ -322,7 +336,8 @@ class Search {
                       : f;
     }
     if (!penalty_) {
-      if (grad != nullptr) std::copy(e.objective_gradient.begin(), e.objective_gradient.end(), grad);
+      if (grad != nullptr)
+        std::copy(e.objective_gradient.begin(), e.objective_gradient.end(), grad);
       return e.objective;
     }
     // The exact-penalty merit f + w (sum max(0, c) + sum |h|).
@@ -340,7 +355,8 @@ class Search {
     return e.objective + w * violation(e);
   }
 
-  void constraint_values(bool eq, unsigned m, double* result, unsigned n, const double* x, double* grad) {
+  void constraint_values(bool eq, unsigned m, double* result, unsigned n, const double* x,
+                         double* grad) {
     const Evaluation& e = at(n, x, grad != nullptr);
     if (!e.ok) {
       for (unsigned k = 0; k < m; ++k) result[k] = failed_constraint();
@@ -383,11 +399,14 @@ void validate(const OptimizeProblem& p, const OptimizeOptions& o) {
     throw SolverError("NLopt", where, "lower, upper and x0 must have the same size");
   for (std::size_t i = 0; i < n; ++i) {
     if (!std::isfinite(p.lower[i]) || !std::isfinite(p.upper[i]) || !(p.lower[i] <= p.upper[i]))
-      throw SolverError("NLopt", where, "variable " + std::to_string(i) + ": the bounds [" + io::format_number(p.lower[i]) +
-                                            ", " + io::format_number(p.upper[i]) + "] must be finite with lower <= upper");
+      throw SolverError("NLopt", where,
+                        "variable " + std::to_string(i) + ": the bounds [" +
+                            io::format_number(p.lower[i]) + ", " + io::format_number(p.upper[i]) +
+                            "] must be finite with lower <= upper");
     if (!std::isfinite(p.x0[i])) throw SolverError("NLopt", where, "x0 must be finite");
   }
-  if (p.inequality_count < 0 || p.equality_count < 0) throw SolverError("NLopt", where, "negative constraint count");
+  if (p.inequality_count < 0 || p.equality_count < 0)
+    throw SolverError("NLopt", where, "negative constraint count");
   if (!p.evaluate) throw SolverError("NLopt", where, "no evaluate callback");
   if (!(p.fd_step > 0.0) || !(p.equality_tolerance >= 0.0) || !(p.inequality_tolerance >= 0.0))
     throw SolverError("NLopt", where, "fd_step must be > 0 and the tolerances >= 0");
@@ -399,13 +418,15 @@ void validate(const OptimizeProblem& p, const OptimizeOptions& o) {
     if ((a == NLOPT_AUGLAG || a == NLOPT_AUGLAG_EQ || a == NLOPT_G_MLSL || a == NLOPT_G_MLSL_LDS) &&
         !optimizer_known(st.local_algorithm))
       throw SolverError("NLopt", where, "unknown local algorithm '" + st.local_algorithm + "'");
-    if (st.max_evaluations < 1) throw SolverError("NLopt", where, st.algorithm + ": max_evaluations must be >= 1");
+    if (st.max_evaluations < 1)
+      throw SolverError("NLopt", where, st.algorithm + ": max_evaluations must be >= 1");
     const bool ok_in = p.inequality_count == 0 || optimizer_takes_inequalities(st.algorithm);
     const bool ok_eq = p.equality_count == 0 || optimizer_takes_equalities(st.algorithm);
     if ((!ok_in || !ok_eq) && !st.allow_penalty)
-      throw SolverError("NLopt", where,
-                        st.algorithm + " takes no " + (ok_in ? "equality" : "inequality") +
-                            " constraints (use GN_ISRES, LN_COBYLA or AUGLAG, or allow the penalty)");
+      throw SolverError(
+          "NLopt", where,
+          st.algorithm + " takes no " + (ok_in ? "equality" : "inequality") +
+              " constraints (use GN_ISRES, LN_COBYLA or AUGLAG, or allow the penalty)");
   }
 }
 
@@ -437,10 +458,8 @@ bool optimizer_takes_inequalities(const std::string& algorithm) {
     case NLOPT_LD_SLSQP:
     case NLOPT_AUGLAG:
     case NLOPT_LN_AUGLAG:
-    case NLOPT_LD_AUGLAG:
-      return true;
-    default:
-      return false;
+    case NLOPT_LD_AUGLAG: return true;
+    default: return false;
   }
 }
 
@@ -455,20 +474,20 @@ bool optimizer_takes_equalities(const std::string& algorithm) {
     case NLOPT_LN_AUGLAG:
     case NLOPT_LN_AUGLAG_EQ:
     case NLOPT_LD_AUGLAG:
-    case NLOPT_LD_AUGLAG_EQ:
-      return true;
-    default:
-      return false;
+    case NLOPT_LD_AUGLAG_EQ: return true;
+    default: return false;
   }
 }
 
 bool optimizer_is_global(const std::string& algorithm) {
-  return optimizer_known(algorithm) && (starts_with(algorithm, "GN_") || starts_with(algorithm, "GD_") ||
-                                        starts_with(algorithm, "G_MLSL"));
+  return optimizer_known(algorithm) &&
+         (starts_with(algorithm, "GN_") || starts_with(algorithm, "GD_") ||
+          starts_with(algorithm, "G_MLSL"));
 }
 
 bool optimizer_needs_gradient(const std::string& algorithm) {
-  return optimizer_known(algorithm) && (starts_with(algorithm, "LD_") || starts_with(algorithm, "GD_"));
+  return optimizer_known(algorithm) &&
+         (starts_with(algorithm, "LD_") || starts_with(algorithm, "GD_"));
 }
 
 OptimizeResult optimize(const OptimizeProblem& problem, const OptimizeOptions& options) {

@@ -36,7 +36,9 @@ void AtomicFileSet::stage(const std::filesystem::path& path, const std::string& 
   std::error_code ec;
   if (path.has_parent_path()) {
     std::filesystem::create_directories(path.parent_path(), ec);
-    if (ec) throw std::runtime_error("cannot create directory " + path.parent_path().string() + ": " + ec.message());
+    if (ec)
+      throw std::runtime_error("cannot create directory " + path.parent_path().string() + ": " +
+                               ec.message());
   }
   const std::filesystem::path tmp = temporary_beside(path);
   staged_.emplace_back(tmp, path);
@@ -51,7 +53,9 @@ std::vector<std::filesystem::path> AtomicFileSet::commit() {
   for (const auto& [tmp, final_path] : staged_) {
     std::error_code ec;
     std::filesystem::rename(tmp, final_path, ec);
-    if (ec) throw std::runtime_error("cannot rename " + tmp.string() + " to " + final_path.string() + ": " + ec.message());
+    if (ec)
+      throw std::runtime_error("cannot rename " + tmp.string() + " to " + final_path.string() +
+                               ": " + ec.message());
     done.push_back(final_path);
   }
   staged_.clear();
@@ -118,7 +122,9 @@ void prepare_output_directory(const std::filesystem::path& dir) {
       throw std::invalid_argument("'" + dir.string() + "' exists and is not a directory");
   } else {
     fs::create_directories(dir, ec);
-    if (ec) throw std::invalid_argument("cannot create directory '" + dir.string() + "': " + ec.message());
+    if (ec)
+      throw std::invalid_argument("cannot create directory '" + dir.string() +
+                                  "': " + ec.message());
   }
   if (::access(dir.c_str(), W_OK | X_OK) != 0)
     throw std::invalid_argument("directory '" + dir.string() + "' is not writable");
@@ -179,7 +185,8 @@ void CsvStream::pack() {
 void CsvStream::write_row(const double* values, std::size_t n) {
   if (memory_ != nullptr) {
     if (rows_ == capacity_) reserve_rows(std::max(2 * capacity_, 1024L));
-    const std::size_t cap = static_cast<std::size_t>(capacity_), r = static_cast<std::size_t>(rows_);
+    const std::size_t cap = static_cast<std::size_t>(capacity_),
+                      r = static_cast<std::size_t>(rows_);
     double* d = memory_->data();
     for (std::size_t c = 0; c < n && c < columns_.size(); ++c) d[c * cap + r] = values[c];
   }
@@ -222,7 +229,8 @@ CsvStream& OutputSet::stream(const std::string& file_name, std::vector<std::stri
     e.memory->file_name = file_name;
     e.memory->columns = columns;
     entries_.push_back(std::move(e));
-    entries_.back().stream.reset(new CsvStream(std::move(columns), &entries_.back().memory->values));
+    entries_.back().stream.reset(
+        new CsvStream(std::move(columns), &entries_.back().memory->values));
     return *entries_.back().stream;
   }
   if (dir_.empty()) {
@@ -271,7 +279,9 @@ std::vector<std::filesystem::path> OutputSet::commit() {
     if (e.tmp.empty()) continue;  // discarded
     std::error_code ec;
     std::filesystem::rename(e.tmp, e.final_path, ec);
-    if (ec) throw std::runtime_error("cannot rename " + e.tmp.string() + " to " + e.final_path.string() + ": " + ec.message());
+    if (ec)
+      throw std::runtime_error("cannot rename " + e.tmp.string() + " to " + e.final_path.string() +
+                               ": " + ec.message());
     untrack(e.slot);
     e.slot = -1;
     done.push_back(e.final_path);
@@ -326,7 +336,8 @@ Table read_csv(const std::filesystem::path& path) {
     std::size_t start = 0;
     while (true) {
       const auto comma = line.find(',', start);
-      cells.push_back(line.substr(start, comma == std::string::npos ? std::string::npos : comma - start));
+      cells.push_back(
+          line.substr(start, comma == std::string::npos ? std::string::npos : comma - start));
       if (comma == std::string::npos) break;
       start = comma + 1;
     }
@@ -343,7 +354,8 @@ Table read_csv(const std::filesystem::path& path) {
       char* end = nullptr;
       const double v = std::strtod(c.c_str(), &end);
       if (end == c.c_str() || *end != '\0')
-        throw std::runtime_error(path.string() + ":" + std::to_string(n) + ": '" + c + "' is not a number");
+        throw std::runtime_error(path.string() + ":" + std::to_string(n) + ": '" + c +
+                                 "' is not a number");
       row.push_back(v);
     }
     t.rows.push_back(std::move(row));

@@ -33,13 +33,16 @@ bool opposite_signs(double u, double v) { return (u < 0.0 && v > 0.0) || (u > 0.
 /// opposite signs, or an exact zero found), the best point and the evaluation count.
 class Search {
  public:
-  Search(const std::function<double(double)>& f, std::string where) : f_(f), where_(std::move(where)) {}
+  Search(const std::function<double(double)>& f, std::string where)
+      : f_(f), where_(std::move(where)) {}
 
   double evaluate(double x) {
     const double fx = f_(x);
     ++evaluations;
     if (!std::isfinite(fx)) {
-      throw SolverError("NLopt", where_, "f(" + io::format_number(x, 15) + ") = " + io::format_number(fx, 15) + " is not finite");
+      throw SolverError(
+          "NLopt", where_,
+          "f(" + io::format_number(x, 15) + ") = " + io::format_number(fx, 15) + " is not finite");
     }
     if (x > lo && x < hi) {
       if (fx == 0.0) {
@@ -95,8 +98,8 @@ double objective(unsigned /*n*/, const double* x, double* /*grad*/, void* data) 
 }
 
 double tolerance(const RootOptions& o, double x, double lo, double hi) {
-  return std::max({o.xtol_abs, o.xtol_rel * std::abs(x),
-                   4.0 * kEps * std::max(std::abs(lo), std::abs(hi))});
+  return std::max(
+      {o.xtol_abs, o.xtol_rel * std::abs(x), 4.0 * kEps * std::max(std::abs(lo), std::abs(hi))});
 }
 
 struct RunOutcome {
@@ -166,7 +169,8 @@ bool verify(Search& s, double x, const RootOptions& o) {
 
 RootResult find_root(const std::function<double(double)>& f, double a, double b,
                      const RootOptions& options, const std::string& what) {
-  const std::string where = what + " on [" + io::format_number(a, 15) + ", " + io::format_number(b, 15) + "]";
+  const std::string where =
+      what + " on [" + io::format_number(a, 15) + ", " + io::format_number(b, 15) + "]";
   if (!f) throw SolverError("NLopt", where, "no function given");
   if (!std::isfinite(a) || !std::isfinite(b) || a > b) {
     throw SolverError("NLopt", where, "invalid bracket: need finite a <= b");
@@ -194,7 +198,9 @@ RootResult find_root(const std::function<double(double)>& f, double a, double b,
     return res;
   }
   if (!opposite_signs(fa, fb)) {
-    throw SolverError("NLopt", where, "no sign change: f(a) = " + io::format_number(fa, 15) + ", f(b) = " + io::format_number(fb, 15));
+    throw SolverError("NLopt", where,
+                      "no sign change: f(a) = " + io::format_number(fa, 15) +
+                          ", f(b) = " + io::format_number(fb, 15));
   }
   s.lo = a;
   s.flo = fa;
@@ -222,27 +228,33 @@ RootResult find_root(const std::function<double(double)>& f, double a, double b,
     }
   }
   throw SolverError("NLopt", where,
-                    "root missed: NLopt (" + run.status + ") ended at x = " + io::format_number(run.x, 15) +
+                    "root missed: NLopt (" + run.status +
+                        ") ended at x = " + io::format_number(run.x, 15) +
                         " where no sign change is within tolerance; the sign change is in [" +
-                        io::format_number(s.lo, 15) + ", " + io::format_number(s.hi, 15) + "] (width " + io::format_number(s.hi - s.lo, 15) +
-                        ") after " + std::to_string(res.restarts) + " restart(s)");
+                        io::format_number(s.lo, 15) + ", " + io::format_number(s.hi, 15) +
+                        "] (width " + io::format_number(s.hi - s.lo, 15) + ") after " +
+                        std::to_string(res.restarts) + " restart(s)");
 }
 
 std::vector<std::pair<double, double>> bracket_sign_changes(const std::function<double(double)>& f,
                                                             double a, double b, int n) {
-  const std::string where = "sign-change scan of [" + io::format_number(a, 15) + ", " + io::format_number(b, 15) + "] in " +
-                            std::to_string(n) + " intervals";
+  const std::string where = "sign-change scan of [" + io::format_number(a, 15) + ", " +
+                            io::format_number(b, 15) + "] in " + std::to_string(n) + " intervals";
   if (!f) throw SolverError("root scan", where, "no function given");
   if (n < 1 || !std::isfinite(a) || !std::isfinite(b) || !(a < b)) {
     throw SolverError("root scan", where, "need n >= 1 and finite a < b");
   }
   std::vector<std::pair<double, double>> out;
   const double w = b - a;
-  auto grid = [&](int i) { return i == n ? b : a + w * static_cast<double>(i) / static_cast<double>(n); };
+  auto grid = [&](int i) {
+    return i == n ? b : a + w * static_cast<double>(i) / static_cast<double>(n);
+  };
   auto value = [&](double x) {
     const double fx = f(x);
     if (!std::isfinite(fx)) {
-      throw SolverError("root scan", where, "f(" + io::format_number(x, 15) + ") = " + io::format_number(fx, 15) + " is not finite");
+      throw SolverError(
+          "root scan", where,
+          "f(" + io::format_number(x, 15) + ") = " + io::format_number(fx, 15) + " is not finite");
     }
     return fx;
   };

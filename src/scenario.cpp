@@ -72,7 +72,7 @@ struct Params::Impl {
   std::shared_ptr<Document> doc;
   YAML::Node node;
   std::string path;
-  int line = 0;  // where this mapping starts
+  int line = 0;               // where this mapping starts
   bool bracket_keys = false;  // keys the author chooses: "<path>[<key>]", logged "<path>[]"
   mutable std::set<std::string> used;
   mutable std::map<std::string, std::shared_ptr<Impl>> children;
@@ -168,16 +168,19 @@ struct Params::Impl {
     for (std::size_t i = 0; i < n.size(); ++i) {
       const YAML::Node item = n[i];
       if (!item.IsScalar()) {
-        fail_at(key, &item, "item " + std::to_string(i) + ": expected a number, got " + describe(item));
+        fail_at(key, &item,
+                "item " + std::to_string(i) + ": expected a number, got " + describe(item));
       }
       double v = 0.0;
       try {
         v = item.as<double>();
       } catch (const YAML::Exception&) {
-        fail_at(key, &item, "item " + std::to_string(i) + ": expected a number, got " + describe(item));
+        fail_at(key, &item,
+                "item " + std::to_string(i) + ": expected a number, got " + describe(item));
       }
       if (!std::isfinite(v)) {
-        fail_at(key, &item, "item " + std::to_string(i) + ": must be finite, got " + describe(item));
+        fail_at(key, &item,
+                "item " + std::to_string(i) + ": must be finite, got " + describe(item));
       }
       out.push_back(v);
     }
@@ -230,7 +233,9 @@ Params::Params() : impl_(std::make_shared<Impl>()) {
 }
 Params::Params(std::shared_ptr<Impl> impl) : impl_(std::move(impl)) {}
 
-double Params::number(std::string_view key) const { return impl_->to_number(key, impl_->require(key)); }
+double Params::number(std::string_view key) const {
+  return impl_->to_number(key, impl_->require(key));
+}
 double Params::positive(std::string_view key) const {
   const YAML::Node n = impl_->require(key);
   const double v = impl_->to_number(key, n);
@@ -243,20 +248,29 @@ double Params::non_negative(std::string_view key) const {
   if (v < 0.0) impl_->fail_at(key, &n, "must be >= 0, got " + io::format_number(v));
   return v;
 }
-long Params::integer(std::string_view key) const { return impl_->to_integer(key, impl_->require(key)); }
-std::string Params::text(std::string_view key) const { return impl_->to_text(key, impl_->require(key)); }
-bool Params::boolean(std::string_view key) const { return impl_->to_bool(key, impl_->require(key)); }
+long Params::integer(std::string_view key) const {
+  return impl_->to_integer(key, impl_->require(key));
+}
+std::string Params::text(std::string_view key) const {
+  return impl_->to_text(key, impl_->require(key));
+}
+bool Params::boolean(std::string_view key) const {
+  return impl_->to_bool(key, impl_->require(key));
+}
 std::vector<double> Params::numbers(std::string_view key, std::size_t expected_size) const {
   return impl_->to_numbers(key, impl_->require(key), expected_size);
 }
 
 std::vector<std::string> Params::texts(std::string_view key) const {
   const YAML::Node n = impl_->require(key);
-  if (!n.IsSequence() || n.size() == 0) impl_->fail_at(key, &n, "expected a non-empty list of strings, got " + describe(n));
+  if (!n.IsSequence() || n.size() == 0)
+    impl_->fail_at(key, &n, "expected a non-empty list of strings, got " + describe(n));
   std::vector<std::string> out;
   for (std::size_t i = 0; i < n.size(); ++i) {
     const YAML::Node item = n[i];
-    if (!item.IsScalar()) impl_->fail_at(key, &item, "item " + std::to_string(i) + ": expected a string, got " + describe(item));
+    if (!item.IsScalar())
+      impl_->fail_at(key, &item,
+                     "item " + std::to_string(i) + ": expected a string, got " + describe(item));
     out.push_back(item.Scalar());
   }
   return out;
@@ -299,8 +313,7 @@ bool Params::boolean(std::string_view key, bool fallback) const {
 }
 std::vector<double> Params::numbers(std::string_view key, std::vector<double> fallback,
                                     std::size_t expected_size) const {
-  return has(key) ? numbers(key, expected_size)
-                  : (impl_->mark(key), std::move(fallback));
+  return has(key) ? numbers(key, expected_size) : (impl_->mark(key), std::move(fallback));
 }
 std::string Params::choice(std::string_view key, const std::vector<std::string>& choices,
                            std::string fallback) const {
@@ -317,8 +330,7 @@ std::string Params::choice(std::string_view key, const std::vector<std::string>&
 Params Params::child(std::string_view key) const {
   const YAML::Node n = impl_->require(key);
   if (!n.IsMap()) impl_->fail_at(key, &n, "expected a mapping, got " + describe(n));
-  return Params(impl_->make_child(std::string(key), n, impl_->key_path(key),
-                                  impl_->key_line(key)));
+  return Params(impl_->make_child(std::string(key), n, impl_->key_path(key), impl_->key_line(key)));
 }
 Params Params::named_entries(std::string_view key) const {
   const YAML::Node n = impl_->require(key);
@@ -341,16 +353,18 @@ std::vector<Params> Params::list(std::string_view key) const {
   for (std::size_t i = 0; i < n.size(); ++i) {
     const YAML::Node item = n[i];
     const std::string item_path = impl_->key_path(key) + "[" + std::to_string(i) + "]";
-    if (!item.IsMap()) impl_->fail_at(key, &item, "item " + std::to_string(i) + ": expected a mapping");
-    out.push_back(Params(impl_->make_child(std::string(key) + "[" + std::to_string(i) + "]",
-                                           item, item_path, line_of(item))));
+    if (!item.IsMap())
+      impl_->fail_at(key, &item, "item " + std::to_string(i) + ": expected a mapping");
+    out.push_back(Params(impl_->make_child(std::string(key) + "[" + std::to_string(i) + "]", item,
+                                           item_path, line_of(item))));
   }
   return out;
 }
 std::vector<std::string> Params::keys() const {
   std::vector<std::string> out;
   if (!impl_->node.IsMap()) return out;
-  for (auto it = impl_->node.begin(); it != impl_->node.end(); ++it) out.push_back(it->first.Scalar());
+  for (auto it = impl_->node.begin(); it != impl_->node.end(); ++it)
+    out.push_back(it->first.Scalar());
   return out;
 }
 std::string Params::path(std::string_view key) const { return impl_->key_path(key); }
@@ -373,7 +387,8 @@ Override parse_override(std::string_view text) {
   std::size_t start = 0;
   while (true) {
     const auto dot = o.path.find('.', start);
-    const std::string seg = o.path.substr(start, dot == std::string::npos ? std::string::npos : dot - start);
+    const std::string seg =
+        o.path.substr(start, dot == std::string::npos ? std::string::npos : dot - start);
     if (seg.empty()) throw ScenarioError("--set", 0, o.path, "empty key in the path");
     if (dot == std::string::npos) break;
     start = dot + 1;
@@ -434,14 +449,15 @@ struct ScenarioLoader {
     set_path(node[seg], segs, i + 1, value, file, full);
   }
 
-  static void apply(YAML::Node root, const std::string& file, const std::vector<Override>& overrides,
-                    std::set<std::string>* paths) {
+  static void apply(YAML::Node root, const std::string& file,
+                    const std::vector<Override>& overrides, std::set<std::string>* paths) {
     for (const auto& o : overrides) {
       YAML::Node value;
       try {
         value = YAML::Load(o.value);
       } catch (const YAML::Exception& e) {
-        throw ScenarioError(file, 0, o.path, "--set value '" + o.value + "' is not valid YAML: " + e.msg);
+        throw ScenarioError(file, 0, o.path,
+                            "--set value '" + o.value + "' is not valid YAML: " + e.msg);
       }
       if (!value.IsDefined() || value.IsNull()) {
         throw ScenarioError(file, 0, o.path, "--set needs a value");
@@ -528,7 +544,8 @@ std::string scenario_yaml(const Scenario& scenario, const std::vector<Override>&
     throw ScenarioError(scenario.file, e.mark.line >= 0 ? e.mark.line + 1 : 0, "(syntax)", e.msg);
   }
   if (!root.IsMap()) {
-    throw ScenarioError(scenario.file, line_of(root), "(document)", "a scenario must be a YAML mapping");
+    throw ScenarioError(scenario.file, line_of(root), "(document)",
+                        "a scenario must be a YAML mapping");
   }
   std::vector<Override> all = scenario.overrides;
   all.insert(all.end(), more.begin(), more.end());
@@ -536,7 +553,9 @@ std::string scenario_yaml(const Scenario& scenario, const std::vector<Override>&
   for (const auto& k : drop) root.remove(k);
   YAML::Emitter out;
   out << root;
-  if (!out.good()) throw ScenarioError(scenario.file, 0, "(document)", std::string("cannot write YAML: ") + out.GetLastError());
+  if (!out.good())
+    throw ScenarioError(scenario.file, 0, "(document)",
+                        std::string("cannot write YAML: ") + out.GetLastError());
   return std::string(out.c_str()) + "\n";
 }
 
@@ -551,7 +570,8 @@ std::optional<double> number_at(const Scenario& scenario, const std::string& pat
   YAML::Node n = root;
   for (const std::string& seg : ScenarioLoader::split(path)) {
     if (n.IsSequence()) {
-      if (!ScenarioLoader::is_index(seg) || seg.size() > 9 || std::stoul(seg) >= n.size()) return std::nullopt;
+      if (!ScenarioLoader::is_index(seg) || seg.size() > 9 || std::stoul(seg) >= n.size())
+        return std::nullopt;
       n.reset(n[std::stoul(seg)]);  // rebinds the handle (operator= would write through it)
     } else if (n.IsMap()) {
       const YAML::Node next = n[seg];

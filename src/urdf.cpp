@@ -171,7 +171,7 @@ void check_tree(const XmlIndex& x, const std::string& source) {
 /// urdfdom's refusal, at the first joint or link its messages name ("joint [j]", "Link [a]")
 /// that the file has.
 [[noreturn]] void refuse_urdfdom(const XmlIndex& x, const std::string& source,
-                                const std::string& messages) {
+                                 const std::string& messages) {
   const std::regex named("([Jj]oint|[Ll]ink)\\s*\\[([^\\]]*)\\]");
   const std::string reason = "not a valid URDF (" + messages + ")";
   for (std::sregex_iterator it(messages.begin(), messages.end(), named), end; it != end; ++it) {
@@ -343,8 +343,11 @@ class ChainBuilder {
         if (found.size() > kShown) tips += ", ...";
         fail_link(link->name, "the tree branches here (joints " + names +
                                   " lead to movable joints); name the tip link to choose the "
-                                  "chain, e.g. '" + link->name + "' (where it branches: the "
-                                  "branches are then locked) or a leaf: " + tips);
+                                  "chain, e.g. '" +
+                                  link->name +
+                                  "' (where it branches: the "
+                                  "branches are then locked) or a leaf: " +
+                                  tips);
       }
       path.push_back(moving.front());
       link = model_.getLink(moving.front()->child_link_name);
@@ -361,20 +364,17 @@ class ChainBuilder {
     SerialArmJoint<double> out;
     switch (j.type) {
       case urdf::Joint::REVOLUTE:
-      case urdf::Joint::CONTINUOUS:
-        out.type = JointType::revolute;
-        break;
-      case urdf::Joint::PRISMATIC:
-        out.type = JointType::prismatic;
-        break;
+      case urdf::Joint::CONTINUOUS: out.type = JointType::revolute; break;
+      case urdf::Joint::PRISMATIC: out.type = JointType::prismatic; break;
       case urdf::Joint::FLOATING:
-        fail_joint(j.name, "floating joints are not supported on the chain (serial arms on a "
-                           "fixed base only)");
+        fail_joint(j.name,
+                   "floating joints are not supported on the chain (serial arms on a "
+                   "fixed base only)");
       case urdf::Joint::PLANAR:
-        fail_joint(j.name, "planar joints are not supported on the chain "
-                           "(one-degree-of-freedom joints only)");
-      default:
-        fail_joint(j.name, "unknown joint type");
+        fail_joint(j.name,
+                   "planar joints are not supported on the chain "
+                   "(one-degree-of-freedom joints only)");
+      default: fail_joint(j.name, "unknown joint type");
     }
     if (j.mimic)
       fail_joint(j.name, "mimic joints are not supported on the chain (joint '" +
@@ -427,20 +427,28 @@ class ChainBuilder {
       if (!j) fail(0, quoted("joint", name), "locked_joints names no joint of the URDF", option);
       const std::string takes = "; locked_joints takes the movable joints off the chain";
       if (opt_.drop_beyond_tip)
-        fail_joint(name, "nothing is locked with drop_beyond_tip (the subtrees off the chain are "
-                         "left out)", option);
+        fail_joint(name,
+                   "nothing is locked with drop_beyond_tip (the subtrees off the chain are "
+                   "left out)",
+                   option);
       if (j->type == urdf::Joint::FIXED) fail_joint(name, "is a fixed joint" + takes, option);
       if (chain_.count(name) != 0) fail_joint(name, "is on the chain (it moves)" + takes, option);
       if (j->mimic)
-        fail_joint(name, "is a mimic joint (it follows joint '" + j->mimic->joint_name +
-                             "'); name its leader in locked_joints", option);
+        fail_joint(name,
+                   "is a mimic joint (it follows joint '" + j->mimic->joint_name +
+                       "'); name its leader in locked_joints",
+                   option);
       if (!one_dof(*j))
-        fail_joint(name, "a floating or planar joint off the chain is locked at identity and "
-                         "takes no value", option);
+        fail_joint(name,
+                   "a floating or planar joint off the chain is locked at identity and "
+                   "takes no value",
+                   option);
       if (!std::isfinite(value)) fail_joint(name, "the locked value must be finite", option);
       if (has_limits(*j) && !(value >= j->limits->lower && value <= j->limits->upper))
-        fail_joint(name, "the locked value " + io::format_number(value, 6) + " is outside the joint's limits [" +
-                             io::format_number(j->limits->lower, 6) + ", " + io::format_number(j->limits->upper, 6) + "]",
+        fail_joint(name,
+                   "the locked value " + io::format_number(value, 6) +
+                       " is outside the joint's limits [" + io::format_number(j->limits->lower, 6) +
+                       ", " + io::format_number(j->limits->upper, 6) + "]",
                    option);
     }
   }
@@ -463,11 +471,13 @@ class ChainBuilder {
       const urdf::JointConstSharedPtr lj = model_.getJoint(leader);
       if (!lj) fail_joint(j.name, "follows joint '" + leader + "' (mimic), which does not exist");
       if (chain_.count(leader) != 0)
-        fail_joint(j.name, "follows joint '" + leader + "' (mimic), which is on the chain: a "
-                           "joint off the chain is locked and cannot follow a moving one");
+        fail_joint(j.name, "follows joint '" + leader +
+                               "' (mimic), which is on the chain: a "
+                               "joint off the chain is locked and cannot follow a moving one");
       if (!one_dof(*lj))
-        fail_joint(j.name, "follows joint '" + leader + "' (mimic), which is not a revolute, "
-                           "continuous or prismatic joint");
+        fail_joint(j.name, "follows joint '" + leader +
+                               "' (mimic), which is not a revolute, "
+                               "continuous or prismatic joint");
       if (!resolving_.insert(j.name).second)
         fail_joint(j.name, "follows joint '" + leader + "' (mimic) in a cycle of mimic joints");
       v = j.mimic->multiplier * lock_value(*lj) + j.mimic->offset;
@@ -518,7 +528,7 @@ class ChainBuilder {
   std::string source_;
   const UrdfOptions& opt_;
   std::map<std::string, std::optional<LinkInertia<double>>> inertia_;
-  std::set<std::string> chain_;       // the movable joints of the chain
+  std::set<std::string> chain_;         // the movable joints of the chain
   std::map<std::string, double> lock_;  // joint -> lock position, off the chain
   std::set<std::string> resolving_;     // the mimic joints whose leader is being resolved
 };

@@ -11,7 +11,9 @@ namespace rtmanip::cli {
 namespace ms = rtmanip::master_slave;
 
 ms::GainRule read_gain_rule(const io::Params& p) { return read_master_slave_rule(p); }
-const char* gain_rule_name(ms::GainRule r) { return r == ms::GainRule::eq17 ? "eq17" : "slave_only"; }
+const char* gain_rule_name(ms::GainRule r) {
+  return r == ms::GainRule::eq17 ? "eq17" : "slave_only";
+}
 
 GainDesign read_gain_design(const io::Params& p) {
   GainDesign d;
@@ -28,8 +30,9 @@ BilateralSetup read_bilateral_pd(const io::Params& c, const MasterSlaveParams<do
   if (c.has("design")) {
     if (c.has("kp") || c.has("kd")) c.fail("design", "give either kp and kd, or design, not both");
     s.design = read_gain_design(c.child("design"));
-    const ms::PdGainPair<double> g = ms::design_gains(
-        model, s.pd.alpha, s.design->zeta_d, ms::kTwoPi<double> * s.design->omega_d_hz, s.design->rule);
+    const ms::PdGainPair<double> g =
+        ms::design_gains(model, s.pd.alpha, s.design->zeta_d,
+                         ms::kTwoPi<double> * s.design->omega_d_hz, s.design->rule);
     s.pd.kp = g.kp;
     s.pd.kd = g.kd;
   } else {
@@ -67,7 +70,8 @@ struct BilateralReport {
     m["Kd"] = pd.kd;
     m["alpha"] = pd.alpha;
     m["controller_faults"] = c.faults().count;
-    m["sampled_loop_spectral_radius"] = ms::sampled_loop_spectral_radius(p, pd.kp, pd.kd, pd.alpha, h);
+    m["sampled_loop_spectral_radius"] =
+        ms::sampled_loop_spectral_radius(p, pd.kp, pd.kd, pd.alpha, h);
     if (compare) {
       for (ms::GainRule r : {ms::GainRule::eq17, ms::GainRule::slave_only}) {
         const auto g = ms::design_gains(p, pd.alpha, compare->zeta_d,
@@ -97,8 +101,9 @@ std::unique_ptr<Job> prepare_job(const RunSpec& spec) {
       const BilateralSetup s = read_bilateral_pd(c, plant.params());
       BilateralPd<double> ctl(s.pd, spec.loop.sample_time);
       ctl.set_sample_checks(read_sample_checks(c));
-      BilateralReport report{plant, s.pd, spec.loop.sample_time,
-                             std::any_cast<const MasterSlaveAnalysis&>(spec.model().extra).compare_design};
+      BilateralReport report{
+          plant, s.pd, spec.loop.sample_time,
+          std::any_cast<const MasterSlaveAnalysis&>(spec.model().extra).compare_design};
       return make_job([spec, plant, ctl, report](io::OutputSet& out) mutable {
         return run_closed_loop(spec, plant, ctl, JointState{}, NoReference<2>{}, out, report);
       });
@@ -108,9 +113,9 @@ std::unique_ptr<Job> prepare_job(const RunSpec& spec) {
   });
 }
 
-RTMANIP_REGISTER(controller,
-                 ControllerEntry{"bilateral_pd",
-                                 "bilateral PD with force reflection (seed 002, eq. 4)", N::list(), prepare_job});
+RTMANIP_REGISTER(controller, ControllerEntry{"bilateral_pd",
+                                             "bilateral PD with force reflection (seed 002, eq. 4)",
+                                             N::list(), prepare_job});
 
 }  // namespace bilateral_pd_entry
 

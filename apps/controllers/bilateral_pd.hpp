@@ -23,6 +23,7 @@ struct BilateralSetup {
   std::optional<GainDesign> design;  ///< where kp, kd came from (eq. 18), if designed
 };
 /// kp and kd, or design: {zeta_d, omega_d_hz, rule} (eq. 18 on the model's parameters).
-BilateralSetup read_bilateral_pd(const io::Params& controller, const MasterSlaveParams<double>& model);
+BilateralSetup read_bilateral_pd(const io::Params& controller,
+                                 const MasterSlaveParams<double>& model);
 
 }  // namespace rtmanip::cli

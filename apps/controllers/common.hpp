@@ -74,10 +74,9 @@ bool read_friction_compensation(const RunSpec& spec, const P& plant) {
   } else {
     (void)plant;
     if (c.boolean("friction_compensation", false))
-      c.fail("friction_compensation", spec.scenario.controller_type +
-                                          " with friction_compensation needs " +
-                                          phrase(Capability::joint_friction) + "; " +
-                                          spec.model().type + " has none");
+      c.fail("friction_compensation",
+             spec.scenario.controller_type + " with friction_compensation needs " +
+                 phrase(Capability::joint_friction) + "; " + spec.model().type + " has none");
     return false;
   }
 }
@@ -85,7 +84,9 @@ bool read_friction_compensation(const RunSpec& spec, const P& plant) {
 /// Reference maps: what of r(t) a controller reads.
 template <int N>
 struct ValueOf {
-  Vector<double, N> operator()(const ReferenceValue<double, N>& r) const noexcept { return r.value; }
+  Vector<double, N> operator()(const ReferenceValue<double, N>& r) const noexcept {
+    return r.value;
+  }
 };
 template <int N>
 struct ValueAndRate {

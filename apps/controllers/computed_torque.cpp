@@ -33,11 +33,10 @@ std::unique_ptr<Job> prepare_job(const RunSpec& spec) {
   });
 }
 
-RTMANIP_REGISTER(controller,
-                 ControllerEntry{"computed_torque",
-                                 "computed torque (inverse-dynamics PD): "
-                                 "u = M(q)(q_d'' + Kd e' + Kp e) + C q' + g [+ tau_f]",
-                                 N::list(), prepare_job});
+RTMANIP_REGISTER(controller, ControllerEntry{"computed_torque",
+                                             "computed torque (inverse-dynamics PD): "
+                                             "u = M(q)(q_d'' + Kd e' + Kp e) + C q' + g [+ tau_f]",
+                                             N::list(), prepare_job});
 
 }  // namespace computed_torque_entry
 

@@ -28,7 +28,8 @@ FeedbackLinearizationSetup<N> read_feedback_linearization(const io::Params& c) {
   const bool has_poles = c.has("poles_real");
   if (has_k && has_poles) c.fail("poles_real", "give either k1/k2/k3 or poles_real/poles_imag");
   s.integral = c.boolean("integral", false);
-  if (c.has("integral_pole") && !s.integral) c.fail("integral_pole", "applies with integral: true only");
+  if (c.has("integral_pole") && !s.integral)
+    c.fail("integral_pole", "applies with integral: true only");
   if (c.has("integral_pole") && has_poles)
     c.fail("integral_pole", "poles_real/poles_imag give all four eigenvalues: drop integral_pole");
   if (s.integral && has_poles) {
@@ -68,7 +69,8 @@ FeedbackLinearizationSetup<N> read_feedback_linearization(const io::Params& c) {
     if (c.has("integral_pole")) {
       p = per_joint<N>(c, "integral_pole", 0.0);
     } else {
-      for (int j = 0; j < N; ++j) p(j) = real_pole_magnitude(s.gains.k1(j), s.gains.k2(j), s.gains.k3(j));
+      for (int j = 0; j < N; ++j)
+        p(j) = real_pole_magnitude(s.gains.k1(j), s.gains.k2(j), s.gains.k3(j));
     }
     for (int j = 0; j < N; ++j)
       if (!(std::isfinite(p(j)) && p(j) > 0.0))
@@ -78,7 +80,9 @@ FeedbackLinearizationSetup<N> read_feedback_linearization(const io::Params& c) {
   }
   if (s.integral) {
     if (const Validation v = s.integral_gains.validate(); !v.ok)
-      c.fail(std::string(v.key) == "voltage_limit" ? "voltage_limit_v" : has_poles ? "poles_real" : "integral_pole",
+      c.fail(std::string(v.key) == "voltage_limit" ? "voltage_limit_v"
+             : has_poles                           ? "poles_real"
+                                                   : "integral_pole",
              v.message);
   } else if (const Validation v = s.gains.validate(); !v.ok) {
     c.fail(std::string(v.key) == "voltage_limit" ? "voltage_limit_v" : v.key, v.message);
@@ -149,50 +153,58 @@ std::unique_ptr<Job> prepare_job(const RunSpec& spec) {
       if constexpr (requires { plant.drive_model().perturbed(s.errors); }) {
         return plant.drive_model().perturbed(s.errors);
       } else {
-        if (s.per_parameter) c.fail("parameter_errors", "this model takes parameter_error and error_signs only");
+        if (s.per_parameter)
+          c.fail("parameter_errors", "this model takes parameter_error and error_signs only");
         return plant.perturbed_drive_model(s.delta, s.signs);
       }
     }();
     if (s.analog && spec.options.hand_out)
-      c.fail("implementation", "a controller object steps at its sample time: set implementation: sampled "
-                               "(the analog law is the h -> 0 limit and has no period)");
+      c.fail("implementation",
+             "a controller object steps at its sample time: set implementation: sampled "
+             "(the analog law is the h -> 0 limit and has no period)");
     if (s.analog && spec.options.live.enabled)
-      c.fail("implementation", "rtmanip rt runs a sampled controller: set implementation: sampled "
-                               "(the analog law is the h -> 0 limit and has no period)");
+      c.fail("implementation",
+             "rtmanip rt runs a sampled controller: set implementation: sampled "
+             "(the analog law is the h -> 0 limit and has no period)");
     // With integral action the report names the fourth-order gains it placed.
     nlohmann::json extra = nlohmann::json::object();
     if (s.integral) {
-      extra["integral_gains"] = {{"k0", to_json(s.integral_gains.k0)}, {"k1", to_json(s.integral_gains.k1)},
-                                 {"k2", to_json(s.integral_gains.k2)}, {"k3", to_json(s.integral_gains.k3)}};
+      extra["integral_gains"] = {{"k0", to_json(s.integral_gains.k0)},
+                                 {"k1", to_json(s.integral_gains.k1)},
+                                 {"k2", to_json(s.integral_gains.k2)},
+                                 {"k3", to_json(s.integral_gains.k3)}};
     }
     const auto job = [&](auto ctl) -> std::unique_ptr<Job> {
       ctl.set_sample_checks(read_sample_checks(c));
       if (s.analog) {
         return make_job([spec, plant, ctl, extra](io::OutputSet& out) {
-          Result r = run_analog(spec, plant, ctl, FullReference<NJ>{}, out, "feedback_linearization");
+          Result r =
+              run_analog(spec, plant, ctl, FullReference<NJ>{}, out, "feedback_linearization");
           r.extra.update(extra);
           return r;
         });
       }
       return make_job([spec, plant, ctl, extra](io::OutputSet& out) mutable {
-        Result r = run_closed_loop(spec, plant, ctl, PlantOutput{}, FullReference<NJ>{}, out, NoControllerReport{},
-                                   "feedback_linearization");
+        Result r = run_closed_loop(spec, plant, ctl, PlantOutput{}, FullReference<NJ>{}, out,
+                                   NoControllerReport{}, "feedback_linearization");
         r.extra.update(extra);
         return r;
       });
     };
     using Model = std::decay_t<decltype(estimate)>;
     if (s.integral)
-      return job(IntegralFeedbackLinearizationController<Model>(estimate, s.integral_gains, spec.loop.sample_time,
-                                                                s.source));
-    return job(FeedbackLinearizationController<Model>(estimate, s.gains, spec.loop.sample_time, s.source));
+      return job(IntegralFeedbackLinearizationController<Model>(estimate, s.integral_gains,
+                                                                spec.loop.sample_time, s.source));
+    return job(
+        FeedbackLinearizationController<Model>(estimate, s.gains, spec.loop.sample_time, s.source));
   });
 }
 
 RTMANIP_REGISTER(controller,
-                 ControllerEntry{"feedback_linearization",
-                                 "feedback linearization of a voltage-driven arm (seed 001, eq. 4-7)",
-                                 N::list(), prepare_job});
+                 ControllerEntry{
+                     "feedback_linearization",
+                     "feedback linearization of a voltage-driven arm (seed 001, eq. 4-7)",
+                     N::list(), prepare_job});
 
 }  // namespace feedback_linearization_entry
 

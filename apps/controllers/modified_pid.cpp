@@ -21,7 +21,8 @@ std::vector<ModifiedPidParams<double>> read_modified_pid(const io::Params& c, st
   const auto tt = read_per_joint(c, "tracking_time", joints, 0.0);
   const auto u0 = read_per_joint(c, "initial_output", joints, 0.0);
   const bool backward = c.choice("derivative", {"tustin", "backward"}, "tustin") == "backward";
-  const std::string aw = c.choice("anti_windup", {"none", "conditional", "back_calculation"}, "none");
+  const std::string aw =
+      c.choice("anti_windup", {"none", "conditional", "back_calculation"}, "none");
   const bool bumpless = c.boolean("bumpless", false);
   std::vector<ModifiedPidParams<double>> out(joints);
   for (std::size_t j = 0; j < joints; ++j) {
@@ -73,10 +74,12 @@ std::unique_ptr<Job> prepare_job(const RunSpec& spec) {
   });
 }
 
-RTMANIP_REGISTER(controller,
-                 ControllerEntry{"modified_pid",
-                                 "the modified PID of seed 000 (setpoint weight b, filtered derivative on y), per joint",
-                                 N::list(), prepare_job});
+RTMANIP_REGISTER(
+    controller,
+    ControllerEntry{
+        "modified_pid",
+        "the modified PID of seed 000 (setpoint weight b, filtered derivative on y), per joint",
+        N::list(), prepare_job});
 
 }  // namespace modified_pid_entry
 

@@ -24,10 +24,11 @@ NearMinTimeKeys read_near_min_time(const io::Params& c, std::size_t inputs) {
   }
   k.eta_max = c.positive("eta_max", k.eta_max);
   k.scan_points = static_cast<int>(c.integer("scan_points", k.scan_points));
-  k.bisection_iterations = static_cast<int>(c.integer("bisection_iterations", k.bisection_iterations));
+  k.bisection_iterations =
+      static_cast<int>(c.integer("bisection_iterations", k.bisection_iterations));
   k.max_candidates = static_cast<int>(c.integer("max_candidates", k.max_candidates));
-  const std::string sel =
-      c.choice("selection", {"torque_reversal", "smallest", "minimum_time_plan"}, "torque_reversal");
+  const std::string sel = c.choice(
+      "selection", {"torque_reversal", "smallest", "minimum_time_plan"}, "torque_reversal");
   k.selection = sel == "smallest"            ? EtaSelection::smallest
                 : sel == "minimum_time_plan" ? EtaSelection::minimum_time_plan
                                              : EtaSelection::torque_reversal;
@@ -62,14 +63,16 @@ PaperRow read_paper_row(const io::Scenario& sc, double sample_time) {
 namespace near_min_time_entry {
 
 std::unique_ptr<Job> prepare_job(const RunSpec& spec) {
-  return visit_plant<NearMinTimeNeeds>(
-      spec, [&](const auto& plant) -> std::unique_ptr<Job> { return near_min_time_job(spec, plant); });
+  return visit_plant<NearMinTimeNeeds>(spec, [&](const auto& plant) -> std::unique_ptr<Job> {
+    return near_min_time_job(spec, plant);
+  });
 }
 
-RTMANIP_REGISTER(controller,
-                 ControllerEntry{"near_min_time",
-                                 "near-minimum-time shifted-deadbeat control riding the input limits (seed 003)",
-                                 NearMinTimeNeeds::list(), prepare_job});
+RTMANIP_REGISTER(
+    controller,
+    ControllerEntry{"near_min_time",
+                    "near-minimum-time shifted-deadbeat control riding the input limits (seed 003)",
+                    NearMinTimeNeeds::list(), prepare_job});
 
 }  // namespace near_min_time_entry
 

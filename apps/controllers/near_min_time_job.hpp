@@ -93,9 +93,10 @@ struct NearMinTimeReport {
       text << "  minimum-time plan: " << plan_steps << " samples planned, at most " << max_lp_solves
            << " linear programs and " << max_pivots << " pivots in a sample\n";
     }
-    text << "  near-minimum-time: rise time " << io::format_fixed(rise_ms, 1) << " ms, max |U_i|/U_max,i "
-         << io::format_fixed(max_ratio, 6) << ", saturated samples " << c.saturated_samples() << ", |X - X_f| "
-         << (x_last - xf).norm() << ", eta_max " << io::format_fixed(eta_max, 4) << "\n";
+    text << "  near-minimum-time: rise time " << io::format_fixed(rise_ms, 1)
+         << " ms, max |U_i|/U_max,i " << io::format_fixed(max_ratio, 6) << ", saturated samples "
+         << c.saturated_samples() << ", |X - X_f| " << (x_last - xf).norm() << ", eta_max "
+         << io::format_fixed(eta_max, 4) << "\n";
   }
 };
 
@@ -114,7 +115,8 @@ Result minimum_time_limit(const RunSpec& spec, const P& plant, Ctl ctl, const ty
   const State x0(spec.model().x0);
   MinimumTimeProblem<P> problem(plant, ls, x0, xf, u_max, velocity_index);
   // The controller's run, as `rtmanip run` samples it (full-state measurement).
-  RiseTime<NJ> rise(plant.joint_state(x0).template head<NJ>(), plant.joint_state(xf).template head<NJ>());
+  RiseTime<NJ> rise(plant.joint_state(x0).template head<NJ>(),
+                    plant.joint_state(xf).template head<NJ>());
   State w = State::Ones();
   for (int i : velocity_index)
     if (i >= 0) w(i) = ls.sample_time;
@@ -134,7 +136,8 @@ Result minimum_time_limit(const RunSpec& spec, const P& plant, Ctl ctl, const ty
   if (commands.empty()) commands.assign(static_cast<std::size_t>(NJ), 0.0);
   MinimumTimeSettings settings;
   const MinimumTimeResult lim = digital_minimum_time(problem, commands, settings);
-  if (!lim.found) spec.scenario.root.fail("reference", lim.error ? lim.error : "digital minimum time: not found");
+  if (!lim.found)
+    spec.scenario.root.fail("reference", lim.error ? lim.error : "digital minimum time: not found");
   const double rise_ms = 1e3 * rise.seconds();
   const double limit_ms = 1e3 * static_cast<double>(lim.samples) * ls.sample_time;
   Result res;
@@ -152,13 +155,16 @@ Result minimum_time_limit(const RunSpec& spec, const P& plant, Ctl ctl, const ty
   res.extra["optimizer_status"] = lim.status;
   res.extra["minimum_time_inputs"] = lim.inputs;
   for (std::size_t k = 0; k < paper.rise_ms.size() && k < paper.periods.size(); ++k)
-    if (std::abs(paper.periods[k] - ls.sample_time) < 1e-9) res.extra["paper_rise_time_ms"] = paper.rise_ms[k];
+    if (std::abs(paper.periods[k] - ls.sample_time) < 1e-9)
+      res.extra["paper_rise_time_ms"] = paper.rise_ms[k];
   if (std::isfinite(paper.kahn_roth_ms)) res.extra["kahn_roth_rise_time_ms"] = paper.kahn_roth_ms;
   std::ostringstream s;
-  s << "digital minimum-time limit (T = " << 1e3 * ls.sample_time << " ms, inputs within u_max, X_f reached to "
-    << settings.tolerance << "): " << lim.samples << " samples = " << io::format_fixed(limit_ms, 1) << " ms (residual "
-    << lim.residual << "; one sample sooner the optimizer reached " << lim.residual_below << ")\n"
-    << "near_min_time: rise time " << io::format_fixed(rise_ms, 1) << " ms = " << io::format_fixed(rise_ms / limit_ms, 3)
+  s << "digital minimum-time limit (T = " << 1e3 * ls.sample_time
+    << " ms, inputs within u_max, X_f reached to " << settings.tolerance << "): " << lim.samples
+    << " samples = " << io::format_fixed(limit_ms, 1) << " ms (residual " << lim.residual
+    << "; one sample sooner the optimizer reached " << lim.residual_below << ")\n"
+    << "near_min_time: rise time " << io::format_fixed(rise_ms, 1)
+    << " ms = " << io::format_fixed(rise_ms / limit_ms, 3)
     << " x the limit; within 1e-3 of X_f after " << arrival << " samples\n";
   res.text = s.str();
   return res;
@@ -214,7 +220,8 @@ std::unique_ptr<Job> near_min_time_job(const RunSpec& spec, const P& plant) {
     report.predictor = predictor;
     const Vector<double, NX> xf = design.x_f;
     report.xf = xf;
-    report.rise = RiseTime<NJ>(plant.joint_state(typename P::State(spec.model().x0)).template head<NJ>(), q_f);
+    report.rise = RiseTime<NJ>(
+        plant.joint_state(typename P::State(spec.model().x0)).template head<NJ>(), q_f);
     auto to_reference = [xf](const ReferenceValue<double, NJ>&) { return xf; };
     if (spec.options.minimum_time) {
       const std::vector<int> vel(design.velocity_index.begin(), design.velocity_index.end());
@@ -223,23 +230,25 @@ std::unique_ptr<Job> near_min_time_job(const RunSpec& spec, const P& plant) {
         return minimum_time_limit(spec, plant, ctl, xf, typename P::Input(u_max), vel, paper);
       });
     }
-    return make_job([spec, plant, ctl, report, design, to_reference, paper](io::OutputSet& out) mutable {
-      Result res = run_closed_loop(spec, plant, ctl, FullState{}, to_reference, out, report,
-                                   "near_min_time");
-      res.extra["holding_torque_Nm"] = to_json(design.u_f);
-      res.extra["deadbeat_samples"] = design.deadbeat.degree;
-      for (std::size_t k = 0; k < paper.rise_ms.size() && k < paper.periods.size(); ++k)
-        if (std::abs(paper.periods[k] - spec.loop.sample_time) < 1e-9)
-          res.extra["paper_rise_time_ms"] = paper.rise_ms[k];
-      if (std::isfinite(paper.kahn_roth_ms)) res.extra["kahn_roth_rise_time_ms"] = paper.kahn_roth_ms;
-      return res;
-    });
+    return make_job(
+        [spec, plant, ctl, report, design, to_reference, paper](io::OutputSet& out) mutable {
+          Result res = run_closed_loop(spec, plant, ctl, FullState{}, to_reference, out, report,
+                                       "near_min_time");
+          res.extra["holding_torque_Nm"] = to_json(design.u_f);
+          res.extra["deadbeat_samples"] = design.deadbeat.degree;
+          for (std::size_t k = 0; k < paper.rise_ms.size() && k < paper.periods.size(); ++k)
+            if (std::abs(paper.periods[k] - spec.loop.sample_time) < 1e-9)
+              res.extra["paper_rise_time_ms"] = paper.rise_ms[k];
+          if (std::isfinite(paper.kahn_roth_ms))
+            res.extra["kahn_roth_rise_time_ms"] = paper.kahn_roth_ms;
+          return res;
+        });
   }
 }
 
 }  // namespace rtmanip::cli
 
-#define RTMANIP_NEAR_MIN_TIME_JOB(...)                                                           \
-  template std::unique_ptr<rtmanip::cli::Job> rtmanip::cli::near_min_time_job<__VA_ARGS__>(   \
+#define RTMANIP_NEAR_MIN_TIME_JOB(...)                                                      \
+  template std::unique_ptr<rtmanip::cli::Job> rtmanip::cli::near_min_time_job<__VA_ARGS__>( \
       const rtmanip::cli::RunSpec&, const __VA_ARGS__&);
 #define RTMANIP_EXTERN_NEAR_MIN_TIME_JOB(...) extern RTMANIP_NEAR_MIN_TIME_JOB(__VA_ARGS__)

@@ -66,25 +66,24 @@ std::unique_ptr<Job> prepare_job(const RunSpec& spec, bool integral) {
       ctl.set_sample_checks(checks);
       return job(spec, plant, ctl);
     } else {
-      c.fail("gravity_compensation", spec.scenario.controller_type + " with gravity_compensation needs " +
-                                         phrase(Capability::gravity) + "; " + spec.model().type +
-                                         " has none");
+      c.fail("gravity_compensation",
+             spec.scenario.controller_type + " with gravity_compensation needs " +
+                 phrase(Capability::gravity) + "; " + spec.model().type + " has none");
     }
   });
 }
 
-RTMANIP_REGISTER(controller,
-                 ControllerEntry{"pd",
-                                 "per-joint PD: u = Kp e + Kd (q_d' - q') + u_ff "
-                                 "[+ g(q) + tau_f(q')]",
-                                 N::list(),
-                                 [](const RunSpec& s) { return prepare_job(s, false); }});
+RTMANIP_REGISTER(controller, ControllerEntry{"pd",
+                                             "per-joint PD: u = Kp e + Kd (q_d' - q') + u_ff "
+                                             "[+ g(q) + tau_f(q')]",
+                                             N::list(), [](const RunSpec& s) {
+                                               return prepare_job(s, false);
+                                             }});
 RTMANIP_REGISTER(controller,
                  ControllerEntry{"pid",
                                  "per-joint PID with anti-windup: PD + Ki int e "
                                  "[+ g(q) + tau_f(q')]",
-                                 N::list(),
-                                 [](const RunSpec& s) { return prepare_job(s, true); }});
+                                 N::list(), [](const RunSpec& s) { return prepare_job(s, true); }});
 
 }  // namespace pid_entry
 

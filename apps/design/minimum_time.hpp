@@ -37,9 +37,9 @@
 namespace rtmanip::cli {
 
 struct MinimumTimeSettings {
-  double tolerance = 1e-6;        ///< |W (X_N - X_f)|_inf counted as arrival (rad, or m)
-  int max_samples = 1000;         ///< no N above this is tried
-  int max_evaluations = 1000;     ///< per solve
+  double tolerance = 1e-6;     ///< |W (X_N - X_f)|_inf counted as arrival (rad, or m)
+  int max_samples = 1000;      ///< no N above this is tried
+  int max_evaluations = 1000;  ///< per solve
   std::string algorithm = "LD_SLSQP";
 };
 
@@ -64,8 +64,8 @@ class MinimumTimeProblem {
   static constexpr int NX = P::kStates;
   static constexpr int NU = P::kInputs;
 
-  MinimumTimeProblem(const P& plant, const LoopSettings& loop, const State& x0, const State& xf, const Input& u_max,
-                     const std::vector<int>& velocity_index)
+  MinimumTimeProblem(const P& plant, const LoopSettings& loop, const State& x0, const State& xf,
+                     const Input& u_max, const std::vector<int>& velocity_index)
       : plant_(plant), advancer_(loop), T_(loop.sample_time), x0_(x0), xf_(xf), u_max_(u_max) {
     w_.setOnes();
     for (int i : velocity_index)
@@ -96,7 +96,8 @@ class MinimumTimeProblem {
     const int n = static_cast<int>(u.size()) / NU;
     std::vector<State> xs(static_cast<std::size_t>(n) + 1);
     xs[0] = x0_;
-    for (int k = 0; k < n; ++k) xs[static_cast<std::size_t>(k) + 1] = step(k, xs[static_cast<std::size_t>(k)], input(u, k));
+    for (int k = 0; k < n; ++k)
+      xs[static_cast<std::size_t>(k) + 1] = step(k, xs[static_cast<std::size_t>(k)], input(u, k));
     const State r = w_.cwiseProduct(xs.back() - xf_);
     reference::Evaluation e;
     e.objective = r.squaredNorm();
@@ -122,7 +123,8 @@ class MinimumTimeProblem {
         State xp = x, xm = x;
         xp(i) += h;
         xm(i) -= h;
-        next(i) = ((step(k, xp, uk) - step(k, xm, uk)) / (2.0 * h)).dot(lambda);  // (A_k^T lambda)_i
+        next(i) =
+            ((step(k, xp, uk) - step(k, xm, uk)) / (2.0 * h)).dot(lambda);  // (A_k^T lambda)_i
       }
       lambda = next;
     }
@@ -152,7 +154,8 @@ inline std::vector<double> resample_inputs(const std::vector<double>& u, int nu,
   std::vector<double> v(static_cast<std::size_t>(n * nu));
   for (int k = 0; k < n; ++k) {
     const int src = std::min(N - 1, static_cast<int>(std::floor(static_cast<double>(k) * N / n)));
-    for (int j = 0; j < nu; ++j) v[static_cast<std::size_t>(k * nu + j)] = u[static_cast<std::size_t>(src * nu + j)];
+    for (int j = 0; j < nu; ++j)
+      v[static_cast<std::size_t>(k * nu + j)] = u[static_cast<std::size_t>(src * nu + j)];
   }
   return v;
 }
@@ -164,8 +167,8 @@ MinimumTimeResult digital_minimum_time(MinimumTimeProblem<P>& problem, std::vect
                                        const MinimumTimeSettings& s) {
   constexpr int NU = P::kInputs;
   MinimumTimeResult res;
-  const auto solve = [&](int n, const std::vector<double>& x0, std::vector<double>& best, double& resid,
-                         std::string& status) {
+  const auto solve = [&](int n, const std::vector<double>& x0, std::vector<double>& best,
+                         double& resid, std::string& status) {
     reference::OptimizeProblem op;
     op.lower.resize(static_cast<std::size_t>(n * NU));
     op.upper.resize(op.lower.size());
@@ -207,14 +210,16 @@ MinimumTimeResult digital_minimum_time(MinimumTimeProblem<P>& problem, std::vect
   for (;;) {
     if (solve(hi, start, best_hi, resid_hi, status_hi)) break;
     if (2 * hi > s.max_samples) {
-      res.error = "digital minimum time: no input sequence within the limits reaches X_f in max_samples";
+      res.error =
+          "digital minimum time: no input sequence within the limits reaches X_f in max_samples";
       res.residual = resid_hi;
       return res;
     }
     start.resize(static_cast<std::size_t>(2 * hi * NU));
     for (int k = hi; k < 2 * hi; ++k)
       for (int j = 0; j < NU; ++j)
-        start[static_cast<std::size_t>(k * NU + j)] = start[static_cast<std::size_t>((hi - 1) * NU + j)];
+        start[static_cast<std::size_t>(k * NU + j)] =
+            start[static_cast<std::size_t>((hi - 1) * NU + j)];
     hi *= 2;
   }
   // Bisection on (lo, hi]: lo is infeasible (0 trivially), hi feasible. Each N is tried
@@ -257,7 +262,8 @@ MinimumTimeResult digital_minimum_time(MinimumTimeProblem<P>& problem, std::vect
   res.status = status_hi;
   res.inputs.resize(static_cast<std::size_t>(hi));
   for (int k = 0; k < hi; ++k)
-    res.inputs[static_cast<std::size_t>(k)].assign(best_hi.begin() + k * NU, best_hi.begin() + (k + 1) * NU);
+    res.inputs[static_cast<std::size_t>(k)].assign(best_hi.begin() + k * NU,
+                                                   best_hi.begin() + (k + 1) * NU);
   return res;
 }
 

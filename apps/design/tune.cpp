@@ -59,8 +59,10 @@ std::optional<double> scenario_number(const io::Params& root, const std::string&
     if (last) {
       if (!cur.has(seg)) return std::nullopt;
       if (cur.is_list(seg) || cur.is_mapping(seg))
-        where.fail(where_key, "'" + path + "' is a list or a mapping: name one number (a list item by index, e.g. " +
-                                  path + ".0)");
+        where.fail(where_key,
+                   "'" + path +
+                       "' is a list or a mapping: name one number (a list item by index, e.g. " +
+                       path + ".0)");
       return cur.number(seg);
     }
     const std::string& next = segs[i + 1];
@@ -68,11 +70,13 @@ std::optional<double> scenario_number(const io::Params& root, const std::string&
       const std::size_t idx = std::stoul(next);
       if (i + 2 == segs.size()) {
         const std::vector<double> v = cur.numbers(seg);
-        if (idx >= v.size()) where.fail(where_key, "'" + path + "': index " + next + " is past the end of the list");
+        if (idx >= v.size())
+          where.fail(where_key, "'" + path + "': index " + next + " is past the end of the list");
         return v[idx];
       }
       const std::vector<io::Params> items = cur.list(seg);
-      if (idx >= items.size()) where.fail(where_key, "'" + path + "': index " + next + " is past the end of the list");
+      if (idx >= items.size())
+        where.fail(where_key, "'" + path + "': index " + next + " is past the end of the list");
       cur = items[idx];
       ++i;
       continue;
@@ -111,8 +115,10 @@ TuneMetric read_objective(const io::Params& t) {
     } else if (name == "ise" || name == "iae" || name == "itae") {
       m.metric = name;
     } else {
-      t.fail("objective", "must be ise, iae, itae, settling_time or {metric: <name>, direction: minimize|maximize}, got '" +
-                              name + "'");
+      t.fail("objective",
+             "must be ise, iae, itae, settling_time or {metric: <name>, direction: "
+             "minimize|maximize}, got '" +
+                 name + "'");
     }
   }
   if (m.metric.empty()) t.fail("objective", "names no metric");
@@ -124,8 +130,9 @@ TuneMetric parse_constraint(const io::Params& t, const std::string& text, std::s
   std::smatch m;
   const std::string where = "constraints";
   if (!std::regex_match(text, m, re))
-    t.fail(where, "item " + std::to_string(index) + ": expected '<metric> <= <number>' or '<metric> >= <number>', got '" +
-                      text + "'");
+    t.fail(where, "item " + std::to_string(index) +
+                      ": expected '<metric> <= <number>' or '<metric> >= <number>', got '" + text +
+                      "'");
   TuneMetric c;
   c.metric = m[1];
   c.upper_bound = m[2] == "<=";
@@ -137,7 +144,8 @@ TuneMetric parse_constraint(const io::Params& t, const std::string& text, std::s
     c.bound = std::stod(bound_text, &used);
     if (used != bound_text.size() || !std::isfinite(c.bound)) throw std::invalid_argument("bound");
   } catch (const std::exception&) {
-    t.fail(where, "item " + std::to_string(index) + ": the bound '" + std::string(m[3]) + "' is not a finite number");
+    t.fail(where, "item " + std::to_string(index) + ": the bound '" + std::string(m[3]) +
+                      "' is not a finite number");
   }
   return c;
 }
@@ -147,7 +155,8 @@ TuneMetric parse_constraint(const io::Params& t, const std::string& text, std::s
 TuneSpec read_tune(const io::Scenario& sc) {
   TuneSpec s;
   const io::Params t = sc.root.child("tune");
-  // parameters: {<dotted key>: [lower, upper]} or {<dotted key>: {bounds: [l, u], scale: linear|log}}
+  // parameters: {<dotted key>: [lower, upper]}
+  //          or {<dotted key>: {bounds: [l, u], scale: linear|log}}
   const io::Params ps = t.named_entries("parameters");
   for (const std::string& key : ps.keys()) {
     TuneParameter p;
@@ -176,9 +185,11 @@ TuneSpec read_tune(const io::Scenario& sc) {
   if (s.parameters.size() > 32) t.fail("parameters", "at most 32 parameters");
   s.objective = read_objective(t);
   if (t.has("constraints")) {
-    if (!t.is_list("constraints")) t.fail("constraints", "expected a list of '<metric> <= <number>' strings");
+    if (!t.is_list("constraints"))
+      t.fail("constraints", "expected a list of '<metric> <= <number>' strings");
     const auto items = t.texts("constraints");
-    for (std::size_t i = 0; i < items.size(); ++i) s.constraints.push_back(parse_constraint(t, items[i], i));
+    for (std::size_t i = 0; i < items.size(); ++i)
+      s.constraints.push_back(parse_constraint(t, items[i], i));
   }
   if (auto r = t.optional_child("robust")) {
     const io::Params pe = r->named_entries("perturbations");
@@ -192,7 +203,8 @@ TuneSpec read_tune(const io::Scenario& sc) {
       p.amount = rel ? e.non_negative("relative") : e.non_negative("absolute");
       if (rel && !(p.amount < 1.0)) e.fail("relative", "must be < 1 (the value keeps its sign)");
       const auto v = scenario_number(sc.root, key, pe, key);
-      if (!v) pe.fail(key, "the scenario gives no value to perturb (write the key's nominal value)");
+      if (!v)
+        pe.fail(key, "the scenario gives no value to perturb (write the key's nominal value)");
       p.nominal = *v;
       for (const auto& q : s.parameters)
         if (q.key == key) pe.fail(key, "is also a tuned parameter");
@@ -222,13 +234,16 @@ TuneSpec read_tune(const io::Scenario& sc) {
     s.seed = static_cast<unsigned long>(seed);
     s.xtol_rel = a->positive("xtol_rel", 1e-6);
     s.initial_step = a->positive("initial_step", 0.1);
-    if (!(s.initial_step <= 1.0)) a->fail("initial_step", "must be in (0, 1] (a fraction of each parameter's range)");
+    if (!(s.initial_step <= 1.0))
+      a->fail("initial_step", "must be in (0, 1] (a fraction of each parameter's range)");
     const long pop = a->integer("population", 0);
-    if (pop < 0 || pop > 100000) a->fail("population", "must be in [0, 100000] (0 = NLopt's default)");
+    if (pop < 0 || pop > 100000)
+      a->fail("population", "must be in [0, 100000] (0 = NLopt's default)");
     s.population = static_cast<int>(pop);
     if (s.global == "none") s.global.clear();
     if (s.local == "none") s.local.clear();
-    if (s.global.empty() && s.local.empty()) a->fail("global", "at least one of global: and local: must name an algorithm");
+    if (s.global.empty() && s.local.empty())
+      a->fail("global", "at least one of global: and local: must name an algorithm");
     if (s.global.empty()) s.global_evaluations = 0;
     if (s.local.empty()) s.global_evaluations = s.max_evaluations;
     if (s.local == "LN_BOBYQA" && constrained)
@@ -283,7 +298,8 @@ double metric_value(const json& m, const std::string& name, std::string* kind = 
 std::string metric_names(const json& m) {
   std::string s;
   for (auto it = m.begin(); it != m.end(); ++it)
-    if (it.value().is_number() || (it.value().is_array() && !it.value().empty() && it.value()[0].is_number()))
+    if (it.value().is_number() ||
+        (it.value().is_array() && !it.value().empty() && it.value()[0].is_number()))
       s += (s.empty() ? "" : ", ") + it.key();
   return s;
 }
@@ -296,12 +312,12 @@ struct PlantCase {
 /// One point evaluated on every plant.
 struct PointResult {
   bool ok = false;
-  std::string failure;       ///< why not ok
-  double objective = kNaN;   ///< worst J over the plants (max if minimised, min if maximised)
+  std::string failure;      ///< why not ok
+  double objective = kNaN;  ///< worst J over the plants (max if minimised, min if maximised)
   std::vector<double> constraints;  ///< worst metric value of each constraint
   double objective_nominal = kNaN;
   std::vector<double> constraints_nominal;
-  Result nominal;            ///< the nominal run's report
+  Result nominal;  ///< the nominal run's report
 };
 
 class Tuner {
@@ -327,20 +343,23 @@ class Tuner {
   [[nodiscard]] double value_of(std::size_t i, double z) const {
     const TuneParameter& p = spec_.parameters[i];
     z = std::clamp(z, 0.0, 1.0);
-    if (p.log_scale) return std::exp(std::log(p.lower) + z * (std::log(p.upper) - std::log(p.lower)));
+    if (p.log_scale)
+      return std::exp(std::log(p.lower) + z * (std::log(p.upper) - std::log(p.lower)));
     return p.lower + z * (p.upper - p.lower);
   }
   [[nodiscard]] double z_of(std::size_t i, double v) const {
     const TuneParameter& p = spec_.parameters[i];
     if (!std::isfinite(v)) return 0.5;
     v = std::clamp(v, p.lower, p.upper);
-    if (p.log_scale) return (std::log(v) - std::log(p.lower)) / (std::log(p.upper) - std::log(p.lower));
+    if (p.log_scale)
+      return (std::log(v) - std::log(p.lower)) / (std::log(p.upper) - std::log(p.lower));
     return (v - p.lower) / (p.upper - p.lower);
   }
 
   [[nodiscard]] std::vector<io::Override> overrides(const std::vector<double>& values) const {
     std::vector<io::Override> o;
-    for (std::size_t i = 0; i < values.size(); ++i) o.push_back({spec_.parameters[i].key, io::override_number(values[i])});
+    for (std::size_t i = 0; i < values.size(); ++i)
+      o.push_back({spec_.parameters[i].key, io::override_number(values[i])});
     return o;
   }
 
@@ -371,7 +390,8 @@ class Tuner {
         r.failure = std::string(k == 0 ? "nominal" : "perturbed") + " run failed: " + e.what();
         return r;
       }
-      if (res.metrics.contains("finite") && res.metrics["finite"].is_boolean() && !res.metrics["finite"].get<bool>()) {
+      if (res.metrics.contains("finite") && res.metrics["finite"].is_boolean() &&
+          !res.metrics["finite"].get<bool>()) {
         r.failure = "the run diverged";
         return r;
       }
@@ -393,7 +413,8 @@ class Tuner {
       if (k == 0) {
         r.objective_nominal = j;
         r.constraints_nominal.clear();
-        for (const auto& tc : spec_.constraints) r.constraints_nominal.push_back(metric_value(res.metrics, tc.metric));
+        for (const auto& tc : spec_.constraints)
+          r.constraints_nominal.push_back(metric_value(res.metrics, tc.metric));
         if (keep_report) r.nominal = res;
       }
     }
@@ -407,7 +428,8 @@ class Tuner {
   [[nodiscard]] bool meets(const std::vector<double>& worst_values) const {
     for (std::size_t c = 0; c < spec_.constraints.size(); ++c) {
       const TuneMetric& tc = spec_.constraints[c];
-      if (tc.upper_bound ? !(worst_values[c] <= tc.bound) : !(worst_values[c] >= tc.bound)) return false;
+      if (tc.upper_bound ? !(worst_values[c] <= tc.bound) : !(worst_values[c] >= tc.bound))
+        return false;
     }
     return true;
   }
@@ -436,9 +458,10 @@ Result execute_tune(const Tuner& tuner, io::OutputSet& out) {
 
   // Before: the scenario's own values on every plant.
   const PointResult before = tuner.evaluate({});
-  const double scale = before.ok && std::isfinite(before.objective) && std::abs(before.objective) > 0.0
-                           ? std::abs(before.objective)
-                           : 1.0;
+  const double scale =
+      before.ok && std::isfinite(before.objective) && std::abs(before.objective) > 0.0
+          ? std::abs(before.objective)
+          : 1.0;
   const double sign = spec.objective.maximize ? -1.0 : 1.0;
 
   reference::OptimizeProblem prob;
@@ -461,7 +484,8 @@ Result execute_tune(const Tuner& tuner, io::OutputSet& out) {
     for (std::size_t c = 0; c < m; ++c) {
       const TuneMetric& tc = spec.constraints[c];
       const double d = std::max(std::abs(tc.bound), 1e-12);
-      e.inequality[c] = (tc.upper_bound ? r.constraints[c] - tc.bound : tc.bound - r.constraints[c]) / d;
+      e.inequality[c] =
+          (tc.upper_bound ? r.constraints[c] - tc.bound : tc.bound - r.constraints[c]) / d;
     }
     return e;
   };
@@ -489,8 +513,9 @@ Result execute_tune(const Tuner& tuner, io::OutputSet& out) {
   const bool show = tuner.progress();
   if (show) {
     o.progress = [](const reference::OptimizeProgress& p) {
-      std::fprintf(stderr, "\r  tune: %d / %d evaluations (%s), best %.6g%s \033[K", p.evaluations, p.budget,
-                   p.algorithm ? p.algorithm->c_str() : "", p.best, p.feasible ? "" : " (infeasible)");
+      std::fprintf(stderr, "\r  tune: %d / %d evaluations (%s), best %.6g%s \033[K", p.evaluations,
+                   p.budget, p.algorithm ? p.algorithm->c_str() : "", p.best,
+                   p.feasible ? "" : " (infeasible)");
       std::fflush(stderr);
     };
   }
@@ -504,15 +529,17 @@ Result execute_tune(const Tuner& tuner, io::OutputSet& out) {
   if (show) std::fputs("\r\033[K", stderr);
   if (!r.feasible) {
     throw reference::SolverError("NLopt", sc.file + ": tune",
-                                 "no evaluated point meets the constraints (" + std::to_string(r.evaluations) +
-                                     " evaluations, " + std::to_string(r.failed_evaluations) +
+                                 "no evaluated point meets the constraints (" +
+                                     std::to_string(r.evaluations) + " evaluations, " +
+                                     std::to_string(r.failed_evaluations) +
                                      " failed); the least violation was " + g(r.violation));
   }
   std::vector<double> tuned(n);
   for (std::size_t i = 0; i < n; ++i) tuned[i] = tuner.value_of(i, r.x[i]);
   const PointResult after = tuner.evaluate(tuned, true);
   if (!after.ok || !tuner.meets(after.constraints))
-    throw reference::SolverError("NLopt", sc.file + ": tune", "the tuned point did not evaluate as it did in the search");
+    throw reference::SolverError("NLopt", sc.file + ": tune",
+                                 "the tuned point did not evaluate as it did in the search");
 
   // The tuned scenario: the tuned values, its name + "_tuned", no tune: block.
   std::vector<io::Override> write = tuner.overrides(tuned);
@@ -521,7 +548,10 @@ Result execute_tune(const Tuner& tuner, io::OutputSet& out) {
     const io::Params ref = sc.root.child("reference");
     if (ref.has("file")) {
       std::filesystem::path p = ref.text("file");
-      if (p.is_relative()) write.push_back({"reference.file", std::filesystem::absolute(std::filesystem::path(sc.file).parent_path() / p).string()});
+      if (p.is_relative())
+        write.push_back(
+            {"reference.file",
+             std::filesystem::absolute(std::filesystem::path(sc.file).parent_path() / p).string()});
     }
   }
   std::ostringstream head;
@@ -530,7 +560,8 @@ Result execute_tune(const Tuner& tuner, io::OutputSet& out) {
   head << "; " << r.evaluations << " evaluations";
   for (const auto& st : r.stages) head << "; " << st.algorithm << " " << st.status;
   head << ".\n# Tuned values:";
-  for (std::size_t i = 0; i < n; ++i) head << " " << spec.parameters[i].key << " = " << io::override_number(tuned[i]);
+  for (std::size_t i = 0; i < n; ++i)
+    head << " " << spec.parameters[i].key << " = " << io::override_number(tuned[i]);
   head << "\n";
   const std::string file_name = sc.name + "_tuned.yaml";
   out.stage(file_name, head.str() + io::scenario_yaml(sc, write, {"tune"}));
@@ -574,7 +605,9 @@ Result execute_tune(const Tuner& tuner, io::OutputSet& out) {
   tj["runs_per_evaluation"] = tuner.plants().size();
   json stages = json::array();
   for (const auto& st : r.stages)
-    stages.push_back({{"algorithm", st.algorithm}, {"nlopt_result", st.status}, {"evaluations", st.evaluations},
+    stages.push_back({{"algorithm", st.algorithm},
+                      {"nlopt_result", st.status},
+                      {"evaluations", st.evaluations},
                       {"penalty", st.used_penalty}});
   tj["stages"] = stages;
   tj["nlopt_result"] = r.stages.empty() ? "" : r.stages.back().status;
@@ -583,7 +616,8 @@ Result execute_tune(const Tuner& tuner, io::OutputSet& out) {
     json plants = json::array();
     for (std::size_t k = 1; k < tuner.plants().size(); ++k) {
       json pj;
-      for (std::size_t q = 0; q < spec.perturbations.size(); ++q) pj[spec.perturbations[q].key] = tuner.plants()[k].values[q];
+      for (std::size_t q = 0; q < spec.perturbations.size(); ++q)
+        pj[spec.perturbations[q].key] = tuner.plants()[k].values[q];
       plants.push_back(pj);
     }
     tj["robust"] = {{"samples", spec.samples}, {"seed", spec.robust_seed}, {"plants", plants}};
@@ -593,32 +627,38 @@ Result execute_tune(const Tuner& tuner, io::OutputSet& out) {
   res.extra["tune"] = tj;
 
   std::ostringstream s;
-  s << "tune: " << spec.objective.metric << " (" << (spec.objective.maximize ? "maximize" : "minimize")
-    << (spec.perturbations.empty() ? "" : ", worst of " + std::to_string(tuner.plants().size()) + " plants") << ")\n";
+  s << "tune: " << spec.objective.metric << " ("
+    << (spec.objective.maximize ? "maximize" : "minimize")
+    << (spec.perturbations.empty()
+            ? ""
+            : ", worst of " + std::to_string(tuner.plants().size()) + " plants")
+    << ")\n";
   s << "  parameter                       before          after           bounds\n";
   for (std::size_t i = 0; i < n; ++i) {
     const auto& p = spec.parameters[i];
     char line[256];
     std::snprintf(line, sizeof line, "  %-30s  %-14s  %-14s  [%s, %s]%s\n", p.key.c_str(),
-                  p.has_value ? g(p.value).c_str() : "(default)", g(tuned[i]).c_str(), g(p.lower).c_str(),
-                  g(p.upper).c_str(), p.log_scale ? " log" : "");
+                  p.has_value ? g(p.value).c_str() : "(default)", g(tuned[i]).c_str(),
+                  g(p.lower).c_str(), g(p.upper).c_str(), p.log_scale ? " log" : "");
     s << line;
   }
-  s << "  objective " << spec.objective.metric << ": " << g(before.objective) << " -> " << g(after.objective);
+  s << "  objective " << spec.objective.metric << ": " << g(before.objective) << " -> "
+    << g(after.objective);
   if (!spec.perturbations.empty())
-    s << " (nominal plant " << g(before.objective_nominal) << " -> " << g(after.objective_nominal) << ")";
+    s << " (nominal plant " << g(before.objective_nominal) << " -> " << g(after.objective_nominal)
+      << ")";
   s << "\n";
   for (std::size_t c = 0; c < m; ++c) {
     const auto& tc = spec.constraints[c];
-    s << "  constraint " << tc.text << ": " << (before.ok ? g(before.constraints[c]) : "-") << " -> "
-      << g(after.constraints[c]) << " (met)\n";
+    s << "  constraint " << tc.text << ": " << (before.ok ? g(before.constraints[c]) : "-")
+      << " -> " << g(after.constraints[c]) << " (met)\n";
   }
   if (!before.ok) s << "  the scenario's own values fail: " << before.failure << "\n";
   s << "  " << r.evaluations << " evaluations (" << r.failed_evaluations << " failed), "
     << tuner.plants().size() << " run(s) each;";
   for (const auto& st : r.stages)
-    s << " " << st.algorithm << (st.used_penalty ? " (penalty)" : "") << ": " << st.status << " after "
-      << st.evaluations << ";";
+    s << " " << st.algorithm << (st.used_penalty ? " (penalty)" : "") << ": " << st.status
+      << " after " << st.evaluations << ";";
   s << "\n  the tuned run:\n" << after.nominal.text;
   res.text = s.str();
   return res;

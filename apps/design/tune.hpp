@@ -17,7 +17,7 @@
 namespace rtmanip::cli {
 
 struct TuneParameter {
-  std::string key;     ///< dotted scenario path, e.g. "controller.kp" or "controller.kp.0"
+  std::string key;  ///< dotted scenario path, e.g. "controller.kp" or "controller.kp.0"
   double lower = 0.0, upper = 1.0;
   bool log_scale = false;
   bool has_value = false;  ///< the scenario gives the key a number
@@ -30,7 +30,7 @@ struct TuneMetric {
   std::string text;         ///< a constraint as written, e.g. "overshoot_percent <= 2"
   bool upper_bound = true;  ///< constraint: metric <= bound (else >= bound)
   double bound = 0.0;
-  std::string where;        ///< the key path, for messages
+  std::string where;  ///< the key path, for messages
 };
 
 struct TunePerturbation {

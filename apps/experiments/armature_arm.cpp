@@ -26,7 +26,9 @@ namespace armature_arm_experiments {
 using Vec3 = Vector<double, 3>;
 using nlohmann::json;
 
-Vec3 vec3(const json& a) { return Vec3(a[0].get<double>(), a[1].get<double>(), a[2].get<double>()); }
+Vec3 vec3(const json& a) {
+  return Vec3(a[0].get<double>(), a[1].get<double>(), a[2].get<double>());
+}
 
 std::unique_ptr<Job> prepare_table1(const io::Scenario& sc, const Options& opt) {
   (void)prepare_closed_loop(sc, opt);  // checks every key of the scenario itself
@@ -62,8 +64,13 @@ std::unique_ptr<Job> prepare_table1(const io::Scenario& sc, const Options& opt) 
     res.controller = "feedback_linearization";
     io::Table tab;
     tab.name = "table1";
-    tab.columns = {"joint", "payload_kg", "parameter_error", "max_error_deg",
-                   "paper_max_error_deg", "final_error_deg", "paper_final_error_deg"};
+    tab.columns = {"joint",
+                   "payload_kg",
+                   "parameter_error",
+                   "max_error_deg",
+                   "paper_max_error_deg",
+                   "final_error_deg",
+                   "paper_final_error_deg"};
     json cases_json = json::array();
     std::ostringstream s;
     s << "Table 1 (seed 001): position error of each joint (deg), "
@@ -77,8 +84,10 @@ std::unique_ptr<Job> prepare_table1(const io::Scenario& sc, const Options& opt) 
         const double pm = c.paper.present ? c.paper.max_error_deg(j) : std::nan("");
         const double pf = c.paper.present ? c.paper.final_error_deg(j) : std::nan("");
         s << "  " << j + 1 << "   " << std::setw(4) << c.payload << " kg  " << std::setw(5)
-          << io::format_fixed(c.delta * 100, 0) << " %   " << std::setw(9) << io::format_fixed(mx(j)) << " | " << std::setw(7)
-          << io::format_fixed(pm) << "   " << std::setw(9) << io::format_fixed(fe(j)) << " | " << std::setw(7) << io::format_fixed(pf) << "\n";
+          << io::format_fixed(c.delta * 100, 0) << " %   " << std::setw(9)
+          << io::format_fixed(mx(j)) << " | " << std::setw(7) << io::format_fixed(pm) << "   "
+          << std::setw(9) << io::format_fixed(fe(j)) << " | " << std::setw(7)
+          << io::format_fixed(pf) << "\n";
         tab.rows.push_back({static_cast<double>(j + 1), c.payload, c.delta, mx(j), pm, fe(j), pf});
       }
     }
@@ -112,8 +121,9 @@ std::unique_ptr<Job> prepare_analyze(const io::Scenario& sc, const Options& opt)
   const ArmatureArmParams<double> params = read_armature_arm_params(sc.model);
   const FeedbackLinearizationSetup<3> cs = read_feedback_linearization<3>(sc.controller);
   if (cs.per_parameter)
-    sc.controller.fail("parameter_errors", "analyze certifies one error delta over the parameter groups: "
-                                           "give parameter_error and error_signs");
+    sc.controller.fail("parameter_errors",
+                       "analyze certifies one error delta over the parameter groups: "
+                       "give parameter_error and error_signs");
   const ArmatureAnalysis an = read_armature_analysis(sc);
   // The trajectory the Lyapunov condition is evaluated along: the reference.
   const Vec3 q0 = read_vector<3>(sc.model, "q0_rad", Vec3(0.0, 1.0, 0.1));
@@ -132,8 +142,8 @@ std::unique_ptr<Job> prepare_analyze(const io::Scenario& sc, const Options& opt)
     const double mu = es.eigenvalues().real().maxCoeff();
     const auto num = theorem_4_2_numeric(g, a);
     const SquareMatrix<double, 9> closed = theorem_4_2_closed_form(g, a);
-    const double p_diff = num.ok ? (num.P - closed).cwiseAbs().maxCoeff()
-                                 : std::numeric_limits<double>::quiet_NaN();
+    const double p_diff =
+        num.ok ? (num.P - closed).cwiseAbs().maxCoeff() : std::numeric_limits<double>::quiet_NaN();
     const auto worst = [&](double delta, SquareMatrix<double, 3>* pattern) {
       const Model est = truth.perturbed(delta, cs.signs);
       SquareMatrix<double, 9> worst_h = SquareMatrix<double, 9>::Zero();
@@ -158,11 +168,13 @@ std::unique_ptr<Job> prepare_analyze(const io::Scenario& sc, const Options& opt)
     SquareMatrix<double, 3> pattern = SquareMatrix<double, 3>::Zero();
     (void)worst(0.05, &pattern);
     const SquareMatrix<double, 9> u = perturbation_structure<double, 3>(pattern, a != b);
-    const auto check = [&](double delta) { return condition_1<double, 3>(g, worst(delta, nullptr), u, a, b); };
+    const auto check = [&](double delta) {
+      return condition_1<double, 3>(g, worst(delta, nullptr), u, a, b);
+    };
     const auto at = check(cs.delta);
-    const double certified =
-        at.ok ? largest_true<double>([&](double d) { return check(d).holds; }, an.sweep_max, 400, 1e-9)
-              : 0.0;
+    const double certified = at.ok ? largest_true<double>([&](double d) { return check(d).holds; },
+                                                          an.sweep_max, 400, 1e-9)
+                                   : 0.0;
     Result res;
     res.model = "armature_arm";
     res.controller = "feedback_linearization";
@@ -175,15 +187,16 @@ std::unique_ptr<Job> prepare_analyze(const io::Scenario& sc, const Options& opt)
       const Eigen::EigenSolver<SquareMatrix<double, 12>> es4(ac4, false);
       const double mu4 = es4.eigenvalues().real().maxCoeff();
       const auto lyap = integral_theorem_4_2(ig, a);
-      const SquareMatrix<double, 12> u4 = integral_perturbation_structure<double, 3>(pattern, a != b);
+      const SquareMatrix<double, 12> u4 =
+          integral_perturbation_structure<double, 3>(pattern, a != b);
       const auto check4 = [&](double delta) {
         const Model est = truth.perturbed(delta, cs.signs);
         Condition1Result<double> worst_r;
         for (long k = 0; k < an.samples; ++k) {
           const double t = T * static_cast<double>(k) / static_cast<double>(an.samples - 1);
           const auto dm = inertia_mismatch_at(truth, est, traj(t));
-          const auto r = integral_condition_1<double, 3>(ig, lyap, integral_perturbation_matrix<double, 3>(dm, ig),
-                                                         u4, a, b);
+          const auto r = integral_condition_1<double, 3>(
+              ig, lyap, integral_perturbation_matrix<double, 3>(dm, ig), u4, a, b);
           if (!r.ok) return r;
           if (k == 0 || r.epsilon > worst_r.epsilon) worst_r = r;
         }
@@ -191,23 +204,29 @@ std::unique_ptr<Job> prepare_analyze(const io::Scenario& sc, const Options& opt)
       };
       const auto at4 = check4(cs.delta);
       const double certified4 =
-          at4.ok ? largest_true<double>([&](double d) { return check4(d).holds; }, an.sweep_max, 400, 1e-9) : 0.0;
+          at4.ok ? largest_true<double>([&](double d) { return check4(d).holds; }, an.sweep_max,
+                                        400, 1e-9)
+                 : 0.0;
       res.metrics["integral_epsilon"] = at4.epsilon;
       res.metrics["integral_epsilon_bound"] = at4.bound;
       res.metrics["integral_robust_condition_holds"] = at4.holds;
       res.metrics["integral_max_certified_uncertainty"] = certified4;
       res.metrics["integral_max_real_eigenvalue_ac"] = mu4;
       res.metrics["integral_lyapunov_residual"] = lyap.residual;
-      res.extra["integral_gains"] = {{"k0", to_json(ig.k0)}, {"k1", to_json(ig.k1)}, {"k2", to_json(ig.k2)},
+      res.extra["integral_gains"] = {{"k0", to_json(ig.k0)},
+                                     {"k1", to_json(ig.k1)},
+                                     {"k2", to_json(ig.k2)},
                                      {"k3", to_json(ig.k3)}};
-      integral_text << "with integral action (k0 = " << ig.k0.transpose() << ", k1 = " << ig.k1.transpose()
-                    << ", k2 = " << ig.k2.transpose() << ", k3 = " << ig.k3.transpose()
-                    << "): max real part of eig(A_c) " << mu4 << "\n";
+      integral_text << "with integral action (k0 = " << ig.k0.transpose()
+                    << ", k1 = " << ig.k1.transpose() << ", k2 = " << ig.k2.transpose()
+                    << ", k3 = " << ig.k3.transpose() << "): max real part of eig(A_c) " << mu4
+                    << "\n";
       if (!at4.ok) {
         integral_text << "  condition 1 not evaluated: " << (at4.error ? at4.error : "") << "\n";
       } else {
-        integral_text << "  parameter error " << cs.delta << ": epsilon = " << at4.epsilon << ", bound 1/s = "
-                      << at4.bound << " -> robust stability " << (at4.holds ? "certified" : "NOT certified")
+        integral_text << "  parameter error " << cs.delta << ": epsilon = " << at4.epsilon
+                      << ", bound 1/s = " << at4.bound << " -> robust stability "
+                      << (at4.holds ? "certified" : "NOT certified")
                       << "\n  largest certified parameter error (sweep up to " << an.sweep_max
                       << "): " << certified4 << "\n";
       }
@@ -241,8 +260,9 @@ std::unique_ptr<Job> prepare_analyze(const io::Scenario& sc, const Options& opt)
       s << "margins a = " << a << ", b = " << b << "; Lyapunov residual " << num.residual
         << ", |P_numeric - P_closed| = " << p_diff << "\nparameter error " << cs.delta
         << ": epsilon = " << at.epsilon << ", bound 1/s = " << at.bound << " -> robust stability "
-        << (at.holds ? "certified" : "NOT certified") << "\nlargest certified parameter error (sweep up to "
-        << an.sweep_max << "): " << certified << "\n";
+        << (at.holds ? "certified" : "NOT certified")
+        << "\nlargest certified parameter error (sweep up to " << an.sweep_max << "): " << certified
+        << "\n";
     }
     s << integral_text.str();
     res.text = s.str();
@@ -251,12 +271,13 @@ std::unique_ptr<Job> prepare_analyze(const io::Scenario& sc, const Options& opt)
 }
 
 RTMANIP_REGISTER(experiment,
-                 ExperimentEntry{"table1", "run", "armature_arm",
-                                 "Table 1 of seed 001: joint errors under parameter error and payload",
-                                 [](const io::Scenario& sc, const Options& opt) {
-                                   return sc.root.has("table1") || opt.table || names_experiment(sc, "table1");
-                                 },
-                                 prepare_table1});
+                 ExperimentEntry{
+                     "table1", "run", "armature_arm",
+                     "Table 1 of seed 001: joint errors under parameter error and payload",
+                     [](const io::Scenario& sc, const Options& opt) {
+                       return sc.root.has("table1") || opt.table || names_experiment(sc, "table1");
+                     },
+                     prepare_table1});
 RTMANIP_REGISTER(experiment,
                  ExperimentEntry{"lyapunov_robustness", "analyze", "armature_arm",
                                  "Theorem 4.2 and condition 1: the certified parameter error",

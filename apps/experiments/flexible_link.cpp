@@ -43,8 +43,8 @@ struct Config {
   int modes = 2;
   bool has_controller = false;
   ModifiedPidParams<double> pid;
-  double setpoint = 0.0;   ///< rad: the reference's final value
-  bool has_design = false; ///< analysis: {zeta, omega0}
+  double setpoint = 0.0;    ///< rad: the reference's final value
+  bool has_design = false;  ///< analysis: {zeta, omega0}
   double zeta = 0.0, omega0 = 0.0;
 };
 
@@ -126,8 +126,10 @@ void compare_paper(Result& res) {
       fx[mc - 1] = frequencies<4>(reference::paper_table1(lcase, mc, Shortening::exact), 0.0);
     }
     s << "\nTable " << tab.table << " (L = " << tab.length << " m, "
-      << (tab.shortening ? "with the paper's shortening effect on mode 1" : "without shortening effect")
-      << ")\n  mode  mass  measured  paper comp.  paper err%  rtmanip  rtmanip err%  exact-shortening\n";
+      << (tab.shortening ? "with the paper's shortening effect on mode 1"
+                         : "without shortening effect")
+      << ")\n  mode  mass  measured  paper comp.  paper err%  rtmanip  rtmanip err%  "
+         "exact-shortening\n";
     double worst = 0.0;
     for (int mode = 0; mode < 4; ++mode) {
       for (int mc = 0; mc < 4; ++mc) {
@@ -137,12 +139,13 @@ void compare_paper(Result& res) {
         const double perr = 100.0 * (meas - pc) / meas, oerr = 100.0 * (meas - ours) / meas;
         if (!std::isnan(oerr)) worst = std::max(worst, std::abs(oerr));
         s << "  " << std::setw(4) << mode + 1 << "  " << std::setw(4) << mc + 1 << "  "
-          << std::setw(8) << io::format_fixed(meas, 2) << "  " << std::setw(11) << io::format_fixed(pc, 2) << "  "
-          << std::setw(10) << io::format_fixed(perr, 2) << "  " << std::setw(7) << io::format_fixed(ours, 3) << "  "
-          << std::setw(12) << io::format_fixed(oerr, 2) << "  " << std::setw(16) << io::format_fixed(ex, 3) << "\n";
-        json row{{"table", tab.table},       {"length_m", tab.length},
-                 {"mode", mode + 1},         {"end_mass_case", mc + 1},
-                 {"computed_hz", ours},      {"computed_exact_shortening_hz", ex},
+          << std::setw(8) << io::format_fixed(meas, 2) << "  " << std::setw(11)
+          << io::format_fixed(pc, 2) << "  " << std::setw(10) << io::format_fixed(perr, 2) << "  "
+          << std::setw(7) << io::format_fixed(ours, 3) << "  " << std::setw(12)
+          << io::format_fixed(oerr, 2) << "  " << std::setw(16) << io::format_fixed(ex, 3) << "\n";
+        json row{{"table", tab.table},         {"length_m", tab.length},
+                 {"mode", mode + 1},           {"end_mass_case", mc + 1},
+                 {"computed_hz", ours},        {"computed_exact_shortening_hz", ex},
                  {"shortening", to_string(sh)}};
         row["measured_hz"] = std::isnan(meas) ? json(nullptr) : json(meas);
         row["paper_computed_hz"] = std::isnan(pc) ? json(nullptr) : json(pc);
@@ -160,15 +163,17 @@ void compare_paper(Result& res) {
   json at = json::array();
   for (int k = 0; k < 3; ++k) {
     s << "  mode " << k + 1 << ": alpha " << io::format_fixed(pt.alpha[k], 5) << " | "
-      << io::format_fixed(modes.alpha[static_cast<std::size_t>(k)], 5) << "   C2 " << io::format_fixed(pt.c[1][k], 5)
-      << " | " << io::format_fixed(modes.coefficients(1, k), 5) << "   C4 " << io::format_fixed(pt.c[3][k], 5) << " | "
+      << io::format_fixed(modes.alpha[static_cast<std::size_t>(k)], 5) << "   C2 "
+      << io::format_fixed(pt.c[1][k], 5) << " | " << io::format_fixed(modes.coefficients(1, k), 5)
+      << "   C4 " << io::format_fixed(pt.c[3][k], 5) << " | "
       << io::format_fixed(modes.coefficients(3, k), 5) << "\n";
     at.push_back({{"mode", k + 1},
                   {"alpha_printed", pt.alpha[k]},
                   {"alpha", modes.alpha[static_cast<std::size_t>(k)]},
                   {"c_printed", {pt.c[0][k], pt.c[1][k], pt.c[2][k], pt.c[3][k]}},
-                  {"c", {modes.coefficients(0, k), modes.coefficients(1, k),
-                         modes.coefficients(2, k), modes.coefficients(3, k)}}});
+                  {"c",
+                   {modes.coefficients(0, k), modes.coefficients(1, k), modes.coefficients(2, k),
+                    modes.coefficients(3, k)}}});
   }
   res.extra["paper_comparison"] = rows;
   res.extra["paper_alpha_table"] = at;
@@ -191,8 +196,8 @@ std::unique_ptr<Job> prepare_modes(const io::Scenario& sc, const Options& opt) {
     res.controller = "none";
     json alpha = json::array(), coeffs = json::array();
     std::ostringstream s;
-    s << "flexible link L = " << p.length << " m, Me = " << p.end_mass << " kg, Je = "
-      << p.end_inertia << " kg m^2, " << n << " modes (hub clamped, hanging)\n"
+    s << "flexible link L = " << p.length << " m, Me = " << p.end_mass
+      << " kg, Je = " << p.end_inertia << " kg m^2, " << n << " modes (hub clamped, hanging)\n"
       << "  mode  alpha (1/m)  alpha*L     C1        C2          C3        C4          f (Hz)   f "
       << to_string(sh) << " shortening (Hz)   f exact shortening (Hz)\n";
     for (int i = 0; i < n; ++i) {
@@ -236,9 +241,8 @@ json complex_list(const Eigen::VectorXcd& ev) {
 }
 
 Eigen::VectorXcd sorted(Eigen::VectorXcd ev) {
-  std::sort(ev.data(), ev.data() + ev.size(), [](const auto& a, const auto& b) {
-    return std::abs(a) < std::abs(b);
-  });
+  std::sort(ev.data(), ev.data() + ev.size(),
+            [](const auto& a, const auto& b) { return std::abs(a) < std::abs(b); });
   return ev;
 }
 
@@ -327,18 +331,23 @@ std::unique_ptr<Job> prepare_mode_comparison(const io::Scenario& sc, const Optio
   inner.progress = false;
   std::vector<std::shared_ptr<Job>> jobs;
   for (int n = 1; n <= 4; ++n)
-    jobs.push_back(prepare_closed_loop(io::reload(sc, {{"model.modes", std::to_string(n)}}), inner));
+    jobs.push_back(
+        prepare_closed_loop(io::reload(sc, {{"model.modes", std::to_string(n)}}), inner));
   const int mine = read_mode_count(sc.model);
   return make_job([name = sc.name, jobs, mine, sc](io::OutputSet& out) {
     // Each run writes its time series to a scratch set; the comparison reads them back.
     std::vector<Result> got;
     std::vector<io::Table> series;
-    const std::filesystem::path scratch = std::filesystem::temp_directory_path() /
+    const std::filesystem::path scratch =
+        std::filesystem::temp_directory_path() /
         ("rtmanip_modes_" + std::to_string(::getpid()) + "_" + name);
     std::filesystem::create_directories(scratch);
     struct Cleanup {
       std::filesystem::path p;
-      ~Cleanup() { std::error_code ec; std::filesystem::remove_all(p, ec); }
+      ~Cleanup() {
+        std::error_code ec;
+        std::filesystem::remove_all(p, ec);
+      }
     } cleanup{scratch};
     for (int n = 1; n <= 4; ++n) {
       const std::filesystem::path d = scratch / std::to_string(n);
@@ -358,7 +367,8 @@ std::unique_ptr<Job> prepare_mode_comparison(const io::Scenario& sc, const Optio
     };
     const auto max_abs_diff = [](const std::vector<double>& a, const std::vector<double>& b) {
       double d = 0.0;
-      for (std::size_t k = 0; k < std::min(a.size(), b.size()); ++k) d = std::max(d, std::abs(a[k] - b[k]));
+      for (std::size_t k = 0; k < std::min(a.size(), b.size()); ++k)
+        d = std::max(d, std::abs(a[k] - b[k]));
       return d;
     };
     std::vector<std::vector<double>> th, tx, ty;
@@ -375,7 +385,8 @@ std::unique_ptr<Job> prepare_mode_comparison(const io::Scenario& sc, const Optio
     json cmp = json::array();
     std::ostringstream txt;
     txt << "free swing, " << sc.duration_s << " s, " << sc.integrator << "\n"
-        << "  modes  energy drift (rel)  max |dX| vs n=4 (m)  max |dY| vs n=4 (m)  max |dtheta| (rad)\n";
+        << "  modes  energy drift (rel)  max |dX| vs n=4 (m)  max |dY| vs n=4 (m)  max |dtheta| "
+           "(rad)\n";
     io::Table ct;
     ct.name = "mode_comparison";
     ct.columns.push_back("t_s");
@@ -395,10 +406,13 @@ std::unique_ptr<Job> prepare_mode_comparison(const io::Scenario& sc, const Optio
       const double drift = got[i].metrics["energy_drift_rel"].get<double>();
       const double dx = max_abs_diff(tx[i], tx[3]), dy = max_abs_diff(ty[i], ty[3]);
       const double dth = max_abs_diff(th[i], th[3]);
-      cmp.push_back({{"modes", n}, {"energy_drift_rel", drift}, {"tip_x_diff_vs_n4_m", dx},
-                     {"tip_y_diff_vs_n4_m", dy}, {"theta_diff_vs_n4_rad", dth}});
-      txt << "  " << std::setw(5) << n << "  " << std::setw(18) << drift << "  " << std::setw(19) << dx
-          << "  " << std::setw(19) << dy << "  " << std::setw(18) << dth << "\n";
+      cmp.push_back({{"modes", n},
+                     {"energy_drift_rel", drift},
+                     {"tip_x_diff_vs_n4_m", dx},
+                     {"tip_y_diff_vs_n4_m", dy},
+                     {"theta_diff_vs_n4_rad", dth}});
+      txt << "  " << std::setw(5) << n << "  " << std::setw(18) << drift << "  " << std::setw(19)
+          << dx << "  " << std::setw(19) << dy << "  " << std::setw(18) << dth << "\n";
     }
     res.extra["mode_count_comparison"] = cmp;
     res.text = txt.str();
@@ -409,13 +423,15 @@ std::unique_ptr<Job> prepare_mode_comparison(const io::Scenario& sc, const Optio
 }
 
 RTMANIP_REGISTER(experiment,
-                 ExperimentEntry{"mode_shapes", "modes", "flexible_link",
-                                 "mode shapes and natural frequencies (eqs. 1-6), --compare-paper: Tables 2-4",
-                                 [](const io::Scenario&, const Options&) { return true; }, prepare_modes});
+                 ExperimentEntry{
+                     "mode_shapes", "modes", "flexible_link",
+                     "mode shapes and natural frequencies (eqs. 1-6), --compare-paper: Tables 2-4",
+                     [](const io::Scenario&, const Options&) { return true; }, prepare_modes});
 RTMANIP_REGISTER(experiment,
-                 ExperimentEntry{"dominant_pole_design", "analyze", "flexible_link",
-                                 "rigid-link design (eqs. 23-26) and the closed-loop poles (eq. 27)",
-                                 [](const io::Scenario&, const Options&) { return true; }, prepare_analyze});
+                 ExperimentEntry{
+                     "dominant_pole_design", "analyze", "flexible_link",
+                     "rigid-link design (eqs. 23-26) and the closed-loop poles (eq. 27)",
+                     [](const io::Scenario&, const Options&) { return true; }, prepare_analyze});
 RTMANIP_REGISTER(experiment,
                  ExperimentEntry{"mode_count_comparison", "run", "flexible_link",
                                  "free swing with 1..4 assumed modes compared against 4",

@@ -58,8 +58,10 @@ Result analyze_scenario(const Setup& s, const std::vector<double>& kp_at, io::Ou
 
   json gains = gains_json(kp, kd);
   if (s.design) {
-    gains["from"] = json{{"equation", "18"}, {"zeta_d", s.design->zeta_d},
-                         {"omega_d_hz", s.design->omega_d_hz}, {"rule", gain_rule_name(s.design->rule)}};
+    gains["from"] = json{{"equation", "18"},
+                         {"zeta_d", s.design->zeta_d},
+                         {"omega_d_hz", s.design->omega_d_hz},
+                         {"rule", gain_rule_name(s.design->rule)}};
   }
   if (s.an.compare_design) {
     json cmp = json::object();
@@ -89,11 +91,14 @@ Result analyze_scenario(const Setup& s, const std::vector<double>& kp_at, io::Ou
   }
   res.extra["closed_loop_hz_at"] = at;
 
-  const Vector<double, 3> rigid = ms::rigid_drives_limit_hz(p), inf = ms::kp_infinity_limit_hz(p, a);
+  const Vector<double, 3> rigid = ms::rigid_drives_limit_hz(p),
+                          inf = ms::kp_infinity_limit_hz(p, a);
   res.extra["closed_loop_hz_rigid_drives_limit"] = vec_json(rigid);
   res.extra["closed_loop_hz_kp_inf"] = vec_json(inf);
-  const ms::OrderingCheck o_rigid = ms::check_ordering(ol, rigid), o_inf = ms::check_ordering(ol, inf);
-  res.extra["ordering"] = json{{"rigid_drives_limit", o_rigid.all()}, {"kp_inf", o_inf.all()},
+  const ms::OrderingCheck o_rigid = ms::check_ordering(ol, rigid),
+                          o_inf = ms::check_ordering(ol, inf);
+  res.extra["ordering"] = json{{"rigid_drives_limit", o_rigid.all()},
+                               {"kp_inf", o_inf.all()},
                                {"master_below_slave", o_inf.master_below_slave}};
   text << "K_p -> infinity (alpha = " << a << "): " << inf(1) << ", " << inf(2)
        << " Hz; rigid drives (eq. 6): " << rigid(1) << ", " << rigid(2) << " Hz\n";
@@ -103,18 +108,17 @@ Result analyze_scenario(const Setup& s, const std::vector<double>& kp_at, io::Ou
   frf_table.name = "frf";
   frf_table.columns = {"f_Hz", "gain", "gain_dB"};
   const int n_frf = s.an.frf_points > 0 ? s.an.frf_points : 2000;
-  const ms::FrfSummary<double> frf = ms::scan_link_frf(
-      p, kp, kd, a, s.an.frf_f_min, s.an.frf_f_max, n_frf,
-      [&](double f, double mag, double db) { frf_table.add_row({f, mag, db}); });
+  const ms::FrfSummary<double> frf = ms::scan_link_frf(p, kp, kd, a, s.an.frf_f_min, s.an.frf_f_max,
+                                                       n_frf, [&](double f, double mag, double db) {
+                                                         frf_table.add_row({f, mag, db});
+                                                       });
   json modes = json::array();
   for (const auto& m : ms::link_tracking_modes(p, kp, kd, a))
     modes.push_back(json{{"hz", m.hz}, {"zeta", m.zeta}});
-  res.extra["frf"] = json{{"peak_gain", frf.peak_gain},
-                          {"peak_gain_db", 20.0 * std::log10(frf.peak_gain)},
-                          {"peak_hz", frf.peak_hz},
-                          {"bandwidth_hz", frf.bandwidth_hz},
-                          {"left_band", frf.left_band},
-                          {"modes", modes}};
+  res.extra["frf"] =
+      json{{"peak_gain", frf.peak_gain}, {"peak_gain_db", 20.0 * std::log10(frf.peak_gain)},
+           {"peak_hz", frf.peak_hz},     {"bandwidth_hz", frf.bandwidth_hz},
+           {"left_band", frf.left_band}, {"modes", modes}};
   if (s.an.frf_points > 0) out.stage(name + "_frf.csv", io::to_csv(frf_table));
 
   // the sampled loop
@@ -137,8 +141,9 @@ Result analyze_scenario(const Setup& s, const std::vector<double>& kp_at, io::Ou
     const Vector<double, 4> f0 = ms::undamped_closed_loop_hz(p, 0.0, a);
     sw.add_row({0.0, f0(0), f0(1), f0(2), f0(3)});
     for (int i = 0; i < s.an.sweep.points; ++i) {
-      const double k = s.an.sweep.kp_min * std::pow(s.an.sweep.kp_max / s.an.sweep.kp_min,
-                                                 static_cast<double>(i) / (s.an.sweep.points - 1));
+      const double k =
+          s.an.sweep.kp_min * std::pow(s.an.sweep.kp_max / s.an.sweep.kp_min,
+                                       static_cast<double>(i) / (s.an.sweep.points - 1));
       const Vector<double, 4> f = ms::undamped_closed_loop_hz(p, k, a);
       sw.add_row({k, f(0), f(1), f(2), f(3)});
     }
@@ -158,12 +163,15 @@ Result analyze_scenario(const Setup& s, const std::vector<double>& kp_at, io::Ou
     if (!sel.ok) throw std::invalid_argument(std::string("tendon selection: ") + sel.error);
     json feasible = json::array();
     for (const auto& c : sel.feasible) {
-      feasible.push_back(json{{"Km", c.km}, {"Ks", c.ks},
+      feasible.push_back(json{{"Km", c.km},
+                              {"Ks", c.ks},
                               {"min_frequency_ratio", c.min_frequency_ratio},
-                              {"separation", c.separation}, {"Kp", c.kp}, {"Kd", c.kd}});
+                              {"separation", c.separation},
+                              {"Kp", c.kp},
+                              {"Kd", c.kd}});
     }
-    json choice{{"margin", options.margin}, {"feasible", feasible},
-                {"rule", gain_rule_name(options.rule)}};
+    json choice{
+        {"margin", options.margin}, {"feasible", feasible}, {"rule", gain_rule_name(options.rule)}};
     if (!sel.feasible.empty()) {
       choice["Km"] = sel.feasible.front().km;
       choice["Ks"] = sel.feasible.front().ks;
@@ -195,16 +203,18 @@ std::unique_ptr<Job> prepare_analyze(const io::Scenario& sc, const Options& opt)
   s.an = read_master_slave_analysis(sc);
   s.sample_time = sc.sample_time_s;
   for (double k : opt.kp)
-    if (!(std::isfinite(k) && k >= 0.0)) throw io::ScenarioError("--kp", 0, "", "--kp values must be finite and >= 0");
+    if (!(std::isfinite(k) && k >= 0.0))
+      throw io::ScenarioError("--kp", 0, "", "--kp values must be finite and >= 0");
   return make_job([s, kp_at = opt.kp, name = sc.name](io::OutputSet& out) {
     return analyze_scenario(s, kp_at, out, name);
   });
 }
 
 RTMANIP_REGISTER(experiment,
-                 ExperimentEntry{"modal_analysis", "analyze", "master_slave",
-                                 "modes, PBH, poles, FRF, sampled loop, K_p sweep, tendon choice (seed 002)",
-                                 [](const io::Scenario&, const Options&) { return true; }, prepare_analyze});
+                 ExperimentEntry{
+                     "modal_analysis", "analyze", "master_slave",
+                     "modes, PBH, poles, FRF, sampled loop, K_p sweep, tendon choice (seed 002)",
+                     [](const io::Scenario&, const Options&) { return true; }, prepare_analyze});
 
 }  // namespace master_slave_experiments
 

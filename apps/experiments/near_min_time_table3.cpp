@@ -81,15 +81,16 @@ std::unique_ptr<Job> prepare_table3(const io::Scenario& sc, const Options& opt) 
     res.controller = "near_min_time";
     io::Table tab;
     tab.name = "table3";
-    tab.columns = {"case_index", "sample_time_ms", "rise_time_ms", "paper_rise_time_ms",
-                   "kahn_roth_rise_time_ms", "max_torque_ratio", "saturated_samples",
-                   "final_state_error", "eta_max"};
+    tab.columns = {"case_index",         "sample_time_ms",         "rise_time_ms",
+                   "paper_rise_time_ms", "kahn_roth_rise_time_ms", "max_torque_ratio",
+                   "saturated_samples",  "final_state_error",      "eta_max"};
     std::ostringstream s;
     s << "Table 3: rise time t_r (ms), the time at which every joint angle has first come\n"
          "within 1 % of its commanded displacement (this model | the paper)\n        ";
     for (double T : periods) {
       char head[64];
-      std::snprintf(head, sizeof head, "%21s", ("T = " + io::format_fixed(T * 1e3, 0) + " ms       ").c_str());
+      std::snprintf(head, sizeof head, "%21s",
+                    ("T = " + io::format_fixed(T * 1e3, 0) + " ms       ").c_str());
       s << head;
     }
     s << "  Kahn-Roth [1,2]\n";
@@ -101,15 +102,17 @@ std::unique_ptr<Job> prepare_table3(const io::Scenario& sc, const Options& opt) 
       for (std::size_t k = 0; k < periods.size(); ++k, ++d) {
         io::OutputSet discard{std::filesystem::path()};
         const Result r = jobs[d]->execute(discard);
-        const double rise = r.metrics["rise_time_ms"].is_number() ? r.metrics["rise_time_ms"].get<double>()
-                                                                   : std::nan("");
+        const double rise = r.metrics["rise_time_ms"].is_number()
+                                ? r.metrics["rise_time_ms"].get<double>()
+                                : std::nan("");
         const double ratio = r.metrics["max_torque_ratio"].get<double>();
         const long sat = r.metrics["saturated_samples"].get<long>();
         const double err = r.metrics["final_state_error"].get<double>();
         const double eta = r.metrics["eta_max"].get<double>();
         const double paper = k < c.paper_ms.size() ? c.paper_ms[k] : std::nan("");
         char cell[64];
-        std::snprintf(cell, sizeof cell, "  %7s | %-6s   ", io::format_fixed(rise, 1).c_str(), io::format_fixed(paper, 0).c_str());
+        std::snprintf(cell, sizeof cell, "  %7s | %-6s   ", io::format_fixed(rise, 1).c_str(),
+                      io::format_fixed(paper, 0).c_str());
         s << cell;
         tab.add_row({static_cast<double>(ci), periods[k] * 1e3, rise, paper, c.kahn_roth_ms, ratio,
                      static_cast<double>(sat), err, eta});
@@ -150,17 +153,25 @@ std::unique_ptr<Job> prepare_minimum_time(const io::Scenario& sc, const Options&
   return prepare_closed_loop(sc, o);
 }
 
-bool takes_minimum_time(const io::Scenario& sc, const Options&) { return sc.controller_type == "near_min_time"; }
+bool takes_minimum_time(const io::Scenario& sc, const Options&) {
+  return sc.controller_type == "near_min_time";
+}
 
-RTMANIP_REGISTER(experiment, ExperimentEntry{"minimum_time", "analyze", "dh_arm",
-                                             "the digital minimum-time limit beside the near_min_time rise time",
-                                             takes_minimum_time, prepare_minimum_time});
-RTMANIP_REGISTER(experiment, ExperimentEntry{"minimum_time", "analyze", "serial_arm",
-                                             "the digital minimum-time limit beside the near_min_time rise time",
-                                             takes_minimum_time, prepare_minimum_time});
-RTMANIP_REGISTER(experiment, ExperimentEntry{"minimum_time", "analyze", "pendulum",
-                                             "the digital minimum-time limit beside the near_min_time rise time",
-                                             takes_minimum_time, prepare_minimum_time});
+RTMANIP_REGISTER(experiment,
+                 ExperimentEntry{
+                     "minimum_time", "analyze", "dh_arm",
+                     "the digital minimum-time limit beside the near_min_time rise time",
+                     takes_minimum_time, prepare_minimum_time});
+RTMANIP_REGISTER(experiment,
+                 ExperimentEntry{
+                     "minimum_time", "analyze", "serial_arm",
+                     "the digital minimum-time limit beside the near_min_time rise time",
+                     takes_minimum_time, prepare_minimum_time});
+RTMANIP_REGISTER(experiment,
+                 ExperimentEntry{
+                     "minimum_time", "analyze", "pendulum",
+                     "the digital minimum-time limit beside the near_min_time rise time",
+                     takes_minimum_time, prepare_minimum_time});
 
 }  // namespace near_min_time_experiments
 

@@ -96,8 +96,8 @@ PreparedModel prepare_model(const io::Scenario& sc, const Options&) {
   out.display = "armature_arm";
   out.plant = arm;
   out.x0 = x0;
-  out.state_columns = {"q1_rad", "q2_rad", "q3_rad", "qd1_rad_s", "qd2_rad_s", "qd3_rad_s",
-                       "i1_A", "i2_A", "i3_A"};
+  out.state_columns = {"q1_rad",    "q2_rad", "q3_rad", "qd1_rad_s", "qd2_rad_s",
+                       "qd3_rad_s", "i1_A",   "i2_A",   "i3_A"};
   out.joint_names = {"q1", "q2", "q3"};
   out.joint_units = {"rad", "rad", "rad"};
   out.input_columns = {"u1_V", "u2_V", "u3_V"};

@@ -52,8 +52,9 @@ struct ModelReport<DrivenSerialArm<N>> {
   explicit ModelReport(const RunSpec& spec)
       : build_(serial_arm_build(spec.model())),
         signal_(spec.reference.as_signal<N>()),
-        t_traj_(spec.reference.shape == ReferenceShape::constant ? 0.0
-                                                                 : spec.reference.at + spec.reference.duration) {}
+        t_traj_(spec.reference.shape == ReferenceShape::constant
+                    ? 0.0
+                    : spec.reference.at + spec.reference.duration) {}
   [[nodiscard]] std::vector<std::string> columns() const {
     std::vector<std::string> c;
     for (int j = 1; j <= N; ++j) c.push_back("e" + std::to_string(j) + "_deg");

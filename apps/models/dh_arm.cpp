@@ -26,7 +26,8 @@ DhArmParams<3, double> read_dh_arm_params(const io::Params& m) {
     for (double v : k2)
       if (v < 0.0) l.fail("gyration_radius_sq_m2", "squared radii must be >= 0");
     const Matrix3<double> I = (out.mass * Vector3<double>(k2[0], k2[1], k2[2])).asDiagonal();
-    out.inertia_com = about == "com" ? I : DhLink<double>::inertia_origin_to_com(I, out.mass, out.com);
+    out.inertia_com =
+        about == "com" ? I : DhLink<double>::inertia_origin_to_com(I, out.mass, out.com);
   }
   if (const Validation v = p.validate(); !v.ok) m.fail(v.key, v.message);
   return p;
@@ -41,7 +42,8 @@ PreparedModel prepare_model(const io::Scenario& sc, const Options&) {
   const DhArm<3, double> arm(read_dh_arm_params(m));
   // Both read before the state is assembled: a bad value throws from the reader, never
   // from inside an Eigen comma initializer (whose destructor would then assert).
-  const Vector<double, 3> q0 = read_vector<3>(m, "initial_q_deg", Vector<double, 3>::Zero(), kRadPerDeg);
+  const Vector<double, 3> q0 =
+      read_vector<3>(m, "initial_q_deg", Vector<double, 3>::Zero(), kRadPerDeg);
   const Vector<double, 3> qd0 =
       read_vector<3>(m, "initial_qdot_deg_s", Vector<double, 3>::Zero(), kRadPerDeg);
   Vector<double, 6> x0;
@@ -51,7 +53,8 @@ PreparedModel prepare_model(const io::Scenario& sc, const Options&) {
   out.display = "dh_arm";
   out.plant = arm;
   out.x0 = x0;
-  out.state_columns = {"q1_rad", "q2_rad", "q3_rad", "qd1_rad_per_s", "qd2_rad_per_s", "qd3_rad_per_s"};
+  out.state_columns = {"q1_rad",        "q2_rad",        "q3_rad",
+                       "qd1_rad_per_s", "qd2_rad_per_s", "qd3_rad_per_s"};
   out.joint_names = {"q1", "q2", "q3"};
   out.joint_units = {"rad", "rad", "rad"};
   out.input_columns = {"U1_Nm", "U2_Nm", "U3_Nm"};

@@ -20,7 +20,9 @@ FlexibleLinkParams<double> read_flexible_link_params(const io::Params& m) {
   p.end_inertia = m.non_negative("end_inertia");
   p.g = m.number("g", 9.81);
   const std::string sh = m.choice("shortening", {"none", "paper", "exact"}, "paper");
-  p.shortening = sh == "none" ? Shortening::none : sh == "exact" ? Shortening::exact : Shortening::paper;
+  p.shortening = sh == "none"    ? Shortening::none
+                 : sh == "exact" ? Shortening::exact
+                                 : Shortening::paper;
   if (const Validation v = p.validate(); !v.ok) m.fail(v.key, v.message);
   return p;
 }
@@ -40,7 +42,8 @@ void build(const io::Scenario& sc, const FlexibleLinkParams<double>& p, Prepared
   const io::Params& m = sc.model;
   const FlexibleLink<N> link(p, reference::flexible_link_modal_data<N>(p));
   if (const Validation v = link.validate(); !v.ok) m.fail("", v.message);
-  const bool linearized = m.choice("plant", {"nonlinear", "linearized"}, "nonlinear") == "linearized";
+  const bool linearized =
+      m.choice("plant", {"nonlinear", "linearized"}, "nonlinear") == "linearized";
   typename FlexibleLink<N>::State x0 = FlexibleLink<N>::State::Zero();
   x0(0) = m.number("theta0", 0.0);
   x0(N + 1) = m.number("theta_dot0", 0.0);
@@ -68,7 +71,8 @@ void build(const io::Scenario& sc, const FlexibleLinkParams<double>& p, Prepared
   out.state_columns.push_back("theta_rad");
   for (int i = 1; i <= N; ++i) out.state_columns.push_back("a" + std::to_string(i) + "_m");
   out.state_columns.push_back("theta_dot_rad_per_s");
-  for (int i = 1; i <= N; ++i) out.state_columns.push_back("a" + std::to_string(i) + "_dot_m_per_s");
+  for (int i = 1; i <= N; ++i)
+    out.state_columns.push_back("a" + std::to_string(i) + "_dot_m_per_s");
 }
 
 PreparedModel prepare_model(const io::Scenario& sc, const Options&) {

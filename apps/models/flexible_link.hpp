@@ -31,8 +31,10 @@ template <int N>
 struct FlexibleLinkReport {
   using Link = FlexibleLink<N>;
   explicit FlexibleLinkReport(const RunSpec& spec)
-      : link_(std::any_cast<const Link&>(*std::any_cast<const FlexibleLinkExtra&>(spec.model().extra).link)),
-        controlled_(!spec.scenario.controller_type.empty() && spec.scenario.controller_type != "none"),
+      : link_(std::any_cast<const Link&>(
+            *std::any_cast<const FlexibleLinkExtra&>(spec.model().extra).link)),
+        controlled_(!spec.scenario.controller_type.empty() &&
+                    spec.scenario.controller_type != "none"),
         theta0_(spec.model().x0(0)),
         target_(spec.reference.to.empty() ? theta0_ : spec.reference.to[0]) {
     const typename Link::State x0 = spec.model().x0;

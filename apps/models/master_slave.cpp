@@ -124,8 +124,9 @@ PreparedModel prepare_model(const io::Scenario& sc, const Options&) {
   out.display = "master_slave";
   out.plant = s.plant;
   out.x0 = s.x0;
-  out.state_columns = {"theta1_rad",       "thetam_rad",       "thetas_rad",       "theta2_rad",
-                       "omega1_rad_per_s", "omegam_rad_per_s", "omegas_rad_per_s", "omega2_rad_per_s"};
+  out.state_columns = {"theta1_rad",       "thetam_rad",       "thetas_rad",
+                       "theta2_rad",       "omega1_rad_per_s", "omegam_rad_per_s",
+                       "omegas_rad_per_s", "omega2_rad_per_s"};
   out.joint_names = {"thetam", "thetas"};
   out.joint_units = {"rad", "rad"};
   out.input_columns = {"tau_mc_Nm", "tau_sc_Nm"};
@@ -134,13 +135,14 @@ PreparedModel prepare_model(const io::Scenario& sc, const Options&) {
 }
 
 RTMANIP_REGISTER(model,
-                 ModelEntry{{"master_slave",
-                             "tendon-driven master-slave teleoperator, one joint pair (seed 002)",
-                             4,
-                             {"master drive torque tau_mc (N m)", "slave drive torque tau_sc (N m)"},
-                             {"thetam, thetas: the master and slave drive angles (rad)"},
-                             offered<TendonMasterSlave<double>>()},
-                            prepare_model});
+                 ModelEntry{
+                     {"master_slave",
+                      "tendon-driven master-slave teleoperator, one joint pair (seed 002)",
+                      4,
+                      {"master drive torque tau_mc (N m)", "slave drive torque tau_sc (N m)"},
+                      {"thetam, thetas: the master and slave drive angles (rad)"},
+                      offered<TendonMasterSlave<double>>()},
+                     prepare_model});
 
 }  // namespace master_slave_entry
 

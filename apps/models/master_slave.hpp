@@ -119,8 +119,8 @@ struct ModelReport<TendonMasterSlave<double>> {
       m["residual_oscillation_hz"] = osc.ok ? osc.hz : 0.0;
       m["residual_oscillation_amplitude_deg"] = osc.amplitude * kDegPerRad;
       m["residual_oscillation_crossings"] = osc.crossings;
-      text << "  residual oscillation of th_m after " << *keys_.residual_from_s << " s: "
-           << osc.hz << " Hz, amplitude " << osc.amplitude * kDegPerRad << " deg\n";
+      text << "  residual oscillation of th_m after " << *keys_.residual_from_s << " s: " << osc.hz
+           << " Hz, amplitude " << osc.amplitude * kDegPerRad << " deg\n";
     }
     if (plant_.wall().enabled) {
       double t_contact = -1.0;

@@ -15,10 +15,12 @@ struct ModelReport<Pendulum<double>> {
   explicit ModelReport(const RunSpec& spec)
       : plant_(std::get<P>(spec.model().plant)),
         e0_(plant_.energy(P::State(spec.model().x0))),
-        open_loop_(spec.scenario.controller_type.empty() || spec.scenario.controller_type == "none") {}
+        open_loop_(spec.scenario.controller_type.empty() ||
+                   spec.scenario.controller_type == "none") {}
   [[nodiscard]] std::vector<std::string> columns() const { return {}; }
   void sample(double, const P::State& x, const P::Input&, double*) {
-    if (open_loop_) drift_ = std::max(drift_, std::abs(plant_.energy(x) - e0_));  // reported only then
+    if (open_loop_)
+      drift_ = std::max(drift_, std::abs(plant_.energy(x) - e0_));  // reported only then
   }
   void finish(const ModelOutcome& o, nlohmann::json& m, std::ostream& text) {
     m["final_theta_rad"] = o.final_state(0);

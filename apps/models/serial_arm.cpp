@@ -39,14 +39,16 @@ Matrix3<double> read_inertia(const io::Params& row) {
 
 SerialArmDescription read_dh(const io::Params& m) {
   const DhConvention conv =
-      m.choice("dh_convention", {"standard", "modified"}, "standard") == "standard" ? DhConvention::standard
-                                                                                    : DhConvention::modified;
+      m.choice("dh_convention", {"standard", "modified"}, "standard") == "standard"
+          ? DhConvention::standard
+          : DhConvention::modified;
   std::vector<DhRow<double>> rows;
   std::vector<std::string> names;
   for (const io::Params& r : m.list("dh")) {
     DhRow<double> row;
-    row.type = r.choice("joint", {"revolute", "prismatic"}, "revolute") == "revolute" ? JointType::revolute
-                                                                                      : JointType::prismatic;
+    row.type = r.choice("joint", {"revolute", "prismatic"}, "revolute") == "revolute"
+                   ? JointType::revolute
+                   : JointType::prismatic;
     row.a = r.number("a_m");
     row.alpha = r.number("alpha_rad");
     row.d = r.number("d_m", 0.0);
@@ -65,7 +67,8 @@ SerialArmDescription read_dh(const io::Params& m) {
     names.push_back("q" + std::to_string(rows.size()));
   }
   if (rows.empty()) m.fail("dh", "needs at least one row");
-  const Vector<double, 3> g = read_vector<3>(m, "gravity_m_s2", Vector<double, 3>(0.0, 0.0, -9.80665));
+  const Vector<double, 3> g =
+      read_vector<3>(m, "gravity_m_s2", Vector<double, 3>(0.0, 0.0, -9.80665));
   return serial_arm_description_from_dh(rows, conv, g, names, "dh");
 }
 
@@ -119,8 +122,8 @@ SerialArmDescription read_serial_arm_description(const io::Scenario& sc) {
   const char* source = urdf ? "urdf" : "dh";
   SerialArmDescription desc = urdf ? read_urdf(sc, m) : read_dh(m);
   if (desc.dof() > kSerialArmMaxDof)
-    m.fail(source, desc.name + " has " + std::to_string(desc.dof()) + " joints; serial_arm takes 1.." +
-                       std::to_string(kSerialArmMaxDof));
+    m.fail(source, desc.name + " has " + std::to_string(desc.dof()) +
+                       " joints; serial_arm takes 1.." + std::to_string(kSerialArmMaxDof));
   if (m.has("armature")) {
     const auto a = read_per_joint(m, "armature", static_cast<std::size_t>(desc.dof()));
     for (std::size_t i = 0; i < a.size(); ++i) desc.joints[i].joint.armature = a[i];
@@ -165,8 +168,10 @@ void build(const io::Scenario& sc, const SerialArmDescription& desc, PreparedMod
   const io::Params& m = sc.model;
   const char* source = m.has("urdf") ? "urdf" : "dh";
   const auto arm = make_serial_arm_model<N>(desc);
-  if (!arm.ok) m.fail(m.has("armature") && arm.error.find("armature") != std::string::npos ? "armature" : source,
-                      arm.error);
+  if (!arm.ok)
+    m.fail(
+        m.has("armature") && arm.error.find("armature") != std::string::npos ? "armature" : source,
+        arm.error);
   using Vec = Vector<double, N>;
   const Vec q0 = read_vector<N>(m, "initial_q", Vec::Zero());
   const Vec qd0 = read_vector<N>(m, "initial_qdot", Vec::Zero());
@@ -176,13 +181,15 @@ void build(const io::Scenario& sc, const SerialArmDescription& desc, PreparedMod
     out.joint_units.push_back(u);
     out.state_columns.push_back(j.name + "_" + u);
   }
-  for (const auto& j : desc.joints) out.state_columns.push_back(j.name + "_dot_" + unit(j, "rad_s", "m_s"));
+  for (const auto& j : desc.joints)
+    out.state_columns.push_back(j.name + "_dot_" + unit(j, "rad_s", "m_s"));
   const bool driven = desc.joints.front().drive.has_value();
   if (!driven) {
     const SerialArmPlant<N> plant(arm.model);
     out.plant = plant;
     out.x0 = plant.make_state(q0, qd0);
-    for (const auto& j : desc.joints) out.input_columns.push_back(j.name + "_tau_" + unit(j, "Nm", "N"));
+    for (const auto& j : desc.joints)
+      out.input_columns.push_back(j.name + "_tau_" + unit(j, "Nm", "N"));
     return;
   }
   if constexpr (VariantHas<DrivenSerialArm<N>, PlantVariant>::value) {
@@ -190,7 +197,8 @@ void build(const io::Scenario& sc, const SerialArmDescription& desc, PreparedMod
     if (!drives.ok) m.fail("drives", drives.error);
     const DrivenSerialArm<N> plant(arm.model, drives.drives);
     const bool hold = m.choice("initial_current", {"hold", "zero"}, "hold") == "hold";
-    typename DrivenSerialArm<N>::State x0 = hold ? plant.holding_state(q0) : DrivenSerialArm<N>::State::Zero();
+    typename DrivenSerialArm<N>::State x0 =
+        hold ? plant.holding_state(q0) : DrivenSerialArm<N>::State::Zero();
     x0.template segment<N>(0) = q0;
     x0.template segment<N>(N) = qd0;
     out.plant = plant;
@@ -199,8 +207,10 @@ void build(const io::Scenario& sc, const SerialArmDescription& desc, PreparedMod
     for (const auto& j : desc.joints) out.input_columns.push_back(j.name + "_u_V");
     out.input_kind = "voltage";
   } else {
-    m.fail("drives", "drives are compiled in for the arms listed in RTMANIP_DRIVEN_SERIAL_ARMS "
-                     "(apps/runner/plants.hpp), not for " + std::to_string(N) + " joints");
+    m.fail("drives",
+           "drives are compiled in for the arms listed in RTMANIP_DRIVEN_SERIAL_ARMS "
+           "(apps/runner/plants.hpp), not for " +
+               std::to_string(N) + " joints");
   }
 }
 
@@ -210,20 +220,22 @@ PreparedModel prepare_model(const io::Scenario& sc, const Options&) {
   out.extra = SerialArmBuild{desc.locked_joints, desc.merged_links};
   out.type = "serial_arm";
   out.display = "serial_arm (" + desc.name + ", " + std::to_string(desc.dof()) + " joints)";
-  with_dof(desc.dof(), [&]<int N>() { build<N>(sc, desc, out); },
-           std::make_integer_sequence<int, kSerialArmMaxDof>{});
+  with_dof(
+      desc.dof(), [&]<int N>() { build<N>(sc, desc, out); },
+      std::make_integer_sequence<int, kSerialArmMaxDof>{});
   return out;
 }
 
-RTMANIP_REGISTER(model, ModelEntry{{"serial_arm",
-                                    "serial arm of 1..7 joints from a URDF or a DH table; with drives: "
-                                    "armature voltages in, state [q, q', i] (feedback_linearization)",
-                                    "N (1..7, from the URDF or DH table)",
-                                    {"joint torques (N m; N for prismatic joints), or with drives "
-                                     "armature voltages (V)"},
-                                    {"joint positions, named by the URDF (q1..qN for DH)"},
-                                    offered<SerialArmPlant<6>>()},
-                                   prepare_model});
+RTMANIP_REGISTER(model,
+                 ModelEntry{{"serial_arm",
+                             "serial arm of 1..7 joints from a URDF or a DH table; with drives: "
+                             "armature voltages in, state [q, q', i] (feedback_linearization)",
+                             "N (1..7, from the URDF or DH table)",
+                             {"joint torques (N m; N for prismatic joints), or with drives "
+                              "armature voltages (V)"},
+                             {"joint positions, named by the URDF (q1..qN for DH)"},
+                             offered<SerialArmPlant<6>>()},
+                            prepare_model});
 
 }  // namespace serial_arm_entry
 

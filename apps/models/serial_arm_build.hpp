@@ -26,7 +26,6 @@ struct SerialArmBuild {
 
 /// Adds `locked_joints` ({joint: value, rad or m}) and `merged_links` to `json` and, with
 /// `text`, one line naming the locked joints (and the leaders of mimic joints).
-void report_serial_arm_build(const SerialArmBuild& build, nlohmann::json& json,
-                             std::ostream* text);
+void report_serial_arm_build(const SerialArmBuild& build, nlohmann::json& json, std::ostream* text);
 
 }  // namespace rtmanip::cli

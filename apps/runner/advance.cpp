@@ -34,8 +34,9 @@ std::string stiffness_message(const Stiffness& s, const LoopSettings& ls) {
   const auto needed =
       static_cast<long>(std::ceil(static_cast<double>(substeps) * s.ratio / s.bound));
   std::ostringstream m;
-  m << s.what << ", times the step h = " << io::format_number(ls.sample_time / static_cast<double>(substeps), 3)
-    << " s is " << io::format_number(s.ratio, 3) << ", beyond " << ls.integrator << "'s stability bound "
+  m << s.what << ", times the step h = "
+    << io::format_number(ls.sample_time / static_cast<double>(substeps), 3) << " s is "
+    << io::format_number(s.ratio, 3) << ", beyond " << ls.integrator << "'s stability bound "
     << io::format_number(s.bound, 3) << " on the negative real axis (";
   if (s.what.find("friction") != std::string::npos)
     m << "rk4 and semi_implicit_euler integrate the friction implicitly; or ";
@@ -53,4 +54,3 @@ DivergedError::DivergedError(double time, std::string state, std::string cause)
       cause_(std::move(cause)) {}
 
 }  // namespace rtmanip::cli
-

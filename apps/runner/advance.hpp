@@ -132,7 +132,9 @@ AnyAdvancer<P>::AnyAdvancer(const LoopSettings& s)
 template <Plant P>
 void AnyAdvancer<P>::advance_base(const P& plant, Scalar t, State& x, const Input& u, Scalar h) {
   switch (kind_) {
-    case IntegratorKind::euler: rtmanip::advance<ExplicitEuler>(plant, t, x, u, h, substeps_); return;
+    case IntegratorKind::euler:
+      rtmanip::advance<ExplicitEuler>(plant, t, x, u, h, substeps_);
+      return;
     case IntegratorKind::heun: rtmanip::advance<Heun>(plant, t, x, u, h, substeps_); return;
     case IntegratorKind::rk4: rtmanip::advance<Rk4>(plant, t, x, u, h, substeps_); return;
     case IntegratorKind::semi_implicit_euler:
@@ -154,7 +156,6 @@ template <Plant P>
 reference::CvodeStats AnyAdvancer<P>::stats() const {
   return cvode_ ? cvode_->stats() : reference::CvodeStats{};
 }
-
 
 }  // namespace rtmanip::cli
 

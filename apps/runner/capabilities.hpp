@@ -21,9 +21,9 @@ enum class Capability {
 };
 
 inline constexpr Capability kAllCapabilities[] = {
-    Capability::joint_state,  Capability::gravity,          Capability::linearization,
+    Capability::joint_state,       Capability::gravity,      Capability::linearization,
     Capability::third_order_drive, Capability::master_slave, Capability::inverse_dynamics,
-    Capability::joint_friction, Capability::mechanical};
+    Capability::joint_friction,    Capability::mechanical};
 
 /// The name used in `rtmanip list --json`.
 [[nodiscard]] constexpr const char* name(Capability c) noexcept {

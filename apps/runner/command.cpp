@@ -11,8 +11,9 @@ PreparedCommand prepare_command(const std::string& command, const io::Scenario& 
   p.job = command == "tune" ? prepare_tune(p.scenario, p.options)
           : command == "rt" ? prepare_closed_loop(p.scenario, p.options)
                             : prepare(command, p.scenario, p.options);
-  if (command != "tune" && p.scenario.root.has("tune")) (void)read_tune(p.scenario);  // checked, then unused
-  p.scenario.finish();  // rejects keys nobody read
+  if (command != "tune" && p.scenario.root.has("tune"))
+    (void)read_tune(p.scenario);  // checked, then unused
+  p.scenario.finish();            // rejects keys nobody read
   return p;
 }
 

@@ -28,8 +28,8 @@ struct PreparedCommand {
 /// The prepare phase of `rtmanip <command>`: the experiment or the model and controller
 /// entries, the tune: block checked when the command is not tune, then Scenario::finish().
 /// Throws io::ScenarioError (exit 2).
-[[nodiscard]] PreparedCommand prepare_command(const std::string& command, const io::Scenario& scenario,
-                                              const Options& options);
+[[nodiscard]] PreparedCommand prepare_command(const std::string& command,
+                                              const io::Scenario& scenario, const Options& options);
 
 /// The JSON object `rtmanip <command> --json` prints for a result and the files written.
 [[nodiscard]] nlohmann::json report_json(const PreparedCommand& prepared, const Result& result,

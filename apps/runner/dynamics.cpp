@@ -37,12 +37,9 @@ nlohmann::json dynamics_at(const P& plant, const Vector<double, P::kInputs>& q,
   }
   nlohmann::json rows = nlohmann::json::array();
   for (int i = 0; i < N; ++i) rows.push_back(to_json(M.row(i)));
-  return {{"q", to_json(q)},
-          {"qdot", to_json(qd)},
-          {"mass_matrix", rows},
-          {"gravity_torque", to_json(g)},
-          {"bias_torque", to_json(b)},
-          {"free_acceleration", to_json(free_acc)}};
+  return {{"q", to_json(q)},           {"qdot", to_json(qd)},
+          {"mass_matrix", rows},       {"gravity_torque", to_json(g)},
+          {"bias_torque", to_json(b)}, {"free_acceleration", to_json(free_acc)}};
 }
 
 }  // namespace
@@ -59,7 +56,8 @@ nlohmann::json joint_space_dynamics(const io::Scenario& sc, const PreparedModel&
           if constexpr (JointSpaceDynamics<T>) {
             const typename P::State x0 = model.x0;
             const auto js = p.joint_state(x0);
-            return dynamics_at(plant, js.template head<P::kInputs>(), js.template tail<P::kInputs>());
+            return dynamics_at(plant, js.template head<P::kInputs>(),
+                               js.template tail<P::kInputs>());
           } else {
             return nullptr;
           }
@@ -67,8 +65,8 @@ nlohmann::json joint_space_dynamics(const io::Scenario& sc, const PreparedModel&
       },
       model.plant);
   if (out.is_null())
-    sc.model.fail("type", "rtmanip dynamics needs a mass matrix, bias and gravity torque; " + model.type +
-                              " offers none");
+    sc.model.fail("type", "rtmanip dynamics needs a mass matrix, bias and gravity torque; " +
+                              model.type + " offers none");
   out["joint_names"] = model.joint_names;
   if (const SerialArmBuild* b = serial_arm_build(model)) report_serial_arm_build(*b, out, nullptr);
   return out;

@@ -50,8 +50,8 @@ template <class P, class C, class Measure, class ToReference, class CReport>
 class OwnedExternalController final : public ExternalController {
  public:
   static constexpr int NJ = P::kInputs;
-  OwnedExternalController(const P& plant, const C& controller, Measure measure, ToReference to_reference,
-                          const CReport& report)
+  OwnedExternalController(const P& plant, const C& controller, Measure measure,
+                          ToReference to_reference, const CReport& report)
       : plant_(plant),
         controller_(controller),
         report_(report),
@@ -59,7 +59,9 @@ class OwnedExternalController final : public ExternalController {
   OwnedExternalController(const OwnedExternalController&) = delete;
   OwnedExternalController& operator=(const OwnedExternalController&) = delete;
 
-  [[nodiscard]] int measurement_size() const noexcept override { return control_.measurement_size(); }
+  [[nodiscard]] int measurement_size() const noexcept override {
+    return control_.measurement_size();
+  }
   [[nodiscard]] int inputs() const noexcept override { return NJ; }
   void step(const double* y, const double* r, double* u) noexcept override {
     Eigen::Map<Vector<double, NJ>> out(u);

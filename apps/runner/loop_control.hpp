@@ -63,9 +63,8 @@ class EntryControl final : public LoopControl<P> {
   using typename Base::Joints;
   using typename Base::Reference;
   using typename Base::State;
-  using Measurement =
-      std::decay_t<decltype(std::declval<const Measure&>()(std::declval<const P&>(), 0.0,
-                                                           std::declval<const State&>()))>;
+  using Measurement = std::decay_t<decltype(std::declval<const Measure&>()(
+      std::declval<const P&>(), 0.0, std::declval<const State&>()))>;
 
   EntryControl(const P& plant, C& controller, Measure measure, ToReference to_reference,
                CReport& report)

@@ -13,6 +13,8 @@
 #include "rtmanip/models/serial_arm_drive.hpp"
 #include "rtmanip/models/tendon_master_slave.hpp"
 
+// The lists keep their layout, a plant family per line.
+// clang-format off
 // The serial_arm entry's plants (apps/models/serial_arm.cpp): torque-driven arms of 1..7
 // joints, and voltage-driven arms (drives:) of the joint counts listed here only: 3 (the
 // seed 001 class), 6 and 7 (UR5- and Panda-class). Every alternative costs every controller
@@ -38,7 +40,9 @@
   X(::rtmanip::DhArm<3, double>)
 
 // X(type) for every plant; the types are spelled in namespace rtmanip.
-#define RTMANIP_PLANTS(X) RTMANIP_PAPER_PLANTS(X) RTMANIP_SERIAL_ARMS(X) RTMANIP_DRIVEN_SERIAL_ARMS(X)
+#define RTMANIP_PLANTS(X) \
+  RTMANIP_PAPER_PLANTS(X) RTMANIP_SERIAL_ARMS(X) RTMANIP_DRIVEN_SERIAL_ARMS(X)
+// clang-format on
 
 namespace rtmanip::cli {
 

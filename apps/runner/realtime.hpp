@@ -5,8 +5,9 @@
 //   - Simulated plant (the default): rt::SimulatedPlant advances the scenario's model with
 //     its fixed-step integrator between deadlines, in the loop thread. The hardware hands
 //     the loop the full state; the controller entry's EntryControl applies the controller's
-//     measurement projection (the same Measure as rtmanip run), so that the telemetry the drain thread
-//     receives carries the state and the RunRecorder computes the same metrics and writes
+//     measurement projection (the same Measure as rtmanip run), so that the telemetry the
+//     drain thread receives carries the state and the RunRecorder computes the same metrics
+//     and writes
 //     the same time series as rtmanip run. With no skipped sample the trajectory is the one
 //     rtmanip run computes, bit for bit (tests/cli/test_rt.cpp).
 //   - UDP (--udp PORT): rt::UdpHardware on the loopback address; an external process plays
@@ -116,8 +117,8 @@ void add_live_report(Result& res, const rt::RtReport& rep, const Loop& loop, io:
 /// The closed loop live against the simulated plant. Compiled once per plant
 /// (RTMANIP_INSTANTIATE_RUN).
 template <class P>
-Result run_plant_live(const RunSpec& spec, const P& plant, LoopControl<P>& control, io::OutputSet& out,
-                      const std::string& controller_name) {
+Result run_plant_live(const RunSpec& spec, const P& plant, LoopControl<P>& control,
+                      io::OutputSet& out, const std::string& controller_name) {
   using Full = ProjectedPlant<P, FullState>;
   using Hw = rt::SimulatedPlant<Full, FixedStepAdvancer<P>>;
   const LoopSettings& ls = spec.loop;
@@ -155,7 +156,8 @@ Result run_plant_udp_reading(const RunSpec& spec, LoopControl<P>& control, io::O
   const Options::Live& o = spec.options.live;
   rt::UdpOptions uo;
   uo.local_port = static_cast<std::uint16_t>(o.udp_port);
-  uo.peer_port = static_cast<std::uint16_t>(o.udp_peer_port != 0 ? o.udp_peer_port : o.udp_port + 1);
+  uo.peer_port =
+      static_cast<std::uint16_t>(o.udp_peer_port != 0 ? o.udp_peer_port : o.udp_port + 1);
   Hw hw(uo);
   if (!hw.ok()) throw std::runtime_error("rtmanip rt --udp: " + hw.error());
   const ReferenceSignal<double, NU> signal = spec.reference.template as_signal<NU>();
@@ -189,7 +191,8 @@ Result run_plant_udp_reading(const RunSpec& spec, LoopControl<P>& control, io::O
   Result res;
   res.controller = controller_name;
   res.metrics = nlohmann::json::object();
-  res.text = controller_name + " against the UDP plant at 127.0.0.1:" + std::to_string(uo.peer_port) + "\n";
+  res.text = controller_name +
+             " against the UDP plant at 127.0.0.1:" + std::to_string(uo.peer_port) + "\n";
   add_live_report(res, rep, loop, out);
   return res;
 }
@@ -198,15 +201,18 @@ Result run_plant_udp_reading(const RunSpec& spec, LoopControl<P>& control, io::O
 /// measurement is what the controller reads (its outputs, joint state or full state).
 /// Compiled once per plant (RTMANIP_INSTANTIATE_RUN).
 template <class P>
-Result run_plant_udp(const RunSpec& spec, const P& /*plant*/, LoopControl<P>& control, io::OutputSet& out,
-                     const std::string& controller_name) {
+Result run_plant_udp(const RunSpec& spec, const P& /*plant*/, LoopControl<P>& control,
+                     io::OutputSet& out, const std::string& controller_name) {
   const int ny = control.measurement_size();
-  if (ny == P::kStates) return run_plant_udp_reading<P, P::kStates>(spec, control, out, controller_name);
+  if (ny == P::kStates)
+    return run_plant_udp_reading<P, P::kStates>(spec, control, out, controller_name);
   if constexpr (2 * P::kInputs != P::kStates) {
-    if (ny == 2 * P::kInputs) return run_plant_udp_reading<P, 2 * P::kInputs>(spec, control, out, controller_name);
+    if (ny == 2 * P::kInputs)
+      return run_plant_udp_reading<P, 2 * P::kInputs>(spec, control, out, controller_name);
   }
   if constexpr (P::kOutputs != P::kStates && P::kOutputs != 2 * P::kInputs) {
-    if (ny == P::kOutputs) return run_plant_udp_reading<P, P::kOutputs>(spec, control, out, controller_name);
+    if (ny == P::kOutputs)
+      return run_plant_udp_reading<P, P::kOutputs>(spec, control, out, controller_name);
   }
   throw std::logic_error("rtmanip rt --udp: a measurement of " + std::to_string(ny) +
                          " numbers is neither the outputs, the joint state nor the state");

@@ -31,7 +31,8 @@ bool register_controller(ControllerEntry e) {
   return true;
 }
 bool register_experiment(ExperimentEntry e) {
-  const std::string k = e.command + "/" + e.model_type + "/" + e.name;  // one entry may serve several models
+  const std::string k =
+      e.command + "/" + e.model_type + "/" + e.name;  // one entry may serve several models
   table<ExperimentEntry>().insert_or_assign(k, std::move(e));
   return true;
 }
@@ -76,10 +77,9 @@ LoopSettings loop_settings(const io::Scenario& scenario, const Options& options)
   }
   const long rows = s.samples / every + 1;
   if (rows > options.max_rows) {
-    scenario.root.fail("duration_s",
-                       "the time series would have " + std::to_string(rows) + " rows (limit " +
-                           std::to_string(options.max_rows) +
-                           "): raise record_every, or the limit with --max-rows");
+    scenario.root.fail("duration_s", "the time series would have " + std::to_string(rows) +
+                                         " rows (limit " + std::to_string(options.max_rows) +
+                                         "): raise record_every, or the limit with --max-rows");
   }
   if (auto c = scenario.root.optional_child("cvode")) {
     const std::string method = c->choice("method", {"bdf", "adams"}, "bdf");
@@ -162,7 +162,8 @@ ReferenceBlock read_reference(const io::Scenario& sc, const std::vector<double>&
   } else if (type == "table") {
     b.shape = ReferenceShape::table;
     const bool has_file = r->has("file"), has_rows = r->has("rows");
-    if (has_file == has_rows) r->fail("type", "a table reference needs exactly one of file: or rows:");
+    if (has_file == has_rows)
+      r->fail("type", "a table reference needs exactly one of file: or rows:");
     if (has_file) {
       std::filesystem::path p = r->text("file");
       if (p.is_relative()) p = std::filesystem::path(sc.file).parent_path() / p;
@@ -170,7 +171,8 @@ ReferenceBlock read_reference(const io::Scenario& sc, const std::vector<double>&
     } else {
       const std::vector<double> flat = r->numbers("rows");
       if (flat.size() % (n + 1) != 0)
-        r->fail("rows", "give rows: as a flat list of [t, " + std::to_string(n) + " values] groups");
+        r->fail("rows",
+                "give rows: as a flat list of [t, " + std::to_string(n) + " values] groups");
       for (std::size_t k = 0; k < flat.size(); k += n + 1) {
         b.table_time.push_back(flat[k]);
         b.table_values.insert(b.table_values.end(), flat.begin() + static_cast<long>(k) + 1,
@@ -204,8 +206,10 @@ ReferenceBlock read_reference(const io::Scenario& sc, const std::vector<double>&
   for (double v : b.from)
     if (!std::isfinite(v)) r->fail("from", "must be finite");
   for (std::size_t k = 1; k < b.table_time.size(); ++k)
-    if (!(b.table_time[k] > b.table_time[k - 1])) r->fail("type", "table times must be strictly increasing");
-  if (b.shape == ReferenceShape::table && b.table_time.empty()) r->fail("type", "the table has no rows");
+    if (!(b.table_time[k] > b.table_time[k - 1]))
+      r->fail("type", "table times must be strictly increasing");
+  if (b.shape == ReferenceShape::table && b.table_time.empty())
+    r->fail("type", "the table has no rows");
   return b;
 }
 
@@ -235,14 +239,15 @@ std::unique_ptr<Job> prepare(const std::string& command, const io::Scenario& sc,
                              const Options& opt) {
   const ModelEntry* me = find_model(sc.model_type);
   if (me == nullptr)
-    sc.model.fail("type", "unknown model type '" + sc.model_type + "' (known: " + known_models() + ")");
+    sc.model.fail("type",
+                  "unknown model type '" + sc.model_type + "' (known: " + known_models() + ")");
   if (const ExperimentEntry* ex = find_experiment(command, sc, opt)) return ex->prepare(sc, opt);
   if (command != "run") {
     std::string have;
     for (const auto* e : experiments())
       if (e->command == command) have += (have.empty() ? "" : ", ") + e->model_type;
-    sc.model.fail("type", "model type '" + sc.model_type + "' has no '" + command +
-                              "' command (" + command + " covers: " + have + ")");
+    sc.model.fail("type", "model type '" + sc.model_type + "' has no '" + command + "' command (" +
+                              command + " covers: " + have + ")");
   }
   return prepare_closed_loop(sc, opt);
 }
@@ -250,7 +255,8 @@ std::unique_ptr<Job> prepare(const std::string& command, const io::Scenario& sc,
 PreparedModel build_model(const io::Scenario& sc, const Options& opt) {
   const ModelEntry* me = find_model(sc.model_type);
   if (me == nullptr)
-    sc.model.fail("type", "unknown model type '" + sc.model_type + "' (known: " + known_models() + ")");
+    sc.model.fail("type",
+                  "unknown model type '" + sc.model_type + "' (known: " + known_models() + ")");
   return me->prepare(sc, opt);
 }
 
@@ -304,8 +310,8 @@ std::unique_ptr<Job> prepare_closed_loop(const io::Scenario& sc, const Options& 
         [&](const auto& p) {
           using P = std::decay_t<decltype(p)>;
           if constexpr (!std::is_same_v<P, std::monostate>) {
-            const Stiffness st = explicit_stiffness(p, typename P::State(model.x0), spec.loop,
-                                                    model.joint_names);
+            const Stiffness st =
+                explicit_stiffness(p, typename P::State(model.x0), spec.loop, model.joint_names);
             if (st.beyond())
               std::cerr << "rtmanip: warning: " << sc.file << ": "
                         << (opt.integrator.empty() ? "integrator" : "--integrator") << ": "

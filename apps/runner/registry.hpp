@@ -51,9 +51,9 @@ struct Options {
   /// analyze on a near_min_time scenario: the near_min_time entry's job computes the
   /// digital minimum-time limit (design/minimum_time.hpp) instead of running the loop.
   bool minimum_time = false;
-  std::vector<double> kp;      ///< analyze --kp
-  long max_rows = 100000000;   ///< --max-rows: largest planned time-series table
-  bool progress = false;       ///< a progress line on stderr (a terminal, not --json)
+  std::vector<double> kp;     ///< analyze --kp
+  long max_rows = 100000000;  ///< --max-rows: largest planned time-series table
+  bool progress = false;      ///< a progress line on stderr (a terminal, not --json)
   /// Prepare's warnings on stderr (an integrator beyond its stability bound): off for the
   /// runs of a sweep or tune, whose scenario was prepared (and warned about) once before.
   bool warnings = true;
@@ -68,13 +68,13 @@ struct Options {
   /// rtmanip rt: run the closed loop live, on a periodic real-time thread (realtime.hpp).
   struct Live {
     bool enabled = false;
-    int priority = 80;           ///< --priority: SCHED_FIFO priority, 1..99
-    int cpu = -1;                ///< --cpu: pin the loop thread (-1: no affinity)
-    bool sched_fifo = true;      ///< --no-fifo: stay under SCHED_OTHER
-    bool lock_memory = true;     ///< --no-mlock: skip mlockall
+    int priority = 80;             ///< --priority: SCHED_FIFO priority, 1..99
+    int cpu = -1;                  ///< --cpu: pin the loop thread (-1: no affinity)
+    bool sched_fifo = true;        ///< --no-fifo: stay under SCHED_OTHER
+    bool lock_memory = true;       ///< --no-mlock: skip mlockall
     std::string overrun = "skip";  ///< --overrun: skip | catch_up
-    int udp_port = 0;            ///< --udp: receive measurements here (0: simulated plant)
-    int udp_peer_port = 0;       ///< --udp-peer: send commands there (0: udp_port + 1)
+    int udp_port = 0;              ///< --udp: receive measurements here (0: simulated plant)
+    int udp_peer_port = 0;         ///< --udp-peer: send commands there (0: udp_port + 1)
   } live;
 };
 
@@ -167,7 +167,7 @@ struct PreparedModel {
   std::string type;     ///< model.type
   std::string display;  ///< the model's name in reports
   PlantVariant plant;
-  Eigen::VectorXd x0;   ///< initial state (the plant's State)
+  Eigen::VectorXd x0;                      ///< initial state (the plant's State)
   std::vector<std::string> state_columns;  ///< with units, e.g. "theta_rad"
   std::vector<std::string> joint_names;    ///< the actuated joints (reference columns)
   std::vector<std::string> joint_units;    ///< "rad" or "m", per joint
@@ -181,9 +181,9 @@ struct PreparedModel {
 struct ModelInfo {
   std::string type;
   std::string summary;
-  nlohmann::json dof;                    ///< a number, or a string such as "N + 1 (N = 1..4)"
-  std::vector<std::string> inputs;       ///< e.g. "hub torque (N m)"
-  std::vector<std::string> outputs;      ///< the tracked outputs, e.g. "theta (rad)"
+  nlohmann::json dof;                ///< a number, or a string such as "N + 1 (N = 1..4)"
+  std::vector<std::string> inputs;   ///< e.g. "hub torque (N m)"
+  std::vector<std::string> outputs;  ///< the tracked outputs, e.g. "theta (rad)"
   std::vector<Capability> offers;
 };
 
@@ -261,6 +261,6 @@ ReferenceBlock read_reference(const io::Scenario& scenario, const std::vector<do
 #define RTMANIP_CONCAT(a, b) RTMANIP_CONCAT_INNER(a, b)
 // __COUNTER__, not __LINE__: entries compiled as one unit (apps/CMakeLists.txt) may
 // register on the same line of their files.
-#define RTMANIP_REGISTER(kind, ...)                                                      \
+#define RTMANIP_REGISTER(kind, ...)                                                     \
   [[maybe_unused]] static const bool RTMANIP_CONCAT(rtmanip_registered_, __COUNTER__) = \
       ::rtmanip::cli::register_##kind(__VA_ARGS__)

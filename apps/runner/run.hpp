@@ -84,7 +84,8 @@ class Progress {
     if (elapsed - last_ < 0.2) return;
     last_ = elapsed;
     shown_ = true;
-    std::fprintf(stderr, "\r  %5.1f %%  t = %.6g / %.6g s  ETA %.0f s ", 100.0 * frac, t, t_end, eta);
+    std::fprintf(stderr, "\r  %5.1f %%  t = %.6g / %.6g s  ETA %.0f s ", 100.0 * frac, t, t_end,
+                 eta);
     std::fflush(stderr);
   }
 
@@ -207,8 +208,10 @@ class RunRecorder {
   /// state `last`) and the probable cause (explicit_stiffness at `last`, advance.hpp).
   [[noreturn]] void diverged(double t, const State& last, const State& x) const;
   /// The metrics, the model's report and the one-line summary.
-  [[nodiscard]] Result finish(const State& x_final, const std::vector<reference::CvodeEvent>& events,
-                              const reference::CvodeStats& stats, const std::string& controller_name);
+  [[nodiscard]] Result finish(const State& x_final,
+                              const std::vector<reference::CvodeEvent>& events,
+                              const reference::CvodeStats& stats,
+                              const std::string& controller_name);
 
  private:
   const RunSpec& spec_;
@@ -229,7 +232,8 @@ RunRecorder<P>::RunRecorder(const RunSpec& spec, const P& plant, io::OutputSet& 
       plant_(plant),
       signal_(spec.reference.template as_signal<NJ>()),
       mreport_(spec),
-      metrics_(plant.joint_state(State(spec.model().x0)).template head<NJ>(), signal_.final_value()),
+      metrics_(plant.joint_state(State(spec.model().x0)).template head<NJ>(),
+               signal_.final_value()),
       progress_(spec.options.progress, spec.loop.samples) {
   std::vector<std::string> cols = base_columns(spec.model());
   n_base_ = cols.size();
@@ -268,7 +272,8 @@ void RunRecorder<P>::record(long k, double t, const State& x, const Input& u, Fa
 }
 
 template <class P>
-void RunRecorder<P>::record(long k, double t, const State& x, const Joints& r, const Input& u, Fault fault) {
+void RunRecorder<P>::record(long k, double t, const State& x, const Joints& r, const Input& u,
+                            Fault fault) {
   metrics_.add(t, joints(x), r, u, fault);
   mreport_.sample(t, x, u, row_.data() + n_base_);
   const long every = spec_.loop.record_every;
@@ -296,22 +301,26 @@ void RunRecorder<P>::diverged(double t, const State& last, const State& x) const
   }
   const auto& cols = spec_.model().state_columns;
   const auto at = static_cast<std::size_t>(first);
-  const std::string state = first < 0        ? "the loop's own state (the law's integral)"
+  const std::string state = first < 0          ? "the loop's own state (the law's integral)"
                             : at < cols.size() ? cols[at]
                                                : "state " + std::to_string(at);
   const Stiffness st = explicit_stiffness(plant_, last, spec_.loop, spec_.model().joint_names);
   const std::string cause =
       st.beyond() ? "probable cause: " + stiffness_message(st, spec_.loop)
                   : "probable cause: the closed loop grew without bound (no friction or drive "
-                    "beyond " + spec_.loop.integrator + "'s stability bound at the last finite "
-                    "state); try a smaller sample_time_s, more substeps, integrator cvode or "
-                    "smaller gains";
+                    "beyond " +
+                        spec_.loop.integrator +
+                        "'s stability bound at the last finite "
+                        "state); try a smaller sample_time_s, more substeps, integrator cvode or "
+                        "smaller gains";
   throw DivergedError(t, state, cause);
 }
 
 template <class P>
-Result RunRecorder<P>::finish(const State& x_final, const std::vector<reference::CvodeEvent>& events,
-                              const reference::CvodeStats& stats, const std::string& controller_name) {
+Result RunRecorder<P>::finish(const State& x_final,
+                              const std::vector<reference::CvodeEvent>& events,
+                              const reference::CvodeStats& stats,
+                              const std::string& controller_name) {
   const LoopSettings& ls = spec_.loop;
   Result res;
   res.model = spec_.model().display;
@@ -319,11 +328,11 @@ Result RunRecorder<P>::finish(const State& x_final, const std::vector<reference:
   if (res.controller.empty()) res.controller = "none";
   metrics_.put(res.metrics);
   std::ostringstream text;
-  text << res.controller << " on " << res.model << ", " << ls.duration << " s at h = "
-       << ls.sample_time << " s (" << ls.integrator << "): final error";
+  text << res.controller << " on " << res.model << ", " << ls.duration
+       << " s at h = " << ls.sample_time << " s (" << ls.integrator << "): final error";
   for (int j = 0; j < NJ; ++j) text << " " << metrics_.final_error()(j);
-  text << ", max |error| " << metrics_.max_abs_error() << ", max |u| "
-       << metrics_.max_abs_command() << "\n";
+  text << ", max |error| " << metrics_.max_abs_error() << ", max |u| " << metrics_.max_abs_command()
+       << "\n";
   ModelOutcome outcome{x_final, events, stats, ls.integrator == "cvode"};
   mreport_.finish(outcome, res.metrics, text);
   res.text = text.str();
@@ -334,8 +343,8 @@ Result RunRecorder<P>::finish(const State& x_final, const std::vector<reference:
 /// at every sample, the command held over each period (ZOH) by the scenario's integrator,
 /// every sample recorded. Compiled once per plant (RTMANIP_INSTANTIATE_RUN).
 template <class P>
-Result run_plant_loop(const RunSpec& spec, const P& plant, LoopControl<P>& control, io::OutputSet& out,
-                      const std::string& controller_name) {
+Result run_plant_loop(const RunSpec& spec, const P& plant, LoopControl<P>& control,
+                      io::OutputSet& out, const std::string& controller_name) {
   using Full = ProjectedPlant<P, FullState>;
   using Control = FullStateControl<P, CountingClock>;
   const LoopSettings& ls = spec.loop;
@@ -361,7 +370,8 @@ Result run_plant_loop(const RunSpec& spec, const P& plant, LoopControl<P>& contr
   }
   if (probe) probe(false);
   loop.sample(sink);
-  Result res = rec.finish(loop.state(), loop.advancer().events(), loop.advancer().stats(), controller_name);
+  Result res =
+      rec.finish(loop.state(), loop.advancer().events(), loop.advancer().stats(), controller_name);
   std::ostringstream text;
   control.finish(res.metrics, text);
   res.text += text.str();
@@ -377,14 +387,16 @@ Result run_closed_loop(const RunSpec& spec, const P& plant, C& controller, Measu
                        ToReference to_reference, io::OutputSet& out, CReport creport = {},
                        const std::string& controller_name = "") {
   if (spec.options.hand_out) {
-    spec.options.hand_out(std::make_unique<OwnedExternalController<P, C, Measure, ToReference, CReport>>(
-        plant, controller, measure, to_reference, creport));
+    spec.options.hand_out(
+        std::make_unique<OwnedExternalController<P, C, Measure, ToReference, CReport>>(
+            plant, controller, measure, to_reference, creport));
     return Result{};
   }
-  EntryControl<P, C, Measure, ToReference, CReport> control(plant, controller, measure, to_reference,
-                                                            creport);
+  EntryControl<P, C, Measure, ToReference, CReport> control(plant, controller, measure,
+                                                            to_reference, creport);
   if (spec.options.live.enabled) {
-    if (spec.options.live.udp_port != 0) return run_plant_udp(spec, plant, control, out, controller_name);
+    if (spec.options.live.udp_port != 0)
+      return run_plant_udp(spec, plant, control, out, controller_name);
     return run_plant_live(spec, plant, control, out, controller_name);
   }
   return run_plant_loop(spec, plant, control, out, controller_name);
@@ -413,8 +425,9 @@ struct AnalogLoopOf<P, IntegralFeedbackLinearizationController<M>, Ref> {
 /// derivatives jump (ReferenceSignal::breakpoints), so that a variable-step integrator
 /// restarts there; each piece runs on its own clock (TimeShiftedReference).
 template <class P, class C, class ToReference>
-Result run_analog(const RunSpec& spec, const P& plant, const C& controller, ToReference to_reference,
-                  io::OutputSet& out, const std::string& controller_name) {
+Result run_analog(const RunSpec& spec, const P& plant, const C& controller,
+                  ToReference to_reference, io::OutputSet& out,
+                  const std::string& controller_name) {
   constexpr int NJ = P::kInputs;
   using State = typename P::State;
   const LoopSettings& ls = spec.loop;
@@ -458,7 +471,8 @@ Result run_analog(const RunSpec& spec, const P& plant, const C& controller, ToRe
       const State xp = s.x.template head<NX>();
       const auto law = [&] {
         if constexpr (LoopState::RowsAtCompileTime > NX)
-          return controller.evaluate(plant.output(s.t, xp), s.r, s.x.template tail<LoopState::RowsAtCompileTime - NX>());
+          return controller.evaluate(plant.output(s.t, xp), s.r,
+                                     s.x.template tail<LoopState::RowsAtCompileTime - NX>());
         else
           return controller.evaluate(plant.output(s.t, xp), s.r);
       }();
@@ -484,39 +498,39 @@ Result run_analog(const RunSpec& spec, const P& plant, const C& controller, ToRe
     stats.root_events += st.root_events;
   }
   Result res = rec.finish(State(x.template head<NX>()), events, stats, controller_name);
-  res.text = std::string(controller_name) + " (analog law, recorded every " + std::to_string(ls.sample_time) +
-             " s)\n" + res.text;
+  res.text = std::string(controller_name) + " (analog law, recorded every " +
+             std::to_string(ls.sample_time) + " s)\n" + res.text;
   return res;
 }
 
 }  // namespace rtmanip::cli
 
 // Compiled once per plant, in the model entries (RTMANIP_INSTANTIATE_RUN).
-#define RTMANIP_EXTERN_RUN(...)                                                                     \
-  extern template class rtmanip::cli::RunRecorder<__VA_ARGS__>;                                     \
-  extern template rtmanip::cli::Result rtmanip::cli::run_plant_loop<__VA_ARGS__>(                   \
-      const rtmanip::cli::RunSpec&, const __VA_ARGS__&, rtmanip::cli::LoopControl<__VA_ARGS__>&,     \
-      rtmanip::io::OutputSet&, const std::string&);                                                  \
-  extern template rtmanip::cli::Result rtmanip::cli::run_plant_live<__VA_ARGS__>(                   \
-      const rtmanip::cli::RunSpec&, const __VA_ARGS__&, rtmanip::cli::LoopControl<__VA_ARGS__>&,     \
-      rtmanip::io::OutputSet&, const std::string&);                                                  \
-  extern template rtmanip::cli::Result rtmanip::cli::run_plant_udp<__VA_ARGS__>(                    \
-      const rtmanip::cli::RunSpec&, const __VA_ARGS__&, rtmanip::cli::LoopControl<__VA_ARGS__>&,     \
+#define RTMANIP_EXTERN_RUN(...)                                                                  \
+  extern template class rtmanip::cli::RunRecorder<__VA_ARGS__>;                                  \
+  extern template rtmanip::cli::Result rtmanip::cli::run_plant_loop<__VA_ARGS__>(                \
+      const rtmanip::cli::RunSpec&, const __VA_ARGS__&, rtmanip::cli::LoopControl<__VA_ARGS__>&, \
+      rtmanip::io::OutputSet&, const std::string&);                                              \
+  extern template rtmanip::cli::Result rtmanip::cli::run_plant_live<__VA_ARGS__>(                \
+      const rtmanip::cli::RunSpec&, const __VA_ARGS__&, rtmanip::cli::LoopControl<__VA_ARGS__>&, \
+      rtmanip::io::OutputSet&, const std::string&);                                              \
+  extern template rtmanip::cli::Result rtmanip::cli::run_plant_udp<__VA_ARGS__>(                 \
+      const rtmanip::cli::RunSpec&, const __VA_ARGS__&, rtmanip::cli::LoopControl<__VA_ARGS__>&, \
       rtmanip::io::OutputSet&, const std::string&);
 RTMANIP_PLANTS(RTMANIP_EXTERN_RUN)
 #undef RTMANIP_EXTERN_RUN
 
 /// In a model entry: compile the runner's per-plant parts (integrators, recorder and the
 /// loops: offline, live, live over UDP).
-#define RTMANIP_INSTANTIATE_RUN(...)                                                                \
-  template class rtmanip::cli::AnyAdvancer<__VA_ARGS__>;                                            \
-  template class rtmanip::cli::RunRecorder<__VA_ARGS__>;                                            \
-  template rtmanip::cli::Result rtmanip::cli::run_plant_loop<__VA_ARGS__>(                          \
-      const rtmanip::cli::RunSpec&, const __VA_ARGS__&, rtmanip::cli::LoopControl<__VA_ARGS__>&,     \
-      rtmanip::io::OutputSet&, const std::string&);                                                  \
-  template rtmanip::cli::Result rtmanip::cli::run_plant_live<__VA_ARGS__>(                          \
-      const rtmanip::cli::RunSpec&, const __VA_ARGS__&, rtmanip::cli::LoopControl<__VA_ARGS__>&,     \
-      rtmanip::io::OutputSet&, const std::string&);                                                  \
-  template rtmanip::cli::Result rtmanip::cli::run_plant_udp<__VA_ARGS__>(                           \
-      const rtmanip::cli::RunSpec&, const __VA_ARGS__&, rtmanip::cli::LoopControl<__VA_ARGS__>&,     \
+#define RTMANIP_INSTANTIATE_RUN(...)                                                             \
+  template class rtmanip::cli::AnyAdvancer<__VA_ARGS__>;                                         \
+  template class rtmanip::cli::RunRecorder<__VA_ARGS__>;                                         \
+  template rtmanip::cli::Result rtmanip::cli::run_plant_loop<__VA_ARGS__>(                       \
+      const rtmanip::cli::RunSpec&, const __VA_ARGS__&, rtmanip::cli::LoopControl<__VA_ARGS__>&, \
+      rtmanip::io::OutputSet&, const std::string&);                                              \
+  template rtmanip::cli::Result rtmanip::cli::run_plant_live<__VA_ARGS__>(                       \
+      const rtmanip::cli::RunSpec&, const __VA_ARGS__&, rtmanip::cli::LoopControl<__VA_ARGS__>&, \
+      rtmanip::io::OutputSet&, const std::string&);                                              \
+  template rtmanip::cli::Result rtmanip::cli::run_plant_udp<__VA_ARGS__>(                        \
+      const rtmanip::cli::RunSpec&, const __VA_ARGS__&, rtmanip::cli::LoopControl<__VA_ARGS__>&, \
       rtmanip::io::OutputSet&, const std::string&);

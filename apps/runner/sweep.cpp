@@ -54,9 +54,12 @@ std::vector<std::string> split(const std::string& s, char sep) {
 }
 
 /// "key=rest": the key (checked like a --set path) and the rest.
-std::pair<std::string, std::string> key_and_spec(const std::string& option, const std::string& text) {
+std::pair<std::string, std::string> key_and_spec(const std::string& option,
+                                                 const std::string& text) {
   const auto eq = text.find('=');
-  if (eq == std::string::npos || eq == 0) bad(option, text, "expected key.path=" + std::string(option == "--grid" ? "lo:hi:n" : "distribution(...)"));
+  if (eq == std::string::npos || eq == 0)
+    bad(option, text,
+        "expected key.path=" + std::string(option == "--grid" ? "lo:hi:n" : "distribution(...)"));
   const std::string key = trim(text.substr(0, eq));
   try {
     (void)io::parse_override(key + "=0");
@@ -81,14 +84,17 @@ double grid_value(const SweepAxis& a, long i) {
 
 /// "file:line: key: message" -> "message" (what a ScenarioError adds in front).
 std::string bare_message(const io::ScenarioError& e) {
-  std::string prefix = e.file() + ":" + (e.line() > 0 ? std::to_string(e.line()) + ":" : std::string());
+  std::string prefix =
+      e.file() + ":" + (e.line() > 0 ? std::to_string(e.line()) + ":" : std::string());
   if (!e.key().empty()) prefix += " " + e.key() + ":";
   prefix += " ";
   std::string m = e.what();
   if (m.rfind(prefix, 0) == 0) m = m.substr(prefix.size());
-  const std::string set_note = " (value given with --set)", set_unknown = "unknown key (given with --set)";
+  const std::string set_note = " (value given with --set)",
+                    set_unknown = "unknown key (given with --set)";
   if (m == set_unknown) return "unknown key";
-  if (m.size() > set_note.size() && m.compare(m.size() - set_note.size(), set_note.size(), set_note) == 0)
+  if (m.size() > set_note.size() &&
+      m.compare(m.size() - set_note.size(), set_note.size(), set_note) == 0)
     m.erase(m.size() - set_note.size());
   return m;
 }
@@ -114,7 +120,8 @@ SweepAxis parse_grid(const std::string& text) {
     used = 0;
   }
   if (used == 0 || used != parts[2].size() || n < 1 || n > 100000000)
-    bad(a.option, key, "the number of points must be an integer in [1, 1e8], got '" + parts[2] + "'");
+    bad(a.option, key,
+        "the number of points must be an integer in [1, 1e8], got '" + parts[2] + "'");
   a.n = n;
   if (a.a > a.b) bad(a.option, key, "lo must be <= hi, got " + parts[0] + " > " + parts[1]);
   if (a.n == 1 && a.a != a.b) bad(a.option, key, "one point needs lo == hi");
@@ -132,12 +139,15 @@ SweepAxis parse_random(const std::string& text) {
   a.key = key;
   const auto open = spec.find('(');
   if (open == std::string::npos || spec.back() != ')')
-    bad(a.option, key, "expected normal(mu,sigma), uniform(lo,hi) or relative(delta), got '" + spec + "'");
+    bad(a.option, key,
+        "expected normal(mu,sigma), uniform(lo,hi) or relative(delta), got '" + spec + "'");
   const std::string dist = trim(spec.substr(0, open));
   const auto args = split(spec.substr(open + 1, spec.size() - open - 2), ',');
   const auto want = [&](std::size_t n) {
     if (args.size() != n)
-      bad(a.option, key, dist + " takes " + std::to_string(n) + " argument" + (n == 1 ? "" : "s") + ", got '" + spec + "'");
+      bad(a.option, key,
+          dist + " takes " + std::to_string(n) + " argument" + (n == 1 ? "" : "s") + ", got '" +
+              spec + "'");
   };
   if (dist == "normal") {
     want(2);
@@ -162,8 +172,9 @@ SweepAxis parse_random(const std::string& text) {
   return a;
 }
 
-std::vector<SweepSample> make_samples(const std::vector<SweepAxis>& axes, const std::vector<double>& nominal,
-                                      long samples, unsigned long long seed) {
+std::vector<SweepSample> make_samples(const std::vector<SweepAxis>& axes,
+                                      const std::vector<double>& nominal, long samples,
+                                      unsigned long long seed) {
   std::vector<std::size_t> grids, randoms;
   for (std::size_t i = 0; i < axes.size(); ++i)
     (axes[i].kind == SweepAxis::Kind::grid ? grids : randoms).push_back(i);
@@ -184,7 +195,8 @@ std::vector<SweepSample> make_samples(const std::vector<SweepAxis>& axes, const 
     for (long r = 0; r < per_point; ++r) {
       SweepSample s;
       s.values.assign(axes.size(), 0.0);
-      for (std::size_t k = 0; k < grids.size(); ++k) s.values[grids[k]] = grid_value(axes[grids[k]], index[k]);
+      for (std::size_t k = 0; k < grids.size(); ++k)
+        s.values[grids[k]] = grid_value(axes[grids[k]], index[k]);
       for (std::size_t i : randoms) {
         const SweepAxis& a = axes[i];
         switch (a.kind) {
@@ -204,8 +216,8 @@ std::vector<SweepSample> make_samples(const std::vector<SweepAxis>& axes, const 
   return out;
 }
 
-std::vector<SweepSample> plan_sweep(const io::Scenario& sc, const std::vector<SweepAxis>& axes, long samples,
-                                    unsigned long long seed, const Options& options) {
+std::vector<SweepSample> plan_sweep(const io::Scenario& sc, const std::vector<SweepAxis>& axes,
+                                    long samples, unsigned long long seed, const Options& options) {
   bool any_random = false;
   std::set<std::string> keys;
   for (const SweepAxis& a : axes) {
@@ -214,12 +226,14 @@ std::vector<SweepSample> plan_sweep(const io::Scenario& sc, const std::vector<Sw
   }
   if (axes.empty()) bad("--grid", "", "give at least one --grid or --random axis");
   if (any_random && samples < 1) bad("--samples", "", "random axes need --samples N (N >= 1)");
-  if (!any_random && samples != 0) bad("--samples", "", "--samples draws random axes; there is no --random");
+  if (!any_random && samples != 0)
+    bad("--samples", "", "--samples draws random axes; there is no --random");
   long total = 1;
   for (const SweepAxis& a : axes)
     if (a.kind == SweepAxis::Kind::grid) total *= a.n;
   if (any_random) total *= samples;
-  if (total > 100000000) bad("--samples", "", "the sweep would have " + std::to_string(total) + " samples (limit 1e8)");
+  if (total > 100000000)
+    bad("--samples", "", "the sweep would have " + std::to_string(total) + " samples (limit 1e8)");
 
   std::vector<double> nominal(axes.size(), 0.0), centre(axes.size(), 0.0);
   for (std::size_t i = 0; i < axes.size(); ++i) {
@@ -237,7 +251,8 @@ std::vector<SweepSample> plan_sweep(const io::Scenario& sc, const std::vector<Sw
     const SweepAxis& a = axes[i];
     std::vector<double> probes{centre[i]};
     if (a.kind == SweepAxis::Kind::grid || a.kind == SweepAxis::Kind::uniform) probes = {a.a, a.b};
-    if (a.kind == SweepAxis::Kind::relative) probes = {nominal[i] * (1 - a.a), nominal[i] * (1 + a.a)};
+    if (a.kind == SweepAxis::Kind::relative)
+      probes = {nominal[i] * (1 - a.a), nominal[i] * (1 + a.a)};
     for (double v : probes) {
       std::vector<io::Override> o;
       for (std::size_t j = 0; j < axes.size(); ++j)
@@ -252,8 +267,8 @@ std::vector<SweepSample> plan_sweep(const io::Scenario& sc, const std::vector<Sw
         for (std::size_t j = 0; j < axes.size(); ++j)
           if (axes[j].key == e.key()) at = j;
         throw io::ScenarioError(e.file(), e.line(), e.key(),
-                                bare_message(e) + " (" + axes[at].option + " " + axes[at].text + ", at " +
-                                    o[at].value + ")");
+                                bare_message(e) + " (" + axes[at].option + " " + axes[at].text +
+                                    ", at " + o[at].value + ")");
       }
     }
   }
@@ -266,7 +281,8 @@ void flatten_metrics(const nlohmann::json& v, const std::string& prefix,
     for (auto it = v.begin(); it != v.end(); ++it)
       flatten_metrics(it.value(), prefix.empty() ? it.key() : prefix + "." + it.key(), out);
   } else if (v.is_array()) {
-    for (std::size_t i = 0; i < v.size(); ++i) flatten_metrics(v[i], prefix + "." + std::to_string(i), out);
+    for (std::size_t i = 0; i < v.size(); ++i)
+      flatten_metrics(v[i], prefix + "." + std::to_string(i), out);
   } else {
     out.emplace_back(prefix, v);
   }
@@ -294,7 +310,8 @@ SampleOutcome run_sample(const io::Scenario& sc, const std::vector<io::Override>
   return out;
 }
 
-std::vector<SampleOutcome> run_sweep(const io::Scenario& sc, const std::vector<SweepSample>& samples,
+std::vector<SampleOutcome> run_sweep(const io::Scenario& sc,
+                                     const std::vector<SweepSample>& samples,
                                      const Options& options, int jobs,
                                      const std::function<void(long, long)>& progress) {
   const long total = static_cast<long>(samples.size());

@@ -60,8 +60,8 @@ struct SweepSample {
 /// The samples without the scenario check (relative axes scale `nominal`, one per axis; 0
 /// for the others).
 [[nodiscard]] std::vector<SweepSample> make_samples(const std::vector<SweepAxis>& axes,
-                                                    const std::vector<double>& nominal, long samples,
-                                                    unsigned long long seed);
+                                                    const std::vector<double>& nominal,
+                                                    long samples, unsigned long long seed);
 
 /// One sample's outcome: the run's metrics flattened (flatten_metrics) or an error.
 struct SampleOutcome {
@@ -82,10 +82,9 @@ void flatten_metrics(const nlohmann::json& value, const std::string& prefix,
 /// Runs every sample on `jobs` threads (>= 1); the outcomes come back in sample order.
 /// `progress(done, failed)` is called from the calling thread about every 0.2 s and once at
 /// the end.
-[[nodiscard]] std::vector<SampleOutcome> run_sweep(const io::Scenario& scenario,
-                                                   const std::vector<SweepSample>& samples,
-                                                   const Options& options, int jobs,
-                                                   const std::function<void(long, long)>& progress = {});
+[[nodiscard]] std::vector<SampleOutcome> run_sweep(
+    const io::Scenario& scenario, const std::vector<SweepSample>& samples, const Options& options,
+    int jobs, const std::function<void(long, long)>& progress = {});
 
 /// The sweep as CSV: sample, one column per axis key, every metric any sample reported (in
 /// the order first met), error. Numbers with 17 significant digits; a missing metric is an

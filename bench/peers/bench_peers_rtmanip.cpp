@@ -179,7 +179,8 @@ std::string linear6_section() {
   Vector<double, 6> x_loop;
   const double t_loop = best_seconds_per_call(1, [&] {
     StateFeedback c = fb;
-    ClosedLoop loop(plant, c, [&r](double) { return r; }, ZohAdvancer{d.Phi, d.Gamma}, h, x0);
+    ClosedLoop loop(
+        plant, c, [&r](double) { return r; }, ZohAdvancer{d.Phi, d.Gamma}, h, x0);
     for (long k = 0; k < n; ++k) loop.step(NullSink{});
     x_loop = loop.state();
   });
@@ -204,7 +205,8 @@ std::string derivative_values(const SerialArmModel<N>& model, const Vector<doubl
                               const Vector<double, N>& u) {
   SerialArmDerivativeData<N> dv;
   rnea_derivatives(model, dv, q, qd, qdd);
-  std::string s = ", \"rnea_dtau_dq\": " + mat(dv.dtau_dq) + ", \"rnea_dtau_dv\": " + mat(dv.dtau_dv);
+  std::string s =
+      ", \"rnea_dtau_dq\": " + mat(dv.dtau_dq) + ", \"rnea_dtau_dv\": " + mat(dv.dtau_dv);
   aba_derivatives(model, dv, q, qd, u);
   return s + ", \"aba_ddq_dq\": " + mat(dv.ddq_dq) + ", \"aba_ddq_dv\": " + mat(dv.ddq_dv) +
          ", \"aba_minv\": " + mat(dv.Minv);
@@ -291,8 +293,8 @@ std::string arm_section(const Arm& arm) {
   });
   const std::string t_deriv = derivative_times(serial, q, qd, qdd, u, sink);
   s += "],\n  \"time_s\": {\"rnea\": " + num(t_rnea) + ", \"mass_matrix\": " + num(t_mass) +
-       ", \"mass_matrix_serial\": " + num(t_mass_serial) +
-       ", \"forward_dynamics\": " + num(t_fd) + t_deriv + "},\n  \"sink\": " + num(sink) + "\n}";
+       ", \"mass_matrix_serial\": " + num(t_mass_serial) + ", \"forward_dynamics\": " + num(t_fd) +
+       t_deriv + "},\n  \"sink\": " + num(sink) + "\n}";
   return s;
 }
 
@@ -321,8 +323,8 @@ std::string serial_arm_section(const std::string& file) {
   const SerialArmModel<N>& model = built.model;
   SerialArmData<N> d;
   std::string s = "{\"urdf\": \"" + path + "\", \"dof\": " + std::to_string(N) +
-                  ", \"gravity\": " + vec(model.gravity_vector()) + ", \"armature\": " +
-                  vec(model.armature()) + ",\n    \"checks\": [";
+                  ", \"gravity\": " + vec(model.gravity_vector()) +
+                  ", \"armature\": " + vec(model.armature()) + ",\n    \"checks\": [";
   std::mt19937 rng(7);
   std::uniform_real_distribution<double> angle(-3.0, 3.0), rate(-2.0, 2.0), acc(-5.0, 5.0),
       torque(-20.0, 20.0);
@@ -341,7 +343,8 @@ std::string serial_arm_section(const std::string& file) {
     us.push_back(u);
     s += std::string(c ? ",\n      " : "\n      ") + "{\"q\": " + vec(q) + ", \"qd\": " + vec(qd) +
          ", \"qdd\": " + vec(qdd) + ", \"u\": " + vec(u) +
-         ", \"mass_matrix\": " + mat(crba(model, d, q)) + ", \"rnea\": " + vec(rnea(model, d, q, qd, qdd)) +
+         ", \"mass_matrix\": " + mat(crba(model, d, q)) +
+         ", \"rnea\": " + vec(rnea(model, d, q, qd, qdd)) +
          ", \"gravity\": " + vec(gravity(model, d, q)) +
          ", \"forward_dynamics\": " + vec(aba(model, d, q, qd, u)) +
          ", \"forward_dynamics_crba\": " + vec(forward_dynamics_crba(model, d, q, qd, u)) +
@@ -389,8 +392,8 @@ std::string serial_arm_section(const std::string& file) {
 }
 
 std::string serial_arms_section() {
-  return "{\n  \"ur5\": " + serial_arm_section<6>("ur5.urdf") + ",\n  \"panda\": " +
-         serial_arm_section<7>("panda.urdf") + "\n}";
+  return "{\n  \"ur5\": " + serial_arm_section<6>("ur5.urdf") +
+         ",\n  \"panda\": " + serial_arm_section<7>("panda.urdf") + "\n}";
 }
 
 // ---- c: 2 s closed-loop arm simulation --------------------------------------------------
@@ -471,8 +474,9 @@ std::string arm_sim_section(const Arm& arm) {
     auto sink = [&](const auto& sample) {
       if (sample.k % 100 == 0) rk4_states.push_back(sample.x);
     };
-    (void)simulate(plant, none, [](double) { return Vector<double, 1>::Zero().eval(); },
-                   FixedStep<Rk4>{1}, h, x0, n, sink);
+    (void)simulate(
+        plant, none, [](double) { return Vector<double, 1>::Zero().eval(); }, FixedStep<Rk4>{1}, h,
+        x0, n, sink);
   });
 
   reference::CvodeOptions bdf8;
@@ -490,8 +494,9 @@ std::string arm_sim_section(const Arm& arm) {
 
   auto run_json = [&](const std::string& name, double t, const std::vector<X6>& xs, long rhs,
                       bool last) {
-    return "    \"" + name + "\": {\"time_s\": " + num(t) + ", \"rhs_evals\": " +
-           std::to_string(rhs) + ", \"states\": " + states_json(xs) + "}" + (last ? "\n" : ",\n");
+    return "    \"" + name + "\": {\"time_s\": " + num(t) +
+           ", \"rhs_evals\": " + std::to_string(rhs) + ", \"states\": " + states_json(xs) + "}" +
+           (last ? "\n" : ",\n");
   };
   std::string s = "{\n  \"kp\": " + vec(plant.kp) + ", \"kd\": " + vec(plant.kd) +
                   ", \"q_d\": " + vec(plant.q_d) + ",\n  \"x0\": " + vec(x0) +
@@ -523,10 +528,11 @@ int main(int argc, char** argv) {
   }
   try {
     const Arm arm(paper_three_link_params<double>());
-    std::printf("{\n\"repetitions\": %d,\n\"linear6\": %s,\n\"arm\": %s,\n\"arm_sim\": %s,\n"
-                "\"serial_arms\": %s\n}\n",
-                g_repetitions, linear6_section().c_str(), arm_section(arm).c_str(),
-                arm_sim_section(arm).c_str(), serial_arms_section().c_str());
+    std::printf(
+        "{\n\"repetitions\": %d,\n\"linear6\": %s,\n\"arm\": %s,\n\"arm_sim\": %s,\n"
+        "\"serial_arms\": %s\n}\n",
+        g_repetitions, linear6_section().c_str(), arm_section(arm).c_str(),
+        arm_sim_section(arm).c_str(), serial_arms_section().c_str());
   } catch (const std::exception& e) {
     std::fprintf(stderr, "bench_peers_rtmanip: %s\n", e.what());
     return 1;

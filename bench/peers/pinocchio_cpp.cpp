@@ -98,16 +98,17 @@ std::string derivative_values(const pinocchio::Model& model, pinocchio::Data& da
   const Eigen::MatrixXd dq = data.dtau_dq, dv = data.dtau_dv;
   pinocchio::computeABADerivatives(model, data, q, qd, u);
   Eigen::MatrixXd minv = data.Minv;
-  minv.triangularView<Eigen::StrictlyLower>() = minv.transpose().triangularView<Eigen::StrictlyLower>();
+  minv.triangularView<Eigen::StrictlyLower>() =
+      minv.transpose().triangularView<Eigen::StrictlyLower>();
   return ", \"rnea_dtau_dq\": " + json(dq) + ", \"rnea_dtau_dv\": " + json(dv) +
          ", \"aba_ddq_dq\": " + json(data.ddq_dq) + ", \"aba_ddq_dv\": " + json(data.ddq_dv) +
          ", \"aba_minv\": " + json(minv);
 }
 
 /// The times of computeRNEADerivatives and computeABADerivatives (JSON members, leading comma).
-std::string derivative_times(const pinocchio::Model& model, pinocchio::Data& data, Eigen::VectorXd q,
-                             const Eigen::VectorXd& qd, const Eigen::VectorXd& qdd,
-                             const Eigen::VectorXd& u, double& sink) {
+std::string derivative_times(const pinocchio::Model& model, pinocchio::Data& data,
+                             Eigen::VectorXd q, const Eigen::VectorXd& qd,
+                             const Eigen::VectorXd& qdd, const Eigen::VectorXd& u, double& sink) {
   const double t_rd = min_batch_seconds_per_call([&] {
     q(0) += 1e-9;
     pinocchio::computeRNEADerivatives(model, data, q, qd, qdd);
@@ -158,14 +159,22 @@ int run_model_input() {
     const auto pid = static_cast<pinocchio::JointIndex>(parent);
     const std::string name = "joint" + std::to_string(i + 1);
     pinocchio::JointIndex jid = 0;
-    if (type == "RX") jid = model.addJoint(pid, pinocchio::JointModelRX(), placement, name);
-    else if (type == "RY") jid = model.addJoint(pid, pinocchio::JointModelRY(), placement, name);
-    else if (type == "RZ") jid = model.addJoint(pid, pinocchio::JointModelRZ(), placement, name);
-    else if (type == "PX") jid = model.addJoint(pid, pinocchio::JointModelPX(), placement, name);
-    else if (type == "PY") jid = model.addJoint(pid, pinocchio::JointModelPY(), placement, name);
-    else if (type == "PZ") jid = model.addJoint(pid, pinocchio::JointModelPZ(), placement, name);
-    else if (type == "RU") jid = model.addJoint(pid, pinocchio::JointModelRevoluteUnaligned(axis), placement, name);
-    else if (type == "PU") jid = model.addJoint(pid, pinocchio::JointModelPrismaticUnaligned(axis), placement, name);
+    if (type == "RX")
+      jid = model.addJoint(pid, pinocchio::JointModelRX(), placement, name);
+    else if (type == "RY")
+      jid = model.addJoint(pid, pinocchio::JointModelRY(), placement, name);
+    else if (type == "RZ")
+      jid = model.addJoint(pid, pinocchio::JointModelRZ(), placement, name);
+    else if (type == "PX")
+      jid = model.addJoint(pid, pinocchio::JointModelPX(), placement, name);
+    else if (type == "PY")
+      jid = model.addJoint(pid, pinocchio::JointModelPY(), placement, name);
+    else if (type == "PZ")
+      jid = model.addJoint(pid, pinocchio::JointModelPZ(), placement, name);
+    else if (type == "RU")
+      jid = model.addJoint(pid, pinocchio::JointModelRevoluteUnaligned(axis), placement, name);
+    else if (type == "PU")
+      jid = model.addJoint(pid, pinocchio::JointModelPrismaticUnaligned(axis), placement, name);
     else {
       std::fprintf(stderr, "pinocchio_cpp: unsupported joint type %s\n", type.c_str());
       return 1;
@@ -200,17 +209,20 @@ int run_model_input() {
     const Eigen::VectorXd tau = pinocchio::rnea(model, data, q, qd, qdd);
     const Eigen::VectorXd grav = pinocchio::computeGeneralizedGravity(model, data, q);
     const Eigen::VectorXd acc = pinocchio::aba(model, data, q, qd, u);
-    const Eigen::VectorXd acc_world = pinocchio::aba(model, data, q, qd, u, pinocchio::Convention::WORLD);
+    const Eigen::VectorXd acc_world =
+        pinocchio::aba(model, data, q, qd, u, pinocchio::Convention::WORLD);
     Eigen::MatrixXd mw = pinocchio::crba(model, data, q, pinocchio::Convention::WORLD);
-    mw.triangularView<Eigen::StrictlyLower>() = mw.transpose().triangularView<Eigen::StrictlyLower>();
+    mw.triangularView<Eigen::StrictlyLower>() =
+        mw.transpose().triangularView<Eigen::StrictlyLower>();
     const Eigen::MatrixXd cor = pinocchio::computeCoriolisMatrix(model, data, q, qd);
     pinocchio::computeJointJacobians(model, data, q);
     Eigen::MatrixXd jac = Eigen::MatrixXd::Zero(6, n);
     pinocchio::getJointJacobian(model, data, static_cast<pinocchio::JointIndex>(n),
                                 pinocchio::LOCAL_WORLD_ALIGNED, jac);
-    out += std::string(c ? ", " : "") + "{\"mass_matrix\": " + json(m) + ", \"mass_matrix_world\": " +
-           json(mw) + ", \"rnea\": " + json(tau) + ", \"gravity\": " + json(grav) +
-           ", \"forward_dynamics\": " + json(acc) + ", \"forward_dynamics_world\": " + json(acc_world) +
+    out += std::string(c ? ", " : "") + "{\"mass_matrix\": " + json(m) +
+           ", \"mass_matrix_world\": " + json(mw) + ", \"rnea\": " + json(tau) +
+           ", \"gravity\": " + json(grav) + ", \"forward_dynamics\": " + json(acc) +
+           ", \"forward_dynamics_world\": " + json(acc_world) +
            ", \"coriolis_matrix\": " + json(cor) + ", \"last_link_jacobian\": " + json(jac) +
            derivative_values(model, data, q, qd, qdd, u) + "}";
   }
@@ -259,7 +271,8 @@ int run_model_input() {
   out += "], \"time_s\": {\"rnea\": " + num(t_rnea) + ", \"coriolis_matrix\": " + num(t_cor) +
          ", \"last_link_jacobian\": " + num(t_jac) +
          ", \"mass_matrix\": " + num(std::min(t_crba_local, t_crba_world)) +
-         ", \"mass_matrix_local\": " + num(t_crba_local) + ", \"mass_matrix_world\": " + num(t_crba_world) +
+         ", \"mass_matrix_local\": " + num(t_crba_local) +
+         ", \"mass_matrix_world\": " + num(t_crba_world) +
          ", \"forward_dynamics\": " + num(std::min(t_aba_local, t_aba_world)) +
          ", \"forward_dynamics_local\": " + num(t_aba_local) +
          ", \"forward_dynamics_world\": " + num(t_aba_world) + ", \"gravity\": " + num(t_grav) +
@@ -294,14 +307,15 @@ int main() {
       for (int c = 0; c < 3; ++c) std::cin >> inertia(r, c);
     // Standard DH: the joint turns about z_{i-1}; link i's frame is
     // Rot_z(q + offset) Trans_z(d) Trans_x(a) Rot_x(alpha) from frame i-1.
-    const pinocchio::SE3 placement = distal * pinocchio::SE3(rot_z(offset), Eigen::Vector3d::Zero());
+    const pinocchio::SE3 placement =
+        distal * pinocchio::SE3(rot_z(offset), Eigen::Vector3d::Zero());
     const auto jid = model.addJoint(parent, pinocchio::JointModelRZ(), placement,
                                     "joint" + std::to_string(i + 1));
     const Eigen::Matrix3d rx = rot_x(alpha);
     const Eigen::Vector3d p(a, 0.0, d);
-    model.appendBodyToJoint(
-        jid, pinocchio::Inertia(mass, p + rx * com, rx * inertia * rx.transpose()),
-        pinocchio::SE3::Identity());
+    model.appendBodyToJoint(jid,
+                            pinocchio::Inertia(mass, p + rx * com, rx * inertia * rx.transpose()),
+                            pinocchio::SE3::Identity());
     distal = pinocchio::SE3(rx, p);
     parent = jid;
   }
@@ -326,9 +340,10 @@ int main() {
     const Eigen::VectorXd tau = pinocchio::rnea(model, data, q, qd, qdd);
     const Eigen::VectorXd grav = pinocchio::computeGeneralizedGravity(model, data, q);
     const Eigen::VectorXd acc = pinocchio::aba(model, data, q, qd, u);
-    out += std::string(c ? ", " : "") + "{\"mass_matrix\": " + json(m) + ", \"rnea\": " + json(tau) +
-           ", \"gravity\": " + json(grav) + ", \"forward_dynamics\": " + json(acc) +
-           derivative_values(model, data, q, qd, qdd, u) + "}";
+    out += std::string(c ? ", " : "") + "{\"mass_matrix\": " + json(m) +
+           ", \"rnea\": " + json(tau) + ", \"gravity\": " + json(grav) +
+           ", \"forward_dynamics\": " + json(acc) + derivative_values(model, data, q, qd, qdd, u) +
+           "}";
   }
 
   Eigen::VectorXd q(n), qd(n), qdd(n), u(n);
@@ -351,8 +366,8 @@ int main() {
     sink += pinocchio::aba(model, data, q, qd, u)(0);
   });
   out += "], \"time_s\": {\"rnea\": " + num(t_rnea) + ", \"mass_matrix\": " + num(t_crba) +
-         ", \"forward_dynamics\": " + num(t_aba) + derivative_times(model, data, q, qd, qdd, u, sink) +
-         "}, \"sink\": " + num(sink) + "}";
+         ", \"forward_dynamics\": " + num(t_aba) +
+         derivative_times(model, data, q, qd, qdd, u, sink) + "}, \"sink\": " + num(sink) + "}";
   std::printf("%s\n", out.c_str());
   return 0;
 }

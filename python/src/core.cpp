@@ -62,7 +62,9 @@ cli::Options options(const std::string& integrator) {
   if (!integrator.empty()) {
     const auto& names = io::integrator_names();
     if (std::find(names.begin(), names.end(), integrator) == names.end())
-      throw io::ScenarioError("integrator=", 0, "", "must be one of euler, heun, rk4, semi_implicit_euler, cvode; got '" + integrator + "'");
+      throw io::ScenarioError(
+          "integrator=", 0, "",
+          "must be one of euler, heun, rk4, semi_implicit_euler, cvode; got '" + integrator + "'");
   }
   opt.integrator = integrator;
   return opt;
@@ -87,7 +89,8 @@ nb::list flat_row(const std::vector<std::pair<std::string, nlohmann::json>>& m) 
 /// An array (rows, cols) that owns `values` (row-major). A streamed table, which keeps its
 /// values column by column, is handed over as (columns, samples): Python takes each column
 /// as a contiguous view and copies nothing.
-nb::ndarray<nb::numpy, double, nb::ndim<2>> table_array(std::vector<double>&& values, std::size_t rows, std::size_t cols) {
+nb::ndarray<nb::numpy, double, nb::ndim<2>> table_array(std::vector<double>&& values,
+                                                        std::size_t rows, std::size_t cols) {
   auto* data = new std::vector<double>(std::move(values));
   nb::capsule owner(data, [](void* p) noexcept { delete static_cast<std::vector<double>*>(p); });
   return nb::ndarray<nb::numpy, double, nb::ndim<2>>(data->data(), {rows, cols}, owner);
@@ -99,7 +102,8 @@ nb::tuple memory_run(cli::MemoryRun&& r) {
   nb::list outputs;
   for (auto& t : r.outputs) {
     const std::size_t rows = static_cast<std::size_t>(t.rows), cols = t.columns.size();
-    outputs.append(nb::make_tuple(t.file_name, t.columns, table_array(std::move(t.values), cols, rows), t.text));
+    outputs.append(nb::make_tuple(t.file_name, t.columns,
+                                  table_array(std::move(t.values), cols, rows), t.text));
   }
   return nb::make_tuple(r.report.dump(), outputs);
 }
@@ -113,20 +117,30 @@ nb::tuple memory_run(cli::MemoryRun&& r) {
 
 class PreparedScenario {
  public:
-  PreparedScenario(std::string text, std::string file, Overrides o, std::string integrator, std::string command)
-      : text_(std::move(text)), file_(std::move(file)), overrides_(std::move(o)),
-        integrator_(std::move(integrator)), command_(std::move(command)),
+  PreparedScenario(std::string text, std::string file, Overrides o, std::string integrator,
+                   std::string command)
+      : text_(std::move(text)),
+        file_(std::move(file)),
+        overrides_(std::move(o)),
+        integrator_(std::move(integrator)),
+        command_(std::move(command)),
         prepared_(std::make_shared<Slot>(prepare())) {}
 
   [[nodiscard]] const std::string& command() const noexcept { return command_; }
   [[nodiscard]] const std::string& integrator() const noexcept { return integrator_; }
 
   /// (name, description, model, controller, sample_time_s, duration_s, integrator)
-  using Info = std::tuple<std::string, std::string, std::string, std::string, double, double, std::string>;
+  using Info =
+      std::tuple<std::string, std::string, std::string, std::string, double, double, std::string>;
   [[nodiscard]] Info info() const {
     const io::Scenario& sc = prepared_->p.scenario;
-    return {sc.name, sc.description, sc.model_type, sc.controller_type.empty() ? "none" : sc.controller_type,
-            sc.sample_time_s, sc.duration_s, integrator_.empty() ? sc.integrator : integrator_};
+    return {sc.name,
+            sc.description,
+            sc.model_type,
+            sc.controller_type.empty() ? "none" : sc.controller_type,
+            sc.sample_time_s,
+            sc.duration_s,
+            integrator_.empty() ? sc.integrator : integrator_};
   }
 
   [[nodiscard]] cli::MemoryRun run(bool keep_outputs) const {
@@ -163,13 +177,16 @@ struct PyController {
   Vec step(const VecRef& y, const VecRef& r) {
     const int ny = c->measurement_size(), nj = c->inputs();
     if (y.size() != ny)
-      throw nb::value_error((type + ".step: y has " + std::to_string(y.size()) + " values, the measurement " +
-                             std::to_string(ny)).c_str());
+      throw nb::value_error((type + ".step: y has " + std::to_string(y.size()) +
+                             " values, the measurement " + std::to_string(ny))
+                                .c_str());
     if (r.size() == 0 || r.size() > 4 * nj || r.size() % nj != 0)
       throw nb::value_error((type + ".step: r is the reference value of " + std::to_string(nj) +
                              " joints, optionally followed by its rate, acceleration and jerk (" +
-                             std::to_string(nj) + ", " + std::to_string(2 * nj) + ", " + std::to_string(3 * nj) +
-                             " or " + std::to_string(4 * nj) + " values); got " + std::to_string(r.size())).c_str());
+                             std::to_string(nj) + ", " + std::to_string(2 * nj) + ", " +
+                             std::to_string(3 * nj) + " or " + std::to_string(4 * nj) +
+                             " values); got " + std::to_string(r.size()))
+                                .c_str());
     Vec rr = Vec::Zero(4 * nj);
     rr.head(r.size()) = r;
     Vec u(nj);
@@ -190,8 +207,9 @@ PyController make_controller(const std::string& text, const std::string& file, c
   (void)p.job->execute(discard);
   const io::Scenario& sc = p.scenario;
   if (!got)
-    throw io::ScenarioError(sc.file, 0, "controller.type",
-                            "the scenario's command runs no sampled closed loop to take a controller from");
+    throw io::ScenarioError(
+        sc.file, 0, "controller.type",
+        "the scenario's command runs no sampled closed loop to take a controller from");
   return PyController{std::shared_ptr<cli::ExternalController>(std::move(got)),
                       sc.controller_type.empty() ? "none" : sc.controller_type, sc.sample_time_s};
 }
@@ -222,7 +240,8 @@ template <int N>
 Vector<double, N> fixed(const VecRef& v, const char* what) {
   if (v.size() != N)
     throw nb::value_error((std::string(what) + ": expected " + std::to_string(N) + " values, got " +
-                           std::to_string(v.size())).c_str());
+                           std::to_string(v.size()))
+                              .c_str());
   return Vector<double, N>(v);
 }
 
@@ -252,7 +271,10 @@ class PyPid {
         const std::string& anti_windup, const std::vector<double>& tracking_time)
       : pid_(make(kp, ki, kd, h, u_max, feedforward, anti_windup, tracking_time)) {}
 
-  [[nodiscard]] int joints() const { return std::visit([](const auto& c) { return static_cast<int>(c.last_command().size()); }, pid_); }
+  [[nodiscard]] int joints() const {
+    return std::visit([](const auto& c) { return static_cast<int>(c.last_command().size()); },
+                      pid_);
+  }
 
   Vec step(const VecRef& y, const VecRef& r) {
     return std::visit(
@@ -288,19 +310,22 @@ class PyPid {
 
  private:
   template <int N>
-  static Vector<double, N> per_joint(const std::vector<double>& v, const char* key, double fallback) {
+  static Vector<double, N> per_joint(const std::vector<double>& v, const char* key,
+                                     double fallback) {
     Vector<double, N> out = Vector<double, N>::Constant(fallback);
-    if (v.size() == 1) out.setConstant(v[0]);
+    if (v.size() == 1)
+      out.setConstant(v[0]);
     else if (v.size() == static_cast<std::size_t>(N))
       for (int i = 0; i < N; ++i) out(i) = v[static_cast<std::size_t>(i)];
     else if (!v.empty())
-      throw nb::value_error((std::string(key) + ": expected 1 or " + std::to_string(N) + " values").c_str());
+      throw nb::value_error(
+          (std::string(key) + ": expected 1 or " + std::to_string(N) + " values").c_str());
     return out;
   }
   template <int N>
-  static Any build(const std::vector<double>& kp, const std::vector<double>& ki, const std::vector<double>& kd,
-                   double h, const std::vector<double>& u_max, const std::vector<double>& ff,
-                   PidAntiWindup aw, const std::vector<double>& tt) {
+  static Any build(const std::vector<double>& kp, const std::vector<double>& ki,
+                   const std::vector<double>& kd, double h, const std::vector<double>& u_max,
+                   const std::vector<double>& ff, PidAntiWindup aw, const std::vector<double>& tt) {
     PidGains<double, N> g;
     g.kp = per_joint<N>(kp, "kp", 0.0);
     g.ki = per_joint<N>(ki, "ki", 0.0);
@@ -309,24 +334,27 @@ class PyPid {
     g.feedforward = per_joint<N>(ff, "feedforward", 0.0);
     g.tracking_time = per_joint<N>(tt, "tracking_time", 1.0);
     g.anti_windup = aw;
-    if (const Validation v = g.validate(); !v.ok) throw nb::value_error((std::string(v.key) + ": " + v.message).c_str());
+    if (const Validation v = g.validate(); !v.ok)
+      throw nb::value_error((std::string(v.key) + ": " + v.message).c_str());
     if (!valid_sample_time(h)) throw nb::value_error("h: the sample time must be finite and > 0");
     return Any(std::in_place_type<Pid<N>>, g, h);
   }
-  static Any make(const std::vector<double>& kp, const std::vector<double>& ki, const std::vector<double>& kd,
-                  double h, const std::vector<double>& u_max, const std::vector<double>& ff,
-                  const std::string& anti_windup, const std::vector<double>& tt) {
+  static Any make(const std::vector<double>& kp, const std::vector<double>& ki,
+                  const std::vector<double>& kd, double h, const std::vector<double>& u_max,
+                  const std::vector<double>& ff, const std::string& anti_windup,
+                  const std::vector<double>& tt) {
     std::size_t n = 1;
     for (const auto* v : {&kp, &ki, &kd, &u_max, &ff, &tt})
       if (v->size() > 1) {
         if (n > 1 && v->size() != n) throw nb::value_error("per-joint gains of different lengths");
         n = v->size();
       }
-    const PidAntiWindup aw = anti_windup == "none"          ? PidAntiWindup::none
-                             : anti_windup == "conditional" ? PidAntiWindup::conditional
-                             : anti_windup == "back_calculation"
-                                 ? PidAntiWindup::back_calculation
-                                 : throw nb::value_error("anti_windup: none, conditional or back_calculation");
+    const PidAntiWindup aw =
+        anti_windup == "none"          ? PidAntiWindup::none
+        : anti_windup == "conditional" ? PidAntiWindup::conditional
+        : anti_windup == "back_calculation"
+            ? PidAntiWindup::back_calculation
+            : throw nb::value_error("anti_windup: none, conditional or back_calculation");
     switch (n) {
       case 1: return build<1>(kp, ki, kd, h, u_max, ff, aw, tt);
       case 2: return build<2>(kp, ki, kd, h, u_max, ff, aw, tt);
@@ -342,9 +370,12 @@ class PyPid {
 
 nb::list fault_names(Fault f) {
   static const std::pair<Fault, const char*> names[] = {
-      {Fault::bad_sample_time, "bad_sample_time"},     {Fault::non_finite_input, "non_finite_input"},
-      {Fault::saturated, "saturated"},                 {Fault::solver, "solver"},
-      {Fault::stale_measurement, "stale_measurement"}, {Fault::sample_time_jitter, "sample_time_jitter"},
+      {Fault::bad_sample_time, "bad_sample_time"},
+      {Fault::non_finite_input, "non_finite_input"},
+      {Fault::saturated, "saturated"},
+      {Fault::solver, "solver"},
+      {Fault::stale_measurement, "stale_measurement"},
+      {Fault::sample_time_jitter, "sample_time_jitter"},
       {Fault::invalid_parameters, "invalid_parameters"}};
   nb::list out;
   for (const auto& [bit, name] : names)
@@ -376,7 +407,8 @@ struct SimOut {
 };
 
 /// simulate's loop settings, its arguments checked.
-cli::LoopSettings simulation_settings(double h, long n, const std::string& integrator, int substeps) {
+cli::LoopSettings simulation_settings(double h, long n, const std::string& integrator,
+                                      int substeps) {
   if (n < 0) throw nb::value_error("n must be >= 0");
   cli::LoopSettings ls;
   ls.integrator = integrator;
@@ -393,7 +425,8 @@ cli::LoopSettings simulation_settings(double h, long n, const std::string& integ
 
 /// The initial state: the model's, or x0 given (the integrator checked against the plant).
 template <class P>
-typename P::State initial_state(const Model& model, const std::optional<Vec>& x0_in, const std::string& integrator) {
+typename P::State initial_state(const Model& model, const std::optional<Vec>& x0_in,
+                                const std::string& integrator) {
   if (integrator == "semi_implicit_euler" && !MechanicalPlant<P>)
     throw nb::value_error("semi_implicit_euler needs a mechanical plant (state [q, q_dot])");
   typename P::State x0 = model.m->x0;
@@ -405,8 +438,9 @@ typename P::State initial_state(const Model& model, const std::optional<Vec>& x0
   return x0;
 }
 
-SimOut simulate_pid(const Model& model, PyPid& pid, const Eigen::MatrixXd& reference, double h, long n,
-                    const std::optional<Vec>& x0_in, const std::string& integrator, int substeps) {
+SimOut simulate_pid(const Model& model, PyPid& pid, const Eigen::MatrixXd& reference, double h,
+                    long n, const std::optional<Vec>& x0_in, const std::string& integrator,
+                    int substeps) {
   const cli::LoopSettings ls = simulation_settings(h, n, integrator, substeps);
   SimOut out;
   model.visit([&](const auto& plant) {
@@ -420,14 +454,14 @@ SimOut simulate_pid(const Model& model, PyPid& pid, const Eigen::MatrixXd& refer
             using C = std::decay_t<decltype(ctl)>;
             constexpr int M = C::Measurement::RowsAtCompileTime;
             if constexpr (M != 2 * NJ) {
-              throw nb::value_error(("the PID has " + std::to_string(M / 2) + " joints, model " + model.m->type +
-                                     " " + std::to_string(NJ))
+              throw nb::value_error(("the PID has " + std::to_string(M / 2) + " joints, model " +
+                                     model.m->type + " " + std::to_string(NJ))
                                         .c_str());
             } else {
               using Ref = typename C::Reference;
               if (reference.cols() != M || (reference.rows() != 1 && reference.rows() != n + 1))
-                throw nb::value_error(("reference: expected shape (" + std::to_string(M) + ",) or (n + 1, " +
-                                       std::to_string(M) + ") for [q_d, q_d']")
+                throw nb::value_error(("reference: expected shape (" + std::to_string(M) +
+                                       ",) or (n + 1, " + std::to_string(M) + ") for [q_d, q_d']")
                                           .c_str());
               const typename P::State x0 = initial_state<P>(model, x0_in, integrator);
               out.allocate(n, P::kStates, NJ, M);
@@ -446,7 +480,8 @@ SimOut simulate_pid(const Model& model, PyPid& pid, const Eigen::MatrixXd& refer
                 const auto k = static_cast<std::size_t>(s.k);
                 if (k >= rows) return;
                 out.t[k] = s.t;
-                for (int i = 0; i < P::kStates; ++i) out.x[k * P::kStates + static_cast<std::size_t>(i)] = s.x(i);
+                for (int i = 0; i < P::kStates; ++i)
+                  out.x[k * P::kStates + static_cast<std::size_t>(i)] = s.x(i);
                 for (int i = 0; i < NJ; ++i) out.u[k * NJ + static_cast<std::size_t>(i)] = s.u(i);
                 for (int i = 0; i < M; ++i) out.r[k * M + static_cast<std::size_t>(i)] = s.r(i);
                 out.faults[k] = static_cast<double>(static_cast<unsigned>(s.fault));
@@ -465,22 +500,26 @@ SimOut simulate_pid(const Model& model, PyPid& pid, const Eigen::MatrixXd& refer
 // simulate(model, controller, ...) with a scenario's controller (Scenario.controller()):
 // the entry's measurement is taken of the model's state as the runner's closed loop takes
 // it (ExternalController::step_state), so the loop is `rtmanip run`'s for the same plant.
-SimOut simulate_controller(const Model& model, PyController& pc, const Eigen::MatrixXd& reference, double h,
-                           long n, const std::optional<Vec>& x0_in, const std::string& integrator, int substeps) {
+SimOut simulate_controller(const Model& model, PyController& pc, const Eigen::MatrixXd& reference,
+                           double h, long n, const std::optional<Vec>& x0_in,
+                           const std::string& integrator, int substeps) {
   const cli::LoopSettings ls = simulation_settings(h, n, integrator, substeps);
   const int nj = pc.c->inputs();
   const auto cols = static_cast<int>(reference.cols());
-  if (cols == 0 || cols > 4 * nj || cols % nj != 0 || (reference.rows() != 1 && reference.rows() != n + 1))
-    throw nb::value_error((pc.type + ": reference: expected shape (" + std::to_string(nj) + ",) or (n + 1, " +
-                           std::to_string(nj) + "): the value per joint, optionally followed by its rate, " +
+  if (cols == 0 || cols > 4 * nj || cols % nj != 0 ||
+      (reference.rows() != 1 && reference.rows() != n + 1))
+    throw nb::value_error((pc.type + ": reference: expected shape (" + std::to_string(nj) +
+                           ",) or (n + 1, " + std::to_string(nj) +
+                           "): the value per joint, optionally followed by its rate, " +
                            "acceleration and jerk (up to " + std::to_string(4 * nj) + " columns)")
                               .c_str());
   SimOut out;
   model.visit([&](const auto& plant) {
     using P = std::decay_t<decltype(plant)>;
     if (P::kStates != pc.c->state_size() || P::kInputs != nj)
-      throw nb::value_error((pc.type + " was built for a plant of " + std::to_string(pc.c->state_size()) +
-                             " states and " + std::to_string(nj) + " inputs; model " + model.m->type + " has " +
+      throw nb::value_error((pc.type + " was built for a plant of " +
+                             std::to_string(pc.c->state_size()) + " states and " +
+                             std::to_string(nj) + " inputs; model " + model.m->type + " has " +
                              std::to_string(P::kStates) + " and " + std::to_string(P::kInputs))
                                 .c_str());
     typename P::State x = initial_state<P>(model, x0_in, integrator);
@@ -495,9 +534,12 @@ SimOut simulate_controller(const Model& model, PyController& pc, const Eigen::Ma
       r.head(cols) = reference.row(reference.rows() == 1 ? 0 : k).transpose();
       pc.c->step_state(t, x.data(), r.data(), u.data());
       out.t[i] = t;
-      for (int j = 0; j < P::kStates; ++j) out.x[i * P::kStates + static_cast<std::size_t>(j)] = x(j);
-      for (int j = 0; j < nj; ++j) out.u[i * static_cast<std::size_t>(nj) + static_cast<std::size_t>(j)] = u(j);
-      for (int j = 0; j < cols; ++j) out.r[i * static_cast<std::size_t>(cols) + static_cast<std::size_t>(j)] = r(j);
+      for (int j = 0; j < P::kStates; ++j)
+        out.x[i * P::kStates + static_cast<std::size_t>(j)] = x(j);
+      for (int j = 0; j < nj; ++j)
+        out.u[i * static_cast<std::size_t>(nj) + static_cast<std::size_t>(j)] = u(j);
+      for (int j = 0; j < cols; ++j)
+        out.r[i * static_cast<std::size_t>(cols) + static_cast<std::size_t>(j)] = r(j);
       out.faults[i] = static_cast<double>(static_cast<unsigned>(pc.c->last_fault()));
       if (k < n) advancer.advance(plant, t, x, u, h);
     }
@@ -510,7 +552,8 @@ SimOut simulate_controller(const Model& model, PyController& pc, const Eigen::Ma
 }  // namespace
 
 NB_MODULE(_core, m) {
-  m.doc() = "rtmanip's C++ core: scenarios run as `rtmanip run` runs them, sweeps, models, controllers";
+  m.doc() =
+      "rtmanip's C++ core: scenarios run as `rtmanip run` runs them, sweeps, models, controllers";
   nb::set_leak_warnings(false);
 
   scenario_error_type = PyErr_NewExceptionWithDoc(
@@ -519,8 +562,9 @@ NB_MODULE(_core, m) {
       "attributes file, line (0 if unknown) and key.",
       PyExc_ValueError, nullptr);
   solver_error_type = PyErr_NewExceptionWithDoc(
-      "rtmanip._core.SolverError", "A numerical solver failed (CVODE, NLopt): attributes solver and where.",
-      PyExc_RuntimeError, nullptr);
+      "rtmanip._core.SolverError",
+      "A numerical solver failed (CVODE, NLopt): attributes solver and where.", PyExc_RuntimeError,
+      nullptr);
   diverged_error_type = PyErr_NewExceptionWithDoc(
       "rtmanip._core.DivergedError",
       "The run's state became non-finite (exit code 4 on the command line): attributes time "
@@ -552,9 +596,10 @@ NB_MODULE(_core, m) {
     }
   });
 
-  nb::class_<PreparedScenario>(m, "Prepared",
-                                "A scenario prepared once for one command (`rtmanip <command> --check`'s "
-                                "work) and run as often as asked.")
+  nb::class_<PreparedScenario>(
+      m, "Prepared",
+      "A scenario prepared once for one command (`rtmanip <command> --check`'s "
+      "work) and run as often as asked.")
       .def_prop_ro("info", &PreparedScenario::info,
                    "(name, description, model, controller, sample_time_s, duration_s, integrator)")
       .def_prop_ro("command", &PreparedScenario::command)
@@ -573,18 +618,20 @@ NB_MODULE(_core, m) {
 
   m.def(
       "prepare",
-      [](const std::string& text, const std::string& file, const Overrides& o, const std::string& integrator,
-         const std::string& command) {
+      [](const std::string& text, const std::string& file, const Overrides& o,
+         const std::string& integrator, const std::string& command) {
         nb::gil_scoped_release release;
         return PreparedScenario(text, file, o, integrator, command);
       },
       "text"_a, "file"_a, "overrides"_a, "integrator"_a = "", "command"_a = "run",
-      "Prepares the scenario for `rtmanip <command>` as `--check` does, to run it without preparing it "
+      "Prepares the scenario for `rtmanip <command>` as `--check` does, to run it without "
+      "preparing it "
       "again. Raises ScenarioError.");
 
   m.def(
       "check",
-      [](const std::string& text, const std::string& file, const Overrides& o, const std::string& integrator) {
+      [](const std::string& text, const std::string& file, const Overrides& o,
+         const std::string& integrator) {
         nb::gil_scoped_release release;
         return PreparedScenario(text, file, o, integrator, "run").info();
       },
@@ -594,24 +641,27 @@ NB_MODULE(_core, m) {
 
   m.def(
       "run",
-      [](const std::string& text, const std::string& file, const Overrides& o, const std::string& integrator,
-         bool keep_outputs, const std::string& command) {
+      [](const std::string& text, const std::string& file, const Overrides& o,
+         const std::string& integrator, bool keep_outputs, const std::string& command) {
         cli::MemoryRun r;
         {
           nb::gil_scoped_release release;
-          const cli::PreparedCommand p = cli::prepare_command(command, load(text, file, o), options(integrator));
+          const cli::PreparedCommand p =
+              cli::prepare_command(command, load(text, file, o), options(integrator));
           r = cli::run_in_memory(p, keep_outputs);
         }
         return memory_run(std::move(r));
       },
-      "text"_a, "file"_a, "overrides"_a, "integrator"_a = "", "keep_outputs"_a = true, "command"_a = "run",
+      "text"_a, "file"_a, "overrides"_a, "integrator"_a = "", "keep_outputs"_a = true,
+      "command"_a = "run",
       "Runs the scenario as `rtmanip <command>` does, in memory: (the --json report as text, "
-      "[(file_name, columns, values (columns, rows): one row per column, text)]). Raises ScenarioError, SolverError.");
+      "[(file_name, columns, values (columns, rows): one row per column, text)]). Raises "
+      "ScenarioError, SolverError.");
 
   m.def(
       "run_sample",
-      [](const std::string& text, const std::string& file, const Overrides& o, const Overrides& sample,
-         const std::string& integrator) {
+      [](const std::string& text, const std::string& file, const Overrides& o,
+         const Overrides& sample, const std::string& integrator) {
         cli::SampleOutcome out;
         {
           nb::gil_scoped_release release;
@@ -621,12 +671,14 @@ NB_MODULE(_core, m) {
         return nb::make_tuple(flat_row(out.metrics), out.error);
       },
       "text"_a, "file"_a, "overrides"_a, "sample"_a, "integrator"_a = "",
-      "One sweep sample as `rtmanip sweep` runs it: ([(metric, value)], error). A failure is the error text.");
+      "One sweep sample as `rtmanip sweep` runs it: ([(metric, value)], error). A failure is the "
+      "error text.");
 
   m.def(
       "sweep",
-      [](const std::string& text, const std::string& file, const Overrides& o, const std::vector<Overrides>& samples,
-         const std::string& integrator, int jobs, std::function<void(long, long)> progress) {
+      [](const std::string& text, const std::string& file, const Overrides& o,
+         const std::vector<Overrides>& samples, const std::string& integrator, int jobs,
+         std::function<void(long, long)> progress) {
         std::vector<cli::SampleOutcome> outcomes;
         {
           nb::gil_scoped_release release;
@@ -641,12 +693,14 @@ NB_MODULE(_core, m) {
           outcomes = cli::run_sweep(sc, plan, options(integrator), std::max(1, jobs), report);
         }
         nb::list rows;
-        for (const auto& out : outcomes) rows.append(nb::make_tuple(flat_row(out.metrics), out.error));
+        for (const auto& out : outcomes)
+          rows.append(nb::make_tuple(flat_row(out.metrics), out.error));
         return rows;
       },
       "text"_a, "file"_a, "overrides"_a, "samples"_a, "integrator"_a = "", "jobs"_a = 1,
       "progress"_a = nb::none(),
-      "Runs every sample on a C++ thread pool of `jobs` threads: [([(metric, value)], error)] in sample order.");
+      "Runs every sample on a C++ thread pool of `jobs` threads: [([(metric, value)], error)] in "
+      "sample order.");
 
   m.def(
       "make_samples",
@@ -659,8 +713,9 @@ NB_MODULE(_core, m) {
           x.kind = kind == "grid"      ? cli::SweepAxis::Kind::grid
                    : kind == "normal"  ? cli::SweepAxis::Kind::normal
                    : kind == "uniform" ? cli::SweepAxis::Kind::uniform
-                   : kind == "relative" ? cli::SweepAxis::Kind::relative
-                                        : throw nb::value_error(("unknown axis kind " + kind).c_str());
+                   : kind == "relative"
+                       ? cli::SweepAxis::Kind::relative
+                       : throw nb::value_error(("unknown axis kind " + kind).c_str());
           x.a = a;
           x.b = b;
           x.n = n;
@@ -668,150 +723,194 @@ NB_MODULE(_core, m) {
         }
         if (nominal.size() != ax.size()) throw nb::value_error("one nominal value per axis");
         std::vector<std::vector<double>> values;
-        for (const auto& s : cli::make_samples(ax, nominal, samples, seed)) values.push_back(s.values);
+        for (const auto& s : cli::make_samples(ax, nominal, samples, seed))
+          values.push_back(s.values);
         return values;
       },
       "axes"_a, "nominal"_a, "samples"_a, "seed"_a,
       "The sample values of `rtmanip sweep` for axes (kind, key, a, b, n): one list per sample.");
 
-  m.def("parse_axis", [](const std::string& option, const std::string& text) {
-    const cli::SweepAxis a = option == "grid" ? cli::parse_grid(text) : cli::parse_random(text);
-    const char* kind = a.kind == cli::SweepAxis::Kind::grid     ? "grid"
-                       : a.kind == cli::SweepAxis::Kind::normal ? "normal"
-                       : a.kind == cli::SweepAxis::Kind::uniform ? "uniform"
-                                                                 : "relative";
-    return std::make_tuple(std::string(kind), a.key, a.a, a.b, a.n);
-  }, "option"_a, "text"_a, "An axis as `rtmanip sweep --grid/--random` reads it: (kind, key, a, b, n).");
+  m.def(
+      "parse_axis",
+      [](const std::string& option, const std::string& text) {
+        const cli::SweepAxis a = option == "grid" ? cli::parse_grid(text) : cli::parse_random(text);
+        const char* kind = a.kind == cli::SweepAxis::Kind::grid      ? "grid"
+                           : a.kind == cli::SweepAxis::Kind::normal  ? "normal"
+                           : a.kind == cli::SweepAxis::Kind::uniform ? "uniform"
+                                                                     : "relative";
+        return std::make_tuple(std::string(kind), a.key, a.a, a.b, a.n);
+      },
+      "option"_a, "text"_a,
+      "An axis as `rtmanip sweep --grid/--random` reads it: (kind, key, a, b, n).");
 
   m.def(
       "number_at",
-      [](const std::string& text, const std::string& file, const Overrides& o, const std::string& key) {
-        return io::number_at(load(text, file, o), key);
-      },
-      "text"_a, "file"_a, "overrides"_a, "key"_a, "The number at a dotted key of the scenario, or None.");
+      [](const std::string& text, const std::string& file, const Overrides& o,
+         const std::string& key) { return io::number_at(load(text, file, o), key); },
+      "text"_a, "file"_a, "overrides"_a, "key"_a,
+      "The number at a dotted key of the scenario, or None.");
 
-  m.def("format_number", &io::override_number, "v"_a, "A number as override text (17 significant digits).");
+  m.def("format_number", &io::override_number, "v"_a,
+        "A number as override text (17 significant digits).");
 
   // ---- models ----
-  nb::class_<Model>(m, "Model", "A plant as its model entry builds it from a scenario's model: block.")
+  nb::class_<Model>(m, "Model",
+                    "A plant as its model entry builds it from a scenario's model: block.")
       .def_prop_ro("type", [](const Model& s) { return s.m->type; })
       .def_prop_ro("name", [](const Model& s) { return s.m->display; })
       .def_prop_ro("x0", [](const Model& s) { return Vec(s.m->x0); })
       .def_prop_ro("state_columns", [](const Model& s) { return s.m->state_columns; })
       .def_prop_ro("input_columns", [](const Model& s) { return s.m->input_columns; })
       .def_prop_ro("joint_names", [](const Model& s) { return s.m->joint_names; })
-      .def_prop_ro("n_states", [](const Model& s) { return s.visit([](const auto& p) { return std::decay_t<decltype(p)>::kStates; }); })
-      .def_prop_ro("n_inputs", [](const Model& s) { return s.visit([](const auto& p) { return std::decay_t<decltype(p)>::kInputs; }); })
-      .def_prop_ro("n_outputs", [](const Model& s) { return s.visit([](const auto& p) { return std::decay_t<decltype(p)>::kOutputs; }); })
-      .def("derivative",
-           [](const Model& s, double t, const VecRef& x, const VecRef& u) {
-             return s.visit([&](const auto& p) -> Vec {
-               using P = std::decay_t<decltype(p)>;
-               return p.derivative(t, fixed<P::kStates>(x, "x"), fixed<P::kInputs>(u, "u"));
-             });
-           },
-           "t"_a, "x"_a, "u"_a, "dx/dt = f(t, x, u)")
-      .def("output",
-           [](const Model& s, double t, const VecRef& x) {
-             return s.visit([&](const auto& p) -> Vec {
-               using P = std::decay_t<decltype(p)>;
-               return p.output(t, fixed<P::kStates>(x, "x"));
-             });
-           },
-           "t"_a, "x"_a, "y = h(t, x)")
-      .def("joint_state",
-           [](const Model& s, const VecRef& x) {
-             return s.visit([&](const auto& p) -> Vec {
-               using P = std::decay_t<decltype(p)>;
-               if constexpr (JointStatePlant<P>) return p.joint_state(fixed<P::kStates>(x, "x"));
-               else lacks(s, "joint_state");
-             });
-           },
-           "x"_a, "[q, q'] of the actuated joints")
-      .def("gravity",
-           [](const Model& s, const VecRef& q) {
-             return s.visit([&](const auto& p) -> Vec {
-               using P = std::decay_t<decltype(p)>;
-               if constexpr (GravityPlant<P>) return p.gravity(fixed<P::kInputs>(q, "q"));
-               else lacks(s, "gravity");
-             });
-           },
-           "q"_a, "g(q): the input that holds the joints still at q")
-      .def("mass_matrix",
-           [](const Model& s, const VecRef& q) {
-             return s.visit([&](const auto& p) -> Eigen::MatrixXd {
-               using P = std::decay_t<decltype(p)>;
-               if constexpr (InverseDynamicsPlant<P>) return p.mass_matrix(fixed<P::kInputs>(q, "q"));
-               else lacks(s, "mass_matrix");
-             });
-           },
-           "q"_a, "M(q)")
-      .def("bias",
-           [](const Model& s, const VecRef& q, const VecRef& qd) {
-             return s.visit([&](const auto& p) -> Vec {
-               using P = std::decay_t<decltype(p)>;
-               if constexpr (InverseDynamicsPlant<P>)
-                 return p.bias(fixed<P::kInputs>(q, "q"), fixed<P::kInputs>(qd, "qd"));
-               else lacks(s, "bias");
-             });
-           },
-           "q"_a, "qd"_a, "C(q, q') q' + g(q)")
-      .def("rnea",
-           [](const Model& s, const VecRef& q, const VecRef& qd, const VecRef& qdd) {
-             return s.visit([&](const auto& p) -> Vec {
-               using P = std::decay_t<decltype(p)>;
-               if constexpr (InverseDynamicsPlant<P>) {
-                 const auto qv = fixed<P::kInputs>(q, "q"), qdv = fixed<P::kInputs>(qd, "qd"),
-                            qddv = fixed<P::kInputs>(qdd, "qdd");
-                 if constexpr (requires { p.inverse_dynamics(qv, qdv, qddv); })
-                   return p.inverse_dynamics(qv, qdv, qddv);
-                 else
-                   return Vec(p.mass_matrix(qv) * qddv + p.bias(qv, qdv));
-               } else {
-                 lacks(s, "rnea (inverse dynamics)");
-               }
-             });
-           },
-           "q"_a, "qd"_a, "qdd"_a, "the joint inputs for the motion (q, q', q''): M(q) q'' + C(q, q') q' + g(q)");
+      .def_prop_ro(
+          "n_states",
+          [](const Model& s) {
+            return s.visit([](const auto& p) { return std::decay_t<decltype(p)>::kStates; });
+          })
+      .def_prop_ro(
+          "n_inputs",
+          [](const Model& s) {
+            return s.visit([](const auto& p) { return std::decay_t<decltype(p)>::kInputs; });
+          })
+      .def_prop_ro(
+          "n_outputs",
+          [](const Model& s) {
+            return s.visit([](const auto& p) { return std::decay_t<decltype(p)>::kOutputs; });
+          })
+      .def(
+          "derivative",
+          [](const Model& s, double t, const VecRef& x, const VecRef& u) {
+            return s.visit([&](const auto& p) -> Vec {
+              using P = std::decay_t<decltype(p)>;
+              return p.derivative(t, fixed<P::kStates>(x, "x"), fixed<P::kInputs>(u, "u"));
+            });
+          },
+          "t"_a, "x"_a, "u"_a, "dx/dt = f(t, x, u)")
+      .def(
+          "output",
+          [](const Model& s, double t, const VecRef& x) {
+            return s.visit([&](const auto& p) -> Vec {
+              using P = std::decay_t<decltype(p)>;
+              return p.output(t, fixed<P::kStates>(x, "x"));
+            });
+          },
+          "t"_a, "x"_a, "y = h(t, x)")
+      .def(
+          "joint_state",
+          [](const Model& s, const VecRef& x) {
+            return s.visit([&](const auto& p) -> Vec {
+              using P = std::decay_t<decltype(p)>;
+              if constexpr (JointStatePlant<P>)
+                return p.joint_state(fixed<P::kStates>(x, "x"));
+              else
+                lacks(s, "joint_state");
+            });
+          },
+          "x"_a, "[q, q'] of the actuated joints")
+      .def(
+          "gravity",
+          [](const Model& s, const VecRef& q) {
+            return s.visit([&](const auto& p) -> Vec {
+              using P = std::decay_t<decltype(p)>;
+              if constexpr (GravityPlant<P>)
+                return p.gravity(fixed<P::kInputs>(q, "q"));
+              else
+                lacks(s, "gravity");
+            });
+          },
+          "q"_a, "g(q): the input that holds the joints still at q")
+      .def(
+          "mass_matrix",
+          [](const Model& s, const VecRef& q) {
+            return s.visit([&](const auto& p) -> Eigen::MatrixXd {
+              using P = std::decay_t<decltype(p)>;
+              if constexpr (InverseDynamicsPlant<P>)
+                return p.mass_matrix(fixed<P::kInputs>(q, "q"));
+              else
+                lacks(s, "mass_matrix");
+            });
+          },
+          "q"_a, "M(q)")
+      .def(
+          "bias",
+          [](const Model& s, const VecRef& q, const VecRef& qd) {
+            return s.visit([&](const auto& p) -> Vec {
+              using P = std::decay_t<decltype(p)>;
+              if constexpr (InverseDynamicsPlant<P>)
+                return p.bias(fixed<P::kInputs>(q, "q"), fixed<P::kInputs>(qd, "qd"));
+              else
+                lacks(s, "bias");
+            });
+          },
+          "q"_a, "qd"_a, "C(q, q') q' + g(q)")
+      .def(
+          "rnea",
+          [](const Model& s, const VecRef& q, const VecRef& qd, const VecRef& qdd) {
+            return s.visit([&](const auto& p) -> Vec {
+              using P = std::decay_t<decltype(p)>;
+              if constexpr (InverseDynamicsPlant<P>) {
+                const auto qv = fixed<P::kInputs>(q, "q"), qdv = fixed<P::kInputs>(qd, "qd"),
+                           qddv = fixed<P::kInputs>(qdd, "qdd");
+                if constexpr (requires { p.inverse_dynamics(qv, qdv, qddv); })
+                  return p.inverse_dynamics(qv, qdv, qddv);
+                else
+                  return Vec(p.mass_matrix(qv) * qddv + p.bias(qv, qdv));
+              } else {
+                lacks(s, "rnea (inverse dynamics)");
+              }
+            });
+          },
+          "q"_a, "qd"_a, "qdd"_a,
+          "the joint inputs for the motion (q, q', q''): M(q) q'' + C(q, q') q' + g(q)");
 
   m.def(
       "model",
-      [](const std::string& text, const std::string& file, const Overrides& o) { return make_model(text, file, o); },
+      [](const std::string& text, const std::string& file, const Overrides& o) {
+        return make_model(text, file, o);
+      },
       "text"_a, "file"_a, "overrides"_a, "The model of a scenario, built by its model entry.");
 
   // ---- controllers ----
-  nb::class_<PyPid>(m, "PID",
-                    "Per-joint PID (include/rtmanip/control/pid.hpp): u = Kp e + I + Kd (q_d' - q') + u_ff, "
-                    "clipped to u_max, anti-windup; y = [q, q'], r = [q_d, q_d'].")
-      .def(nb::init<const std::vector<double>&, const std::vector<double>&, const std::vector<double>&, double,
-                    const std::vector<double>&, const std::vector<double>&, const std::string&,
-                    const std::vector<double>&>(),
-           "kp"_a, "ki"_a, "kd"_a, "h"_a, "u_max"_a, "feedforward"_a, "anti_windup"_a, "tracking_time"_a)
+  nb::class_<PyPid>(
+      m, "PID",
+      "Per-joint PID (include/rtmanip/control/pid.hpp): u = Kp e + I + Kd (q_d' - q') + u_ff, "
+      "clipped to u_max, anti-windup; y = [q, q'], r = [q_d, q_d'].")
+      .def(nb::init<const std::vector<double>&, const std::vector<double>&,
+                    const std::vector<double>&, double, const std::vector<double>&,
+                    const std::vector<double>&, const std::string&, const std::vector<double>&>(),
+           "kp"_a, "ki"_a, "kd"_a, "h"_a, "u_max"_a, "feedforward"_a, "anti_windup"_a,
+           "tracking_time"_a)
       .def("step", &PyPid::step, "y"_a, "r"_a, "One sample: the command u.")
       .def("step", &PyPid::step_dt, "y"_a, "r"_a, "dt"_a, "One sample after a measured dt.")
       .def("reset", &PyPid::reset)
       .def_prop_ro("joints", &PyPid::joints)
       .def_prop_ro("h", &PyPid::sample_time)
       .def_prop_ro("integral", &PyPid::integral)
-      .def_prop_ro("faults", [](const PyPid& c) { return fault_names(c.faults().last); },
-                   "the faults the last step raised (names)")
+      .def_prop_ro(
+          "faults", [](const PyPid& c) { return fault_names(c.faults().last); },
+          "the faults the last step raised (names)")
       .def_prop_ro("latched_faults", [](const PyPid& c) { return fault_names(c.faults().latched); })
       .def_prop_ro("fault_count", [](const PyPid& c) { return c.faults().count; });
 
-  nb::class_<PyController>(m, "Controller",
-                           "A scenario's controller as its controller entry builds it for `rtmanip run`: the "
-                           "same law, gains, limits, estimate and sample checks.")
+  nb::class_<PyController>(
+      m, "Controller",
+      "A scenario's controller as its controller entry builds it for `rtmanip run`: the "
+      "same law, gains, limits, estimate and sample checks.")
       .def("step", &PyController::step, "y"_a, "r"_a,
            "One sample: the command u from the measurement y (measurement_size values, the entry's "
            "layout) and the reference r (the value per joint, optionally followed by its rate, "
-           "acceleration and jerk). A NaN or stale sample holds the last command and raises a fault.")
+           "acceleration and jerk). A NaN or stale sample holds the last command and raises a "
+           "fault.")
       .def("reset", [](PyController& c) { c.c->reset(); })
       .def_prop_ro("type", [](const PyController& c) { return c.type; })
-      .def_prop_ro("h", [](const PyController& c) { return c.h; }, "the sample time (s)")
-      .def_prop_ro("measurement_size", [](const PyController& c) { return c.c->measurement_size(); })
+      .def_prop_ro(
+          "h", [](const PyController& c) { return c.h; }, "the sample time (s)")
+      .def_prop_ro("measurement_size",
+                   [](const PyController& c) { return c.c->measurement_size(); })
       .def_prop_ro("inputs", [](const PyController& c) { return c.c->inputs(); })
-      .def_prop_ro("faults", [](const PyController& c) { return fault_names(c.c->last_fault()); },
-                   "the faults the last step raised (names)");
+      .def_prop_ro(
+          "faults", [](const PyController& c) { return fault_names(c.c->last_fault()); },
+          "the faults the last step raised (names)");
 
   m.def(
       "controller",
@@ -820,7 +919,8 @@ NB_MODULE(_core, m) {
         return make_controller(text, file, o);
       },
       "text"_a, "file"_a, "overrides"_a,
-      "The scenario's controller, built by its controller entry for its model. Raises ScenarioError.");
+      "The scenario's controller, built by its controller entry for its model. Raises "
+      "ScenarioError.");
 
   const auto sim_tuple = [](SimOut s) {
     const auto rows = static_cast<std::size_t>(s.rows);
@@ -832,21 +932,22 @@ NB_MODULE(_core, m) {
   };
   m.def(
       "simulate",
-      [sim_tuple](const Model& model, PyPid& pid, const Eigen::MatrixXd& reference, double h, long n,
-                  std::optional<Vec> x0, const std::string& integrator, int substeps) {
+      [sim_tuple](const Model& model, PyPid& pid, const Eigen::MatrixXd& reference, double h,
+                  long n, std::optional<Vec> x0, const std::string& integrator, int substeps) {
         return sim_tuple(simulate_pid(model, pid, reference, h, n, x0, integrator, substeps));
       },
-      "model"_a, "controller"_a, "reference"_a, "h"_a, "n"_a, "x0"_a = nb::none(), "integrator"_a = "rk4",
-      "substeps"_a = 1,
+      "model"_a, "controller"_a, "reference"_a, "h"_a, "n"_a, "x0"_a = nb::none(),
+      "integrator"_a = "rk4", "substeps"_a = 1,
       "The C++ closed loop of the model and the PID: (t, x, u, r, faults) over n + 1 samples.");
   m.def(
       "simulate",
-      [sim_tuple](const Model& model, PyController& c, const Eigen::MatrixXd& reference, double h, long n,
-                  std::optional<Vec> x0, const std::string& integrator, int substeps) {
+      [sim_tuple](const Model& model, PyController& c, const Eigen::MatrixXd& reference, double h,
+                  long n, std::optional<Vec> x0, const std::string& integrator, int substeps) {
         return sim_tuple(simulate_controller(model, c, reference, h, n, x0, integrator, substeps));
       },
-      "model"_a, "controller"_a, "reference"_a, "h"_a, "n"_a, "x0"_a = nb::none(), "integrator"_a = "rk4",
-      "substeps"_a = 1,
-      "The C++ closed loop of the model and a scenario's controller, its measurement taken of the model's "
+      "model"_a, "controller"_a, "reference"_a, "h"_a, "n"_a, "x0"_a = nb::none(),
+      "integrator"_a = "rk4", "substeps"_a = 1,
+      "The C++ closed loop of the model and a scenario's controller, its measurement taken of the "
+      "model's "
       "state as `rtmanip run` takes it: (t, x, u, r, faults) over n + 1 samples.");
 }

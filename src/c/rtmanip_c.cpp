@@ -31,8 +31,9 @@ namespace {
 // The storage unions of the header must hold the objects on every target this file is
 // built for, and dropping a controller without a destructor call must be correct.
 template <class Handle, class Storage>
-constexpr bool fits = sizeof(Handle) <= sizeof(Storage) && alignof(Handle) <= alignof(Storage) &&
-                      std::is_trivially_destructible_v<Handle>;
+constexpr bool fits =
+    sizeof(Handle) <= sizeof(Storage) &&
+    alignof(Handle) <= alignof(Storage) && std::is_trivially_destructible_v<Handle>;
 static_assert(fits<rtmanip_modified_pid, rtmanip_modified_pid_storage>,
               "raise RTMANIP_MODIFIED_PID_STORAGE_SIZE");
 static_assert(fits<rtmanip_modified_pid_f, rtmanip_modified_pid_f_storage>,
@@ -41,16 +42,13 @@ static_assert(fits<rtmanip_bilateral_pd, rtmanip_bilateral_pd_storage>,
               "raise RTMANIP_BILATERAL_PD_STORAGE_SIZE");
 static_assert(fits<rtmanip_bilateral_pd_f, rtmanip_bilateral_pd_f_storage>,
               "raise RTMANIP_BILATERAL_PD_F_STORAGE_SIZE");
-static_assert(static_cast<unsigned>(rtmanip::Fault::bad_sample_time) ==
-                  RTMANIP_FAULT_BAD_SAMPLE_TIME &&
-              static_cast<unsigned>(rtmanip::Fault::non_finite_input) ==
-                  RTMANIP_FAULT_NON_FINITE_INPUT &&
-              static_cast<unsigned>(rtmanip::Fault::saturated) == RTMANIP_FAULT_SATURATED &&
-              static_cast<unsigned>(rtmanip::Fault::solver) == RTMANIP_FAULT_SOLVER &&
-              static_cast<unsigned>(rtmanip::Fault::stale_measurement) ==
-                  RTMANIP_FAULT_STALE_MEASUREMENT &&
-              static_cast<unsigned>(rtmanip::Fault::sample_time_jitter) ==
-                  RTMANIP_FAULT_SAMPLE_TIME_JITTER);
+static_assert(
+    static_cast<unsigned>(rtmanip::Fault::bad_sample_time) == RTMANIP_FAULT_BAD_SAMPLE_TIME &&
+    static_cast<unsigned>(rtmanip::Fault::non_finite_input) == RTMANIP_FAULT_NON_FINITE_INPUT &&
+    static_cast<unsigned>(rtmanip::Fault::saturated) == RTMANIP_FAULT_SATURATED &&
+    static_cast<unsigned>(rtmanip::Fault::solver) == RTMANIP_FAULT_SOLVER &&
+    static_cast<unsigned>(rtmanip::Fault::stale_measurement) == RTMANIP_FAULT_STALE_MEASUREMENT &&
+    static_cast<unsigned>(rtmanip::Fault::sample_time_jitter) == RTMANIP_FAULT_SAMPLE_TIME_JITTER);
 
 rtmanip_faults to_c(const rtmanip::FaultStatus& f) noexcept {
   rtmanip_faults out;
@@ -238,28 +236,26 @@ rtmanip_modified_pid* rtmanip_modified_pid_create(void* storage, size_t storage_
                                                   const rtmanip_modified_pid_params* params,
                                                   double sample_time, rtmanip_status* status) {
   return create<rtmanip_modified_pid, rtmanip::ModifiedPid<double>,
-                rtmanip::ModifiedPidParams<double>>(
-      storage, storage_size, params, sample_time, status,
-      pid_from_c<double, rtmanip_modified_pid_params>,
-      pid_error<double, rtmanip_modified_pid_params>);
+                rtmanip::ModifiedPidParams<double>>(storage, storage_size, params, sample_time,
+                                                    status,
+                                                    pid_from_c<double, rtmanip_modified_pid_params>,
+                                                    pid_error<double, rtmanip_modified_pid_params>);
 }
 void rtmanip_modified_pid_reset(rtmanip_modified_pid* pid) {
   if (pid != nullptr) pid->impl.reset();
 }
-double rtmanip_modified_pid_step(rtmanip_modified_pid* pid, double measurement,
-                                 double reference) {
+double rtmanip_modified_pid_step(rtmanip_modified_pid* pid, double measurement, double reference) {
   if (pid == nullptr) return 0.0;
   using V = rtmanip::Vector<double, 1>;
   return pid->impl.step(V::Constant(measurement), V::Constant(reference))(0);
 }
-double rtmanip_modified_pid_step_dt(rtmanip_modified_pid* pid, double measurement,
-                                    double reference, double dt) {
+double rtmanip_modified_pid_step_dt(rtmanip_modified_pid* pid, double measurement, double reference,
+                                    double dt) {
   if (pid == nullptr) return 0.0;
   using V = rtmanip::Vector<double, 1>;
   return pid->impl.step(V::Constant(measurement), V::Constant(reference), dt)(0);
 }
-void rtmanip_modified_pid_terms(const rtmanip_modified_pid* pid, double* p, double* i,
-                                double* d) {
+void rtmanip_modified_pid_terms(const rtmanip_modified_pid* pid, double* p, double* i, double* d) {
   const auto terms = pid != nullptr ? pid->impl.terms() : rtmanip::ModifiedPid<double>::Terms{};
   if (p != nullptr) *p = terms.p;
   if (i != nullptr) *i = terms.i;
@@ -280,20 +276,19 @@ const char* rtmanip_modified_pid_f_params_error(const rtmanip_modified_pid_param
 size_t rtmanip_modified_pid_f_storage_size(void) { return sizeof(rtmanip_modified_pid_f); }
 size_t rtmanip_modified_pid_f_storage_align(void) { return alignof(rtmanip_modified_pid_f); }
 
-rtmanip_modified_pid_f* rtmanip_modified_pid_f_create(
-    void* storage, size_t storage_size, const rtmanip_modified_pid_params_f* params,
-    float sample_time, rtmanip_status* status) {
+rtmanip_modified_pid_f* rtmanip_modified_pid_f_create(void* storage, size_t storage_size,
+                                                      const rtmanip_modified_pid_params_f* params,
+                                                      float sample_time, rtmanip_status* status) {
   return create<rtmanip_modified_pid_f, rtmanip::ModifiedPid<float>,
-                rtmanip::ModifiedPidParams<float>>(
-      storage, storage_size, params, sample_time, status,
-      pid_from_c<float, rtmanip_modified_pid_params_f>,
-      pid_error<float, rtmanip_modified_pid_params_f>);
+                rtmanip::ModifiedPidParams<float>>(storage, storage_size, params, sample_time,
+                                                   status,
+                                                   pid_from_c<float, rtmanip_modified_pid_params_f>,
+                                                   pid_error<float, rtmanip_modified_pid_params_f>);
 }
 void rtmanip_modified_pid_f_reset(rtmanip_modified_pid_f* pid) {
   if (pid != nullptr) pid->impl.reset();
 }
-float rtmanip_modified_pid_f_step(rtmanip_modified_pid_f* pid, float measurement,
-                                  float reference) {
+float rtmanip_modified_pid_f_step(rtmanip_modified_pid_f* pid, float measurement, float reference) {
   if (pid == nullptr) return 0.0f;
   using V = rtmanip::Vector<float, 1>;
   return pid->impl.step(V::Constant(measurement), V::Constant(reference))(0);
@@ -304,8 +299,7 @@ float rtmanip_modified_pid_f_step_dt(rtmanip_modified_pid_f* pid, float measurem
   using V = rtmanip::Vector<float, 1>;
   return pid->impl.step(V::Constant(measurement), V::Constant(reference), dt)(0);
 }
-void rtmanip_modified_pid_f_terms(const rtmanip_modified_pid_f* pid, float* p, float* i,
-                                  float* d) {
+void rtmanip_modified_pid_f_terms(const rtmanip_modified_pid_f* pid, float* p, float* i, float* d) {
   const auto terms = pid != nullptr ? pid->impl.terms() : rtmanip::ModifiedPid<float>::Terms{};
   if (p != nullptr) *p = terms.p;
   if (i != nullptr) *i = terms.i;
@@ -330,10 +324,10 @@ rtmanip_bilateral_pd* rtmanip_bilateral_pd_create(void* storage, size_t storage_
                                                   const rtmanip_bilateral_pd_params* params,
                                                   double sample_time, rtmanip_status* status) {
   return create<rtmanip_bilateral_pd, rtmanip::BilateralPd<double>,
-                rtmanip::BilateralPdParams<double>>(
-      storage, storage_size, params, sample_time, status,
-      bpd_from_c<double, rtmanip_bilateral_pd_params>,
-      bpd_error<double, rtmanip_bilateral_pd_params>);
+                rtmanip::BilateralPdParams<double>>(storage, storage_size, params, sample_time,
+                                                    status,
+                                                    bpd_from_c<double, rtmanip_bilateral_pd_params>,
+                                                    bpd_error<double, rtmanip_bilateral_pd_params>);
 }
 void rtmanip_bilateral_pd_reset(rtmanip_bilateral_pd* pd) {
   if (pd != nullptr) pd->impl.reset();
@@ -342,8 +336,8 @@ void rtmanip_bilateral_pd_step(rtmanip_bilateral_pd* pd, const double measuremen
                                double command[2]) {
   bpd_step(pd, measurement, 0.0, false, command);
 }
-void rtmanip_bilateral_pd_step_dt(rtmanip_bilateral_pd* pd, const double measurement[4],
-                                  double dt, double command[2]) {
+void rtmanip_bilateral_pd_step_dt(rtmanip_bilateral_pd* pd, const double measurement[4], double dt,
+                                  double command[2]) {
   bpd_step(pd, measurement, dt, true, command);
 }
 rtmanip_faults rtmanip_bilateral_pd_faults(const rtmanip_bilateral_pd* pd) {
@@ -361,14 +355,14 @@ const char* rtmanip_bilateral_pd_f_params_error(const rtmanip_bilateral_pd_param
 size_t rtmanip_bilateral_pd_f_storage_size(void) { return sizeof(rtmanip_bilateral_pd_f); }
 size_t rtmanip_bilateral_pd_f_storage_align(void) { return alignof(rtmanip_bilateral_pd_f); }
 
-rtmanip_bilateral_pd_f* rtmanip_bilateral_pd_f_create(
-    void* storage, size_t storage_size, const rtmanip_bilateral_pd_params_f* params,
-    float sample_time, rtmanip_status* status) {
+rtmanip_bilateral_pd_f* rtmanip_bilateral_pd_f_create(void* storage, size_t storage_size,
+                                                      const rtmanip_bilateral_pd_params_f* params,
+                                                      float sample_time, rtmanip_status* status) {
   return create<rtmanip_bilateral_pd_f, rtmanip::BilateralPd<float>,
-                rtmanip::BilateralPdParams<float>>(
-      storage, storage_size, params, sample_time, status,
-      bpd_from_c<float, rtmanip_bilateral_pd_params_f>,
-      bpd_error<float, rtmanip_bilateral_pd_params_f>);
+                rtmanip::BilateralPdParams<float>>(storage, storage_size, params, sample_time,
+                                                   status,
+                                                   bpd_from_c<float, rtmanip_bilateral_pd_params_f>,
+                                                   bpd_error<float, rtmanip_bilateral_pd_params_f>);
 }
 void rtmanip_bilateral_pd_f_reset(rtmanip_bilateral_pd_f* pd) {
   if (pd != nullptr) pd->impl.reset();

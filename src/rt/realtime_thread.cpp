@@ -36,7 +36,6 @@ long locked_kib() {
 
 }  // namespace
 
-
 namespace {
 
 const char* errno_name(int e) {
@@ -116,7 +115,8 @@ bool RealtimeThread::start(const RtThreadOptions& options, Body body, void* cont
     error_ = "rt: pthread_attr_init failed";
     return false;
   }
-  const std::size_t stack = std::max<std::size_t>(options_.stack_bytes, static_cast<std::size_t>(PTHREAD_STACK_MIN) + kStackGuard);
+  const std::size_t stack = std::max<std::size_t>(
+      options_.stack_bytes, static_cast<std::size_t>(PTHREAD_STACK_MIN) + kStackGuard);
   pthread_attr_setstacksize(&attr, stack);
   options_.stack_bytes = stack;
   const int rc = pthread_create(&handle_, &attr, &RealtimeThread::entry, this);

@@ -90,8 +90,7 @@ void write_report_json(std::ostream& os, const RtReport& r) {
      << ",\"cpu\":" << p.cpu << ",\"sched_fifo_errno\":" << p.sched_fifo_error
      << ",\"mlockall_errno\":" << p.mlockall_error << ",\"affinity_errno\":" << p.affinity_error
      << ",\"stack_prefaulted_bytes\":" << p.stack_prefaulted_bytes
-     << ",\"timer_slack_ns\":" << p.timer_slack_ns << ",\"summary\":\""
-     << describe(p) << "\"}";
+     << ",\"timer_slack_ns\":" << p.timer_slack_ns << ",\"summary\":\"" << describe(p) << "\"}";
   if (r.has_hardware_stats) {
     const HardwareStats& h = r.hardware;
     os << ",\"hardware\":{\"received\":" << h.received << ",\"fresh\":" << h.fresh
@@ -100,8 +99,8 @@ void write_report_json(std::ostream& os, const RtReport& r) {
        << ",\"sent\":" << h.sent << ",\"send_errors\":" << h.send_errors
        << ",\"held_periods\":" << h.held_periods << '}';
   }
-  os << ",\"faults_latched\":\"" << fault_names(r.faults_latched) << "\",\"fault_holds\":"
-     << r.fault_holds << "}\n";
+  os << ",\"faults_latched\":\"" << fault_names(r.faults_latched)
+     << "\",\"fault_holds\":" << r.fault_holds << "}\n";
 }
 
 void write_report_text(std::ostream& os, const RtReport& r) {
@@ -129,8 +128,8 @@ void write_report_text(std::ostream& os, const RtReport& r) {
     const HardwareStats& h = r.hardware;
     std::snprintf(b, sizeof(b),
                   "hardware: received %" PRIu64 ", fresh %" PRIu64 ", dropouts %" PRIu64
-                  ", late %" PRIu64 ", duplicates %" PRIu64 ", malformed %" PRIu64
-                  ", sent %" PRIu64 ", send errors %" PRIu64 ", held periods %" PRIu64 "\n",
+                  ", late %" PRIu64 ", duplicates %" PRIu64 ", malformed %" PRIu64 ", sent %" PRIu64
+                  ", send errors %" PRIu64 ", held periods %" PRIu64 "\n",
                   h.received, h.fresh, h.dropouts, h.late, h.duplicates, h.malformed, h.sent,
                   h.send_errors, h.held_periods);
     os << b;
@@ -161,7 +160,10 @@ void write_histogram_csv(std::ostream& os, const Histogram& h, std::size_t merge
   }
 }
 
-void TelemetryCsv::text(const char* t) { *os_ << t; first_ = false; }
+void TelemetryCsv::text(const char* t) {
+  *os_ << t;
+  first_ = false;
+}
 
 void TelemetryCsv::name(const char* prefix, int i) { *os_ << ',' << prefix << i; }
 

@@ -24,9 +24,7 @@ using TrajD = BlendedRampTrajectory<double, 3>;
 using Vec3d = Vector<double, 3>;
 
 /// The paper's run: from q_i = (0, 1, 0.1) rad to q_f = (1.2, -0.5, 1.6) rad in T = 2 s.
-inline TrajD paper_trajectory() {
-  return TrajD{Vec3d(0.0, 1.0, 0.1), Vec3d(1.2, -0.5, 1.6), 2.0};
-}
+inline TrajD paper_trajectory() { return TrajD{Vec3d(0.0, 1.0, 0.1), Vec3d(1.2, -0.5, 1.6), 2.0}; }
 
 struct RunSummary {
   std::vector<double> t;

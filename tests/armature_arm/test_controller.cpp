@@ -46,7 +46,9 @@ TEST(BlendedRampTrajectory, EndpointsAndDerivatives) {
   const Vec3d dq = traj.q_final - traj.q_initial;
   const double t = 0.3, pi = std::numbers::pi;
   const TrajD::Reference r = traj(t);
-  EXPECT_LT((r.segment<3>(0) - (traj.q_initial + dq * t / 2 - dq * std::sin(pi * t) / (2 * pi))).norm(), 1e-14);
+  EXPECT_LT(
+      (r.segment<3>(0) - (traj.q_initial + dq * t / 2 - dq * std::sin(pi * t) / (2 * pi))).norm(),
+      1e-14);
   EXPECT_LT((r.segment<3>(3) - (dq / 2 - dq * std::cos(pi * t) / 2)).norm(), 1e-14);
   EXPECT_LT((r.segment<3>(6) - pi * dq * std::sin(pi * t) / 2).norm(), 1e-14);
   EXPECT_LT((r.segment<3>(9) - pi * pi * dq * std::cos(pi * t) / 2).norm(), 1e-13);
@@ -54,9 +56,12 @@ TEST(BlendedRampTrajectory, EndpointsAndDerivatives) {
 
 TEST(Theorem41, GainsPlaceTheEigenvaluesOfAc) {
   std::array<std::array<std::complex<double>, 3>, 3> poles{};
-  poles[0] = {std::complex<double>(-2, 0), std::complex<double>(-3, 0), std::complex<double>(-4, 0)};
-  poles[1] = {std::complex<double>(-5, 7), std::complex<double>(-5, -7), std::complex<double>(-1, 0)};
-  poles[2] = {std::complex<double>(-10, 0), std::complex<double>(-10, 0), std::complex<double>(-10, 0)};
+  poles[0] = {std::complex<double>(-2, 0), std::complex<double>(-3, 0),
+              std::complex<double>(-4, 0)};
+  poles[1] = {std::complex<double>(-5, 7), std::complex<double>(-5, -7),
+              std::complex<double>(-1, 0)};
+  poles[2] = {std::complex<double>(-10, 0), std::complex<double>(-10, 0),
+              std::complex<double>(-10, 0)};
   const auto res = gains_from_poles<double, 3>(poles);
   ASSERT_TRUE(res.ok) << res.error;
   EXPECT_DOUBLE_EQ(res.gains.k1(0), 24.0);
@@ -102,9 +107,11 @@ TEST(Theorem41, PaperGainsRoundTrip) {
 
 TEST(Theorem41, RejectsUnphysicalPoles) {
   std::array<std::array<std::complex<double>, 3>, 3> poles{};
-  for (auto& j : poles) j = {std::complex<double>(-1, 2), std::complex<double>(-1, 1), std::complex<double>(-2, 0)};
+  for (auto& j : poles)
+    j = {std::complex<double>(-1, 2), std::complex<double>(-1, 1), std::complex<double>(-2, 0)};
   EXPECT_FALSE((gains_from_poles<double, 3>(poles).ok));  // not a conjugate pair
-  for (auto& j : poles) j = {std::complex<double>(1, 0), std::complex<double>(-1, 0), std::complex<double>(-2, 0)};
+  for (auto& j : poles)
+    j = {std::complex<double>(1, 0), std::complex<double>(-1, 0), std::complex<double>(-2, 0)};
   EXPECT_FALSE((gains_from_poles<double, 3>(poles).ok));  // unstable
   Gains g;
   g.k1(2) = 4000.0;  // k3 k2 = 3000 < k1: A_c not Hurwitz
@@ -139,8 +146,7 @@ TEST(FeedbackLinearization, ExactModelErrorFollowsTheLinearErrorDynamics) {
   const ControllerD ctrl(seed001_arm(p), g, 0.01);
   const TrajD traj = paper_trajectory();
   ArmD::State x0 = plant.holding_state(traj.q_initial + Vec3d(0.02, -0.01, 0.015));
-  const Vector<double, 9> e0 =
-      traj(0.0).head<9>() - plant.output(0.0, x0).head<9>();
+  const Vector<double, 9> e0 = traj(0.0).head<9>() - plant.output(0.0, x0).head<9>();
   const RunSummary run = run_analog(plant, ctrl, traj, x0, 6.0, 0.01);
   ASSERT_TRUE(run.finite);
   const auto ac = closed_loop_matrix(g);
@@ -149,7 +155,7 @@ TEST(FeedbackLinearization, ExactModelErrorFollowsTheLinearErrorDynamics) {
     const Vector<double, 9> e_lin = expm(SquareMatrix<double, 9>(ac * run.t[k])) * e0;
     worst = std::max(worst, (e_lin.head<3>() - run.error[k]).cwiseAbs().maxCoeff());
   }
-  EXPECT_LT(worst, 1e-7);                   // the nonlinear loop is exactly linear
+  EXPECT_LT(worst, 1e-7);                         // the nonlinear loop is exactly linear
   EXPECT_GT(run.max_abs_error.maxCoeff(), 0.01);  // there was a transient
   EXPECT_LT(run.max_error_after(5.0), 1e-6);      // ... and it has died out
 }
@@ -212,12 +218,14 @@ TEST(FeedbackLinearization, SteadyStateErrorUnderParameterErrorMatchesPrediction
       ASSERT_TRUE(run.finite);
       const Vec3d predicted = predicted_static_error(seed001_arm(p), est, Gains{}, traj.q_final);
       const Vec3d final_error = run.error.back();
-      std::printf("delta %.2f payload %.0f kg: max |e| = (%.3f %.3f %.3f) deg, e(2 s) = (%.4f %.4f %.4f) deg, "
-                  "e(32 s) = (%.4f %.4f %.4f) deg, predicted static (%.4f %.4f %.4f) deg\n",
-                  delta, payload, run.max_abs_error(0) * kDeg, run.max_abs_error(1) * kDeg,
-                  run.max_abs_error(2) * kDeg, run.error_at(2.0)(0) * kDeg, run.error_at(2.0)(1) * kDeg,
-                  run.error_at(2.0)(2) * kDeg, final_error(0) * kDeg, final_error(1) * kDeg,
-                  final_error(2) * kDeg, predicted(0) * kDeg, predicted(1) * kDeg, predicted(2) * kDeg);
+      std::printf(
+          "delta %.2f payload %.0f kg: max |e| = (%.3f %.3f %.3f) deg, e(2 s) = (%.4f %.4f %.4f) "
+          "deg, "
+          "e(32 s) = (%.4f %.4f %.4f) deg, predicted static (%.4f %.4f %.4f) deg\n",
+          delta, payload, run.max_abs_error(0) * kDeg, run.max_abs_error(1) * kDeg,
+          run.max_abs_error(2) * kDeg, run.error_at(2.0)(0) * kDeg, run.error_at(2.0)(1) * kDeg,
+          run.error_at(2.0)(2) * kDeg, final_error(0) * kDeg, final_error(1) * kDeg,
+          final_error(2) * kDeg, predicted(0) * kDeg, predicted(1) * kDeg, predicted(2) * kDeg);
       // Bounded: the error settles to the static prediction (1e-6 rad: the residual of the
       // slowest mode after 30 s plus the CVODE tolerance).
       EXPECT_LT((final_error - predicted).cwiseAbs().maxCoeff(), 1e-6);
@@ -263,11 +271,12 @@ TEST(FeedbackLinearization, OverestimatedResistiveDropDestabilises) {
     const ParameterErrorSigns s{sign, sign, sign, sign, sign, sign, sign};
     const ControllerD ctrl(seed001_arm(scaled_parameters(p, delta, s)), Gains{}, 0.01);
     try {
-      const RunSummary run = run_analog(plant, ctrl, traj, holding_start(plant, traj), 1.0, 0.01, o);
+      const RunSummary run =
+          run_analog(plant, ctrl, traj, holding_start(plant, traj), 1.0, 0.01, o);
       return !run.finite || run.max_abs_error.maxCoeff() > 1.0;
     } catch (const reference::SolverError& ex) {
       if (!is_cvode_too_much_work(ex)) throw;  // not divergence: the test fails
-      return true;  // CVODE ran out of steps on the exploding solution
+      return true;                             // CVODE ran out of steps on the exploding solution
     }
   };
   EXPECT_FALSE(diverges(0.05, -1));  // the paper's pattern: bounded, within the step bound

@@ -36,13 +36,16 @@ IGains paper_integral_gains() {
   return integral_gains_with_pole<double, 3>(g, Vec3d::Constant(p));
 }
 
-ArmD::State holding_start(const ArmD& plant, const TrajD& traj) { return plant.holding_state(traj.q_initial); }
+ArmD::State holding_start(const ArmD& plant, const TrajD& traj) {
+  return plant.holding_state(traj.q_initial);
+}
 
 using ILoop = AnalogIntegralFeedbackLoop<ArmD, IControllerD, TimeShiftedReference<TrajD>>;
 
 /// The slowest decay rate of the integral loop at its rest point at q_f: eigenvalues of
 /// the finite-difference Jacobian of the analog loop's right-hand side there.
-double slowest_rate(const ArmD& plant, const IControllerD& ctrl, const TrajD& traj, const ILoop::State& rest) {
+double slowest_rate(const ArmD& plant, const IControllerD& ctrl, const TrajD& traj,
+                    const ILoop::State& rest) {
   const ILoop loop(plant, ctrl, TimeShiftedReference<TrajD>{traj, traj.duration + 1.0});
   SquareMatrix<double, 12> jac;
   const ArmD::Input w = ArmD::Input::Zero();
@@ -59,7 +62,8 @@ double slowest_rate(const ArmD& plant, const IControllerD& ctrl, const TrajD& tr
 
 /// The integral loop's rest point at q_f: at rest, the true holding current, and
 /// k0 e0 = D_c^-1 (P - P_c) (what the plain law leaves as k1 e1).
-ILoop::State rest_point(const ArmatureArmParams<double>& p, const ModelD& est, const IGains& ig, const Vec3d& q_f) {
+ILoop::State rest_point(const ArmatureArmParams<double>& p, const ModelD& est, const IGains& ig,
+                        const Vec3d& q_f) {
   ILoop::State rest = ILoop::State::Zero();
   rest.head<9>() = seed001_plant(p).holding_state(q_f);
   const Vec3d z = Vec3d::Zero();
@@ -111,7 +115,8 @@ TEST(IntegralPolePlacement, AddingAPoleKeepsThePaperEigenvalues) {
   // ~sqrt(eps |A_c|) ~ 1e-6) and -p again.
   for (int i = 0; i < 9; ++i) {
     double best = 1e9;
-    for (int k = 0; k < 12; ++k) best = std::min(best, std::abs(aug.eigenvalues()(k) - plain.eigenvalues()(i)));
+    for (int k = 0; k < 12; ++k)
+      best = std::min(best, std::abs(aug.eigenvalues()(k) - plain.eigenvalues()(i)));
     EXPECT_LT(best, 1e-5) << plain.eigenvalues()(i);
   }
   // Characteristic polynomial per joint: s^4 + k3 s^3 + k2 s^2 + k1 s + k0 at every eigenvalue.
@@ -160,11 +165,14 @@ TEST(IntegralAction, StaticErrorIsZeroWhereThePlainLawsEqualsItsClosedForm) {
   std::printf("integral loop at delta 5 %%: slowest rate %.4f 1/s, run %.1f s\n", sigma, duration);
   ASSERT_LT(duration, 200.0);
   ILoop::State xf;
-  const RunSummary ir = run_analog_loop<ILoop>(plant, ctrl, traj, holding_start(plant, traj), duration, 0.01, closed_loop_cvode(), &xf);
+  const RunSummary ir = run_analog_loop<ILoop>(plant, ctrl, traj, holding_start(plant, traj),
+                                               duration, 0.01, closed_loop_cvode(), &xf);
   ASSERT_TRUE(ir.finite);
-  EXPECT_LT(ir.error.back().cwiseAbs().maxCoeff(), 1e-6) << ir.error.back().transpose() * kDeg << " deg";
+  EXPECT_LT(ir.error.back().cwiseAbs().maxCoeff(), 1e-6)
+      << ir.error.back().transpose() * kDeg << " deg";
   // The integral took up exactly the plain law's static mismatch.
-  EXPECT_LT((xf.tail<3>() - rest.tail<3>()).cwiseAbs().maxCoeff(), 1e-6 * (1.0 + rest.tail<3>().cwiseAbs().maxCoeff()));
+  EXPECT_LT((xf.tail<3>() - rest.tail<3>()).cwiseAbs().maxCoeff(),
+            1e-6 * (1.0 + rest.tail<3>().cwiseAbs().maxCoeff()));
 }
 
 TEST(IntegralAction, Table1WithIntegralAction) {
@@ -212,28 +220,34 @@ TEST(IntegralAction, Table1WithIntegralAction) {
       ASSERT_GT(sigma, 0.0) << "delta " << delta << " payload " << payload;
       const double t_c = traj.duration + std::log(1e3) / sigma;
       ASSERT_LT(t_c, 30.0);
-      const RunSummary ir =
-          run_analog_loop<ILoop>(plant, ctrl, traj, holding_start(plant, traj), std::max(10.0, t_c), 0.01);
+      const RunSummary ir = run_analog_loop<ILoop>(plant, ctrl, traj, holding_start(plant, traj),
+                                                   std::max(10.0, t_c), 0.01);
       ASSERT_TRUE(ir.finite);
       Vec3d max2 = Vec3d::Zero();
-      for (std::size_t k = 0; k < ir.t.size() && ir.t[k] <= 2.0 + 1e-9; ++k) max2 = max2.cwiseMax(ir.error[k].cwiseAbs());
+      for (std::size_t k = 0; k < ir.t.size() && ir.t[k] <= 2.0 + 1e-9; ++k)
+        max2 = max2.cwiseMax(ir.error[k].cwiseAbs());
       const Vec3d e2 = ir.error_at(2.0), e10 = ir.error_at(10.0), e_c = ir.error_at(t_c);
       const Vec3d plain_static = predicted_static_error(seed001_arm(p), est, Gains{}, traj.q_final);
-      std::printf("table1 integral delta %.2f payload %.0f kg: slowest rate %.3f 1/s | max(0..2 s) %.3f %.3f %.3f deg | "
-                  "e(2 s) %.4f %.4f %.4f deg | e(10 s) %.2e %.2e %.2e deg | plain static %.3f %.3f %.3f deg\n",
-                  delta, payload, sigma, max2(0) * kDeg, max2(1) * kDeg, max2(2) * kDeg, e2(0) * kDeg, e2(1) * kDeg,
-                  e2(2) * kDeg, e10(0) * kDeg, e10(1) * kDeg, e10(2) * kDeg, plain_static(0) * kDeg,
-                  plain_static(1) * kDeg, plain_static(2) * kDeg);
+      std::printf(
+          "table1 integral delta %.2f payload %.0f kg: slowest rate %.3f 1/s | max(0..2 s) %.3f "
+          "%.3f %.3f deg | "
+          "e(2 s) %.4f %.4f %.4f deg | e(10 s) %.2e %.2e %.2e deg | plain static %.3f %.3f %.3f "
+          "deg\n",
+          delta, payload, sigma, max2(0) * kDeg, max2(1) * kDeg, max2(2) * kDeg, e2(0) * kDeg,
+          e2(1) * kDeg, e2(2) * kDeg, e10(0) * kDeg, e10(1) * kDeg, e10(2) * kDeg,
+          plain_static(0) * kDeg, plain_static(1) * kDeg, plain_static(2) * kDeg);
       const Pin& pin = pins[case_index++];
       for (int j = 0; j < 3; ++j) {
         EXPECT_NEAR(max2(j) * kDeg, pin.max_deg[j], 1e-3) << "joint " << j + 1;
         EXPECT_NEAR(e2(j) * kDeg, pin.e2_deg[j], 1e-3) << "joint " << j + 1;
         const bool has_static = plain_static(j) != 0.0;
         const double scale = has_static ? std::abs(plain_static(j)) : max2(j);
-        std::printf("  joint %d: |e(t_c = %.1f s)| = %.2e deg, %.2e of its %s\n", j + 1, t_c, std::abs(e_c(j)) * kDeg,
-                    std::abs(e_c(j)) / scale, has_static ? "plain static error" : "largest error over the move");
+        std::printf("  joint %d: |e(t_c = %.1f s)| = %.2e deg, %.2e of its %s\n", j + 1, t_c,
+                    std::abs(e_c(j)) * kDeg, std::abs(e_c(j)) / scale,
+                    has_static ? "plain static error" : "largest error over the move");
         EXPECT_LE(std::abs(e_c(j)), 0.01 * scale)
-            << "delta " << delta << " payload " << payload << ", joint " << j + 1 << " at t_c = " << t_c << " s";
+            << "delta " << delta << " payload " << payload << ", joint " << j + 1
+            << " at t_c = " << t_c << " s";
       }
     }
   }
@@ -241,15 +255,20 @@ TEST(IntegralAction, Table1WithIntegralAction) {
 
 /// Condition 1 for the augmented error dynamics over the paper's run (the plain law's
 /// condition_over_run in test_lyapunov.cpp, with H = B Delta [k0 k1 k2 k3]).
-Condition1Result<double> integral_condition_over_run(const ArmatureArmParams<double>& p, double delta,
-                                                     const ParameterErrorSigns& signs, double a, double b) {
+Condition1Result<double> integral_condition_over_run(const ArmatureArmParams<double>& p,
+                                                     double delta, const ParameterErrorSigns& signs,
+                                                     double a, double b) {
   const IGains ig = paper_integral_gains();
   auto w = worst_perturbation_over_paper_move<12>(
       seed001_arm(p), seed001_arm(scaled_parameters(p, delta, signs)),
-      [&](const SquareMatrix<double, 3>& dm) { return integral_perturbation_matrix<double, 3>(dm, ig); }, a, b);
+      [&](const SquareMatrix<double, 3>& dm) {
+        return integral_perturbation_matrix<double, 3>(dm, ig);
+      },
+      a, b);
   if (delta == 0.0) w.pattern.setIdentity();
-  return integral_condition_1<double, 3>(ig, integral_theorem_4_2(ig, a), w.h,
-                                         integral_perturbation_structure<double, 3>(w.pattern, a != b), a, b);
+  return integral_condition_1<double, 3>(
+      ig, integral_theorem_4_2(ig, a), w.h,
+      integral_perturbation_structure<double, 3>(w.pattern, a != b), a, b);
 }
 
 TEST(IntegralCondition1, CertifiesOnlyStableLoopsAndFailsWhereTheSimulatedLoopGrows) {
@@ -271,17 +290,22 @@ TEST(IntegralCondition1, CertifiesOnlyStableLoopsAndFailsWhereTheSimulatedLoopGr
   ASSERT_TRUE(small.ok) << small.error;
   EXPECT_TRUE(small.holds);
   const double certified = largest_true<double>(
-      [&](double d) { return integral_condition_over_run(p, d, only_l, a, b).holds; }, 1e-3, 100, 1e-10);
+      [&](double d) { return integral_condition_over_run(p, d, only_l, a, b).holds; }, 1e-3, 100,
+      1e-10);
   const double k_max = std::max({ig.k0(0), ig.k1(0), ig.k2(0), ig.k3(0)});
-  std::printf("integral law: bound %.4g, largest certified inductance error (a = b = %.1f) %.4g (bound / %.0f)\n",
-              small.bound, a, certified, k_max);
+  std::printf(
+      "integral law: bound %.4g, largest certified inductance error (a = b = %.1f) %.4g (bound / "
+      "%.0f)\n",
+      small.bound, a, certified, k_max);
   EXPECT_NEAR(certified, small.bound / k_max, 1e-8);
   for (double d : {0.25 * certified, 0.5 * certified, certified}) {
-    const SquareMatrix<double, 12> h = integral_perturbation_matrix<double, 3>(d * SquareMatrix<double, 3>::Identity(), ig);
+    const SquareMatrix<double, 12> h =
+        integral_perturbation_matrix<double, 3>(d * SquareMatrix<double, 3>::Identity(), ig);
     const SquareMatrix<double, 12> perturbed = integral_closed_loop_matrix(ig) + h;
     EXPECT_LT((max_real_eigenvalue<double, 12>(perturbed)), -b) << d;
   }
-  const double g_star = ig.k1(0) * ig.k1(0) / (ig.k3(0) * ig.k2(0) * ig.k1(0) - ig.k3(0) * ig.k3(0) * ig.k0(0));
+  const double g_star =
+      ig.k1(0) * ig.k1(0) / (ig.k3(0) * ig.k2(0) * ig.k1(0) - ig.k3(0) * ig.k3(0) * ig.k0(0));
   std::printf("integral law: Routh boundary at inductance error %.4f\n", 1.0 - g_star);
   ASSERT_GT(1.0 - g_star, 0.3);
   ASSERT_LT(1.0 - g_star, 0.75);
@@ -291,10 +315,10 @@ TEST(IntegralCondition1, CertifiesOnlyStableLoopsAndFailsWhereTheSimulatedLoopGr
     const IControllerD ctrl(seed001_arm(scaled_parameters(p, delta, only_l)), ig, 0.01);
     try {
       // 4 s: the move ends at 2 s; a growing loop's error after 3 s is its largest.
-      const RunSummary run = run_analog_loop<ILoop>(plant, ctrl, traj, holding_start(plant, traj), 4.0, 0.01,
-                                                    closed_loop_cvode(1e-8, 1e-10));
-      std::printf("integral law, inductance error %.2f: max |e| %.3g rad, after 3 s %.3g rad\n", delta,
-                  run.max_abs_error.maxCoeff(), run.max_error_after(3.0));
+      const RunSummary run = run_analog_loop<ILoop>(plant, ctrl, traj, holding_start(plant, traj),
+                                                    4.0, 0.01, closed_loop_cvode(1e-8, 1e-10));
+      std::printf("integral law, inductance error %.2f: max |e| %.3g rad, after 3 s %.3g rad\n",
+                  delta, run.max_abs_error.maxCoeff(), run.max_error_after(3.0));
       return !run.finite || run.max_error_after(3.0) > run.max_abs_error.maxCoeff() * 0.99;
     } catch (const reference::SolverError& ex) {
       if (!is_cvode_too_much_work(ex)) throw;  // not divergence: the test fails
@@ -354,8 +378,10 @@ TEST(IntegralAction, FloatCompiles) {
   const DrivenSerialArm<3, float> plant = seed001_plant(p);
   const FeedbackLinearizationGains<float, 3> g3;
   const auto g = integral_gains_with_pole<float, 3>(g3, Vector<float, 3>::Constant(3.6f));
-  IntegralFeedbackLinearizationController<DrivenSerialArmDynamics<3, float>> ctrl(seed001_arm(p), g, 0.01f);
-  const BlendedRampTrajectory<float, 3> traj{Vector<float, 3>(0.f, 1.f, 0.1f), Vector<float, 3>(1.2f, -0.5f, 1.6f), 2.f};
+  IntegralFeedbackLinearizationController<DrivenSerialArmDynamics<3, float>> ctrl(seed001_arm(p), g,
+                                                                                  0.01f);
+  const BlendedRampTrajectory<float, 3> traj{Vector<float, 3>(0.f, 1.f, 0.1f),
+                                             Vector<float, 3>(1.2f, -0.5f, 1.6f), 2.f};
   const auto u = ctrl.step(plant.output(0.f, plant.holding_state(traj.q_initial)), traj(0.2f));
   EXPECT_TRUE(u.allFinite());
 }

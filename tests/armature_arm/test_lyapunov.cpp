@@ -97,12 +97,12 @@ TEST(Theorem42, MismatchOfTheArmModelHasTheExpectedForm) {
 
 /// Condition 1 over the paper's run for an estimated model with relative error delta.
 Condition1Result<double> condition_over_run(const ArmatureArmParams<double>& p, double delta,
-                                            const ParameterErrorSigns& signs, double a,
-                                            double b) {
+                                            const ParameterErrorSigns& signs, double a, double b) {
   const Gains g;
   auto w = worst_perturbation_over_paper_move<9>(
       seed001_arm(p), seed001_arm(scaled_parameters(p, delta, signs)),
-      [&](const SquareMatrix<double, 3>& dm) { return perturbation_matrix<double, 3>(dm, g); }, a, b);
+      [&](const SquareMatrix<double, 3>& dm) { return perturbation_matrix<double, 3>(dm, g); }, a,
+      b);
   if (delta == 0.0) w.pattern.setIdentity();
   return condition_1<double, 3>(g, w.h, perturbation_structure<double, 3>(w.pattern, a != b), a, b);
 }
@@ -146,8 +146,8 @@ TEST(Condition1, FailsWhereTheSimulatedLoopGoesUnstable) {
   const auto grows = [&](double delta) {
     const ControllerD ctrl(seed001_arm(scaled_parameters(p, delta, only_l)), Gains{}, 0.01);
     try {
-      const RunSummary run = run_analog(plant, ctrl, traj, plant.holding_state(traj.q_initial),
-                                        6.0, 0.01, closed_loop_cvode(1e-8, 1e-10));
+      const RunSummary run = run_analog(plant, ctrl, traj, plant.holding_state(traj.q_initial), 6.0,
+                                        0.01, closed_loop_cvode(1e-8, 1e-10));
       std::printf("inductance error %.3f: max |e| %.3g rad, max |e| after 5 s %.3g rad\n", delta,
                   run.max_abs_error.maxCoeff(), run.max_error_after(5.0));
       // Unstable: the error after the move is larger than during it.
@@ -181,7 +181,8 @@ TEST(Condition1, RejectsAMarginBeyondTheStabilityOfAc) {
 
 TEST(Condition1, SweepOverTheFullParameterError) {
   const ArmatureArmParams<double> p;
-  for (const ParameterErrorSigns signs : {ParameterErrorSigns{}, ParameterErrorSigns{-1, -1, -1, -1, -1, -1, -1}}) {
+  for (const ParameterErrorSigns signs :
+       {ParameterErrorSigns{}, ParameterErrorSigns{-1, -1, -1, -1, -1, -1, -1}}) {
     for (double a : {0.5, 1.0, 2.0, 3.0}) {
       const double certified = largest_true<double>(
           [&](double d) { return condition_over_run(p, d, signs, a, a).holds; }, 0.01, 1000, 1e-9);

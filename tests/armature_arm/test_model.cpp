@@ -37,13 +37,17 @@ struct ClosedForm {
   template <class S>
   using Arm = ArmatureArm<S>;
   template <class S>
-  static Arm<S> make(const ArmatureArmParams<S>& p) { return Arm<S>(p); }
+  static Arm<S> make(const ArmatureArmParams<S>& p) {
+    return Arm<S>(p);
+  }
 };
 struct General {
   template <class S>
   using Arm = DrivenSerialArm<3, S>;
   template <class S>
-  static Arm<S> make(const ArmatureArmParams<S>& p) { return seed001_plant(p); }
+  static Arm<S> make(const ArmatureArmParams<S>& p) {
+    return seed001_plant(p);
+  }
 };
 template <class M>
 class Seed001ArmModel : public ::testing::Test {};
@@ -99,8 +103,8 @@ TYPED_TEST(Seed001ArmModel, InertiaMatchesKineticEnergyOfPointMasses) {
     };
     const Vec3 v_tip = (tip(q + eps * qd) - tip(q - eps * qd)) / (2 * eps);
     const Vec3 v_elbow = (elbow(q + eps * qd) - elbow(q - eps * qd)) / (2 * eps);
-    const double t_points = 0.5 * p.mass2 * v_elbow.squaredNorm() +
-                            0.5 * (p.mass3 + p.payload) * v_tip.squaredNorm();
+    const double t_points =
+        0.5 * p.mass2 * v_elbow.squaredNorm() + 0.5 * (p.mass3 + p.payload) * v_tip.squaredNorm();
     const double t_model = 0.5 * qd.dot(dyn.mass_matrix(q) * qd);
     EXPECT_NEAR(t_model, dyn.kinetic_energy(q, qd), 1e-12 * (1.0 + t_points));
     // Central differences of smooth trig functions: error ~ eps^2 * |q'|^3.
@@ -148,16 +152,15 @@ TEST(ArmatureArmModel, MassMatrixRateMinusTwoCoriolisIsSkew) {
     worst = std::max(worst, (s + s.transpose()).cwiseAbs().maxCoeff());
     scale = std::max(scale, s.cwiseAbs().maxCoeff());
   }
-  EXPECT_GT(scale, 1.0);       // the matrix is not trivially zero
-  EXPECT_LT(worst, 1e-7);      // finite-difference error of M'
+  EXPECT_GT(scale, 1.0);   // the matrix is not trivially zero
+  EXPECT_LT(worst, 1e-7);  // finite-difference error of M'
 }
 
 // --- energy conservation under CVODE (rtol = atol = 1e-12, checked to 1e-9 relative) ---
 
 // Relative drift of T + V (mechanical) or of T + V + 1/2 L i^2 (with_magnetic).
 template <class A>
-double relative_energy_drift(const A& arm, const State9& x0, double t_end,
-                             bool with_magnetic) {
+double relative_energy_drift(const A& arm, const State9& x0, double t_end, bool with_magnetic) {
   const auto energy = [&](const State9& x) {
     const double mech = arm.kinetic_energy(x.segment<3>(0), x.segment<3>(3)) +
                         arm.potential_energy(x.segment<3>(0));
@@ -277,7 +280,8 @@ TEST(ArmatureArmModel, TwoStateFormsGiveTheSameTrajectory) {
   double worst_q = 0.0, worst_qd = 0.0, travel = 0.0;
   for (std::size_t k = 0; k < xs.size(); ++k) {
     worst_q = std::max(worst_q, (xs[k].segment<3>(0) - zs[k].segment<3>(0)).cwiseAbs().maxCoeff());
-    worst_qd = std::max(worst_qd, (xs[k].segment<3>(3) - zs[k].segment<3>(3)).cwiseAbs().maxCoeff());
+    worst_qd =
+        std::max(worst_qd, (xs[k].segment<3>(3) - zs[k].segment<3>(3)).cwiseAbs().maxCoeff());
     travel = std::max(travel, (xs[k].segment<3>(0) - x0.segment<3>(0)).cwiseAbs().maxCoeff());
   }
   EXPECT_GT(travel, 0.1);  // the arm really moves
@@ -339,7 +343,8 @@ TYPED_TEST(Seed001ArmModel, FloatCompilesAndAgrees) {
   const typename A::State dx = arm.derivative(0.0, x, u);
   const auto dxf = armf.derivative(0.0f, x.template cast<float>(), u.template cast<float>());
   // float has ~1e-7 relative precision; the current rate divides by L = 4.8 mH.
-  EXPECT_LT((dxf.template cast<double>() - dx).cwiseAbs().maxCoeff(), 1e-4 * dx.cwiseAbs().maxCoeff());
+  EXPECT_LT((dxf.template cast<double>() - dx).cwiseAbs().maxCoeff(),
+            1e-4 * dx.cwiseAbs().maxCoeff());
 }
 
 }  // namespace

@@ -35,7 +35,8 @@ Edited edit(const std::string& config, const std::string& from, const std::strin
     ADD_FAILURE() << config << " has no '" << from << "'";
     return e;
   }
-  e.line = 1 + static_cast<int>(std::count(e.text.begin(), e.text.begin() + static_cast<long>(at), '\n'));
+  e.line = 1 + static_cast<int>(
+                   std::count(e.text.begin(), e.text.begin() + static_cast<long>(at), '\n'));
   e.text.replace(at, from.size(), to);
   return e;
 }
@@ -44,9 +45,9 @@ struct Case {
   std::string name;
   std::string config;  ///< shipped scenario to edit ("" = none)
   std::string from, to;
-  std::string key;     ///< must appear in the message (key path or option)
-  std::string what;    ///< must appear in the message (never empty: "" is in every message)
-  std::string args;    ///< extra arguments
+  std::string key;   ///< must appear in the message (key path or option)
+  std::string what;  ///< must appear in the message (never empty: "" is in every message)
+  std::string args;  ///< extra arguments
   bool check_line = true;
 };
 
@@ -109,13 +110,14 @@ const std::vector<Case> kCases = {
     {"out_cannot_be_created", "", "", "", "--out", "cannot create", "--out /proc/rtmanip_no/out"},
     {"empty_file", "", "", "", "(document)", "mapping", ""},
     {"directory_as_scenario", "", "", "", "a_directory", "is a directory", ""},
-    {"infinite_number", "pendulum/pd_step.yaml", "duration_s: 5.0", "duration_s: .inf", "duration_s",
-     "finite", ""},
+    {"infinite_number", "pendulum/pd_step.yaml", "duration_s: 5.0", "duration_s: .inf",
+     "duration_s", "finite", ""},
     {"overflowing_number", "pendulum/pd_step.yaml", "duration_s: 5.0", "duration_s: 1e999",
      "duration_s", "expected a number", ""},
     {"wrong_type_at_top_level", "pendulum/pd_step.yaml", "sample_time_s: 0.001",
      "sample_time_s: [0.001]", "sample_time_s", "expected a number", ""},
-    {"zero_duration", "pendulum/pd_step.yaml", "duration_s: 5.0", "duration_s: 0", "duration_s", "must be > 0", ""},
+    {"zero_duration", "pendulum/pd_step.yaml", "duration_s: 5.0", "duration_s: 0", "duration_s",
+     "must be > 0", ""},
     {"duration_below_one_sample", "pendulum/pd_step.yaml", "duration_s: 5.0", "duration_s: 0.0004",
      "duration_s", "one sample", ""},
     {"output_over_the_row_limit", "pendulum/pd_step.yaml", "duration_s: 5.0", "duration_s: 1.0e6",
@@ -124,8 +126,8 @@ const std::vector<Case> kCases = {
      "must be an integer in [1, 100000]", ""},
     {"yaml_syntax_error", "pendulum/pd_step.yaml", "  length: 0.5", "\tlength: 0.5", "(syntax)",
      "end of map not found", ""},
-    {"unknown_model_type", "pendulum/pd_step.yaml", "type: pendulum", "type: helicopter", "model.type",
-     "unknown model type", ""},
+    {"unknown_model_type", "pendulum/pd_step.yaml", "type: pendulum", "type: helicopter",
+     "model.type", "unknown model type", ""},
     // A negative mass (or inertia, where the model has no mass) for every model.
     {"negative_mass_pendulum", "pendulum/pd_step.yaml", "mass: 1.0", "mass: -1.0", "model.mass",
      "must be > 0, got -1", ""},
@@ -149,7 +151,8 @@ namespace {
 // Exit 3: a solver that fails names itself, its flag and the time, and nothing is written.
 TEST(SolverFailure, CvodeOutOfStepsExitsThreeNamingFlagAndTime) {
   const fs::path dir = rtmanip::test::fresh_test_dir();
-  const Edited e = edit("pendulum/pd_step.yaml", "substeps: 1", "substeps: 1\ncvode: {max_steps: 1}");
+  const Edited e =
+      edit("pendulum/pd_step.yaml", "substeps: 1", "substeps: 1\ncvode: {max_steps: 1}");
   std::ofstream(dir / "cvode.yaml") << e.text;
   const auto r = run_cli("run cvode.yaml --integrator cvode --out out", dir);
   EXPECT_EQ(r.code, 3) << r.err;

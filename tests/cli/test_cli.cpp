@@ -43,21 +43,21 @@ class Cli : public rtmanip::test::TempDirTest<> {
 
 // A valid pendulum scenario; line numbers below refer to this text.
 const std::string kGood =
-    "name: cli_pendulum\n"           // 1
-    "description: test\n"            // 2
-    "sample_time_s: 0.001\n"         // 3
-    "duration_s: 0.5\n"              // 4
-    "integrator: rk4\n"              // 5
-    "model:\n"                       // 6
-    "  type: pendulum\n"             // 7
-    "  mass: 1.0\n"                  // 8
-    "  length: 0.5\n"                // 9
-    "  damping: 0.05\n"              // 10
+    "name: cli_pendulum\n"                         // 1
+    "description: test\n"                          // 2
+    "sample_time_s: 0.001\n"                       // 3
+    "duration_s: 0.5\n"                            // 4
+    "integrator: rk4\n"                            // 5
+    "model:\n"                                     // 6
+    "  type: pendulum\n"                           // 7
+    "  mass: 1.0\n"                                // 8
+    "  length: 0.5\n"                              // 9
+    "  damping: 0.05\n"                            // 10
     "reference: {type: constant, value: [0.8]}\n"  // 11
-    "controller:\n"                  // 12
-    "  type: pd\n"                   // 13
-    "  kp: 40.0\n"                   // 14
-    "  kd: 3.0\n";                   // 15
+    "controller:\n"                                // 12
+    "  type: pd\n"                                 // 13
+    "  kp: 40.0\n"                                 // 14
+    "  kd: 3.0\n";                                 // 15
 
 std::string replace_line(const std::string& text, int line, const std::string& with) {
   std::istringstream in(text);
@@ -87,7 +87,8 @@ TEST_F(Cli, GoodScenarioRunsAndWritesCsvWithUnits) {
   const fs::path csv = dir_ / "out" / "cli_pendulum_timeseries.csv";
   ASSERT_TRUE(fs::exists(csv));
   const std::string text = slurp(csv);
-  EXPECT_EQ(text.substr(0, text.find('\n')), "t_s,theta_rad,omega_rad_per_s,theta_ref_rad,torque_Nm,faults");
+  EXPECT_EQ(text.substr(0, text.find('\n')),
+            "t_s,theta_rad,omega_rad_per_s,theta_ref_rad,torque_Nm,faults");
   // 0.5 s at 1 ms: samples 0..500 inclusive, plus the header.
   EXPECT_EQ(std::count(text.begin(), text.end(), '\n'), 502);
   EXPECT_EQ(output_files(), 1u);  // no temporary left behind
@@ -98,7 +99,8 @@ TEST_F(Cli, JsonIsValidAndComplete) {
   const CliRun r = rtmanip("run '" + f.string() + "' --json --out out");
   ASSERT_EQ(r.code, 0) << r.err;
   const auto j = nlohmann::json::parse(r.out);  // throws (fails the test) if invalid
-  for (const char* k : {"scenario", "model", "controller", "sample_time_s", "integrator", "metrics", "outputs"}) {
+  for (const char* k :
+       {"scenario", "model", "controller", "sample_time_s", "integrator", "metrics", "outputs"}) {
     EXPECT_TRUE(j.contains(k)) << k;
   }
   EXPECT_EQ(j["scenario"], "cli_pendulum");
@@ -114,7 +116,8 @@ TEST_F(Cli, JsonIsValidAndComplete) {
 TEST_F(Cli, SetOverridesChangeTheRun) {
   const auto f = write("good.yaml", kGood);
   const CliRun a = rtmanip("run '" + f.string() + "' --json --out out");
-  const CliRun b = rtmanip("run '" + f.string() + "' --json --out out --set reference.value=[0.4] --set duration_s=1.0");
+  const CliRun b = rtmanip("run '" + f.string() +
+                           "' --json --out out --set reference.value=[0.4] --set duration_s=1.0");
   ASSERT_EQ(a.code, 0) << a.err;
   ASSERT_EQ(b.code, 0) << b.err;
   const auto ja = nlohmann::json::parse(a.out), jb = nlohmann::json::parse(b.out);
@@ -130,12 +133,14 @@ TEST_F(Cli, IntegratorOptionSelectsCvode) {
   const CliRun rk = rtmanip("run '" + f.string() + "' --json --out out");
   // RK4 at 1 ms is converged here (10 substeps change the result by < 1e-12), so CVODE at
   // rtol 1e-12 must agree to 1e-8; at its default rtol it is ~1e-6 away after 500 restarts.
-  const CliRun cv = rtmanip("run '" + f.string() +
-                            "' --json --out out --integrator cvode --set cvode.rtol=1e-12 --set cvode.atol=1e-14");
+  const CliRun cv = rtmanip(
+      "run '" + f.string() +
+      "' --json --out out --integrator cvode --set cvode.rtol=1e-12 --set cvode.atol=1e-14");
   ASSERT_EQ(cv.code, 0) << cv.err;
   const auto jr = nlohmann::json::parse(rk.out), jc = nlohmann::json::parse(cv.out);
   EXPECT_EQ(jc["integrator"], "cvode");
-  EXPECT_NEAR(jr["metrics"]["final_theta_rad"].get<double>(), jc["metrics"]["final_theta_rad"].get<double>(), 1e-8);
+  EXPECT_NEAR(jr["metrics"]["final_theta_rad"].get<double>(),
+              jc["metrics"]["final_theta_rad"].get<double>(), 1e-8);
 }
 
 TEST_F(Cli, UnknownKeyNamesFileLineAndKey) {
@@ -200,8 +205,9 @@ TEST_F(Cli, BadSetValueNamesTheKeyAndTheOption) {
 TEST_F(Cli, OversizedSetIndexIsBadInput) {
   // Found by fuzz_scenario: the index used to escape the loader as std::out_of_range.
   const auto f = write("good.yaml", kGood);
-  const CliRun r = rtmanip("run '" + f.string() +
-                           "' --out out --set model.extra=[1,2] --set model.extra.99999999999999999999=1");
+  const CliRun r =
+      rtmanip("run '" + f.string() +
+              "' --out out --set model.extra=[1,2] --set model.extra.99999999999999999999=1");
   expect_bad_input(r, "good.yaml", "", "model.extra.99999999999999999999", "not an index");
   EXPECT_EQ(output_files(), 0u);
 }
@@ -226,7 +232,8 @@ TEST_F(Cli, UnknownModelTypeIsBadInput) {
 // the group errors it can spell: seed 001's 5 % pattern (every group -5 %) given joint by
 // joint is the same estimate, to the last bit (both are 1 + (-0.05) of the same doubles).
 TEST_F(Cli, ParameterErrorsByJointReproduceTheGroupPattern) {
-  const std::string base = slurp(fs::path(RTMANIP_SOURCE_DIR) / "config/armature_arm/table1_err5_payload0.yaml");
+  const std::string base =
+      slurp(fs::path(RTMANIP_SOURCE_DIR) / "config/armature_arm/table1_err5_payload0.yaml");
   const auto groups_at = base.find("  parameter_error: 0.05\n");
   const auto groups_end = base.find("reference:", groups_at);
   ASSERT_NE(groups_at, std::string::npos);
@@ -236,9 +243,11 @@ TEST_F(Cli, ParameterErrorsByJointReproduceTheGroupPattern) {
   };
   const std::string all =
       "  parameter_errors: {masses: -0.05, lengths: [-0.05, -0.05, -0.05], resistance: -0.05,\n"
-      "                     inductance: -0.05, back_emf: -0.05, torque_constant: -0.05, rotor_inertia: -0.05}\n";
+      "                     inductance: -0.05, back_emf: -0.05, torque_constant: -0.05, "
+      "rotor_inertia: -0.05}\n";
   const auto run = [&](const std::string& name, const std::string& text) {
-    const CliRun r = rtmanip("run '" + write(name, text).string() + "' --json --out out --set duration_s=0.5");
+    const CliRun r =
+        rtmanip("run '" + write(name, text).string() + "' --json --out out --set duration_s=0.5");
     EXPECT_EQ(r.code, 0) << r.err;
     return r.code == 0 ? nlohmann::json::parse(r.out).at("metrics") : nlohmann::json::object();
   };
@@ -253,12 +262,13 @@ TEST_F(Cli, ParameterErrorsByJointReproduceTheGroupPattern) {
   const auto moved = run("one.yaml", with(one));
   EXPECT_NE(groups.at("final_error_deg"), moved.at("final_error_deg"));
   // An error outside (-1, 1), and both forms at once, are bad input at the key.
-  const auto bad_text = with(std::string(all).replace(all.find("back_emf: -0.05"), 15, "back_emf: -1.00"));
-  expect_bad_input(rtmanip("run '" + write("bad.yaml", bad_text).string() + "' --out out"), "bad.yaml", "",
-                   "controller.parameter_errors.back_emf", "(-1, 1)");
+  const auto bad_text =
+      with(std::string(all).replace(all.find("back_emf: -0.05"), 15, "back_emf: -1.00"));
+  expect_bad_input(rtmanip("run '" + write("bad.yaml", bad_text).string() + "' --out out"),
+                   "bad.yaml", "", "controller.parameter_errors.back_emf", "(-1, 1)");
   const auto both = with(all + "  parameter_error: 0.05\n");
-  expect_bad_input(rtmanip("run '" + write("both.yaml", both).string() + "' --out out"), "both.yaml", "",
-                   "controller.parameter_errors", "either");
+  expect_bad_input(rtmanip("run '" + write("both.yaml", both).string() + "' --out out"),
+                   "both.yaml", "", "controller.parameter_errors", "either");
 }
 
 TEST_F(Cli, IntegralActionRemovesTheStaticErrorOfTheTable1Run) {
@@ -273,7 +283,8 @@ TEST_F(Cli, IntegralActionRemovesTheStaticErrorOfTheTable1Run) {
   // e^(-8 x 0.89) = 8e-4 of the error at T (9.7 and 15.6 deg, at most 1.5 times the static
   // error): about 1e-3 of the static error, so at most a hundredth of it on joints 2 and 3,
   // analog and sampled. On joint 1 the scale is the joint's own largest error over the move.
-  const fs::path file = fs::path(RTMANIP_SOURCE_DIR) / "config/armature_arm/table1_integral_err5_payload0.yaml";
+  const fs::path file =
+      fs::path(RTMANIP_SOURCE_DIR) / "config/armature_arm/table1_integral_err5_payload0.yaml";
   const auto run = [&](const std::string& extra) {
     const CliRun r = rtmanip("run '" + file.string() + "' --json --out out" + extra);
     EXPECT_EQ(r.code, 0) << r.err;
@@ -290,8 +301,10 @@ TEST_F(Cli, IntegralActionRemovesTheStaticErrorOfTheTable1Run) {
   EXPECT_NEAR(ig.at("k1")[0].get<double>(), 1000.0 + 300.0 * p, 1e-9);
   const double pin_max[3] = {8.555, 14.758, 36.067}, pin_at_t[3] = {-7.1575, 9.6972, -15.5994};
   for (int j = 0; j < 3; ++j) {
-    EXPECT_NEAR(move.at("metrics").at("max_error_deg")[j].get<double>(), pin_max[j], 1e-3) << "joint " << j + 1;
-    EXPECT_NEAR(move.at("metrics").at("error_at_T_deg")[j].get<double>(), pin_at_t[j], 1e-3) << "joint " << j + 1;
+    EXPECT_NEAR(move.at("metrics").at("max_error_deg")[j].get<double>(), pin_max[j], 1e-3)
+        << "joint " << j + 1;
+    EXPECT_NEAR(move.at("metrics").at("error_at_T_deg")[j].get<double>(), pin_at_t[j], 1e-3)
+        << "joint " << j + 1;
   }
   const double plain_static[3] = {0.0, 18.2, 10.8};
   for (const std::string implementation : {"analog", "sampled"}) {
@@ -310,11 +323,14 @@ TEST_F(Cli, IntegralActionRemovesTheStaticErrorOfTheTable1Run) {
     }
   }
   // Bad input at the key: integral_pole without integral, three eigenvalues for four.
-  expect_bad_input(rtmanip("run '" + file.string() + "' --out out --set controller.integral=false "
+  expect_bad_input(rtmanip("run '" + file.string() +
+                           "' --out out --set controller.integral=false "
                            "--set controller.integral_pole=5"),
-                   "table1_integral_err5_payload0.yaml", "", "controller.integral_pole", "integral: true");
-  expect_bad_input(rtmanip("run '" + file.string() + "' --out out --set controller.integral_pole=-1"),
-                   "table1_integral_err5_payload0.yaml", "", "controller.integral_pole", "> 0");
+                   "table1_integral_err5_payload0.yaml", "", "controller.integral_pole",
+                   "integral: true");
+  expect_bad_input(
+      rtmanip("run '" + file.string() + "' --out out --set controller.integral_pole=-1"),
+      "table1_integral_err5_payload0.yaml", "", "controller.integral_pole", "> 0");
 }
 
 TEST_F(Cli, AnalyzeCertifiesTheLawWithIntegralAction) {
@@ -322,19 +338,20 @@ TEST_F(Cli, AnalyzeCertifiesTheLawWithIntegralAction) {
   // the plain law's. The added eigenvalue (-3.61) lies left of the paper's complex pair
   // (-3.19 +- 16.3j), so both A_c have the same stability margin; the certificate is
   // positive and, like the plain law's, far below the 5 % of the run.
-  const fs::path file = fs::path(RTMANIP_SOURCE_DIR) / "config/armature_arm/table1_integral_err5_payload0.yaml";
+  const fs::path file =
+      fs::path(RTMANIP_SOURCE_DIR) / "config/armature_arm/table1_integral_err5_payload0.yaml";
   const CliRun r = rtmanip("analyze '" + file.string() + "' --json");
   ASSERT_EQ(r.code, 0) << r.err;
   const auto m = nlohmann::json::parse(r.out).at("metrics");
-  EXPECT_NEAR(m.at("integral_max_real_eigenvalue_ac").get<double>(), m.at("max_real_eigenvalue_ac").get<double>(),
-              1e-9);
+  EXPECT_NEAR(m.at("integral_max_real_eigenvalue_ac").get<double>(),
+              m.at("max_real_eigenvalue_ac").get<double>(), 1e-9);
   EXPECT_LT(m.at("integral_lyapunov_residual").get<double>(), 1e-8);
   const double certified = m.at("integral_max_certified_uncertainty").get<double>();
   EXPECT_GT(certified, 0.0);
   EXPECT_LT(certified, 0.05);
   EXPECT_FALSE(m.at("integral_robust_condition_holds").get<bool>());
-  std::printf("certified delta: plain %.4g, integral %.4g\n", m.at("max_certified_uncertainty").get<double>(),
-              certified);
+  std::printf("certified delta: plain %.4g, integral %.4g\n",
+              m.at("max_certified_uncertainty").get<double>(), certified);
 }
 
 TEST_F(Cli, BadCommandLineIsBadInput) {

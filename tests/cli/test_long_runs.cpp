@@ -88,9 +88,9 @@ class LongRun : public rtmanip::test::TempDirTest<> {
 
 TEST_F(LongRun, TenMillionSamplesDecimatedStayUnderTheMemoryBound) {
   // 1e4 s at 1 ms = 1e7 samples; every 1000th recorded (10001 rows).
-  const Outcome o = wait_for(spawn({"run", scenario_, "--set", "duration_s=10000", "--set",
-                                    "record_every=1000", "--out", "out"},
-                                   dir_));
+  const Outcome o = wait_for(spawn(
+      {"run", scenario_, "--set", "duration_s=10000", "--set", "record_every=1000", "--out", "out"},
+      dir_));
   ASSERT_TRUE(o.exited) << slurp(dir_ / "stderr.txt");
   ASSERT_EQ(o.code, 0) << slurp(dir_ / "stderr.txt");
   std::printf("peak RSS, 1e7 samples, record_every 1000: %ld KB\n", o.max_rss_kb);
@@ -101,7 +101,8 @@ TEST_F(LongRun, TenMillionSamplesDecimatedStayUnderTheMemoryBound) {
 
 TEST_F(LongRun, TwoMillionStreamedRowsAreTheInMemoryWritersCsv) {
   // 2000 s at 1 ms, every sample recorded: 2e6 + 1 rows streamed as the run goes.
-  const Outcome o = wait_for(spawn({"run", scenario_, "--set", "duration_s=2000", "--out", "out"}, dir_));
+  const Outcome o =
+      wait_for(spawn({"run", scenario_, "--set", "duration_s=2000", "--out", "out"}, dir_));
   ASSERT_TRUE(o.exited) << slurp(dir_ / "stderr.txt");
   ASSERT_EQ(o.code, 0) << slurp(dir_ / "stderr.txt");
   std::printf("peak RSS, 2e6 rows streamed: %ld KB\n", o.max_rss_kb);
@@ -113,8 +114,8 @@ TEST_F(LongRun, TwoMillionStreamedRowsAreTheInMemoryWritersCsv) {
   // Compared 10^4 rows at a time: the whole text is about 200 MB.
   namespace io = rtmanip::io;
   namespace cli = rtmanip::cli;
-  const cli::PreparedCommand prepared =
-      cli::prepare_command("run", io::load_scenario(scenario_, {io::parse_override("duration_s=2000")}), cli::Options{});
+  const cli::PreparedCommand prepared = cli::prepare_command(
+      "run", io::load_scenario(scenario_, {io::parse_override("duration_s=2000")}), cli::Options{});
   const cli::MemoryRun mem = cli::run_in_memory(prepared, true);
   const io::MemoryOutput* series = nullptr;
   for (const auto& m : mem.outputs)
@@ -150,9 +151,9 @@ TEST_F(LongRun, TwoMillionStreamedRowsAreTheInMemoryWritersCsv) {
 
 void kill_mid_way(const fs::path& dir, const std::string& scenario, int sig, int expected_code) {
   // Long enough (1e5 s) that it is still running when the signal comes.
-  const Child c = spawn({"run", scenario, "--set", "duration_s=100000", "--set", "record_every=10",
-                         "--out", "out"},
-                        dir);
+  const Child c = spawn(
+      {"run", scenario, "--set", "duration_s=100000", "--set", "record_every=10", "--out", "out"},
+      dir);
   // Wait until the temporary output exists: the run is writing.
   bool writing = false;
   for (int i = 0; i < 600 && !writing; ++i) {
@@ -175,7 +176,11 @@ void kill_mid_way(const fs::path& dir, const std::string& scenario, int sig, int
   EXPECT_EQ(left, 0u);
 }
 
-TEST_F(LongRun, TerminatedRunLeavesNoOutput) { kill_mid_way(dir_, scenario_, SIGTERM, 128 + SIGTERM); }
-TEST_F(LongRun, InterruptedRunLeavesNoOutput) { kill_mid_way(dir_, scenario_, SIGINT, 128 + SIGINT); }
+TEST_F(LongRun, TerminatedRunLeavesNoOutput) {
+  kill_mid_way(dir_, scenario_, SIGTERM, 128 + SIGTERM);
+}
+TEST_F(LongRun, InterruptedRunLeavesNoOutput) {
+  kill_mid_way(dir_, scenario_, SIGINT, 128 + SIGINT);
+}
 
 }  // namespace

@@ -39,7 +39,8 @@ double at(const json& j, const std::string& dotted) {
   std::size_t start = 0;
   while (true) {
     const auto dot = dotted.find('.', start);
-    const std::string k = dotted.substr(start, dot == std::string::npos ? std::string::npos : dot - start);
+    const std::string k =
+        dotted.substr(start, dot == std::string::npos ? std::string::npos : dot - start);
     if (!k.empty() && std::all_of(k.begin(), k.end(), ::isdigit))
       p = &p->at(static_cast<std::size_t>(std::stoul(k)));
     else
@@ -68,13 +69,17 @@ TEST(PaperFigures, Seed001Table1) {
   // explains why the printed figures cannot be those of the printed law (the static error
   // k1^-1 Dc^-1 (P - Pc) alone is tens of degrees).
   const Row rows[] = {
-      {"err5_payload0", {1.4131178226496395, -11.233040592440847, 65.85002101824098},
+      {"err5_payload0",
+       {1.4131178226496395, -11.233040592440847, 65.85002101824098},
        {15.417592315034325, 22.261091848713207, 73.22349859206867}},
-      {"err5_payload2", {0.282678612223774, -10.919426061874837, 66.8466848349094},
+      {"err5_payload2",
+       {0.282678612223774, -10.919426061874837, 66.8466848349094},
        {14.378965381392607, 21.62313344167066, 74.70802225470936}},
-      {"err10_payload0", {9.036095633177894, -14.80546006766844, 101.64872504892179},
+      {"err10_payload0",
+       {9.036095633177894, -14.80546006766844, 101.64872504892179},
        {26.020596661447797, 26.61422265003403, 103.234444024887}},
-      {"err10_payload2", {6.248502782271404, -13.080858964983056, 103.98363576795718},
+      {"err10_payload2",
+       {6.248502782271404, -13.080858964983056, 103.98363576795718},
        {24.48356982364023, 24.75389854684985, 106.22697946451557}},
   };
   const json& m = j.at("metrics");
@@ -87,9 +92,11 @@ TEST(PaperFigures, Seed001Table1) {
     for (int i = 0; i < 3; ++i) {
       const std::string idx = std::to_string(i);
       const auto k = static_cast<std::size_t>(i);
-      expect_rel(at(m, n + "_final_error_deg." + idx), row.final_deg[i], 1e-6, n + " final error joint " + idx,
+      expect_rel(at(m, n + "_final_error_deg." + idx), row.final_deg[i], 1e-6,
+                 n + " final error joint " + idx,
                  std::to_string(paper.at("paper_final_error_deg").at(k).get<double>()) + " deg");
-      expect_rel(at(m, n + "_max_error_deg." + idx), row.max_deg[i], 1e-6, n + " max error joint " + idx,
+      expect_rel(at(m, n + "_max_error_deg." + idx), row.max_deg[i], 1e-6,
+                 n + " max error joint " + idx,
                  std::to_string(paper.at("paper_max_error_deg").at(k).get<double>()) + " deg");
     }
   }
@@ -114,9 +121,11 @@ TEST(PaperFigures, Seed002TrackingErrorsCase1) {
   for (const auto& [key, pinned, paper] :
        {std::tuple{"max_link_error_deg", 1.1355579384080332, "1.0 deg"},
         std::tuple{"max_drive_error_deg", 0.6555613108044313, "0.58 deg"}}) {
-    const double v = at(h, std::string("metrics.") + key), v2 = at(h2, std::string("metrics.") + key);
+    const double v = at(h, std::string("metrics.") + key),
+                 v2 = at(h2, std::string("metrics.") + key);
     const double tol = std::max(10 * std::abs(v - v2), 1e-12);
-    EXPECT_NEAR(v, pinned, tol) << key << " (paper " << paper << "); halving estimate " << std::abs(v - v2);
+    EXPECT_NEAR(v, pinned, tol) << key << " (paper " << paper << "); halving estimate "
+                                << std::abs(v - v2);
   }
 }
 
@@ -127,14 +136,16 @@ TEST(PaperFigures, Seed002FrequencyResponsePeaks) {
   const json s3 = run_json("analyze master_slave/sim3_case1.yaml");
   expect_rel(at(s3, "frf.peak_hz"), 3.2081386287015508, 1e-9, "sim. 3 FRF peak (Hz)", "near 4 Hz");
   expect_rel(at(s3, "frf.peak_gain"), 2.2588615360994275, 1e-9, "sim. 3 FRF peak gain", "-");
-  expect_rel(at(s3, "frf.bandwidth_hz"), 1.8086453520402108, 1e-9, "sim. 3 +-3 dB band edge (Hz)", "-");
+  expect_rel(at(s3, "frf.bandwidth_hz"), 1.8086453520402108, 1e-9, "sim. 3 +-3 dB band edge (Hz)",
+             "-");
 }
 
 TEST(PaperFigures, Seed000ModesAgainstThePaper) {
   const json j = run_json("modes flexible_link/modes.yaml --compare-paper");
   const json& m = j.at("metrics");
   expect_rel(at(m, "f1_hz"), 1.1410113823201438, 1e-9, "first clamped frequency (Hz)", "-");
-  expect_rel(at(m, "max_abs_rel_err_percent_table2"), 48.24377937588948, 1e-8, "worst error vs measured, Table 2",
+  expect_rel(at(m, "max_abs_rel_err_percent_table2"), 48.24377937588948, 1e-8,
+             "worst error vs measured, Table 2",
              "the paper's own computed values are within 3.5 % of its measurements");
   expect_rel(at(m, "max_abs_rel_err_percent_table3"), 31.356954654454245, 1e-8, "Table 3", "-");
   expect_rel(at(m, "max_abs_rel_err_percent_table4"), 13.957269932535517, 1e-8, "Table 4", "-");
@@ -152,7 +163,8 @@ TEST(PaperFigures, Seed000GainDesignPoles) {
   ASSERT_EQ(rigid.size(), 3u);
   expect_rel(rigid[0][0].get<double>(), -2.1001753549425604, 1e-9, "rigid pole (real)", "-");
   expect_rel(rigid[1][0].get<double>(), -2.4860069334459567, 1e-9, "rigid pair (real)", "-");
-  expect_rel(std::abs(rigid[1][1].get<double>()), 1.8386183814571821, 1e-9, "rigid pair (imag)", "-");
+  expect_rel(std::abs(rigid[1][1].get<double>()), 1.8386183814571821, 1e-9, "rigid pair (imag)",
+             "-");
   expect_rel(at(j, "metrics.flexible_closed_loop_max_real"), -1.7833565764144919, 1e-9,
              "slowest pole with the flexible modes", "-");
   expect_rel(at(j, "metrics.xi1_kg_m2"), 0.10190621, 1e-9, "xi1 = J_h + rho A l^3/3 + Me l^2", "-");

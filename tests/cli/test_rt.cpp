@@ -30,14 +30,17 @@ using rtmanip::test::slurp;
 /// (the instants it would skip are past the run), and nothing is skipped without a miss.
 void expect_consistent_timing(const json& rep) {
   const long requested = rep.at("requested").get<long>(), samples = rep.at("samples").get<long>(),
-             skipped = rep.at("skipped").get<long>(), misses = rep.at("deadline_misses").get<long>();
+             skipped = rep.at("skipped").get<long>(),
+             misses = rep.at("deadline_misses").get<long>();
   const double h_us = rep.at("sample_time_s").get<double>() * 1e6;
   EXPECT_EQ(samples + skipped, requested);
   EXPECT_GE(samples, 1);
   EXPECT_LE(misses, samples);
   EXPECT_GE(rep.at("wakeup_latency_us").at("min").get<double>(), 0.0);
-  EXPECT_GE(rep.at("wall_time_s").get<double>(), static_cast<double>(samples - 1) * h_us * 1e-6 - 1e-6);
-  const double worst = rep.at("wakeup_latency_us").at("max").get<double>() + rep.at("cycle_time_us").at("max").get<double>();
+  EXPECT_GE(rep.at("wall_time_s").get<double>(),
+            static_cast<double>(samples - 1) * h_us * 1e-6 - 1e-6);
+  const double worst = rep.at("wakeup_latency_us").at("max").get<double>() +
+                       rep.at("cycle_time_us").at("max").get<double>();
   if (misses > 0) EXPECT_GT(worst, h_us - 0.002) << misses << " deadline misses";
   if (rep.at("overrun_policy").get<std::string>() == "skip") {
     EXPECT_GE(skipped, misses - 1) << skipped << " skipped, " << misses << " misses";
@@ -47,16 +50,16 @@ void expect_consistent_timing(const json& rep) {
   }
 }
 
-fs::path fresh_dir(const std::string& name) {
-  return rtmanip::test::fresh_test_dir() / name;
-}
+fs::path fresh_dir(const std::string& name) { return rtmanip::test::fresh_test_dir() / name; }
 
 TEST(RtCommand, SimulatedPlantGivesTheTrajectoryOfRun) {
   const fs::path live = fresh_dir("live"), offline = fresh_dir("offline");
-  const auto r = run_cli("rt pendulum/pd_step.yaml --duration 0.5 --overrun catch_up --json --out '" +
-                         live.string() + "'");
+  const auto r =
+      run_cli("rt pendulum/pd_step.yaml --duration 0.5 --overrun catch_up --json --out '" +
+              live.string() + "'");
   ASSERT_EQ(r.code, 0) << r.err;
-  const auto o = run_cli("run pendulum/pd_step.yaml --set duration_s=0.5 --json --out '" + offline.string() + "'");
+  const auto o = run_cli("run pendulum/pd_step.yaml --set duration_s=0.5 --json --out '" +
+                         offline.string() + "'");
   ASSERT_EQ(o.code, 0) << o.err;
   const json jr = json::parse(r.out), jo = json::parse(o.out);
 
@@ -92,7 +95,8 @@ TEST(RtCommand, SimulatedPlantGivesTheTrajectoryOfRun) {
 TEST(RtCommand, NmtOnTheDhArmRunsLive) {
   // A controller of another paper (seed 003) through the same path; skip policy (default).
   const fs::path d = fresh_dir("nmt");
-  const auto r = run_cli("rt near_min_time/case_a.yaml --duration 0.3 --json --out '" + d.string() + "'");
+  const auto r =
+      run_cli("rt near_min_time/case_a.yaml --duration 0.3 --json --out '" + d.string() + "'");
   ASSERT_EQ(r.code, 0) << r.err;
   const json j = json::parse(r.out);
   const json& rep = j.at("realtime");
@@ -104,7 +108,8 @@ TEST(RtCommand, NmtOnTheDhArmRunsLive) {
   // rtmanip run's. (A skipped instant holds the command one period longer: another run.)
   if (rep.at("skipped").get<long>() == 0) {
     const fs::path off = fresh_dir("nmt_offline");
-    const auto o = run_cli("run near_min_time/case_a.yaml --set duration_s=0.3 --json --out '" + off.string() + "'");
+    const auto o = run_cli("run near_min_time/case_a.yaml --set duration_s=0.3 --json --out '" +
+                           off.string() + "'");
     ASSERT_EQ(o.code, 0) << o.err;
     const json offline = json::parse(o.out).at("metrics");
     EXPECT_GE(j.at("metrics").size(), 10u);
@@ -114,7 +119,8 @@ TEST(RtCommand, NmtOnTheDhArmRunsLive) {
     }
     fs::remove_all(off);
   } else {
-    std::printf("%ld instants skipped: the live metrics are not rtmanip run's\n", rep.at("skipped").get<long>());
+    std::printf("%ld instants skipped: the live metrics are not rtmanip run's\n",
+                rep.at("skipped").get<long>());
   }
   fs::remove_all(d);
 }
@@ -123,7 +129,8 @@ TEST(RtCommand, MissingPrivilegeIsReportedNotFatal) {
   // CPU 1023 does not exist here: affinity is refused (EINVAL), the run goes on, and the
   // report and the one stderr line say so.
   const fs::path d = fresh_dir("privilege");
-  const auto r = run_cli("rt pendulum/pd_step.yaml --duration 0.2 --cpu 1023 --json --out '" + d.string() + "'");
+  const auto r = run_cli("rt pendulum/pd_step.yaml --duration 0.2 --cpu 1023 --json --out '" +
+                         d.string() + "'");
   ASSERT_EQ(r.code, 0) << r.err;
   const json rep = json::parse(r.out).at("realtime");
   EXPECT_FALSE(rep.at("privileges").at("affinity").get<bool>());
@@ -142,7 +149,8 @@ TEST(RtCommand, RefusesWhatCannotRunLive) {
   EXPECT_NE(r.err.find("integrator"), std::string::npos) << r.err;
   EXPECT_NE(r.err.find("fixed-step"), std::string::npos) << r.err;
   // The analog feedback linearization has no period.
-  r = run_cli("rt armature_arm/table1_err5_payload0.yaml --integrator rk4 --out '" + d.string() + "'");
+  r = run_cli("rt armature_arm/table1_err5_payload0.yaml --integrator rk4 --out '" + d.string() +
+              "'");
   EXPECT_EQ(r.code, 2);
   EXPECT_NE(r.err.find("implementation"), std::string::npos) << r.err;
   // Options out of range.

@@ -25,7 +25,8 @@ std::set<std::string> documented_keys() {
   const std::string text = s.str();
   std::set<std::string> keys;
   const std::regex code("`([A-Za-z_][A-Za-z0-9_.\\[\\]]*)`");
-  for (auto it = std::sregex_iterator(text.begin(), text.end(), code); it != std::sregex_iterator(); ++it)
+  for (auto it = std::sregex_iterator(text.begin(), text.end(), code); it != std::sregex_iterator();
+       ++it)
     keys.insert((*it)[1]);
   return keys;
 }
@@ -58,7 +59,8 @@ TEST(ScenarioKeys, EveryKeyTheCodeReadsIsDocumented) {
   fs::remove(log);
   ASSERT_GT(read.size(), 100u) << "the key log stayed (almost) empty";
   const std::set<std::string> doc = documented_keys();
-  for (const auto& k : read) EXPECT_TRUE(is_documented(k, doc)) << k << " is read but not in docs/scenarios.md";
+  for (const auto& k : read)
+    EXPECT_TRUE(is_documented(k, doc)) << k << " is read but not in docs/scenarios.md";
 }
 
 }  // namespace

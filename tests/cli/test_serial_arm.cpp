@@ -37,7 +37,9 @@ class SerialArmCli : public rtmanip::test::TempDirTest<> {
     std::ofstream(dir_ / name) << text;
     return dir_ / name;
   }
-  [[nodiscard]] bool has_outputs() const { return fs::exists(dir_ / "out") && !fs::is_empty(dir_ / "out"); }
+  [[nodiscard]] bool has_outputs() const {
+    return fs::exists(dir_ / "out") && !fs::is_empty(dir_ / "out");
+  }
 };
 
 std::string config(const std::string& file) {
@@ -55,9 +57,11 @@ std::string urdf_link(const std::string& name, const std::string& inertial = kIn
 }
 std::string urdf_joint(const std::string& name, const std::string& type, const std::string& parent,
                        const std::string& child, const std::string& extra = "") {
-  return "<joint name=\"" + name + "\" type=\"" + type + "\"><parent link=\"" + parent + "\"/><child link=\"" +
-         child + "\"/><origin xyz=\"0 0 0.1\" rpy=\"0 0 0\"/><limit lower=\"-1\" upper=\"1\" effort=\"10\" "
-         "velocity=\"2\"/>" + extra + "</joint>\n";
+  return "<joint name=\"" + name + "\" type=\"" + type + "\"><parent link=\"" + parent +
+         "\"/><child link=\"" + child +
+         "\"/><origin xyz=\"0 0 0.1\" rpy=\"0 0 0\"/><limit lower=\"-1\" upper=\"1\" effort=\"10\" "
+         "velocity=\"2\"/>" +
+         extra + "</joint>\n";
 }
 std::string urdf_robot(const std::string& body) {
   return "<?xml version=\"1.0\"?>\n<robot name=\"bad_arm\">\n" + body + "</robot>\n";
@@ -87,10 +91,12 @@ int line_of(const std::string& text, const std::string& needle) {
 
 TEST_F(SerialArmCli, UrdfRefusalsAreBadInputNamingScenarioKeyAndUrdfElement) {
   const std::string two = urdf_link("base", "") + urdf_link("a") + urdf_link("b") +
-                          urdf_joint("j1", "revolute", "base", "a") + urdf_joint("j2", "revolute", "a", "b");
+                          urdf_joint("j1", "revolute", "base", "a") +
+                          urdf_joint("j2", "revolute", "a", "b");
   const std::string not_pd =
       "<inertial><origin xyz=\"0 0 0\" rpy=\"0 0 0\"/><mass value=\"1\"/>"
-      "<inertia ixx=\"0.01\" ixy=\"0.02\" ixz=\"0\" iyy=\"0.01\" iyz=\"0\" izz=\"0.01\"/></inertial>";
+      "<inertia ixx=\"0.01\" ixy=\"0.02\" ixz=\"0\" iyy=\"0.01\" iyz=\"0\" "
+      "izz=\"0.01\"/></inertial>";
   const std::string negative_mass =
       "<inertial><origin xyz=\"0 0 0\" rpy=\"0 0 0\"/><mass value=\"-1\"/>"
       "<inertia ixx=\"0.01\" ixy=\"0\" ixz=\"0\" iyy=\"0.02\" iyz=\"0\" izz=\"0.015\"/></inertial>";
@@ -148,32 +154,33 @@ TEST_F(SerialArmCli, UrdfRefusalsAreBadInputNamingScenarioKeyAndUrdfElement) {
 
 TEST_F(SerialArmCli, LockedJointsAndDropBeyondTipAreRefusedAtTheirKeys) {
   // base -> a -> b with a prismatic finger on a (limits [-1, 1]).
-  const std::string urdf =
-      urdf_robot(urdf_link("base", "") + urdf_link("a") + urdf_link("b") + urdf_link("f") +
-                 urdf_joint("j1", "revolute", "base", "a") +
-                 urdf_joint("j2", "revolute", "a", "b") +
-                 urdf_joint("finger", "prismatic", "a", "f"));
+  const std::string urdf = urdf_robot(urdf_link("base", "") + urdf_link("a") + urdf_link("b") +
+                                      urdf_link("f") + urdf_joint("j1", "revolute", "base", "a") +
+                                      urdf_joint("j2", "revolute", "a", "b") +
+                                      urdf_joint("finger", "prismatic", "a", "f"));
   write("arm.urdf", urdf);
   const std::string finger_line = std::to_string(line_of(urdf, "<joint name=\"finger\""));
   const std::string j2_line = std::to_string(line_of(urdf, "<joint name=\"j2\""));
   const auto scenario = [&](const std::string& keys) {
-    return write("keys.yaml", "name: keys\n"                // 1
-                              "model:\n"                    // 2
-                              "  type: serial_arm\n"        // 3
-                              "  urdf: arm.urdf\n"          // 4
-                              "  tip: b\n"                  // 5
-                              + keys +                      // 6..
-                              "controller: {type: none}\n"
-                              "duration_s: 0.01\n"
-                              "sample_time_s: 0.001\n");
+    return write("keys.yaml",
+                 "name: keys\n"          // 1
+                 "model:\n"              // 2
+                 "  type: serial_arm\n"  // 3
+                 "  urdf: arm.urdf\n"    // 4
+                 "  tip: b\n"            // 5
+                     + keys +            // 6..
+                     "controller: {type: none}\n"
+                     "duration_s: 0.01\n"
+                     "sample_time_s: 0.001\n");
   };
   struct Case {
     std::string keys, where, message;
   };
   const Case cases[] = {
       {"  locked_joints: {finger: 5}\n", "keys.yaml:6: model.locked_joints[finger]: ",
-       "arm.urdf:" + finger_line + ": joint 'finger': the locked value 5 is outside the joint's "
-       "limits [-1, 1]"},
+       "arm.urdf:" + finger_line +
+           ": joint 'finger': the locked value 5 is outside the joint's "
+           "limits [-1, 1]"},
       {"  locked_joints: {j2: 0.1}\n", "keys.yaml:6: model.locked_joints[j2]: ",
        "arm.urdf:" + j2_line + ": joint 'j2': is on the chain"},
       {"  locked_joints: {thumb: 0}\n", "keys.yaml:6: model.locked_joints[thumb]: ",
@@ -201,21 +208,22 @@ TEST_F(SerialArmCli, LockedJointsAndDropBeyondTipAreRefusedAtTheirKeys) {
   EXPECT_EQ(tip.code, 2) << tip.err;
   EXPECT_NE(tip.err.find("tip.yaml:5: model.tip: " + urdf_dir +
                          "arm.urdf: link 'nowhere': the tip link does not exist"),
-            std::string::npos) << tip.err;
+            std::string::npos)
+      << tip.err;
   // Accepted: the finger at 0.5 m, in the run's metrics and text; drop_beyond_tip leaves it out.
-  const CliRun run = run_cli("run '" + scenario("  locked_joints: {finger: 0.5}\n").string() +
-                                 "' --json --out out", dir_);
+  const CliRun run = run_cli(
+      "run '" + scenario("  locked_joints: {finger: 0.5}\n").string() + "' --json --out out", dir_);
   ASSERT_EQ(run.code, 0) << run.err;
   const json m = json::parse(run.out).at("metrics");
   EXPECT_EQ(m.at("locked_joints"), (json{{"finger", 0.5}}));
   EXPECT_EQ(m.at("merged_links"), 1);
-  const CliRun said = run_cli("run '" + scenario("  locked_joints: {finger: 0.5}\n").string() +
-                                  "' --out out", dir_);
+  const CliRun said = run_cli(
+      "run '" + scenario("  locked_joints: {finger: 0.5}\n").string() + "' --out out", dir_);
   ASSERT_EQ(said.code, 0) << said.err;
   EXPECT_NE(said.out.find("locked joints: finger = 0.5; merged links: 1"), std::string::npos)
       << said.out;
-  const CliRun bare = run_cli("dynamics '" + scenario("  drop_beyond_tip: true\n").string() +
-                                  "' --json", dir_);
+  const CliRun bare =
+      run_cli("dynamics '" + scenario("  drop_beyond_tip: true\n").string() + "' --json", dir_);
   ASSERT_EQ(bare.code, 0) << bare.err;
   EXPECT_EQ(json::parse(bare.out).at("locked_joints"), json::object());
   EXPECT_EQ(json::parse(bare.out).at("merged_links"), 0);
@@ -232,8 +240,9 @@ TEST_F(SerialArmCli, MissingUrdfFileAndTooManyJointsAreBadInput) {
   // Eight joints: refused at the urdf key.
   std::string body = urdf_link("l0", "");
   for (int i = 1; i <= 8; ++i)
-    body += urdf_link("l" + std::to_string(i)) +
-            urdf_joint("j" + std::to_string(i), "revolute", "l" + std::to_string(i - 1), "l" + std::to_string(i));
+    body += urdf_link("l" + std::to_string(i)) + urdf_joint("j" + std::to_string(i), "revolute",
+                                                            "l" + std::to_string(i - 1),
+                                                            "l" + std::to_string(i));
   write("arm.urdf", urdf_robot(body));
   const CliRun eight = run_cli("run '" + scenario.string() + "' --out out", dir_);
   EXPECT_EQ(eight.code, 2) << eight.err;
@@ -254,7 +263,8 @@ TEST_F(SerialArmCli, TiagoProsEightJointArmIsRefusedAtTheUrdfKey) {
   const CliRun r = run_cli("run '" + scenario.string() + "' --out out", dir_);
   EXPECT_EQ(r.code, 2) << r.err;
   EXPECT_NE(r.err.find("tiago.yaml:4: model.urdf: tiago_pro has 8 joints; serial_arm takes 1..7"),
-            std::string::npos) << r.err;
+            std::string::npos)
+      << r.err;
   EXPECT_FALSE(has_outputs());
 }
 
@@ -293,29 +303,34 @@ TEST_F(SerialArmCli, DynamicsOfTheOfficialPandaCarriesItsHand) {
   ASSERT_EQ(text.code, 0) << text.err;
   EXPECT_NE(text.out.find("locked_joints = {\"panda_finger_joint1\":0.0,"
                           "\"panda_finger_joint2\":0.0}"),
-            std::string::npos) << text.out;
+            std::string::npos)
+      << text.out;
   EXPECT_NE(text.out.find("merged_links = 5"), std::string::npos) << text.out;
   // A run's text names the mimic joint's leader.
   const CliRun run = run_cli("run '" + scenario.string() + "' --out out", dir_);
   ASSERT_EQ(run.code, 0) << run.err;
   EXPECT_NE(run.out.find("locked joints: panda_finger_joint1 = 0, panda_finger_joint2 = 0 (follows "
                          "panda_finger_joint1); merged links: 5"),
-            std::string::npos) << run.out;
+            std::string::npos)
+      << run.out;
 }
 
 TEST_F(SerialArmCli, DynamicsJsonAgreesWithTheLibrary) {
-  const CliRun r = run_cli("dynamics '" + config("serial_arm/ur5_pid_gravity.yaml") + "' --json", dir_);
+  const CliRun r =
+      run_cli("dynamics '" + config("serial_arm/ur5_pid_gravity.yaml") + "' --json", dir_);
   ASSERT_EQ(r.code, 0) << r.err;
   const json d = json::parse(r.out);
   EXPECT_EQ(d.at("joint_names"), (json{"shoulder_pan_joint", "shoulder_lift_joint", "elbow_joint",
                                        "wrist_1_joint", "wrist_2_joint", "wrist_3_joint"}));
   // The library's model of the same arm: the URDF with the scenario's gravity and armature.
-  const rtmanip::io::Scenario sc = rtmanip::io::load_scenario(config("serial_arm/ur5_pid_gravity.yaml"));
+  const rtmanip::io::Scenario sc =
+      rtmanip::io::load_scenario(config("serial_arm/ur5_pid_gravity.yaml"));
   const auto g0 = sc.model.numbers("gravity_m_s2", 3);
   const auto armature = sc.model.numbers("armature", 6);
   rtmanip::reference::UrdfOptions opt;
   opt.gravity = Eigen::Vector3d(g0[0], g0[1], g0[2]);
-  rtmanip::SerialArmDescription desc = rtmanip::reference::load_urdf(config("serial_arm/ur5.urdf"), opt);
+  rtmanip::SerialArmDescription desc =
+      rtmanip::reference::load_urdf(config("serial_arm/ur5.urdf"), opt);
   for (std::size_t i = 0; i < 6; ++i) desc.joints[i].joint.armature = armature[i];
   EXPECT_GT(armature[0], 0.0);
   const auto arm = rtmanip::make_serial_arm_model<6>(desc);
@@ -330,7 +345,8 @@ TEST_F(SerialArmCli, DynamicsJsonAgreesWithTheLibrary) {
   const Eigen::Matrix<double, 6, 6> M = rtmanip::crba(arm.model, data, q);
   const Eigen::Matrix<double, 6, 1> g = rtmanip::gravity(arm.model, data, q);
   const Eigen::Matrix<double, 6, 1> b = rtmanip::bias(arm.model, data, q, qd);
-  const Eigen::Matrix<double, 6, 1> free_acc = rtmanip::aba(arm.model, data, q, qd, Eigen::Matrix<double, 6, 1>::Zero());
+  const Eigen::Matrix<double, 6, 1> free_acc =
+      rtmanip::aba(arm.model, data, q, qd, Eigen::Matrix<double, 6, 1>::Zero());
   for (int i = 0; i < 6; ++i) {
     for (int j = 0; j < 6; ++j) EXPECT_NEAR(d["mass_matrix"][i][j].get<double>(), M(i, j), 1e-12);
     EXPECT_NEAR(d["gravity_torque"][i].get<double>(), g(i), 1e-12);
@@ -340,7 +356,8 @@ TEST_F(SerialArmCli, DynamicsJsonAgreesWithTheLibrary) {
   // The text form names the same things.
   const CliRun text = run_cli("dynamics '" + config("serial_arm/ur5_pid_gravity.yaml") + "'", dir_);
   ASSERT_EQ(text.code, 0) << text.err;
-  for (const char* k : {"joint_names", "mass_matrix", "gravity_torque", "bias_torque", "free_acceleration"})
+  for (const char* k :
+       {"joint_names", "mass_matrix", "gravity_torque", "bias_torque", "free_acceleration"})
     EXPECT_NE(text.out.find(k), std::string::npos) << k;
 }
 
@@ -371,19 +388,23 @@ double final_error_norm(const json& m) {
 
 void expect_rel(const json& v, double pinned, const char* what, const char* file) {
   ASSERT_TRUE(v.is_number()) << file << " " << what << ": " << v.dump();
-  EXPECT_NEAR(v.get<double>(), pinned, 1e-6 * std::max(1.0, std::abs(pinned))) << file << " " << what;
+  EXPECT_NEAR(v.get<double>(), pinned, 1e-6 * std::max(1.0, std::abs(pinned)))
+      << file << " " << what;
 }
 
 TEST_F(SerialArmCli, ShippedScenariosComputeWhatTheDocsState) {
   const Pinned pins[] = {
       {"ur5_pid_gravity", 0.6, 150.0, 26.66450416850075, 0.8887695366012841, -1.0, 35},
-      {"ur5_computed_torque", 1.215425309908369e-05, 38.84239483417081, 0.0, 1.7294755840718496, -1.0, 0},
+      {"ur5_computed_torque", 1.215425309908369e-05, 38.84239483417081, 0.0, 1.7294755840718496,
+       -1.0, 0},
       {"ur5_near_min_time", 0.6, 149.99999999985084, 2.0939978723182318, 0.23114090977677074,
        205.6563030392573, 0},
-      {"ur5_drives_feedback_linearization", 0.024414165889863615, 7.648189069221784, 0.187274803275983,
-       1.7811142307352998, -1.0, 0},
-      {"panda_pid_gravity", 0.5559999999999998, 87.0, 54.21183381208643, 0.9832593218381113, -1.0, 22},
-      {"panda_computed_torque", 2.629058248326821e-05, 18.802982771155342, 0.0, 1.7062785098859299, -1.0, 0},
+      {"ur5_drives_feedback_linearization", 0.024414165889863615, 7.648189069221784,
+       0.187274803275983, 1.7811142307352998, -1.0, 0},
+      {"panda_pid_gravity", 0.5559999999999998, 87.0, 54.21183381208643, 0.9832593218381113, -1.0,
+       22},
+      {"panda_computed_torque", 2.629058248326821e-05, 18.802982771155342, 0.0, 1.7062785098859299,
+       -1.0, 0},
       {"panda_near_min_time", 0.5559999999999998, 86.99999999961835, 18.482326280150517,
        0.2122088023179811, 179.793681086936, 0},
   };
@@ -454,8 +475,8 @@ json run_json(const CliRun& r) {
 // 6.6e-4 e^-16.7 (1 + 18.3) / sqrt(1 - 0.91^2) = 1.7e-9; 1e-8 allows the nonlinear coupling
 // six times that.
 TEST_F(SerialArmCli, Xarm7ComputedTorqueTracksAtOneMillisecondWithRk4) {
-  const CliRun r =
-      run_cli("run '" + config("serial_arm/xarm7_computed_torque.yaml") + "' --json --out out", dir_);
+  const CliRun r = run_cli(
+      "run '" + config("serial_arm/xarm7_computed_torque.yaml") + "' --json --out out", dir_);
   const json m = run_json(r)["metrics"];
   EXPECT_TRUE(r.err.empty()) << r.err;  // rk4 takes the friction implicitly: no warning
   ASSERT_TRUE(m.contains("finite")) << r.out;
@@ -498,17 +519,18 @@ TEST_F(SerialArmCli, Xarm7WithoutFrictionCompensationKeepsTheOldError) {
 // |1 - 730| = 729 a step (Heun: |1 - x + x^2/2| = 2.7e5) from at least round-off, 1e-16 rad/s,
 // so it passes 1.8e308 within ln(1.8e324) / ln(729) = 113 steps: the run stops before
 // t = 0.2 s, at the first non-finite sample, with exit 4, the time, the state that diverged
-// first (one of the wrist's) and the probable cause; nothing is written. Friction compensation is off:
-// with it, one explicit Euler step per sample sees the very friction the law cancelled, at the
+// first (one of the wrist's) and the probable cause; nothing is written. Friction compensation
+// is off: with it, one explicit Euler step per sample sees the very friction the law
+// cancelled, at the
 // sampled q', and the wrist stays stable (Heun's second stage does not), so the run would
 // not show the integrator's bound.
 TEST_F(SerialArmCli, Xarm7UnderAnExplicitIntegratorStopsWhenItDiverges) {
   for (const char* integrator : {"euler", "heun"}) {
     SCOPED_TRACE(integrator);
-    const CliRun r = run_cli("run '" + config("serial_arm/xarm7_computed_torque.yaml") +
-                                 "' --integrator " + integrator +
-                                 " --set controller.friction_compensation=false --out out",
-                             dir_);
+    const CliRun r =
+        run_cli("run '" + config("serial_arm/xarm7_computed_torque.yaml") + "' --integrator " +
+                    integrator + " --set controller.friction_compensation=false --out out",
+                dir_);
     EXPECT_EQ(r.code, 4) << r.err;
     std::istringstream lines(r.err);
     std::string warning, error, cause, rest;
@@ -518,7 +540,8 @@ TEST_F(SerialArmCli, Xarm7UnderAnExplicitIntegratorStopsWhenItDiverges) {
     EXPECT_FALSE(std::getline(lines, rest)) << r.err;
     EXPECT_EQ(warning.rfind("rtmanip: warning: ", 0), 0u) << r.err;
     EXPECT_NE(warning.find("xarm7_computed_torque.yaml: --integrator: joint7's friction slope"),
-              std::string::npos) << warning;
+              std::string::npos)
+        << warning;
     EXPECT_NE(warning.find(std::string("beyond ") + integrator + "'s stability bound 2 "),
               std::string::npos)
         << warning;

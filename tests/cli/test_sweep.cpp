@@ -84,7 +84,8 @@ rtmanip::test::CliRun run_on_terminal(const std::string& args, const fs::path& d
   if (pid == 0) {
     ::close(master);
     const int null = ::open("/dev/null", O_WRONLY);
-    if (null < 0 || ::dup2(null, STDOUT_FILENO) < 0 || ::dup2(slave, STDERR_FILENO) < 0) ::_exit(127);
+    if (null < 0 || ::dup2(null, STDOUT_FILENO) < 0 || ::dup2(slave, STDERR_FILENO) < 0)
+      ::_exit(127);
     ::execl("/bin/sh", "sh", "-c", cmd.c_str(), static_cast<char*>(nullptr));
     ::_exit(127);
   }
@@ -112,7 +113,9 @@ class Sweep : public rtmanip::test::TempDirTest<> {
     TempDirTest::SetUp();
     std::ofstream(dir_ / "p.yaml") << kScenario;
   }
-  rtmanip::test::CliRun rtmanip(const std::string& args) const { return rtmanip::test::run_cli(args, dir_); }
+  rtmanip::test::CliRun rtmanip(const std::string& args) const {
+    return rtmanip::test::run_cli(args, dir_);
+  }
   std::size_t files() const {
     std::size_t n = 0;
     for (const auto& e : fs::recursive_directory_iterator(dir_)) n += e.is_regular_file() ? 1 : 0;
@@ -120,20 +123,21 @@ class Sweep : public rtmanip::test::TempDirTest<> {
   }
   // Line numbers matter for the messages checked below.
   static constexpr const char* kScenario =
-      "name: sweep_pendulum\n"         // 1
-      "sample_time_s: 0.001\n"         // 2
-      "duration_s: 0.3\n"              // 3
-      "integrator: rk4\n"              // 4
-      "model: {type: pendulum, mass: 1.0, length: 0.5, damping: 0.05}\n"  // 5
-      "reference: {type: step, from: [0.0], to: [0.8], at_s: 0.05}\n"     // 6
+      "name: sweep_pendulum\n"                                              // 1
+      "sample_time_s: 0.001\n"                                              // 2
+      "duration_s: 0.3\n"                                                   // 3
+      "integrator: rk4\n"                                                   // 4
+      "model: {type: pendulum, mass: 1.0, length: 0.5, damping: 0.05}\n"    // 5
+      "reference: {type: step, from: [0.0], to: [0.8], at_s: 0.05}\n"       // 6
       "controller: {type: pid, kp: 40.0, ki: 5.0, kd: 3.0, u_max: 6.0}\n";  // 7
 };
 
 // Every metric of every row equals the metric `rtmanip run --set key=value --json` reports
 // for the same values (the CSV's 17 digits read back to the same double).
 TEST_F(Sweep, RowsAreTheMetricsOfRunBitForBit) {
-  const auto r = rtmanip("sweep p.yaml --grid controller.kp=20:80:4 --grid model.mass=0.5:1.5:2 "
-                         "--jobs 2 --out res/grid.csv");
+  const auto r = rtmanip(
+      "sweep p.yaml --grid controller.kp=20:80:4 --grid model.mass=0.5:1.5:2 "
+      "--jobs 2 --out res/grid.csv");
   ASSERT_EQ(r.code, 0) << r.err;
   EXPECT_EQ(r.err, "");  // not a terminal: no progress bar
   const auto rows = parse_csv(slurp(dir_ / "res/grid.csv"));
@@ -150,7 +154,8 @@ TEST_F(Sweep, RowsAreTheMetricsOfRunBitForBit) {
     EXPECT_EQ(std::stod(row[1]), kp[(i - 1) / 2]);  // the last grid fastest
     EXPECT_EQ(std::stod(row[2]), mass[(i - 1) % 2]);
     EXPECT_EQ(row.back(), "");
-    const auto run = rtmanip("run p.yaml --json --out o --set controller.kp=" + row[1] + " --set model.mass=" + row[2]);
+    const auto run = rtmanip("run p.yaml --json --out o --set controller.kp=" + row[1] +
+                             " --set model.mass=" + row[2]);
     ASSERT_EQ(run.code, 0) << run.err;
     const json m = json::parse(run.out)["metrics"];
     int compared = 0;
@@ -159,7 +164,8 @@ TEST_F(Sweep, RowsAreTheMetricsOfRunBitForBit) {
         for (std::size_t j = 0; j < it.value().size(); ++j) {
           const int c = column(head, it.key() + "." + std::to_string(j));
           ASSERT_GE(c, 0) << it.key();
-          EXPECT_EQ(std::stod(row[static_cast<std::size_t>(c)]), it.value()[j].get<double>()) << it.key();
+          EXPECT_EQ(std::stod(row[static_cast<std::size_t>(c)]), it.value()[j].get<double>())
+              << it.key();
           ++compared;
         }
         continue;
@@ -181,7 +187,9 @@ TEST_F(Sweep, RowsAreTheMetricsOfRunBitForBit) {
 }
 
 TEST_F(Sweep, OneThreadAndSeveralWriteTheSameBytes) {
-  const std::string axes = "sweep p.yaml --grid controller.kd=1:5:3 --random 'model.mass=relative(0.1)' --samples 3 --seed 7";
+  const std::string axes =
+      "sweep p.yaml --grid controller.kd=1:5:3 --random 'model.mass=relative(0.1)' --samples 3 "
+      "--seed 7";
   ASSERT_EQ(rtmanip(axes + " --jobs 1 --out a.csv").code, 0);
   ASSERT_EQ(rtmanip(axes + " --jobs 2 --out b.csv").code, 0);
   const std::string a = slurp(dir_ / "a.csv");
@@ -191,8 +199,9 @@ TEST_F(Sweep, OneThreadAndSeveralWriteTheSameBytes) {
 }
 
 TEST_F(Sweep, TheSameSeedDrawsTheSameSamplesWithinTheirRange) {
-  const std::string axes = "sweep p.yaml --random 'model.mass=relative(0.1)' --random 'controller.kp=uniform(30,50)' "
-                           "--random 'model.damping=normal(0.05,0.01)' --samples 40 --jobs 2";
+  const std::string axes =
+      "sweep p.yaml --random 'model.mass=relative(0.1)' --random 'controller.kp=uniform(30,50)' "
+      "--random 'model.damping=normal(0.05,0.01)' --samples 40 --jobs 2";
   ASSERT_EQ(rtmanip(axes + " --seed 3 --out a.csv").code, 0);
   ASSERT_EQ(rtmanip(axes + " --seed 3 --out b.csv").code, 0);
   ASSERT_EQ(rtmanip(axes + " --seed 4 --out c.csv").code, 0);
@@ -219,7 +228,9 @@ TEST_F(Sweep, TheSameSeedDrawsTheSameSamplesWithinTheirRange) {
 // A sample that fails (its draw is out of range, or its solver gives up) is a row with its
 // error; the others still have their metrics.
 TEST_F(Sweep, AFailedSampleIsARowWithItsError) {
-  const auto r = rtmanip("sweep p.yaml --random 'model.mass=normal(0.5,0.5)' --samples 20 --seed 1 --out r.csv --json");
+  const auto r = rtmanip(
+      "sweep p.yaml --random 'model.mass=normal(0.5,0.5)' --samples 20 --seed 1 --out r.csv "
+      "--json");
   ASSERT_EQ(r.code, 0) << r.err;
   const json j = json::parse(r.out);
   const auto rows = parse_csv(slurp(dir_ / "r.csv"));
@@ -247,7 +258,8 @@ TEST_F(Sweep, AFailedSampleIsARowWithItsError) {
 }
 
 TEST_F(Sweep, ASolverFailureIsARowNamingTheSolver) {
-  const auto r = rtmanip("sweep p.yaml --set integrator=cvode --grid cvode.max_steps=1:2001:2 --out r.csv");
+  const auto r =
+      rtmanip("sweep p.yaml --set integrator=cvode --grid cvode.max_steps=1:2001:2 --out r.csv");
   ASSERT_EQ(r.code, 0) << r.err;
   const auto rows = parse_csv(slurp(dir_ / "r.csv"));
   ASSERT_EQ(rows.size(), 3u);
@@ -292,26 +304,33 @@ TEST_F(Sweep, BadKeysAndRangesExit2BeforeAnyRun) {
   struct Case {
     std::string args, message;
   } cases[] = {
-      {"--grid controller.kq=1:2:3", "p.yaml: controller.kq: unknown key (--grid controller.kq=1:2:3, at 1)"},
+      {"--grid controller.kq=1:2:3",
+       "p.yaml: controller.kq: unknown key (--grid controller.kq=1:2:3, at 1)"},
       {"--grid controller.kp=20:80:3 --grid model.mass=-1:1:3",
        "p.yaml: model.mass: must be > 0, got -1 (--grid model.mass=-1:1:3, at -1)"},
       {"--grid controller.kp=80:20:3", "--grid: controller.kp: lo must be <= hi, got 80 > 20"},
       {"--grid controller.kp=1:2", "--grid: controller.kp: expected lo:hi:n, got '1:2'"},
-      {"--grid controller.kp=1:2:0", "--grid: controller.kp: the number of points must be an integer in [1, 1e8], got '0'"},
+      {"--grid controller.kp=1:2:0",
+       "--grid: controller.kp: the number of points must be an integer in [1, 1e8], got '0'"},
       {"--grid controller.kp=a:2:3", "--grid: controller.kp: 'a' is not a finite number"},
       {"--grid controller.kp=nan:2:3", "--grid: controller.kp: 'nan' is not a finite number"},
       {"--grid controller.kp=1:inf:3", "--grid: controller.kp: 'inf' is not a finite number"},
       {"--grid controller.kp=-inf:2:3", "--grid: controller.kp: '-inf' is not a finite number"},
-      {"--random 'model.mass=gauss(1,2)' --samples 3", "--random: model.mass: unknown distribution 'gauss' (normal, uniform, relative)"},
-      {"--random 'model.mass=normal(1)' --samples 3", "--random: model.mass: normal takes 2 arguments, got 'normal(1)'"},
-      {"--random 'model.mass=uniform(2,1)' --samples 3", "--random: model.mass: uniform(lo,hi) needs lo < hi"},
+      {"--random 'model.mass=gauss(1,2)' --samples 3",
+       "--random: model.mass: unknown distribution 'gauss' (normal, uniform, relative)"},
+      {"--random 'model.mass=normal(1)' --samples 3",
+       "--random: model.mass: normal takes 2 arguments, got 'normal(1)'"},
+      {"--random 'model.mass=uniform(2,1)' --samples 3",
+       "--random: model.mass: uniform(lo,hi) needs lo < hi"},
       {"--random 'model.mass=uniform(-1,1)' --samples 3",
        "p.yaml: model.mass: must be > 0, got -1 (--random model.mass=uniform(-1,1), at -1)"},
       {"--random 'model.theta0=relative(0.1)' --samples 3",
        "--random: model.theta0: relative(delta) needs a number at model.theta0 in p.yaml"},
       {"--random 'model.mass=normal(1,0.1)'", "--samples: random axes need --samples N (N >= 1)"},
-      {"--grid controller.kp=1:2:2 --samples 4", "--samples: --samples draws random axes; there is no --random"},
-      {"--grid controller.kp=1:2:2 --grid controller.kp=3:4:2", "--grid: controller.kp: the key is swept twice"},
+      {"--grid controller.kp=1:2:2 --samples 4",
+       "--samples: --samples draws random axes; there is no --random"},
+      {"--grid controller.kp=1:2:2 --grid controller.kp=3:4:2",
+       "--grid: controller.kp: the key is swept twice"},
       {"", "--grid: give at least one --grid or --random axis"},
   };
   for (const auto& c : cases) {

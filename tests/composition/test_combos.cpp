@@ -71,26 +71,32 @@ TEST(Combos, PidWithGravityCompensationOnTheDhArmSettlesOnTheHoldingTorque) {
   // integrators end at zero and the command is the holding torque g(q_f).
   const Vector<double, 3> g = seed003_arm().gravity(kQf);
   for (int j = 0; j < 3; ++j) {
-    EXPECT_NEAR(r.last("U" + std::to_string(j + 1) + "_Nm"), g(j), 1e-3 * (1.0 + std::abs(g(j)))) << j;
+    EXPECT_NEAR(r.last("U" + std::to_string(j + 1) + "_Nm"), g(j), 1e-3 * (1.0 + std::abs(g(j))))
+        << j;
     EXPECT_NEAR(r.last("qd" + std::to_string(j + 1) + "_rad_per_s"), 0.0, 1e-4);
   }
   // The paper's limits hold; with limits that bind, they still hold and the arm still settles.
   const double limits[3] = {225.96, 225.96, 112.98};
   for (int j = 0; j < 3; ++j) EXPECT_LE(r.max_abs("U" + std::to_string(j + 1) + "_Nm"), limits[j]);
-  const ComboRun tight = run_combo("dh_arm_pid_gravity.yaml", {{"controller.u_max", "[80, 80, 40]"}});
+  const ComboRun tight =
+      run_combo("dh_arm_pid_gravity.yaml", {{"controller.u_max", "[80, 80, 40]"}});
   const double tight_limits[3] = {80, 80, 40};
-  for (int j = 0; j < 3; ++j) EXPECT_LE(tight.max_abs("U" + std::to_string(j + 1) + "_Nm"), tight_limits[j]);
+  for (int j = 0; j < 3; ++j)
+    EXPECT_LE(tight.max_abs("U" + std::to_string(j + 1) + "_Nm"), tight_limits[j]);
   EXPECT_GT(tight.result.metrics.at("fault_samples").get<long>(), 0);  // saturated samples raised
-  for (const auto& e : tight.result.metrics.at("final_error")) EXPECT_LT(std::abs(e.get<double>()), 1e-4);
+  for (const auto& e : tight.result.metrics.at("final_error"))
+    EXPECT_LT(std::abs(e.get<double>()), 1e-4);
 }
 
 TEST(Combos, ModifiedPidPerJointOnTheDhArmIntegratesGravity) {
   const ComboRun r = run_combo("dh_arm_modified_pid.yaml");
-  for (const auto& e : r.result.metrics.at("final_error")) EXPECT_LT(std::abs(e.get<double>()), 1e-4);
+  for (const auto& e : r.result.metrics.at("final_error"))
+    EXPECT_LT(std::abs(e.get<double>()), 1e-4);
   // No model feed-forward: at rest the integrators alone hold the arm, u = g(q_f).
   const Vector<double, 3> g = seed003_arm().gravity(kQf);
   for (int j = 0; j < 3; ++j)
-    EXPECT_NEAR(r.last("U" + std::to_string(j + 1) + "_Nm"), g(j), 1e-3 * (1.0 + std::abs(g(j)))) << j;
+    EXPECT_NEAR(r.last("U" + std::to_string(j + 1) + "_Nm"), g(j), 1e-3 * (1.0 + std::abs(g(j))))
+        << j;
   EXPECT_LE(r.max_abs("U1_Nm"), 225.96);
   EXPECT_LE(r.max_abs("U3_Nm"), 112.98);
 }
@@ -101,7 +107,7 @@ TEST(Combos, NearMinTimeOnThePendulumRidesItsTorqueLimitAndStopsAtTheTarget) {
   EXPECT_LT(m.at("final_state_error").get<double>(), 1e-9);  // X_f = [1 rad, 0], at rest
   EXPECT_LE(r.max_abs("torque_Nm"), 6.0 * (1.0 + 1e-12));
   EXPECT_GT(r.max_abs("torque_Nm"), 6.0 * (1.0 - 1e-6));  // the limit is ridden
-  EXPECT_EQ(m.at("saturated_samples").get<long>(), 0);     // never clipped as a last resort
+  EXPECT_EQ(m.at("saturated_samples").get<long>(), 0);    // never clipped as a last resort
   // Held at the target by m g l sin(1).
   EXPECT_NEAR(r.last("torque_Nm"), 1.0 * 9.81 * 0.5 * std::sin(1.0), 1e-9);
   // Physical bounds on the time to enter the 1 % band (0.99 rad): no torque within the
@@ -130,12 +136,14 @@ TEST(Combos, ModifiedPidOnThePendulumRemovesTheStaticErrorByIntegralAction) {
   // The plant and the gains as the run read them (the scenario's values, overrides applied).
   const double m = r.value("model.mass"), l = r.value("model.length"), c = r.value("model.damping"),
                g = r.value("model.g"), target = r.value("reference.value.0");
-  const double kp = r.value("controller.kp"), ki = r.value("controller.ki"), kd = r.value("controller.kd");
+  const double kp = r.value("controller.kp"), ki = r.value("controller.ki"),
+               kd = r.value("controller.kd");
   EXPECT_LT(std::abs(r.result.metrics.at("final_error")[0].get<double>()), 1e-6);
   // At rest the integrator alone supplies the holding torque m g l sin(theta*).
   EXPECT_NEAR(r.last("torque_Nm"), m * g * l * std::sin(target), 1e-5);
   // The rigid closed loop m l^2 s^3 + (Kd + c) s^2 + (Kp + m g l cos theta*) s + Ki is
-  // stable (Routh: a3 = m l^2 > 0, the others > 0 and a2 a1 > a3 a0), consistent with the decay seen.
+  // stable (Routh: a3 = m l^2 > 0, the others > 0 and a2 a1 > a3 a0), consistent with the
+  // decay seen.
   const double a3 = m * l * l, a2 = kd + c, a1 = kp + m * g * l * std::cos(target), a0 = ki;
   EXPECT_GT(a2, 0.0);
   EXPECT_GT(a1, 0.0);

@@ -17,10 +17,12 @@ using namespace rtmanip;
 
 // A small scenario body per model type (the reference is the default: hold, unless given).
 const std::map<std::string, std::string> kModels = {
-    {"pendulum", "model: {type: pendulum, mass: 1.0, length: 0.5, damping: 0.05, theta0: 0.2}\n"
-                 "reference: {type: constant, value: [0.5]}\n"},
+    {"pendulum",
+     "model: {type: pendulum, mass: 1.0, length: 0.5, damping: 0.05, theta0: 0.2}\n"
+     "reference: {type: constant, value: [0.5]}\n"},
     {"flexible_link",
-     "model: {type: flexible_link, rho: 7.9e3, E: 1.93e11, I: 6.6133e-12, A: 0.3723e-4, length: 1.0,\n"
+     "model: {type: flexible_link, rho: 7.9e3, E: 1.93e11, I: 6.6133e-12, A: 0.3723e-4, length: "
+     "1.0,\n"
      "        hub_inertia: 6.5081e-4, end_mass: 3.2164e-3, end_inertia: 2.80346e-9, modes: 2}\n"
      "reference: {type: constant, value: [0.3]}\n"},
     {"armature_arm",
@@ -57,9 +59,11 @@ const std::map<std::string, std::string> kControllers = {
     {"none", "controller: {type: none}\n"},
     {"pd", "controller: {type: pd, kp: 5.0, kd: 0.5}\n"},
     {"pid", "controller: {type: pid, kp: 5.0, ki: 1.0, kd: 0.5}\n"},
-    {"modified_pid", "controller: {type: modified_pid, kp: 1.0, ki: 0.5, kd: 0.2, b: 0.5, n: 10}\n"},
+    {"modified_pid",
+     "controller: {type: modified_pid, kp: 1.0, ki: 0.5, kd: 0.2, b: 0.5, n: 10}\n"},
     {"bilateral_pd", "controller: {type: bilateral_pd, kp: 1.0, kd: 0.05, alpha: 0.1}\n"},
-    {"feedback_linearization", "controller: {type: feedback_linearization, implementation: sampled}\n"},
+    {"feedback_linearization",
+     "controller: {type: feedback_linearization, implementation: sampled}\n"},
     {"near_min_time", "controller: {type: near_min_time, u_max: 200.0}\n"},
     {"computed_torque", "controller: {type: computed_torque, kp: 100.0, kd: 20.0}\n"},
 };
@@ -88,7 +92,8 @@ std::string scenario(const std::string& model, const std::string& controller) {
   if (model == "armature_arm" && controller == "near_min_time")
     body = "model: {type: armature_arm}\nreference: {type: constant, value: [0.2, 0.9, 0.3]}\n";
   if (model == "serial_arm" && controller == "near_min_time")
-    body.replace(body.find("{type: cycloid"), std::string::npos, "{type: constant, value: [0.3, 0.5]}\n");
+    body.replace(body.find("{type: cycloid"), std::string::npos,
+                 "{type: constant, value: [0.3, 0.5]}\n");
   // near_min_time's deadbeat at 1 ms is numerically uncontrollable for the 6-state link
   // (config/combos/flexible_link_near_min_time.yaml): it runs at its own period.
   const std::string period = controller == "near_min_time" ? "0.05" : "0.001";
@@ -96,9 +101,10 @@ std::string scenario(const std::string& model, const std::string& controller) {
   // loop's allocation count covers them too.
   std::string ctl = kControllers.at(controller);
   if (controller != "none")
-    ctl.replace(ctl.rfind('}'), 1, ", sample_checks: {stale_limit: 2, stale_hold_max: 5, jitter_tolerance: 0.1}}");
-  return "name: pair\nsample_time_s: " + period + "\nduration_s: 0.1\nintegrator: rk4\nsubsteps: 10\n" +
-         body + ctl;
+    ctl.replace(ctl.rfind('}'), 1,
+                ", sample_checks: {stale_limit: 2, stale_hold_max: 5, jitter_tolerance: 0.1}}");
+  return "name: pair\nsample_time_s: " + period +
+         "\nduration_s: 0.1\nintegrator: rk4\nsubsteps: 10\n" + body + ctl;
 }
 
 TEST(Pairing, EveryRegisteredEntryHasACase) {
@@ -145,7 +151,8 @@ TEST(Pairing, EveryPairRunsOrIsRefusedAtPrepare) {
       EXPECT_EQ(at_end - at_start, 0u) << "operator new calls in the loop";
       EXPECT_EQ(c_end - c_start, 0u) << "malloc calls in the loop";
       EXPECT_TRUE(r.metrics.at("finite").get<bool>());
-      for (const char* k : {"final_error", "max_abs_error", "max_abs_command", "fault_samples", "ise"})
+      for (const char* k :
+           {"final_error", "max_abs_error", "max_abs_command", "fault_samples", "ise"})
         EXPECT_TRUE(r.metrics.contains(k)) << k;
       for (const auto& e : r.metrics.at("final_error")) EXPECT_TRUE(std::isfinite(e.get<double>()));
       EXPECT_TRUE(std::isfinite(r.metrics.at("max_abs_command").get<double>()));
@@ -179,7 +186,8 @@ TEST(Pairing, CompatibilityListedByTheRegistriesMatchesWhatRuns) {
       for (auto need : c->needs)
         if (std::find(m->info.offers.begin(), m->info.offers.end(), need) == m->info.offers.end())
           listed = false;
-      EXPECT_EQ(listed, kRefused.count({m->info.type, c->type}) == 0) << m->info.type << " / " << c->type;
+      EXPECT_EQ(listed, kRefused.count({m->info.type, c->type}) == 0)
+          << m->info.type << " / " << c->type;
     }
   }
 }

@@ -86,7 +86,8 @@ struct GravityPidCase {
     g.kp << S(10);
     g.ki << S(1);
     g.kd << S(1);
-    return C(g, S(1e-3), GravityCompensation<Pendulum<S>>{Pendulum<S>({S(1), S(0.5), S(0.05), S(9.81)})});
+    return C(g, S(1e-3),
+             GravityCompensation<Pendulum<S>>{Pendulum<S>({S(1), S(0.5), S(0.05), S(9.81)})});
   }
   static Stream<C> stream() {
     return {typename C::Measurement(S(0.2), S(0)), typename C::Reference(S(0.8), S(0))};
@@ -137,7 +138,8 @@ struct LimitedPidCase {
     PidGains<S, 2> g;
     g.kp.setConstant(S(100));
     g.kd.setConstant(S(2));
-    return C(JointPid<S, 2>(g, S(1e-3)), Vector<S, 2>::Constant(S(-3)), Vector<S, 2>::Constant(S(3)));
+    return C(JointPid<S, 2>(g, S(1e-3)), Vector<S, 2>::Constant(S(-3)),
+             Vector<S, 2>::Constant(S(3)));
   }
   static Stream<C> stream() {
     typename C::Measurement y;
@@ -191,7 +193,8 @@ struct IntegralFeedbackLinearizationCase {
   using Model = ArmatureArmDynamics<S>;
   using C = IntegralFeedbackLinearizationController<Model>;
   static C make() {
-    auto g = integral_gains_with_pole<S, 3>(FeedbackLinearizationGains<S, 3>{}, Vector<S, 3>::Constant(S(3.611)));
+    auto g = integral_gains_with_pole<S, 3>(FeedbackLinearizationGains<S, 3>{},
+                                            Vector<S, 3>::Constant(S(3.611)));
     g.voltage_limit.setConstant(S(40));
     return C(Model(scaled_parameters(ArmatureArmParams<S>{}, S(0.05))), g, S(1e-3));
   }
@@ -248,16 +251,14 @@ struct NearMinTimePendulumCase {
 template <class Case>
 class ControllerConformance : public ::testing::Test {};
 
-using Cases = ::testing::Types<PdCase<double>, PdCase<float>, PidCase<double>, PidCase<float>,
-                               GravityPidCase<double>, GravityPidCase<float>, ModifiedPidCase<double>,
-                               ModifiedPidCase<float>, PerJointCase<double>, PerJointCase<float>,
-                               LimitedPidCase<double>, LimitedPidCase<float>, BilateralCase<double>,
-                               BilateralCase<float>, FeedbackLinearizationCase<double>,
-                               FeedbackLinearizationCase<float>, IntegralFeedbackLinearizationCase<double>,
-                               IntegralFeedbackLinearizationCase<float>, NearMinTimeArmCase<double>,
-                               NearMinTimeArmCase<float>, NearMinTimePlanArmCase<double>,
-                               NearMinTimePlanArmCase<float>, NearMinTimePendulumCase<double>,
-                               NearMinTimePendulumCase<float>>;
+using Cases = ::testing::Types<
+    PdCase<double>, PdCase<float>, PidCase<double>, PidCase<float>, GravityPidCase<double>,
+    GravityPidCase<float>, ModifiedPidCase<double>, ModifiedPidCase<float>, PerJointCase<double>,
+    PerJointCase<float>, LimitedPidCase<double>, LimitedPidCase<float>, BilateralCase<double>,
+    BilateralCase<float>, FeedbackLinearizationCase<double>, FeedbackLinearizationCase<float>,
+    IntegralFeedbackLinearizationCase<double>, IntegralFeedbackLinearizationCase<float>,
+    NearMinTimeArmCase<double>, NearMinTimeArmCase<float>, NearMinTimePlanArmCase<double>,
+    NearMinTimePlanArmCase<float>, NearMinTimePendulumCase<double>, NearMinTimePendulumCase<float>>;
 TYPED_TEST_SUITE(ControllerConformance, Cases);
 
 template <class V>
@@ -316,7 +317,8 @@ TYPED_TEST(ControllerConformance, ResetRestoresTheInitialBehaviourBitForBit) {
   for (int k = 0; k < 30; ++k) (void)c.step(st.y(3 * k + 7), st.r0, S(1.3e-3));
   c.reset();
   for (int k = 0; k < 50; ++k)
-    EXPECT_TRUE(same_bits(c.step(st.y(k), st.r0, S(1e-3)), first[static_cast<std::size_t>(k)])) << k;
+    EXPECT_TRUE(same_bits(c.step(st.y(k), st.r0, S(1e-3)), first[static_cast<std::size_t>(k)]))
+        << k;
   EXPECT_EQ(c.faults().latched, after_first.latched);
   EXPECT_EQ(c.faults().count, after_first.count);
 }

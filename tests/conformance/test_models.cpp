@@ -87,7 +87,7 @@ struct ArmatureArmCase {
   using P = ArmatureArm<double>;
   static ArmatureArmParams<double> params() {
     ArmatureArmParams<double> p;
-    p.resistance.setZero();  // lossless: no copper loss,
+    p.resistance.setZero();          // lossless: no copper loss,
     p.torque_constant = p.back_emf;  // K_T = K_e (SI): power conserving motor
     return p;
   }
@@ -207,11 +207,15 @@ TYPED_TEST(ModelConformance, LinearizationMatchesTheModelsOwnJacobians) {
   ASSERT_TRUE(lin.ok);
   const auto b = TypeParam::input_jacobian(p, x);
   const double bs = std::max(1.0, b.cwiseAbs().maxCoeff());
-  EXPECT_LT((lin.B - b).cwiseAbs().maxCoeff() / bs, 1e-7) << "B numeric\n" << lin.B << "\nanalytic\n" << b;
+  EXPECT_LT((lin.B - b).cwiseAbs().maxCoeff() / bs, 1e-7) << "B numeric\n"
+                                                          << lin.B << "\nanalytic\n"
+                                                          << b;
   Matrix<double, P::kStates, P::kStates> a;
   if (TypeParam::analytic_a(p, x, a)) {
     const double as = std::max(1.0, a.cwiseAbs().maxCoeff());
-    EXPECT_LT((lin.A - a).cwiseAbs().maxCoeff() / as, 1e-7) << "A numeric\n" << lin.A << "\nanalytic\n" << a;
+    EXPECT_LT((lin.A - a).cwiseAbs().maxCoeff() / as, 1e-7) << "A numeric\n"
+                                                            << lin.A << "\nanalytic\n"
+                                                            << a;
   }
 }
 

@@ -20,8 +20,9 @@ int main() {
   gains.kd << 2.0;
   PdController<double, 1> pd(gains, 1e-3);
   const Vector<double, 2> r(0.5, 0.0);  // the set-point [q_d, 0]
-  const auto x = simulate(plant, pd, [&](double) { return r; }, FixedStep<Rk4>{1}, 1e-3,
-                          Vector<double, 2>::Zero(), 20000, NullSink{});
+  const auto x = simulate(
+      plant, pd, [&](double) { return r; }, FixedStep<Rk4>{1}, 1e-3, Vector<double, 2>::Zero(),
+      20000, NullSink{});
   // Static balance: 20 (0.5 - th) = 9.81*0.5 sin(th); solve by bisection.
   double lo = 0.0, hi = 0.5;
   for (int i = 0; i < 100; ++i) {

@@ -152,7 +152,8 @@ TEST(BoundedLp, MatchesVertexEnumerationOnRandomPrograms) {
           if (skip) continue;
           x[p] = (r0 * A[1][q] - r1 * A[0][q]) / det;
           x[q] = (A[0][p] * r1 - A[1][p] * r0) / det;
-          if (x[p] < -1e-12 || x[p] > ub[p] + 1e-12 || x[q] < -1e-12 || x[q] > ub[q] + 1e-12) continue;
+          if (x[p] < -1e-12 || x[p] > ub[p] + 1e-12 || x[q] < -1e-12 || x[q] > ub[q] + 1e-12)
+            continue;
           double cost = 0.0;
           for (int j = 0; j < n; ++j) cost += c[j] * x[j];
           best = std::min(best, cost);
@@ -314,7 +315,8 @@ TEST(BoundedLp, ControllerSizedProgramsMatchHighs) {
     lp.resize(m, n);
     double b1 = 0.0;
     for (int i = 0; i < m; ++i) {
-      for (int j = 0; j < n; ++j) lp.a(i, j) = A[static_cast<std::size_t>(i)][static_cast<std::size_t>(j)];
+      for (int j = 0; j < n; ++j)
+        lp.a(i, j) = A[static_cast<std::size_t>(i)][static_cast<std::size_t>(j)];
       lp.b(i) = b[static_cast<std::size_t>(i)];
       b1 += std::abs(b[static_cast<std::size_t>(i)]);
     }
@@ -329,8 +331,8 @@ TEST(BoundedLp, ControllerSizedProgramsMatchHighs) {
       continue;
     }
     ++feasible;
-    ASSERT_EQ(st, LpStatus::optimal) << "program " << p << " (" << n << " variables), " << lp.pivots()
-                                     << " pivots";
+    ASSERT_EQ(st, LpStatus::optimal)
+        << "program " << p << " (" << n << " variables), " << lp.pivots() << " pivots";
     // The point: within its bounds, on the rows to the acceptance bound of phase 1
     // (tolerance (1 + |b|_1)), and its cost HiGHS's optimum to the stated tolerance.
     double cost = 0.0;
@@ -340,10 +342,13 @@ TEST(BoundedLp, ControllerSizedProgramsMatchHighs) {
       EXPECT_GE(xj, 0.0);
       EXPECT_LE(xj, ub[static_cast<std::size_t>(j)]);
       cost += c[static_cast<std::size_t>(j)] * xj;
-      for (int i = 0; i < m; ++i) r[static_cast<std::size_t>(i)] -= A[static_cast<std::size_t>(i)][static_cast<std::size_t>(j)] * xj;
+      for (int i = 0; i < m; ++i)
+        r[static_cast<std::size_t>(i)] -=
+            A[static_cast<std::size_t>(i)][static_cast<std::size_t>(j)] * xj;
     }
     for (int i = 0; i < m; ++i)
-      EXPECT_LE(std::abs(r[static_cast<std::size_t>(i)]), tolerance * (1.0 + b1)) << "program " << p << ", row " << i;
+      EXPECT_LE(std::abs(r[static_cast<std::size_t>(i)]), tolerance * (1.0 + b1))
+          << "program " << p << ", row " << i;
     EXPECT_NEAR(cost, prog.at("optimum").get<double>(), prog.at("value_tolerance").get<double>())
         << "program " << p << " (" << n << " variables), " << lp.pivots() << " pivots";
   }

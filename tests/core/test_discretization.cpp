@@ -75,8 +75,7 @@ TEST(Expm, NilpotentClosedForm) {
     Matrix<double, 3, 3> a;
     a << 0.0, 2.0, -1.0, 0.0, 0.0, 3.0, 0.0, 0.0, 0.0;
     a *= scale;
-    const Matrix<double, 3, 3> expected =
-        Matrix<double, 3, 3>::Identity() + a + 0.5 * a * a;
+    const Matrix<double, 3, 3> expected = Matrix<double, 3, 3>::Identity() + a + 0.5 * a * a;
     const Matrix<double, 3, 3> e = expm(a);
     // Relative to the largest entry of the result, eps-level times the squaring growth.
     EXPECT_LT((e - expected).cwiseAbs().maxCoeff(), 1e-13 * expected.cwiseAbs().maxCoeff())
@@ -171,8 +170,7 @@ TEST(C2dZoh, PreservesDcGain) {
     const Matrix<double, 4, 4> i_phi = Matrix<double, 4, 4>::Identity() - s.Phi;
     const Matrix<double, 3, 2> dc_disc = s.C * i_phi.partialPivLu().solve(s.Gamma) + s.D;
     // Relative 1e-11: (I - Phi) ~ A h loses about log10(1/h) digits for small h.
-    EXPECT_LT((dc_disc - dc_cont).cwiseAbs().maxCoeff(),
-              1e-11 * dc_cont.cwiseAbs().maxCoeff())
+    EXPECT_LT((dc_disc - dc_cont).cwiseAbs().maxCoeff(), 1e-11 * dc_cont.cwiseAbs().maxCoeff())
         << h;
   }
 }
@@ -182,8 +180,8 @@ TEST(C2dZoh, FloatAgreesWithDouble) {
   Matrix<double, 4, 2> b;
   random_stable<4, 2>(4242u, a, b);
   const auto dd = c2d_zoh(a, b, 0.05);
-  const auto df = c2d_zoh(Matrix<float, 4, 4>(a.cast<float>()),
-                          Matrix<float, 4, 2>(b.cast<float>()), 0.05f);
+  const auto df =
+      c2d_zoh(Matrix<float, 4, 4>(a.cast<float>()), Matrix<float, 4, 2>(b.cast<float>()), 0.05f);
   ASSERT_TRUE(df.ok);
   // float rounding of the inputs and of the Pade evaluation: 1e-6 absolute.
   EXPECT_LT((df.Phi.cast<double>() - dd.Phi).cwiseAbs().maxCoeff(), 1e-6);
@@ -224,7 +222,8 @@ Eigen::Matrix<Cx, P, M> continuous_response(const Matrix<double, N, N>& a,
                                             const Matrix<double, N, M>& b,
                                             const Matrix<double, P, N>& c,
                                             const Matrix<double, P, M>& d, Cx s) {
-  const Eigen::Matrix<Cx, N, N> si_a = s * Eigen::Matrix<Cx, N, N>::Identity() - a.template cast<Cx>();
+  const Eigen::Matrix<Cx, N, N> si_a =
+      s * Eigen::Matrix<Cx, N, N>::Identity() - a.template cast<Cx>();
   return c.template cast<Cx>() * si_a.partialPivLu().solve(b.template cast<Cx>()) +
          d.template cast<Cx>();
 }
@@ -274,8 +273,8 @@ TEST(C2dTustin, FirstOrderClosedFormAndSingularRefused) {
   const double r = h / (2.0 * tau);
   EXPECT_NEAR(s.Phi(0, 0), (1.0 - r) / (1.0 + r), 1e-15);
   // A with an eigenvalue at 2/h makes I - (h/2) A singular.
-  const auto bad = c2d_tustin(Matrix<double, 1, 1>(Matrix<double, 1, 1>::Constant(2.0 / h)), b,
-                              c, d, h);
+  const auto bad =
+      c2d_tustin(Matrix<double, 1, 1>(Matrix<double, 1, 1>::Constant(2.0 / h)), b, c, d, h);
   EXPECT_FALSE(bad.ok);
   EXPECT_NE(bad.error, nullptr);
 }
@@ -322,10 +321,9 @@ TEST(DiscreteLti, StepDoesNotAllocate) {
   random_stable<6, 2>(5u, a, b);
   DiscreteLti<double, 6, 2, 6> sys(c2d_zoh(a, b, 0.01), Matrix<double, 6, 6>::Identity(),
                                    Matrix<double, 6, 2>::Zero());
-  DiscreteLti<float, 6, 2, 6> sys_f(c2d_zoh(Matrix<float, 6, 6>(a.cast<float>()),
-                                            Matrix<float, 6, 2>(b.cast<float>()), 0.01f),
-                                    Matrix<float, 6, 6>::Identity(),
-                                    Matrix<float, 6, 2>::Zero());
+  DiscreteLti<float, 6, 2, 6> sys_f(
+      c2d_zoh(Matrix<float, 6, 6>(a.cast<float>()), Matrix<float, 6, 2>(b.cast<float>()), 0.01f),
+      Matrix<float, 6, 6>::Identity(), Matrix<float, 6, 2>::Zero());
   Vector<double, 6> acc = Vector<double, 6>::Zero();
   Vector<float, 6> acc_f = Vector<float, 6>::Zero();
   {
@@ -347,7 +345,7 @@ TEST(DiscreteLti, NonFiniteInputHoldsAndRaisesFault) {
   const Matrix<double, 1, 1> one = Matrix<double, 1, 1>::Constant(1.0);
   DiscreteLti<double, 1, 1, 1> sys(phi, one, one, Matrix<double, 1, 1>::Zero());
   const Vector<double, 1> u = Vector<double, 1>::Constant(2.0);
-  (void)sys.step(u);  // x = 2
+  (void)sys.step(u);                         // x = 2
   const Vector<double, 1> y1 = sys.step(u);  // y = 2, x = 3
   const Vector<double, 1> x_before = sys.state();
   const Vector<double, 1> y_nan =
@@ -392,12 +390,14 @@ TEST(C2dZohSecondOrder, MatchesTheExponentialOfTheAugmentedMatrix) {
     ASSERT_TRUE(ser.ok);
     const double growth = std::max(1.0, std::exp2(std::ceil(std::log2(theta))));
     SCOPED_TRACE(testing::Message() << "theta = " << theta);
-    EXPECT_LT((ser.Phi - ref.Phi).cwiseAbs().maxCoeff(), 1e-13 * growth * ref.Phi.cwiseAbs().maxCoeff());
+    EXPECT_LT((ser.Phi - ref.Phi).cwiseAbs().maxCoeff(),
+              1e-13 * growth * ref.Phi.cwiseAbs().maxCoeff());
     EXPECT_LT((ser.Gamma - ref.Gamma).cwiseAbs().maxCoeff(),
               1e-13 * growth * ref.Gamma.cwiseAbs().maxCoeff());
   }
-  const auto bad = c2d_zoh_second_order<double, 3, 2>(Matrix<double, 3, 3>::Zero(), Matrix<double, 3, 3>::Zero(),
-                                                      Matrix<double, 3, 2>::Zero(), -1.0);
+  const auto bad =
+      c2d_zoh_second_order<double, 3, 2>(Matrix<double, 3, 3>::Zero(), Matrix<double, 3, 3>::Zero(),
+                                         Matrix<double, 3, 2>::Zero(), -1.0);
   EXPECT_FALSE(bad.ok);
 }
 

@@ -60,7 +60,8 @@ TEST(Linearize, PendulumMatchesAnalyticJacobianAwayFromEquilibrium) {
   // The affine model is first-order accurate near x0: error O(|dx|^2).
   const Vector<double, 2> dx(1e-3, -2e-3);
   const Vector<double, 1> du = Vector<double, 1>::Constant(5e-3);
-  const Vector<double, 2> err = lin.derivative(x0 + dx, u0 + du) - p.derivative(0.0, x0 + dx, u0 + du);
+  const Vector<double, 2> err =
+      lin.derivative(x0 + dx, u0 + du) - p.derivative(0.0, x0 + dx, u0 + du);
   EXPECT_LT(err.norm(), 1e-5);  // (g/l) |sin| dx^2 / 2 ~ 3e-6
 }
 
@@ -92,8 +93,8 @@ TEST(Linearize, FloatPendulum) {
 
 TEST(Linearize, RejectsNonFinitePoint) {
   const Pendulum<double> p;
-  const auto lin = linearize(p, 0.0, Vector<double, 2>(std::nan(""), 0.0),
-                             Vector<double, 1>::Zero());
+  const auto lin =
+      linearize(p, 0.0, Vector<double, 2>(std::nan(""), 0.0), Vector<double, 1>::Zero());
   EXPECT_FALSE(lin.ok);
   EXPECT_NE(lin.error, nullptr);
 }

@@ -49,8 +49,9 @@ struct SecondOrder {
   double zeta = 0.5, wn = 2.0;
   [[nodiscard]] double wd() const { return wn * std::sqrt(1.0 - zeta * zeta); }
   [[nodiscard]] double y(double t) const {
-    return 1.0 - std::exp(-zeta * wn * t) *
-                     (std::cos(wd() * t) + zeta / std::sqrt(1.0 - zeta * zeta) * std::sin(wd() * t));
+    return 1.0 -
+           std::exp(-zeta * wn * t) *
+               (std::cos(wd() * t) + zeta / std::sqrt(1.0 - zeta * zeta) * std::sin(wd() * t));
   }
   [[nodiscard]] double dy(double t) const {  // impulse response
     return wn / std::sqrt(1.0 - zeta * zeta) * std::exp(-zeta * wn * t) * std::sin(wd() * t);
@@ -72,7 +73,8 @@ TEST(StepMetrics, UnderdampedSecondOrderMatchesClosedForm) {
   ASSERT_TRUE(m.ok) << m.error;
 
   // Overshoot 100 exp(-pi zeta / sqrt(1 - zeta^2)) = 16.303 %; sampled peak within 0.01 %.
-  const double os = 100.0 * std::exp(-std::numbers::pi * so.zeta / std::sqrt(1.0 - so.zeta * so.zeta));
+  const double os =
+      100.0 * std::exp(-std::numbers::pi * so.zeta / std::sqrt(1.0 - so.zeta * so.zeta));
   EXPECT_NEAR(m.overshoot_percent, os, 0.01);
   EXPECT_NEAR(m.peak_time, std::numbers::pi / so.wd(), dt);
 
@@ -82,8 +84,8 @@ TEST(StepMetrics, UnderdampedSecondOrderMatchesClosedForm) {
   const double t10 = bisect([&](double t) { return so.y(t) - 0.1; }, 0.0, tp);
   const double t90 = bisect([&](double t) { return so.y(t) - 0.9; }, 0.0, tp);
   const double max_ypp = so.wn * so.wn / std::sqrt(1.0 - so.zeta * so.zeta);  // |y''| bound
-  const double tol_rise = interpolation_bound(dt, max_ypp, so.dy(t10)) +
-                          interpolation_bound(dt, max_ypp, so.dy(t90));
+  const double tol_rise =
+      interpolation_bound(dt, max_ypp, so.dy(t10)) + interpolation_bound(dt, max_ypp, so.dy(t90));
   EXPECT_NEAR(m.rise_time, t90 - t10, tol_rise);
   EXPECT_LT(tol_rise, 1e-5);
 
@@ -134,7 +136,8 @@ TEST(StepMetrics, ConfigurableBandAndRiseLevels) {
 // A negative step from 2 to -1 with the same shapes: the metrics are unchanged.
 TEST(StepMetrics, NegativeStepDirection) {
   const double tau = 0.5, dt = 1e-3;
-  const Signal s = sample([&](double t) { return 2.0 - 3.0 * (1.0 - std::exp(-t / tau)); }, 6.0, dt);
+  const Signal s =
+      sample([&](double t) { return 2.0 - 3.0 * (1.0 - std::exp(-t / tau)); }, 6.0, dt);
   const StepMetrics m = step_metrics(s.t, s.y, 2.0, -1.0);
   ASSERT_TRUE(m.ok);
   EXPECT_NEAR(m.rise_time, tau * std::log(9.0), 1e-5);

@@ -80,7 +80,8 @@ TEST(Pd, GainsValidate) {
 
 TEST(Pd, StepIsNoexceptAndDoesNotAllocate) {
   Pd2 pd(gains(), 1e-3);
-  static_assert(noexcept(pd.step(std::declval<const Pd2::Measurement&>(), std::declval<const Pd2::Reference&>())));
+  static_assert(noexcept(
+      pd.step(std::declval<const Pd2::Measurement&>(), std::declval<const Pd2::Reference&>())));
   const Pd2::Measurement y(0.1, -0.2, 0.5, 1.0);
   const Pd2::Reference r(0.3, 0.0, 0.0, 0.0);  // set-point [q_d, 0]
   test::AllocationCounter guard;

@@ -39,8 +39,9 @@ TEST(Simulate, FirstUpdateAtZeroAndCommandHeldOverEachSample) {
   CountingController c;
   const double h = 0.1;
   RecordingSink<Integrator1, Vector<double, 1>> sink(16);
-  const auto x = simulate(plant, c, [](double) { return Vector<double, 1>::Zero(); },
-                          FixedStep<Rk4>{3}, h, Vector<double, 1>::Zero(), 5, sink);
+  const auto x = simulate(
+      plant, c, [](double) { return Vector<double, 1>::Zero(); }, FixedStep<Rk4>{3}, h,
+      Vector<double, 1>::Zero(), 5, sink);
   ASSERT_EQ(sink.size(), 6u);  // t = 0, 0.1, ..., 0.5
   EXPECT_DOUBLE_EQ(sink.t().front(), 0.0);
   EXPECT_DOUBLE_EQ(sink.t().back(), 0.5);
@@ -60,8 +61,9 @@ TEST(Simulate, SampleTimesAreComputedNotAccumulated) {
   const auto plant = make_integrator();
   CountingController c;
   RecordingSink<Integrator1, Vector<double, 1>> sink(100001);
-  simulate(plant, c, [](double) { return Vector<double, 1>::Zero(); }, FixedStep<ExplicitEuler>{1},
-           1e-3, Vector<double, 1>::Zero(), 100000, sink);
+  simulate(
+      plant, c, [](double) { return Vector<double, 1>::Zero(); }, FixedStep<ExplicitEuler>{1}, 1e-3,
+      Vector<double, 1>::Zero(), 100000, sink);
   EXPECT_DOUBLE_EQ(sink.t().back(), 100.0);
   EXPECT_EQ(sample_count(2.0, 1e-3), 2000);
   EXPECT_EQ(sample_count(0.3, 0.1), 3);
@@ -71,8 +73,9 @@ TEST(Simulate, RecordingSinkCountsWhatDoesNotFit) {
   const auto plant = make_integrator();
   CountingController c;
   RecordingSink<Integrator1, Vector<double, 1>> sink(3);
-  simulate(plant, c, [](double) { return Vector<double, 1>::Zero(); }, FixedStep<Heun>{1}, 0.1,
-           Vector<double, 1>::Zero(), 9, sink);
+  simulate(
+      plant, c, [](double) { return Vector<double, 1>::Zero(); }, FixedStep<Heun>{1}, 0.1,
+      Vector<double, 1>::Zero(), 9, sink);
   EXPECT_EQ(sink.size(), 3u);
   EXPECT_EQ(sink.dropped(), 7u);
 }
@@ -105,8 +108,9 @@ TEST(Simulate, FloatLoopRuns) {
   g.feedforward << 9.81f * 0.5f * std::sin(0.8f);
   PdController<float, 1> pd(g, 1e-3f);
   const Vector<float, 2> r(0.8f, 0.0f);  // set-point [q_d, 0]
-  const auto x = simulate(plant, pd, [r](float) { return r; }, FixedStep<Rk4>{1}, 1e-3f,
-                          Pendulum<float>::State::Zero(), 5000, NullSink{});
+  const auto x = simulate(
+      plant, pd, [r](float) { return r; }, FixedStep<Rk4>{1}, 1e-3f, Pendulum<float>::State::Zero(),
+      5000, NullSink{});
   EXPECT_NEAR(x(0), 0.8f, 1e-4f);
 }
 

@@ -17,8 +17,7 @@ constinit StaticSlot<Sim> sim;
 
 void armature_arm_init() noexcept {
   const Arm arm(embedded::armature_arm_params<float>());
-  sim.emplace(arm, arm.holding_state(embedded::armature_arm_trajectory<float>().q_initial),
-              0.0f);
+  sim.emplace(arm, arm.holding_state(embedded::armature_arm_trajectory<float>().q_initial), 0.0f);
 }
 Vector<float, 12> armature_arm_output() noexcept { return sim->plant.output(sim->t, sim->x); }
 void armature_arm_advance(const Vector<float, 3>& u, float h, int substeps) noexcept {

@@ -17,7 +17,5 @@ Vector<float, 3> feedback_linearization_step(float t, const Vector<float, 12>& y
   const auto reference = embedded::armature_arm_trajectory<float>().at(t);
   return controller->step(y, reference);
 }
-std::uint32_t feedback_linearization_fault_count() noexcept {
-  return controller->faults().count;
-}
+std::uint32_t feedback_linearization_fault_count() noexcept { return controller->faults().count; }
 }  // namespace rtmanip::mcu

@@ -16,9 +16,9 @@ constinit StaticSlot<Sim> sim;
 }  // namespace
 
 void flexible_link_init() noexcept {
-  sim.emplace(Link(embedded::flexible_link_params<float>(),
-                   embedded::flexible_link_modal_data<float>()),
-              Link::State::Zero(), 0.0f);
+  sim.emplace(
+      Link(embedded::flexible_link_params<float>(), embedded::flexible_link_modal_data<float>()),
+      Link::State::Zero(), 0.0f);
 }
 float flexible_link_theta() noexcept { return sim->plant.output(sim->t, sim->x)(0); }
 void flexible_link_advance(float torque, float h) noexcept {

@@ -5,7 +5,7 @@
 #include "paper_data.hpp"
 
 namespace {
-volatile float g_result = 0.0f;      // keeps every loop alive
+volatile float g_result = 0.0f;  // keeps every loop alive
 volatile unsigned g_fault_count = 0;
 }  // namespace
 
@@ -43,8 +43,7 @@ int main() {
   feedback_linearization_init();
   const float h_arm = float(e::kArmSampleTime);
   for (int k = 0; k < kSamples; ++k) {
-    const Vector<float, 3> u =
-        feedback_linearization_step(h_arm * float(k), armature_arm_output());
+    const Vector<float, 3> u = feedback_linearization_step(h_arm * float(k), armature_arm_output());
     armature_arm_advance(u, h_arm, 4);
   }
   acc += armature_arm_output()(0);

@@ -19,9 +19,9 @@
 namespace rtmanip::embedded {
 
 // ---- config/flexible_link/position_pid.yaml (seed 000, Section 7) ------------------------
-inline constexpr double kFlexibleLinkSampleTime = 1e-3;        // s
+inline constexpr double kFlexibleLinkSampleTime = 1e-3;              // s
 inline constexpr double kFlexibleLinkSetpoint = 0.7853981633974483;  // rad (45 deg)
-inline constexpr double kFlexibleLinkDuration = 10.0;          // s
+inline constexpr double kFlexibleLinkDuration = 10.0;                // s
 
 /// Table 1 as read in the README: rho, E, I, A, length 1 m, hub inertia, end mass and inertia.
 template <class S>
@@ -46,11 +46,11 @@ template <class S>
 [[nodiscard]] FlexibleLinkModalData<2, S> flexible_link_modal_data() noexcept {
   FlexibleLinkModalData<2, S> d;
   d.alpha << S(1.855116000172552), S(4.6458229488831693);
-  d.coefficients << S(1), S(1),                                   //
-      S(-1.3620397068215149), S(-0.98191076271478639),            //
-      S(-0.99999999999999978), S(-0.99999999999996914),           //
+  d.coefficients << S(1), S(1),                          //
+      S(-1.3620397068215149), S(-0.98191076271478639),   //
+      S(-0.99999999999999978), S(-0.99999999999996914),  //
       S(1.3620397068215151), S(0.98191076271481825);
-  d.mass << S(0.52825622106239056), S(0.016098761217457184),     //
+  d.mass << S(0.52825622106239056), S(0.016098761217457184),  //
       S(0.016098761217457184), S(0.27518244704395617);
   d.first_moment << S(0.22417566352617793), S(0.032759096658287336);
   d.mass_integral << S(0.30845520360367013), S(0.13261408296094268);
@@ -60,7 +60,7 @@ template <class S>
   d.tip_slope << S(3.708857182032097), S(-9.2812213070991181);
   d.slope_tension << S(0.83018934394252586), S(-0.13633562258392184),  //
       S(-0.13633562258392176), S(2.3577548157800701);
-  d.slope_squared << S(8.3801483283229476), S(-9.3964571525391403),    //
+  d.slope_squared << S(8.3801483283229476), S(-9.3964571525391403),  //
       S(-9.3964571525391403), S(30.003614527182457);
   d.chord_shortening << S(0.69070799397547966), S(0.56831873374881081);
   return d;

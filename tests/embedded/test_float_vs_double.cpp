@@ -148,12 +148,14 @@ Trace flexible_link_run(double kp_scale = 1.0) {
   ModifiedPid<Sc> pid(gains, static_cast<Sc>(e::kFlexibleLinkSampleTime));
   const auto r = Vector<Sc, 1>::Constant(static_cast<Sc>(e::kFlexibleLinkSetpoint));
   const long n = std::lround(e::kFlexibleLinkDuration / e::kFlexibleLinkSampleTime);
-  return run_loop(plant, pid, [r](Sc) { return r; }, FlexibleLink<2, Sp>::State::Zero().eval(),
-                  e::kFlexibleLinkSampleTime, 1, n, [](const auto& x, const auto& u) {
-                    Eigen::VectorXd s(2);
-                    s << static_cast<double>(x(0)), static_cast<double>(u(0));
-                    return s;
-                  });
+  return run_loop(
+      plant, pid, [r](Sc) { return r; }, FlexibleLink<2, Sp>::State::Zero().eval(),
+      e::kFlexibleLinkSampleTime, 1, n,
+      [](const auto& x, const auto& u) {
+        Eigen::VectorXd s(2);
+        s << static_cast<double>(x(0)), static_cast<double>(u(0));
+        return s;
+      });
 }
 
 template <class Sp, class Sc>
@@ -163,17 +165,16 @@ Trace master_slave_run() {
   typename TendonMasterSlave<Sp>::State x0 = TendonMasterSlave<Sp>::State::Zero();
   x0(0) = static_cast<Sp>(e::kMasterSlaveTheta1Deg * e::kDegToRad);
   const long n = std::lround(e::kMasterSlaveDuration / e::kMasterSlaveSampleTime);
-  return run_loop(plant, pd, [](Sc) { return typename BilateralPd<Sc>::Reference(); }, x0,
-                  e::kMasterSlaveSampleTime, e::kMasterSlaveSubsteps, n,
-                  [](const auto& x, const auto& u) {
-                    Eigen::VectorXd s(9);  // [theta_m, theta_s, theta_2, tau, w1, wm, ws, w2]
-                    s << static_cast<double>(x(1)), static_cast<double>(x(2)),
-                        static_cast<double>(x(3)), static_cast<double>(u(0)),
-                        static_cast<double>(u(1)), static_cast<double>(x(4)),
-                        static_cast<double>(x(5)), static_cast<double>(x(6)),
-                        static_cast<double>(x(7));
-                    return s;
-                  });
+  return run_loop(
+      plant, pd, [](Sc) { return typename BilateralPd<Sc>::Reference(); }, x0,
+      e::kMasterSlaveSampleTime, e::kMasterSlaveSubsteps, n,
+      [](const auto& x, const auto& u) {
+        Eigen::VectorXd s(9);  // [theta_m, theta_s, theta_2, tau, w1, wm, ws, w2]
+        s << static_cast<double>(x(1)), static_cast<double>(x(2)), static_cast<double>(x(3)),
+            static_cast<double>(u(0)), static_cast<double>(u(1)), static_cast<double>(x(4)),
+            static_cast<double>(x(5)), static_cast<double>(x(6)), static_cast<double>(x(7));
+        return s;
+      });
 }
 
 template <class Sp, class Sc>
@@ -185,15 +186,16 @@ Trace armature_arm_run() {
   const auto traj = e::armature_arm_trajectory<Sc>();
   const auto x0 = plant.holding_state(e::armature_arm_trajectory<Sp>().q_initial);
   const long n = std::lround(e::kArmDuration / e::kArmSampleTime);
-  return run_loop(plant, ctrl, [traj](Sc tc) { return traj.at(tc); }, x0, e::kArmSampleTime, 4,
-                  n, [](const auto& x, const auto& u) {
-                    Eigen::VectorXd s(6);
-                    for (int j = 0; j < 3; ++j) {
-                      s(j) = static_cast<double>(x(j));
-                      s(3 + j) = static_cast<double>(u(j));
-                    }
-                    return s;
-                  });
+  return run_loop(
+      plant, ctrl, [traj](Sc tc) { return traj.at(tc); }, x0, e::kArmSampleTime, 4, n,
+      [](const auto& x, const auto& u) {
+        Eigen::VectorXd s(6);
+        for (int j = 0; j < 3; ++j) {
+          s(j) = static_cast<double>(x(j));
+          s(3 + j) = static_cast<double>(u(j));
+        }
+        return s;
+      });
 }
 
 template <class Sp, class Sc>
@@ -202,13 +204,15 @@ Trace near_min_time_run() {
   NearMinTimeController<Sc, 3> ctrl(e::nmt_design<Sc>(), e::nmt_params<Sc>());
   const Vector<Sc, 6> x_f = ctrl.design().x_f;
   const long n = std::lround(e::kNmtDuration / e::kNmtSampleTime);
-  return run_loop(plant, ctrl, [x_f](Sc) { return x_f; }, e::nmt_initial_state<Sp>(),
-                  e::kNmtSampleTime, e::kNmtSubsteps, n, [](const auto& x, const auto& u) {
-                    Eigen::VectorXd s(9);  // [q, q_dot, U]
-                    for (int j = 0; j < 6; ++j) s(j) = static_cast<double>(x(j));
-                    for (int j = 0; j < 3; ++j) s(6 + j) = static_cast<double>(u(j));
-                    return s;
-                  });
+  return run_loop(
+      plant, ctrl, [x_f](Sc) { return x_f; }, e::nmt_initial_state<Sp>(), e::kNmtSampleTime,
+      e::kNmtSubsteps, n,
+      [](const auto& x, const auto& u) {
+        Eigen::VectorXd s(9);  // [q, q_dot, U]
+        for (int j = 0; j < 6; ++j) s(j) = static_cast<double>(x(j));
+        for (int j = 0; j < 3; ++j) s(6 + j) = static_cast<double>(u(j));
+        return s;
+      });
 }
 
 // ---- the paper data are what the reference computations give ----------------------------
@@ -288,10 +292,11 @@ double pid_measurement_gain(const ModifiedPidParams<double>& g, double h) {
 }
 
 Eigen::VectorXd flexible_link_bound(const Difference& d) {
-  const double n = static_cast<double>(
-      std::lround(e::kFlexibleLinkDuration / e::kFlexibleLinkSampleTime));
+  const double n =
+      static_cast<double>(std::lround(e::kFlexibleLinkDuration / e::kFlexibleLinkSampleTime));
   Eigen::VectorXd bound = random_walk_bound(d, n);
-  const double g1 = pid_measurement_gain(e::flexible_link_pid<double>(), e::kFlexibleLinkSampleTime);
+  const double g1 =
+      pid_measurement_gain(e::flexible_link_pid<double>(), e::kFlexibleLinkSampleTime);
   bound(1) += g1 * kU * d.scale(0);  // the derivative's response to the rounding of theta
   return bound;
 }
@@ -378,7 +383,8 @@ TEST(FloatVsDouble, NearMinTimeOnDhArm) {
   const auto design = e::nmt_design<double>();
   double gain = 0.0;
   for (int p = 0; p <= design.deadbeat.degree; ++p)
-    gain += design.deadbeat.coeff[static_cast<std::size_t>(p)].cwiseAbs().rowwise().sum().maxCoeff();
+    gain +=
+        design.deadbeat.coeff[static_cast<std::size_t>(p)].cwiseAbs().rowwise().sum().maxCoeff();
   // The joint states: the bound of the file header, plus for the rates the torque rounding
   // C u G max|dX| integrated over each sample T through ||M(q)^-1||_inf (its largest value
   // on the double run) and random-walking over the samples.
@@ -414,10 +420,11 @@ TEST(FloatVsDouble, NearMinTimeOnDhArm) {
       worst_ratio = std::max(worst_ratio, du / bound);
       worst_du = std::max(worst_du, du);
     }
-    std::printf("%-28s torques: max|diff| %.3e N m (%.2e of u_max), worst %.2e of the gain bound "
-                "(G = %.3e N m/rad)\n",
-                t == &f ? "nmt/dh all-float" : "nmt/dh float-ctrl", worst_du, worst_du / 225.96,
-                worst_ratio, gain);
+    std::printf(
+        "%-28s torques: max|diff| %.3e N m (%.2e of u_max), worst %.2e of the gain bound "
+        "(G = %.3e N m/rad)\n",
+        t == &f ? "nmt/dh all-float" : "nmt/dh float-ctrl", worst_du, worst_du / 225.96,
+        worst_ratio, gain);
   }
 }
 
@@ -428,8 +435,9 @@ TEST(FloatVsDouble, NearMinTimeOnDhArm) {
 // 1e-3 relative (a stated budget of ~40 times the linearisation error for the conditioning).
 TEST(FloatVsDouble, NearMinTimeDesignInFloat) {
   const DhArm<3, float> arm_f(paper_three_link_params<float>());
-  const auto df = design_near_min_time(arm_f, Vector<float, 3>(0.0f, 0.0f, std::numbers::pi_v<float> / 2),
-                                       static_cast<float>(e::kNmtSampleTime));
+  const auto df =
+      design_near_min_time(arm_f, Vector<float, 3>(0.0f, 0.0f, std::numbers::pi_v<float> / 2),
+                           static_cast<float>(e::kNmtSampleTime));
   ASSERT_TRUE(df.ok) << df.error;
   const auto dd = e::nmt_design<double>();
   ASSERT_EQ(df.deadbeat.degree, dd.deadbeat.degree);

@@ -60,8 +60,8 @@ struct Rig {
   double h = 1e-3;
   int substeps = 1;
   long samples = 0;
-  double move = 1.0;          ///< size of the commanded move, for the 1 % recovery band
-  long first = 0, last = 0;   ///< the fault window (sample indices)
+  double move = 1.0;         ///< size of the commanded move, for the 1 % recovery band
+  long first = 0, last = 0;  ///< the fault window (sample indices)
   /// How the controller reports that it limits its command (default: Fault::saturated).
   std::function<bool(const C&)> at_limit = [](const C& c) {
     return has(c.faults().last, Fault::saturated);
@@ -70,8 +70,8 @@ struct Rig {
 
 template <class P, class C, class RefFn>
 Record run(const Rig<P, C, RefFn>& rig, C& c, const FaultPlan<double, P::kInputs>& plan) {
-  FaultInjectingLoop loop(rig.plant, c, rig.reference, FixedStep<Rk4>{rig.substeps}, rig.h,
-                          rig.x0, plan);
+  FaultInjectingLoop loop(rig.plant, c, rig.reference, FixedStep<Rk4>{rig.substeps}, rig.h, rig.x0,
+                          plan);
   Record rec;
   const auto sink = [&](const auto& s) {
     rec.last.push_back(c.faults().last);
@@ -157,9 +157,11 @@ void check_dropout(const Rig<P, C, RefFn>& rig, const Record& clean) {
     }
     // Exactly two holds inside the window: the hold count rises at its first two samples
     // and not after (the rest are computed from the stale reading, still reported).
-    const auto first = static_cast<std::size_t>(rig.first), last = static_cast<std::size_t>(rig.last);
+    const auto first = static_cast<std::size_t>(rig.first),
+               last = static_cast<std::size_t>(rig.last);
     EXPECT_EQ(b.holds[first + 1] - b.holds[first - 1], 2u) << rig.name;
-    EXPECT_EQ(b.holds[last] - b.holds[first + 1], 0u) << rig.name << ": holds beyond stale_hold_max";
+    EXPECT_EQ(b.holds[last] - b.holds[first + 1], 0u)
+        << rig.name << ": holds beyond stale_hold_max";
   }
   // Off by default: the same dropout goes unnoticed (and is then only a delay).
   C quiet = rig.make();
@@ -217,7 +219,8 @@ void check_saturation(const Rig<P, C, RefFn>& rig, const Record& clean, double f
   for (std::size_t i = 0; i < r.u.size(); ++i) {
     ASSERT_TRUE((r.u[i].cwiseAbs().array() <= lim.array() * (1 + 1e-12)).all())
         << rig.name << " k=" << i;
-    ASSERT_EQ(r.u[i], r.applied[i]) << rig.name << ": the controller asked for more than the actuator gives";
+    ASSERT_EQ(r.u[i], r.applied[i])
+        << rig.name << ": the controller asked for more than the actuator gives";
     saturated += r.at_limit[i] ? 1 : 0;
     // The physical fact, whatever the controller reports: the command is on the tightened
     // limit of some joint (which the fault-free run exceeded: lim < peak above).
@@ -272,8 +275,8 @@ TEST(FaultInjection, PdOnPendulum) {
   using C = PdController<double, 1>;
   PendulumParams<double> pp;
   pp.damping = 0.05;
-  Rig<P, C, SetPoint1> rig{"pd/pendulum", P(pp), nullptr, nullptr, SetPoint1{0.5},
-                           P::State::Zero()};
+  Rig<P, C, SetPoint1> rig{"pd/pendulum", P(pp),          nullptr,
+                           nullptr,       SetPoint1{0.5}, P::State::Zero()};
   rig.make = [] {
     PdGains<double, 1> g;
     g.kp(0) = 40.0;
@@ -297,8 +300,12 @@ TEST(FaultInjection, ModifiedPidOnFlexibleLink) {
   using C = ModifiedPid<double>;
   const auto fp = reference::paper_table1(1, 1, Shortening::paper);
   const P link(fp, reference::flexible_link_modal_data<2>(fp));
-  Rig<P, C, ConstRef1> rig{"modified_pid/flexible_link", link, nullptr, nullptr,
-                           ConstRef1{Vec1(kPi / 4)}, P::State::Zero()};
+  Rig<P, C, ConstRef1> rig{"modified_pid/flexible_link",
+                           link,
+                           nullptr,
+                           nullptr,
+                           ConstRef1{Vec1(kPi / 4)},
+                           P::State::Zero()};
   const auto gains = [] {
     ModifiedPidParams<double> g;  // seed 000, section 7
     g.kp = 0.9960;
@@ -339,8 +346,8 @@ TEST(FaultInjection, BilateralPdOnMasterSlave) {
   OperatorParams<double> op;
   op.torque = 0.1;
   const P plant(mp, op, WallParams<double>{true, 10 * kDeg, 20.0, 10.0});
-  Rig<P, C, NoRef> rig{"bilateral_pd/master_slave", plant, nullptr, nullptr, NoRef{},
-                       P::State::Zero()};
+  Rig<P, C, NoRef> rig{
+      "bilateral_pd/master_slave", plant, nullptr, nullptr, NoRef{}, P::State::Zero()};
   const auto gains = [] {
     BilateralPdParams<double> g;  // simulation 3 gains, at 0.1 ms (see the README)
     g.kp = 53.6;
@@ -405,7 +412,7 @@ TEST(FaultInjection, NearMinTimeOnDhArm) {
   x0 << -7.7, -24.8, 73.55, 2.03, 314.55, 1.41;
   x0 *= kDeg;
   Rig<P, C, ConstRef6> rig{"near_min_time/dh_arm", arm, nullptr, nullptr,
-                           ConstRef6{design.x_f}, x0};
+                           ConstRef6{design.x_f},  x0};
   rig.make = [design, params] { return C(design, params); };
   // Its torque limits are the design's; a tighter actuator is given to it the same way.
   rig.limit = [design, params](C& c, const Eigen::VectorXd& lim) {

@@ -57,7 +57,8 @@ TEST(FlexibleLinkModel, FloatCompilesAndAgreesWithDouble) {
   FlexibleLink<2>::State x;
   x << 0.3, 0.01, -0.002, 0.5, 0.1, -0.3;
   const auto dxd = ld.derivative(0.0, x, FlexibleLink<2>::Input::Constant(0.7));
-  const auto dxf = lf.derivative(0.0f, x.cast<float>(), FlexibleLink<2, float>::Input::Constant(0.7f));
+  const auto dxf =
+      lf.derivative(0.0f, x.cast<float>(), FlexibleLink<2, float>::Input::Constant(0.7f));
   // float keeps ~7 digits; the mass matrix condition number (~1e3) leaves ~1e-3 relative.
   EXPECT_LT((dxf.cast<double>() - dxd).norm(), 2e-3 * dxd.norm());
 }
@@ -89,8 +90,8 @@ double energy_drift_cvode(Shortening s, double theta0, double duration) {
   opt.rtol = 1e-12;
   opt.atol = 1e-14;
   opt.max_steps = 1000000;
-  const auto xs = rtmanip::reference::integrate_open_loop(
-      link, x0, FlexibleLink<N>::Input::Zero(), times, opt);
+  const auto xs =
+      rtmanip::reference::integrate_open_loop(link, x0, FlexibleLink<N>::Input::Zero(), times, opt);
   const double e0 = link.energy(x0);
   double drift = 0.0;
   for (const auto& x : xs) drift = std::max(drift, std::abs(link.energy(x) - e0));
@@ -190,8 +191,8 @@ TEST(FlexibleLinkModel, AnalyticLinearizationMatchesCentralDifferences) {
     ASSERT_TRUE(e.ok);
     const auto lin = link.linearize_at(e.q, e.torque);
     ASSERT_TRUE(lin.ok) << lin.error;
-    const auto num = rtmanip::linearize(link, 0.0, lin.x0,
-                                        FlexibleLink<2>::Input::Constant(e.torque));
+    const auto num =
+        rtmanip::linearize(link, 0.0, lin.x0, FlexibleLink<2>::Input::Constant(e.torque));
     ASSERT_TRUE(num.ok);
     // Central differences with a 1e-6 relative step: truncation ~1e-12 relative to the
     // stiffest entry (|A| ~ 1e5), rounding ~1e-10: tolerance 1e-7 of the matrix norm.
@@ -222,8 +223,8 @@ std::vector<double> exact_free_hub_lambdas(const FlexibleLinkParams<double>& p, 
     const double s = std::sin(lam), c = std::cos(lam), sh = std::sinh(lam), ch = std::cosh(lam);
     const double l3 = lam * lam * lam;
     Eigen::Matrix4d m;
-    m << 0, 1, 0, 1,                                                        //
-        l3 * hj, -1, l3 * hj, 1,                                            //
+    m << 0, 1, 0, 1,                                                           //
+        l3 * hj, -1, l3 * hj, 1,                                               //
         -s - l3 * j * c, -c + l3 * j * s, sh - l3 * j * ch, ch - l3 * j * sh,  //
         -c + lam * mu * s, s + lam * mu * c, ch + lam * mu * sh, sh + lam * mu * ch;
     return m.determinant() / (ch * ch);
@@ -307,11 +308,14 @@ TEST(FlexibleLinkModel, HangingShorteningStiffensAndConvergesFromAbove) {
   const FlexibleLinkParams<double> p = paper_table1(1, 4, Shortening::exact);
   const auto f2 = rtmanip::clamped_frequencies(make_link<2>(p), Eigen::Vector3d::Zero().eval());
   const auto f3 = rtmanip::clamped_frequencies(make_link<3>(p), Eigen::Vector4d::Zero().eval());
-  const auto f4 = rtmanip::clamped_frequencies(make_link<4>(p), rtmanip::Vector<double, 5>::Zero().eval());
-  const auto f6 = rtmanip::clamped_frequencies(make_link<6>(p), rtmanip::Vector<double, 7>::Zero().eval());
+  const auto f4 =
+      rtmanip::clamped_frequencies(make_link<4>(p), rtmanip::Vector<double, 5>::Zero().eval());
+  const auto f6 =
+      rtmanip::clamped_frequencies(make_link<6>(p), rtmanip::Vector<double, 7>::Zero().eval());
   FlexibleLinkParams<double> pn = p;
   pn.shortening = Shortening::none;
-  const auto fn = rtmanip::clamped_frequencies(make_link<4>(pn), rtmanip::Vector<double, 5>::Zero().eval());
+  const auto fn =
+      rtmanip::clamped_frequencies(make_link<4>(pn), rtmanip::Vector<double, 5>::Zero().eval());
   for (int i = 0; i < 2; ++i) {
     EXPECT_GT(f4.omega(i), fn.omega(i));
     EXPECT_GE(f2.omega(i), f3.omega(i));

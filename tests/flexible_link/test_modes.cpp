@@ -99,9 +99,12 @@ TEST(FlexibleModes, TipMassRootsSatisfyTheClosedForm) {
     double length, end_mass, end_inertia;
   };
   // Small, Table-1-like and heavy end masses, with and without a large rotary inertia.
-  const Case cases[] = {{1.0, 3.2164e-3, 2.80346e-9}, {0.6, 1.3486e-2, 3.46092e-9},
-                        {1.0, 0.3, 0.0},              {0.8, 0.05, 1e-3},
-                        {1.0, 0.0, 5e-3},             {1.0, 2.0, 0.02}};
+  const Case cases[] = {{1.0, 3.2164e-3, 2.80346e-9},
+                        {0.6, 1.3486e-2, 3.46092e-9},
+                        {1.0, 0.3, 0.0},
+                        {0.8, 0.05, 1e-3},
+                        {1.0, 0.0, 5e-3},
+                        {1.0, 2.0, 0.02}};
   for (const Case& c : cases) {
     FlexibleLinkParams<double> p = bare_link(c.length);
     p.end_mass = c.end_mass;
@@ -113,7 +116,8 @@ TEST(FlexibleModes, TipMassRootsSatisfyTheClosedForm) {
     const std::vector<double> ref = closed_form_roots(mu, j, 5);
     for (int k = 0; k < 5; ++k) {
       // Both are converged to ~1e-13; 1e-9 in lambda leaves room for the bisection.
-      EXPECT_NEAR(m.alpha[static_cast<std::size_t>(k)] * c.length, ref[static_cast<std::size_t>(k)], 1e-9)
+      EXPECT_NEAR(m.alpha[static_cast<std::size_t>(k)] * c.length, ref[static_cast<std::size_t>(k)],
+                  1e-9)
           << "mode " << k + 1 << " Me = " << c.end_mass << " Je = " << c.end_inertia;
     }
   }
@@ -182,12 +186,12 @@ TEST(FlexibleModes, ShapesSatisfyTheBoundaryConditions) {
     const double a = m.alpha[static_cast<std::size_t>(k)];
     const double w2 = a * a * a * a * ei / ra;
     const double scale = std::abs(mode_shape(m, k, l, 0)) + 1.0;
-    EXPECT_NEAR(mode_shape(m, k, 0.0, 0), 0.0, 1e-12 * scale);                  // eq. (1)
-    EXPECT_NEAR(mode_shape(m, k, 0.0, 1), 0.0, 1e-12 * scale * a);              // eq. (2)
+    EXPECT_NEAR(mode_shape(m, k, 0.0, 0), 0.0, 1e-12 * scale);      // eq. (1)
+    EXPECT_NEAR(mode_shape(m, k, 0.0, 1), 0.0, 1e-12 * scale * a);  // eq. (2)
     const double bc3 = ei * mode_shape(m, k, l, 2) - p.end_inertia * w2 * mode_shape(m, k, l, 1);
     const double bc4 = ei * mode_shape(m, k, l, 3) + p.end_mass * w2 * mode_shape(m, k, l, 0);
-    EXPECT_NEAR(bc3, 0.0, 1e-8 * ei * a * a * scale);                          // eq. (3)
-    EXPECT_NEAR(bc4, 0.0, 1e-8 * ei * a * a * a * scale);                      // eq. (4)
+    EXPECT_NEAR(bc3, 0.0, 1e-8 * ei * a * a * scale);      // eq. (3)
+    EXPECT_NEAR(bc4, 0.0, 1e-8 * ei * a * a * a * scale);  // eq. (4)
   }
 }
 
@@ -200,7 +204,8 @@ TEST(FlexibleModes, IntegralsShowOrthogonalityAndRayleighQuotient) {
   p.end_mass = 1.3486e-2;
   p.end_inertia = 1e-4;
   const FlexibleModes m = flexible_modes(p, 6);
-  const Eigen::MatrixXd mass = m.mass + p.end_mass * m.tip_deflection * m.tip_deflection.transpose() +
+  const Eigen::MatrixXd mass = m.mass +
+                               p.end_mass * m.tip_deflection * m.tip_deflection.transpose() +
                                p.end_inertia * m.tip_slope * m.tip_slope.transpose();
   const std::vector<double> w = m.omega(p);
   for (int i = 0; i < 6; ++i) {
@@ -230,7 +235,8 @@ TEST(FlexibleModes, SimpleIntegralsAgainstClosedFormsOfTheCantilever) {
     const Eigen::Vector4d c = m.coefficients.col(k);
     const auto prim = [&](double x) {
       return (-c(0) * std::cos(a * x) + c(1) * std::sin(a * x) + c(2) * std::cosh(a * x) +
-              c(3) * std::sinh(a * x)) / a;
+              c(3) * std::sinh(a * x)) /
+             a;
     };
     EXPECT_NEAR(m.mass_integral(k), ra * (prim(l) - prim(0.0)), 1e-10 * ra);
   }

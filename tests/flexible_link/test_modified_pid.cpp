@@ -214,13 +214,13 @@ TEST(DominantPoleDesign, RigidClosedLoopHasExactlyThePlacedPoles) {
   struct Case {
     double xi1, xi2, zeta, w0;
   };
-  for (const Case c : {Case{0.10191, 1.0424, 0.7, 3.0}, Case{0.5, 0.0, 0.3, 1.2},
-                       Case{0.02, 2.0, 0.9, 20.0}}) {
+  for (const Case c :
+       {Case{0.10191, 1.0424, 0.7, 3.0}, Case{0.5, 0.0, 0.3, 1.2}, Case{0.02, 2.0, 0.9, 20.0}}) {
     const auto g = rtmanip::dominant_pole_pid(c.xi1, c.xi2, c.zeta, c.w0);
     ASSERT_TRUE(g.ok) << g.error;
     Eigen::Matrix3d a;
-    a << 0, 1, 0,                                                       //
-        -(c.xi2 + g.kp) / c.xi1, -g.kd / c.xi1, g.ki / c.xi1,          //
+    a << 0, 1, 0,                                              //
+        -(c.xi2 + g.kp) / c.xi1, -g.kd / c.xi1, g.ki / c.xi1,  //
         -1, 0, 0;
     const Eigen::Vector3cd ev = a.eigenvalues();
     std::vector<std::complex<double>> want = {

@@ -43,8 +43,9 @@ Response run(const P& plant, const FlexibleLink<2>& kin, Advancer adv, double du
   const auto r = rtmanip::Vector<double, 1>::Constant(kTarget);
   rtmanip::RecordingSink<P, rtmanip::Vector<double, 1>> sink(20001);
   const auto x0 = P::State::Zero().eval();
-  (void)rtmanip::simulate(plant, pid, [r](double) { return r; }, std::move(adv), 1e-3, x0,
-                          rtmanip::sample_count(duration, 1e-3), sink);
+  (void)rtmanip::simulate(
+      plant, pid, [r](double) { return r; }, std::move(adv), 1e-3, x0,
+      rtmanip::sample_count(duration, 1e-3), sink);
   Response out;
   for (std::size_t k = 0; k < sink.size(); ++k) {
     out.t.push_back(sink.t()[k]);
@@ -91,7 +92,8 @@ void expect_paper_like(const Response& r, const Response& halved, const char* wh
   // is within the reading of a plot.
   EXPECT_NEAR(m.overshoot_percent, e.overshoot_percent, kOvershootTol)
       << what << " (the paper: about 2 %, not met)";
-  EXPECT_NEAR(m.settling_time, e.settling_time_s, kSettlingTol) << what << " (the paper: about 2.5 s)";
+  EXPECT_NEAR(m.settling_time, e.settling_time_s, kSettlingTol)
+      << what << " (the paper: about 2.5 s)";
   EXPECT_LT(std::abs(kTarget - r.theta.back()), 1e-3) << what;  // the bound at 10 s
   // Tip reverse motion (Figs. 8-9): the tip's first excursion beyond 0.1 % of the step
   // (0.8 mrad, a dip visible at the figures' scale) is against the commanded direction.
@@ -105,8 +107,10 @@ void expect_paper_like(const Response& r, const Response& halved, const char* wh
     }
   }
   EXPECT_TRUE(reverse) << what;
-  ::testing::Test::RecordProperty(std::string(what) + "_overshoot_percent", std::to_string(m.overshoot_percent));
-  ::testing::Test::RecordProperty(std::string(what) + "_settling_time_s", std::to_string(m.settling_time));
+  ::testing::Test::RecordProperty(std::string(what) + "_overshoot_percent",
+                                  std::to_string(m.overshoot_percent));
+  ::testing::Test::RecordProperty(std::string(what) + "_settling_time_s",
+                                  std::to_string(m.settling_time));
 }
 
 TEST(FlexibleLinkPositionControl, NonlinearPlantRk4) {
@@ -139,7 +143,8 @@ TEST(FlexibleLinkPositionControl, Rk4AgreesWithCvode) {
   const Response b = run(link, link, rtmanip::reference::CvodeAdvancer<FlexibleLink<2>>(o), 3.0);
   ASSERT_EQ(a.theta.size(), b.theta.size());
   double d = 0.0;
-  for (std::size_t k = 0; k < a.theta.size(); ++k) d = std::max(d, std::abs(a.theta[k] - b.theta[k]));
+  for (std::size_t k = 0; k < a.theta.size(); ++k)
+    d = std::max(d, std::abs(a.theta[k] - b.theta[k]));
   EXPECT_LT(d, 1e-6);
 }
 

@@ -110,7 +110,8 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     if (line.rfind("#set ", 0) == 0) {
       try {
         overrides.push_back(rtmanip::io::parse_override(line.substr(5)));
-        if (non_finite_number(overrides.back().value)) non_finite.insert(logged_path(overrides.back().path));
+        if (non_finite_number(overrides.back().value))
+          non_finite.insert(logged_path(overrides.back().path));
       } catch (const ScenarioError& e) {
         check_names_file(e);
       }

@@ -15,21 +15,21 @@ using namespace rtmanip::io;
 namespace fs = std::filesystem;
 
 const std::string kDoc =
-    "name: demo\n"                  // 1
-    "sample_time_s: 0.002\n"        // 2
-    "duration_s: 1.5\n"             // 3
-    "integrator: heun\n"            // 4
-    "substeps: 3\n"                 // 5
-    "model:\n"                      // 6
-    "  type: toy\n"                 // 7
-    "  length: 0.8\n"               // 8
-    "  gains: [1, 2, 3]\n"          // 9
-    "  cases:\n"                    // 10
-    "    - {inertia: 0.3}\n"        // 11
-    "    - {inertia: 0.1}\n"        // 12
-    "  nested:\n"                   // 13
-    "    depth: 2\n"                // 14
-    "    flag: true\n";             // 15
+    "name: demo\n"            // 1
+    "sample_time_s: 0.002\n"  // 2
+    "duration_s: 1.5\n"       // 3
+    "integrator: heun\n"      // 4
+    "substeps: 3\n"           // 5
+    "model:\n"                // 6
+    "  type: toy\n"           // 7
+    "  length: 0.8\n"         // 8
+    "  gains: [1, 2, 3]\n"    // 9
+    "  cases:\n"              // 10
+    "    - {inertia: 0.3}\n"  // 11
+    "    - {inertia: 0.1}\n"  // 12
+    "  nested:\n"             // 13
+    "    depth: 2\n"          // 14
+    "    flag: true\n";       // 15
 
 template <class F>
 ScenarioError capture(F f) {
@@ -95,13 +95,20 @@ TEST(Scenario, InvalidTopLevelValues) {
     for (int i = 1; std::getline(in, l); ++i) out += (i == line ? with : l) + "\n";
     return out;
   };
-  EXPECT_EQ(capture([&] { (void)load_scenario_text(bad(2, "sample_time_s: -1"), "x.yaml"); }).key(), "sample_time_s");
-  EXPECT_EQ(capture([&] { (void)load_scenario_text(bad(3, "duration_s: .nan"), "x.yaml"); }).key(), "duration_s");
-  EXPECT_EQ(capture([&] { (void)load_scenario_text(bad(4, "integrator: leapfrog"), "x.yaml"); }).line(), 4);
-  EXPECT_EQ(capture([&] { (void)load_scenario_text(bad(5, "substeps: 0"), "x.yaml"); }).key(), "substeps");
-  EXPECT_EQ(capture([&] { (void)load_scenario_text(bad(7, "  typo: toy"), "x.yaml"); }).key(), "model.type");
+  EXPECT_EQ(capture([&] { (void)load_scenario_text(bad(2, "sample_time_s: -1"), "x.yaml"); }).key(),
+            "sample_time_s");
+  EXPECT_EQ(capture([&] { (void)load_scenario_text(bad(3, "duration_s: .nan"), "x.yaml"); }).key(),
+            "duration_s");
+  EXPECT_EQ(
+      capture([&] { (void)load_scenario_text(bad(4, "integrator: leapfrog"), "x.yaml"); }).line(),
+      4);
+  EXPECT_EQ(capture([&] { (void)load_scenario_text(bad(5, "substeps: 0"), "x.yaml"); }).key(),
+            "substeps");
+  EXPECT_EQ(capture([&] { (void)load_scenario_text(bad(7, "  typo: toy"), "x.yaml"); }).key(),
+            "model.type");
   EXPECT_EQ(capture([&] { (void)load_scenario_text("- a\n- b\n", "x.yaml"); }).key(), "(document)");
-  EXPECT_EQ(capture([&] { (void)load_scenario_text("name: [unclosed\n", "x.yaml"); }).file(), "x.yaml");
+  EXPECT_EQ(capture([&] { (void)load_scenario_text("name: [unclosed\n", "x.yaml"); }).file(),
+            "x.yaml");
   EXPECT_EQ(capture([&] { (void)load_scenario("/no/such/file.yaml"); }).key(), "(file)");
 }
 
@@ -128,8 +135,14 @@ TEST(Scenario, OverridesReplaceCreateAndIndex) {
   EXPECT_NE(std::string(ev.what()).find("--set"), std::string::npos);
   EXPECT_EQ(capture([] { (void)parse_override("novalue"); }).file(), "--set");
   EXPECT_EQ(capture([] { (void)parse_override("a..b=1"); }).file(), "--set");
-  EXPECT_EQ(capture([&] { (void)load_scenario_text(kDoc, "d.yaml", {parse_override("model.gains.9=1")}); }).key(), "model.gains.9");
-  EXPECT_EQ(capture([&] { (void)load_scenario_text(kDoc, "d.yaml", {parse_override("name.x=1")}); }).key(), "name.x");
+  EXPECT_EQ(capture([&] {
+              (void)load_scenario_text(kDoc, "d.yaml", {parse_override("model.gains.9=1")});
+            }).key(),
+            "model.gains.9");
+  EXPECT_EQ(capture([&] {
+              (void)load_scenario_text(kDoc, "d.yaml", {parse_override("name.x=1")});
+            }).key(),
+            "name.x");
 }
 
 // Found by fuzz_scenario (tests/fuzz/corpus/finding_set_index_overflow.yaml): a list index
@@ -188,7 +201,8 @@ TEST(Output, InMemoryStreamKeepsEachColumnContiguous) {
     s.expect_rows(expected);
     const long rows = 2500;  // past the first growth (1024 rows) and the second
     for (long r = 0; r < rows; ++r) {
-      const double row[3] = {static_cast<double>(r), -0.5 * static_cast<double>(r), 1e6 + static_cast<double>(r)};
+      const double row[3] = {static_cast<double>(r), -0.5 * static_cast<double>(r),
+                             1e6 + static_cast<double>(r)};
       s.write_row(row, 3);
     }
     (void)set.commit();
@@ -199,7 +213,8 @@ TEST(Output, InMemoryStreamKeepsEachColumnContiguous) {
     ASSERT_EQ(m.rows, rows);
     ASSERT_EQ(m.values.size(), static_cast<std::size_t>(3 * rows)) << "expected " << expected;
     for (long r = 0; r < rows; ++r) {
-      ASSERT_EQ(m.values[static_cast<std::size_t>(r)], static_cast<double>(r)) << "expected " << expected << ", row " << r;
+      ASSERT_EQ(m.values[static_cast<std::size_t>(r)], static_cast<double>(r))
+          << "expected " << expected << ", row " << r;
       ASSERT_EQ(m.values[static_cast<std::size_t>(rows + r)], -0.5 * static_cast<double>(r));
       ASSERT_EQ(m.values[static_cast<std::size_t>(2 * rows + r)], 1e6 + static_cast<double>(r));
     }

@@ -59,7 +59,8 @@ TEST(GainDesign, Simulation1GainsFromEquation18) {
 }
 
 TEST(GainDesign, Simulation3GainsNeedTheSlaveOnlyModalGain) {
-  const PdGainPair<double> paper = design_gains(case1(), 0.1, 1.8, 2 * kPi * 2.0, GainRule::slave_only);
+  const PdGainPair<double> paper =
+      design_gains(case1(), 0.1, 1.8, 2 * kPi * 2.0, GainRule::slave_only);
   EXPECT_NEAR(paper.kd, 15.3, 0.05);
   EXPECT_NEAR(paper.kp, 53.6, 0.05);
   // eq. (17) with a = 0.1 gives other gains (errata): K_p = 2.23, K_d = 0.638
@@ -219,7 +220,9 @@ TEST(KpSweep, Equation9AndOrderingClaims) {
   EXPECT_TRUE(check_ordering(m, rigid_drives_limit_hz(p)).all());
   EXPECT_TRUE(check_ordering(m, kp_infinity_limit_hz(p, 0.1)).all());
   // with the tendons swapped (f_m2 > f_s2) the design condition fails
-  EXPECT_FALSE(check_ordering(open_loop_modes(table1(158.4, 70.6)), rigid_drives_limit_hz(table1(158.4, 70.6))).master_below_slave);
+  EXPECT_FALSE(check_ordering(open_loop_modes(table1(158.4, 70.6)),
+                              rigid_drives_limit_hz(table1(158.4, 70.6)))
+                   .master_below_slave);
 }
 
 TEST(KpSweep, Simulation2PaperNumbers) {
@@ -252,8 +255,10 @@ TEST(KpSweep, AlphaZeroUsesTheGeneralSolver) {
 TEST(Frf, UnityAtDcAndEqualsTheStateSpaceTransfer) {
   const P p = case1();
   for (double alpha : {0.1, 1.0})
-    for (const PdGainPair<double> g : {PdGainPair<double>{53.6, 15.3}, PdGainPair<double>{2.2, 0.6}}) {
-      EXPECT_NEAR(std::abs(link_transfer(p, g.kp, g.kd, alpha, std::complex<double>(0.0))), 1.0, 1e-12);
+    for (const PdGainPair<double> g :
+         {PdGainPair<double>{53.6, 15.3}, PdGainPair<double>{2.2, 0.6}}) {
+      EXPECT_NEAR(std::abs(link_transfer(p, g.kp, g.kd, alpha, std::complex<double>(0.0))), 1.0,
+                  1e-12);
       // independent path: solve (s^2 M3 + s D3 + K3) q = f th1 for q = [thm, ths, th2]
       for (double f : {0.5, 3.0, 37.0, 200.0}) {
         const std::complex<double> s(0.0, 2 * kPi * f);
@@ -275,7 +280,8 @@ TEST(Frf, Case1ModesAndTrends) {
   EXPECT_NEAR(modes[1].hz, 37.0, 1.0);
   // The poles are zeros of eq. (10)'s denominator: |G| is large near the lightly damped one.
   const double wn = 2 * kPi * modes[1].hz;
-  const std::complex<double> s(-modes[1].zeta * wn, wn * std::sqrt(1 - modes[1].zeta * modes[1].zeta));
+  const std::complex<double> s(-modes[1].zeta * wn,
+                               wn * std::sqrt(1 - modes[1].zeta * modes[1].zeta));
   EXPECT_GT(std::abs(link_transfer(p, 53.6, 15.3, 0.1, s)), 1e6);
   // Paper: the range where the gain stays near 1 widens as zeta_d grows.
   double prev = 0.0;
@@ -307,8 +313,8 @@ TEST(TendonSelection, PaperCatalogAndLoads) {
   TendonSelectionOptions<double> o;
   o.rule = GainRule::slave_only;
   o.margin = 0.1;
-  const TendonSelection<double> s = select_tendons(table1(), std::span<const double>(catalog),
-                                                   std::span<const double>(loads), o);
+  const TendonSelection<double> s =
+      select_tendons(table1(), std::span<const double>(catalog), std::span<const double>(loads), o);
   ASSERT_TRUE(s.ok) << s.error;
   EXPECT_EQ(s.candidates.size(), 25u);
   // feasibility by brute force: f_s2 >= 1.1 f_m2 at the heaviest load
@@ -331,7 +337,8 @@ TEST(TendonSelection, PaperCatalogAndLoads) {
 TEST(TendonSelection, BadInput) {
   const std::vector<double> empty, loads{0.338}, catalog{40.2, -1.0};
   TendonSelectionOptions<double> o;
-  auto s = select_tendons(table1(), std::span<const double>(empty), std::span<const double>(loads), o);
+  auto s =
+      select_tendons(table1(), std::span<const double>(empty), std::span<const double>(loads), o);
   EXPECT_FALSE(s.ok);
   EXPECT_NE(std::string(s.error).find("empty"), std::string::npos);
   s = select_tendons(table1(), std::span<const double>(catalog), std::span<const double>(loads), o);

@@ -31,12 +31,13 @@ CliRun invoke(const std::string& args) {
 class MasterSlaveCli : public rtmanip::test::TempDirTest<> {};
 
 TEST_F(MasterSlaveCli, AnalyzeSim1) {
-  const CliRun r = invoke("analyze " + (kConfig / "sim1.yaml").string() + " --json --kp 10 --kp 100 --out " + dir_.string());
+  const CliRun r = invoke("analyze " + (kConfig / "sim1.yaml").string() +
+                          " --json --kp 10 --kp 100 --out " + dir_.string());
   ASSERT_EQ(r.status, 0) << r.out;
   const auto j = nlohmann::json::parse(r.out);
-  for (const char* k : {"open_loop_hz", "uncontrollable_modes_hz", "gains", "closed_loop_hz",
-                        "closed_loop_hz_at", "closed_loop_hz_rigid_drives_limit",
-                        "closed_loop_hz_kp_inf", "frf"})
+  for (const char* k :
+       {"open_loop_hz", "uncontrollable_modes_hz", "gains", "closed_loop_hz", "closed_loop_hz_at",
+        "closed_loop_hz_rigid_drives_limit", "closed_loop_hz_kp_inf", "frf"})
     EXPECT_TRUE(j.contains(k)) << k;
   EXPECT_NEAR(j["open_loop_hz"]["master"].get<double>(), 84.7, 0.05);
   ASSERT_EQ(j["uncontrollable_modes_hz"].size(), 1u);
@@ -51,7 +52,8 @@ TEST_F(MasterSlaveCli, AnalyzeSim1) {
 }
 
 TEST_F(MasterSlaveCli, AnalyzeSim3TendonChoice) {
-  const CliRun r = invoke("analyze " + (kConfig / "sim3_case1.yaml").string() + " --json --out " + dir_.string());
+  const CliRun r = invoke("analyze " + (kConfig / "sim3_case1.yaml").string() + " --json --out " +
+                          dir_.string());
   ASSERT_EQ(r.status, 0) << r.out;
   const auto j = nlohmann::json::parse(r.out);
   ASSERT_TRUE(j.contains("tendon_choice"));
@@ -62,7 +64,8 @@ TEST_F(MasterSlaveCli, AnalyzeSim3TendonChoice) {
 }
 
 TEST_F(MasterSlaveCli, RunSim1MeasuresTheResidualOscillation) {
-  const CliRun r = invoke("run " + (kConfig / "sim1.yaml").string() + " --json --out " + dir_.string());
+  const CliRun r =
+      invoke("run " + (kConfig / "sim1.yaml").string() + " --json --out " + dir_.string());
   ASSERT_EQ(r.status, 0) << r.out;
   const auto j = nlohmann::json::parse(r.out);
   EXPECT_NEAR(j["metrics"]["residual_oscillation_hz"].get<double>(), 84.7, 0.05);
@@ -76,8 +79,9 @@ TEST_F(MasterSlaveCli, BadInputIsRejected) {
       {"analysis.tendon_selection.catalog=[]", "analysis.tendon_selection.catalog"},
       {"model.bogus=1", "model.bogus"}};
   for (const auto& [set, key] : cases) {
-    const rtmanip::test::CliRun r = rtmanip::test::run_cli(
-        "analyze " + (kConfig / "sim3_case1.yaml").string() + " --set " + set + " --out " + dir_.string());
+    const rtmanip::test::CliRun r =
+        rtmanip::test::run_cli("analyze " + (kConfig / "sim3_case1.yaml").string() + " --set " +
+                               set + " --out " + dir_.string());
     EXPECT_EQ(r.code, 2) << set << ": " << r.err;
     EXPECT_NE(r.err.find("sim3_case1.yaml"), std::string::npos) << r.err;
     EXPECT_NE(r.err.find(key), std::string::npos) << r.err;

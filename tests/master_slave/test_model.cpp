@@ -174,7 +174,8 @@ TEST(MasterSlave, PrescribedMotionFollowsTheFilteredStep) {
     // Rate and acceleration are the derivatives of the position (central differences).
     for (double t : {0.05, 0.2, 0.7}) {
       const double dt = 1e-6;
-      const auto a = filtered_step(op, t - dt), b = filtered_step(op, t), c = filtered_step(op, t + dt);
+      const auto a = filtered_step(op, t - dt), b = filtered_step(op, t),
+                 c = filtered_step(op, t + dt);
       EXPECT_NEAR(b.rate, (c.position - a.position) / (2 * dt), 1e-7) << order;
       EXPECT_NEAR(b.acceleration, (c.rate - a.rate) / (2 * dt), 1e-5) << order;
     }
@@ -183,7 +184,8 @@ TEST(MasterSlave, PrescribedMotionFollowsTheFilteredStep) {
     // The -3 dB bandwidth: |H(j w_c)| = 1/sqrt(2) for both filters at w_c = 2 pi f_c.
     const std::complex<double> s(0.0, 2 * kPi * op.filter_bandwidth_hz);
     const double w = 2 * kPi;
-    const std::complex<double> h = order == 1 ? w / (s + w) : w * w / (s * s + std::sqrt(2.0) * w * s + w * w);
+    const std::complex<double> h =
+        order == 1 ? w / (s + w) : w * w / (s * s + std::sqrt(2.0) * w * s + w * w);
     EXPECT_NEAR(std::abs(h), 1 / std::sqrt(2.0), 1e-12);
     const Ms plant(MasterSlaveParams<double>{}, op);
     const Ms::State x0 = plant.consistent_state(0.0, Ms::State::Zero());
@@ -230,7 +232,9 @@ TEST(MasterSlave, FloatCompilesAndAgrees) {
   const auto fd = pd.derivative(0.0, xd, Ms::Input(0.1, 0.0));
   EXPECT_LT((ff.cast<double>() - fd).norm(), 1e-4 * fd.norm());
   const TendonJoint<float> jf{TendonJointParams<float>{}};
-  EXPECT_TRUE(jf.derivative(0.0f, TendonJoint<float>::State::Zero(), TendonJoint<float>::Input::Zero()).allFinite());
+  EXPECT_TRUE(
+      jf.derivative(0.0f, TendonJoint<float>::State::Zero(), TendonJoint<float>::Input::Zero())
+          .allFinite());
 }
 
 TEST(MasterSlave, BadParametersGiveClearErrors) {

@@ -72,8 +72,9 @@ Trace run(const Plant& plant, const BilateralPdParams<double>& g, double h, doub
   tr.t.reserve(static_cast<std::size_t>(n) + 1);
   tr.x.reserve(static_cast<std::size_t>(n) + 1);
   tr.u.reserve(static_cast<std::size_t>(n) + 1);
-  ClosedLoop loop(plant, pd, [](double) { return Ref(); }, std::move(adv), h,
-                  plant.consistent_state(0.0, Plant::State::Zero()));
+  ClosedLoop loop(
+      plant, pd, [](double) { return Ref(); }, std::move(adv), h,
+      plant.consistent_state(0.0, Plant::State::Zero()));
   for (long k = 0; k < n; ++k) loop.step(tr);
   loop.sample(tr);
   if constexpr (std::is_same_v<Advancer, reference::CvodeAdvancer<Plant>>) {
@@ -110,7 +111,8 @@ TEST(Simulation1, ResidualOscillationMeasuredFromTheSignal) {
   const Plant plant(p);
   BilateralPd<double> pd(g, 1e-3);
   Trace tr;
-  simulate(plant, pd, [](double) { return Ref(); }, FixedStep<Rk4>{4}, 1e-3, x0, 3000, tr);
+  simulate(
+      plant, pd, [](double) { return Ref(); }, FixedStep<Rk4>{4}, 1e-3, x0, 3000, tr);
   std::vector<double> thm;
   for (const auto& x : tr.x) thm.push_back(x(1));
   const ms::MeasuredOscillation m = ms::measure_oscillation(tr.t, thm, 1.5);
@@ -120,14 +122,15 @@ TEST(Simulation1, ResidualOscillationMeasuredFromTheSignal) {
   // RK4 at 0.25 ms shifts 85 Hz by ~3e-6 relative; zero crossings over 1.5 s at 1 kHz
   // sampling resolve ~1e-4: 0.02 Hz. The analysis predicts the fixed mode at f_m2.
   EXPECT_NEAR(m.hz, ms::open_loop_modes(p).master_hz, 0.02);
-  EXPECT_NEAR(m.hz, 84.7, 0.05);  // the paper's figure, one decimal
+  EXPECT_NEAR(m.hz, 84.7, 0.05);        // the paper's figure, one decimal
   EXPECT_GT(m.amplitude, 1e-3 * kDeg);  // it really is still oscillating
 }
 
 TEST(Contact, CvodeStopsAtTheContactEvent) {
   const Plant plant = contact_plant(0.0);
   std::vector<reference::CvodeEvent> ev;
-  const Trace tr = run(plant, paper_gains(), 1e-4, 0.6, reference::CvodeAdvancer<Plant>(tight()), &ev);
+  const Trace tr =
+      run(plant, paper_gains(), 1e-4, 0.6, reference::CvodeAdvancer<Plant>(tight()), &ev);
   double t_contact = -1;
   for (const auto& e : ev)
     if (e.g_index == 0 && e.direction > 0) {
@@ -151,10 +154,10 @@ void expect_static_relations(const Plant& plant, const Trace& tr, double tol) {
   const double tau_h = 0.1, alpha = 0.1, kp = 53.6, ks = 296.0, km = 40.2;
   const double tau_e = tau_h / alpha;
   EXPECT_NEAR(plant.contact_torque(x), tau_e, tol);
-  EXPECT_NEAR(-tr.u.back()(0), tau_h, tol);                        // reflected torque
-  EXPECT_NEAR(x(1) - x(2), tau_e / kp, tol);                       // drive offset
+  EXPECT_NEAR(-tr.u.back()(0), tau_h, tol);                             // reflected torque
+  EXPECT_NEAR(x(1) - x(2), tau_e / kp, tol);                            // drive offset
   EXPECT_NEAR(x(0) - x(3), tau_e / kp + tau_e / ks + tau_h / km, tol);  // link offset
-  EXPECT_NEAR(x(3) - plant.wall().position, tau_e / 20.0, tol);   // wall compression
+  EXPECT_NEAR(x(3) - plant.wall().position, tau_e / 20.0, tol);         // wall compression
 }
 
 TEST(Contact, StaticRelationsHoldUnderCvodeWithLightTendonDamping) {
@@ -178,8 +181,9 @@ TEST(Contact, StaticRelationsHoldUndampedAfterLongSettlingRk4) {
       u = s.u;
     }
   } last;
-  simulate(plant, pd, [](double) { return Ref(); }, FixedStep<Rk4>{1}, 1e-4,
-           Plant::State::Zero(), 3000000, last);
+  simulate(
+      plant, pd, [](double) { return Ref(); }, FixedStep<Rk4>{1}, 1e-4, Plant::State::Zero(),
+      3000000, last);
   Trace tr;
   tr.x.push_back(last.x);
   tr.u.push_back(last.u);
@@ -192,7 +196,8 @@ TEST(Contact, Rk4AgreesWithCvode) {
   auto max_diff = [&](int substeps) {
     const Trace rk = run(plant, paper_gains(), 1e-4, 2.0, FixedStep<Rk4>{substeps});
     double d = 0;
-    for (std::size_t k = 0; k < cv.x.size(); ++k) d = std::max(d, (rk.x[k].head<4>() - cv.x[k].head<4>()).cwiseAbs().maxCoeff());
+    for (std::size_t k = 0; k < cv.x.size(); ++k)
+      d = std::max(d, (rk.x[k].head<4>() - cv.x[k].head<4>()).cwiseAbs().maxCoeff());
     return d;
   };
   const double d1 = max_diff(1), d4 = max_diff(4);

@@ -57,9 +57,24 @@ TEST(NearMinTimeConfig, CaseFilesCarryTable1AndTable3) {
     double kr;
   };
   const Row rows[3] = {
-      {"case_a.yaml", {-7.7, -24.8, 73.55}, {2.03, 314.55, 1.41}, {0, 0, 90}, {120, 122, 105}, 156.4},
-      {"case_b.yaml", {-10.62, -41.63, 81.16}, {0.88, -98.41, 0.35}, {0, -90, 180}, {80, 100, 145}, 102.5},
-      {"case_c.yaml", {-52.17, -71.55, 12.40}, {0.56, 4.48, -35.8}, {0, -90, 90}, {135, 140, 130}, 220.9},
+      {"case_a.yaml",
+       {-7.7, -24.8, 73.55},
+       {2.03, 314.55, 1.41},
+       {0, 0, 90},
+       {120, 122, 105},
+       156.4},
+      {"case_b.yaml",
+       {-10.62, -41.63, 81.16},
+       {0.88, -98.41, 0.35},
+       {0, -90, 180},
+       {80, 100, 145},
+       102.5},
+      {"case_c.yaml",
+       {-52.17, -71.55, 12.40},
+       {0.56, 4.48, -35.8},
+       {0, -90, 90},
+       {135, 140, 130},
+       220.9},
   };
   for (const Row& r : rows) {
     const io::Scenario sc = io::load_scenario(kDir + r.file);
@@ -67,7 +82,9 @@ TEST(NearMinTimeConfig, CaseFilesCarryTable1AndTable3) {
     EXPECT_EQ(sc.model.numbers("initial_qdot_deg_s", 3), r.qd0) << r.file;
     const auto qf = sc.root.child("reference").numbers("value", 3);
     for (int k = 0; k < 3; ++k)
-      EXPECT_DOUBLE_EQ(qf[static_cast<std::size_t>(k)], r.qf[static_cast<std::size_t>(k)] * M_PI / 180.0) << r.file;
+      EXPECT_DOUBLE_EQ(qf[static_cast<std::size_t>(k)],
+                       r.qf[static_cast<std::size_t>(k)] * M_PI / 180.0)
+          << r.file;
     const auto paper = sc.root.child("paper");
     EXPECT_EQ(paper.numbers("rise_time_ms", 3), r.paper) << r.file;
     EXPECT_DOUBLE_EQ(paper.number("kahn_roth_rise_time_ms"), r.kr);
@@ -82,9 +99,8 @@ int run(const std::string& args, std::string& out) {
 }
 
 // The computed Table 3 (ms) at T = 10, 15, 20 ms, and the paper's; see test_near_min_time.cpp.
-constexpr double kComputed[3][3] = {{181.5236, 168.2799, 290.9876},
-                                    {189.1033, 184.1874, 276.3619},
-                                    {158.3274, 145.2078, 139.5922}};
+constexpr double kComputed[3][3] = {
+    {181.5236, 168.2799, 290.9876}, {189.1033, 184.1874, 276.3619}, {158.3274, 145.2078, 139.5922}};
 constexpr double kPaper[3][3] = {{120, 122, 105}, {80, 100, 145}, {135, 140, 130}};
 
 TEST(NearMinTimeConfig, CliRunsEveryCaseAtEveryPeriod) {
@@ -96,9 +112,9 @@ TEST(NearMinTimeConfig, CliRunsEveryCaseAtEveryPeriod) {
     for (int ti = 0; ti < 3; ++ti) {
       const char* T = periods[ti];
       std::string out;
-      const int rc = run("run " + kDir + f + " --json --out " + out_dir.string() +
-                             " --set sample_time_s=" + T,
-                         out);
+      const int rc =
+          run("run " + kDir + f + " --json --out " + out_dir.string() + " --set sample_time_s=" + T,
+              out);
       ASSERT_EQ(rc, 0) << out;
       const auto j = nlohmann::json::parse(out);
       const auto& m = j.at("metrics");
@@ -120,12 +136,14 @@ TEST(NearMinTimeConfig, CliRunsEveryCaseAtEveryPeriod) {
   const char* names[3] = {"A", "B", "C"};
   for (int ci = 0; ci < 3; ++ci)
     for (int ti = 0; ti < 3; ++ti) {
-      const std::string key = std::string("rise_time_ms_") + names[ci] + "_T" + std::to_string(10 + 5 * ti) + "ms";
+      const std::string key =
+          std::string("rise_time_ms_") + names[ci] + "_T" + std::to_string(10 + 5 * ti) + "ms";
       EXPECT_NEAR(j.at("metrics").at(key).get<double>(), kComputed[ci][ti], 10.0 + 5.0 * ti)
           << key << ": paper " << kPaper[ci][ti] << " ms";
     }
   EXPECT_EQ(j.at("metrics").at("saturated_samples").get<long>(), 0);
-  ASSERT_EQ(run("run " + kDir + "case_b.yaml --table --json --out " + out_dir.string(), out), 0) << out;
+  ASSERT_EQ(run("run " + kDir + "case_b.yaml --table --json --out " + out_dir.string(), out), 0)
+      << out;
   const auto jb = nlohmann::json::parse(out);
   for (int ti = 0; ti < 3; ++ti) {
     const std::string key = "rise_time_ms_B_T" + std::to_string(10 + 5 * ti) + "ms";

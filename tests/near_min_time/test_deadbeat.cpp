@@ -70,7 +70,8 @@ std::array<double, 7> coefficient_magnitudes(const Mat6& b) {
     do {
       double t = 1.0;
       for (int i = 0; i < k; ++i)
-        t *= b(idx[static_cast<std::size_t>(i)], idx[static_cast<std::size_t>(p[static_cast<std::size_t>(i)])]);
+        t *= b(idx[static_cast<std::size_t>(i)],
+               idx[static_cast<std::size_t>(p[static_cast<std::size_t>(i)])]);
       per += t;
     } while (std::next_permutation(p.begin(), p.begin() + k));
     m[static_cast<std::size_t>(k)] += per;

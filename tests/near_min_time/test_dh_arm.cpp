@@ -54,8 +54,7 @@ struct Planar2 {
   }
   [[nodiscard]] Eigen::Vector2d G(const Eigen::Vector2d& q) const {
     const double c1 = std::cos(q(0)), c12 = std::cos(q(0) + q(1));
-    return Eigen::Vector2d((m1 * lc1 + m2 * l1) * g * c1 + m2 * lc2 * g * c12,
-                           m2 * lc2 * g * c12);
+    return Eigen::Vector2d((m1 * lc1 + m2 * l1) * g * c1 + m2 * lc2 * g * c12, m2 * lc2 * g * c12);
   }
 };
 
@@ -164,8 +163,9 @@ TEST(DhArmPaper, GravityIsTheGradientOfThePotential) {
     J3 grad;
     const double h = 1e-6;
     for (int j = 0; j < 3; ++j) {
-      grad(j) = (arm.potential_energy(q + h * J3::Unit(j)) - arm.potential_energy(q - h * J3::Unit(j))) /
-                (2 * h);
+      grad(j) =
+          (arm.potential_energy(q + h * J3::Unit(j)) - arm.potential_energy(q - h * J3::Unit(j))) /
+          (2 * h);
     }
     EXPECT_LT((arm.gravity(q) - grad).cwiseAbs().maxCoeff(), 1e-7);
   }
@@ -247,7 +247,8 @@ TEST(DhArmPaper, FloatCompilesAndAgreesWithDouble) {
   const auto df = armf.derivative(0.0f, xf, uf);
   const auto dd = arm.derivative(0.0, xf.cast<double>(), uf.cast<double>());
   // float carries ~7 digits; accelerations are O(10) rad/s^2.
-  EXPECT_LT((df.cast<double>() - dd).cwiseAbs().maxCoeff(), 1e-3 * (1.0 + dd.cwiseAbs().maxCoeff()));
+  EXPECT_LT((df.cast<double>() - dd).cwiseAbs().maxCoeff(),
+            1e-3 * (1.0 + dd.cwiseAbs().maxCoeff()));
 }
 
 }  // namespace

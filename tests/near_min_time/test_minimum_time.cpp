@@ -32,13 +32,19 @@ namespace {
 
 std::string double_integrator(double d, double T, double u_max) {
   return "name: double_integrator\n"
-         "sample_time_s: " + std::to_string(T) + "\n"
+         "sample_time_s: " +
+         std::to_string(T) +
+         "\n"
          "duration_s: 5.0\n"
          "integrator: rk4\n"
          "substeps: 1\n"
-         "model: {type: pendulum, mass: 1.0, length: 1.0, damping: 0.0, g: 0.0, theta0: 0.0, omega0: 0.0}\n"
-         "controller: {type: near_min_time, u_max: [" + std::to_string(u_max) + "]}\n"
-         "reference: {type: constant, value: [" + std::to_string(d) + "]}\n";
+         "model: {type: pendulum, mass: 1.0, length: 1.0, damping: 0.0, g: 0.0, theta0: 0.0, "
+         "omega0: 0.0}\n"
+         "controller: {type: near_min_time, u_max: [" +
+         std::to_string(u_max) +
+         "]}\n"
+         "reference: {type: constant, value: [" +
+         std::to_string(d) + "]}\n";
 }
 
 /// The smallest N with U T^2 floor(N^2/4) >= d.
@@ -66,12 +72,15 @@ TEST_F(MinimumTime, DoubleIntegratorLimitIsTheClosedForm) {
     ASSERT_EQ(r.code, 0) << r.err;
     const auto j = nlohmann::json::parse(r.out);
     const auto& m = j.at("metrics");
-    std::printf("d = %.2f: limit %d samples (closed form %d), residual %.2e, one sooner %.2e, rise time %.1f ms "
-                "(%.3f x the limit), %d evaluations in %d solves\n",
-                d, m.at("minimum_time_samples").get<int>(), n_exact, m.at("minimum_time_residual").get<double>(),
-                m.at("residual_one_sample_sooner").get<double>(), m.at("rise_time_ms").get<double>(),
-                m.at("rise_time_to_limit").get<double>(), m.at("optimizer_evaluations").get<int>(),
-                m.at("optimizer_solves").get<int>());
+    std::printf(
+        "d = %.2f: limit %d samples (closed form %d), residual %.2e, one sooner %.2e, rise time "
+        "%.1f ms "
+        "(%.3f x the limit), %d evaluations in %d solves\n",
+        d, m.at("minimum_time_samples").get<int>(), n_exact,
+        m.at("minimum_time_residual").get<double>(),
+        m.at("residual_one_sample_sooner").get<double>(), m.at("rise_time_ms").get<double>(),
+        m.at("rise_time_to_limit").get<double>(), m.at("optimizer_evaluations").get<int>(),
+        m.at("optimizer_solves").get<int>());
     EXPECT_EQ(m.at("minimum_time_samples").get<int>(), n_exact) << "d = " << d;
     EXPECT_NEAR(m.at("minimum_time_s").get<double>(), n_exact * T, 1e-12);
     EXPECT_LE(m.at("minimum_time_residual").get<double>(), 1e-6);
@@ -98,7 +107,8 @@ TEST_F(MinimumTime, MinimumTimePlanArrivesAtTheLimitOnTheDoubleIntegrator) {
   // minimum-time control: at rest on d after exactly the closed-form N samples.
   const double T = 0.1, U = 1.0, d = 0.5;
   const fs::path f = write("di.yaml", double_integrator(d, T, U));
-  const auto r = run_cli("analyze '" + f.string() + "' --json --set controller.selection=minimum_time_plan");
+  const auto r =
+      run_cli("analyze '" + f.string() + "' --json --set controller.selection=minimum_time_plan");
   ASSERT_EQ(r.code, 0) << r.err;
   const auto j = nlohmann::json::parse(r.out);
   const auto& m = j.at("metrics");
@@ -106,7 +116,8 @@ TEST_F(MinimumTime, MinimumTimePlanArrivesAtTheLimitOnTheDoubleIntegrator) {
   EXPECT_EQ(m.at("arrival_samples").get<int>(), exact_limit(d, T, U));
   EXPECT_LE(m.at("rise_time_to_limit").get<double>(), 1.0);
   // run reports the plan's work per sample.
-  const auto run = run_cli("run '" + f.string() + "' --json --set controller.selection=minimum_time_plan --out '" +
+  const auto run = run_cli("run '" + f.string() +
+                           "' --json --set controller.selection=minimum_time_plan --out '" +
                            (dir_ / "out").string() + "'");
   ASSERT_EQ(run.code, 0) << run.err;
   const auto rj = nlohmann::json::parse(run.out);
@@ -118,18 +129,22 @@ TEST_F(MinimumTime, MinimumTimePlanArrivesAtTheLimitOnTheDoubleIntegrator) {
 
 TEST_F(MinimumTime, BadPlanKeysAreRefusedWithTheirName) {
   const fs::path f = write("di.yaml", double_integrator(0.5, 0.1, 1.0));
-  for (const std::string set : {"controller.horizon=40", "controller.prediction_substeps=0",
-                                "controller.effort_weight_exponent=-1", "controller.selection=fastest"}) {
-    const auto r = run_cli("run '" + f.string() + "' --set " + set + " --out '" + (dir_ / "bad").string() + "'");
+  for (const std::string set :
+       {"controller.horizon=40", "controller.prediction_substeps=0",
+        "controller.effort_weight_exponent=-1", "controller.selection=fastest"}) {
+    const auto r = run_cli("run '" + f.string() + "' --set " + set + " --out '" +
+                           (dir_ / "bad").string() + "'");
     EXPECT_EQ(r.code, 2) << set << ": " << r.err;
-    const std::string key = set.substr(std::string("controller.").size(), set.find('=') - std::string("controller.").size());
+    const std::string key = set.substr(std::string("controller.").size(),
+                                       set.find('=') - std::string("controller.").size());
     EXPECT_NE(r.err.find(key), std::string::npos) << set << ": " << r.err;
   }
 }
 
 TEST_F(MinimumTime, AnalyzeNeedsANearMinTimeScenario) {
   // analyze on a pendulum scenario with another controller has no experiment to run.
-  const auto r = run_cli("analyze '" + (fs::path(RTMANIP_SOURCE_DIR) / "config/pendulum/pd_step.yaml").string() + "'");
+  const auto r = run_cli(
+      "analyze '" + (fs::path(RTMANIP_SOURCE_DIR) / "config/pendulum/pd_step.yaml").string() + "'");
   EXPECT_EQ(r.code, 2) << r.err;
   EXPECT_NE(r.err.find("model.type"), std::string::npos) << r.err;
 }

@@ -115,7 +115,8 @@ using ArmPredictor = PlantSamplePredictor<SerialArmPlant<3>>;
 // table in docs/papers/seed-003-near-min-time.md), pinned to one sample period; cases A-C,
 // T = 10, 15, 20 ms. The pin guards against change; the rule's check is its arrival at
 // rest against the digital limit (digital_limit, below).
-constexpr double kPlanMs[3][3] = {{129.1, 134.0, 137.5}, {121.0, 132.9, 134.2}, {117.9, 118.6, 117.2}};
+constexpr double kPlanMs[3][3] = {
+    {129.1, 134.0, 137.5}, {121.0, 132.9, 134.2}, {117.9, 118.6, 117.2}};
 constexpr double kPeriods[3] = {0.010, 0.015, 0.020};
 /// At rest on X_f: |W (X - X_f)|_inf within this, W = 1 on the angles and T on the rates
 /// (rad, and rad per sample), as the limit's search counts arrival (MinimumTimeSettings).
@@ -134,7 +135,7 @@ struct PlanRun {
   double overshoot[3] = {0, 0, 0};  // largest excursion past q_f,i, as a fraction of the move
   int max_lp = 0, max_pivots = 0;
   long saturated = 0;
-  long arrival = -1;  ///< the first sample k whose state X(k T) is at rest on X_f
+  long arrival = -1;         ///< the first sample k whose state X(k T) is at rest on X_f
   std::vector<double> rest;  ///< |W (X(k T) - X_f)|_inf at each sample k
   std::vector<Eigen::Vector3d> u;
 };
@@ -172,8 +173,9 @@ PlanRun run(const Case& c, double T, EtaSelection sel, double duration) {
     r.max_pivots = std::max(r.max_pivots, ctl.pivots());
   };
   // The plant as `rtmanip run` integrates it: RK4, 10 sub-steps per sample.
-  const X xe = simulate(arm, ctl, [&](double) { return xf; }, FixedStep<Rk4>{10}, T, x0,
-                        sample_count(duration, T), sink);
+  const X xe = simulate(
+      arm, ctl, [&](double) { return xf; }, FixedStep<Rk4>{10}, T, x0, sample_count(duration, T),
+      sink);
   r.final_error = (xe - xf).norm();
   r.saturated = ctl.saturated_samples();
   for (int i = 0; i < 3; ++i) {
@@ -302,10 +304,9 @@ TEST(MinimumTimePlan, StepDoesNotAllocateAndIsNoexcept) {
   const ArmPredictor predictor(prediction_plant(paper_arm()), T);
   ctl.set_predictor(&predictor);
   static_assert(noexcept(ctl.step(std::declval<const X&>(), std::declval<const X&>())));
-  static_assert(noexcept(predictor.predict(std::declval<const X&>(), std::declval<const Eigen::Vector3d&>(),
-                                           std::declval<X&>(),
-                                           std::declval<Eigen::Matrix<double, 6, 6>&>(),
-                                           std::declval<Eigen::Matrix<double, 6, 3>&>())));
+  static_assert(noexcept(predictor.predict(
+      std::declval<const X&>(), std::declval<const Eigen::Vector3d&>(), std::declval<X&>(),
+      std::declval<Eigen::Matrix<double, 6, 6>&>(), std::declval<Eigen::Matrix<double, 6, 3>&>())));
   X x = initial_state(kCases[0]);
   int planned = 0;
   {

@@ -55,8 +55,9 @@ RunResult run_case(const Case& c, double T, const NearMinTimeParams<double, 3>& 
                   has(ctl.faults().last, Fault::solver);
   };
   // RK4 with 10 sub-steps per sample (1-2 ms): its error over 2 s is far below the 1 % band.
-  const X xe = simulate(arm, ctl, [&](double) { return xf; }, FixedStep<Rk4>{10}, T, x0,
-                        sample_count(duration, T), sink);
+  const X xe = simulate(
+      arm, ctl, [&](double) { return xf; }, FixedStep<Rk4>{10}, T, x0, sample_count(duration, T),
+      sink);
   r.final_error = (xe - xf).norm();
   r.saturated = ctl.saturated_samples();
   r.rise_time = near_min_time_rise_time<double, 3>(std::span<const double>(t), q,
@@ -80,7 +81,8 @@ TEST(NearMinTime, LinearizationMatchesTheArmAtRest) {
     for (int j = 0; j < 3; ++j) {
       const Eigen::Vector3d e = Eigen::Vector3d::Unit(j) * h;
       dg.col(j) = (-arm.gravity(qf + 2 * e) + 8 * arm.gravity(qf + e) - 8 * arm.gravity(qf - e) +
-                   arm.gravity(qf - 2 * e)) / (12 * h);
+                   arm.gravity(qf - 2 * e)) /
+                  (12 * h);
     }
     Eigen::Matrix<double, 6, 6> A = Eigen::Matrix<double, 6, 6>::Zero();
     A.topRightCorner<3, 3>().setIdentity();
@@ -343,12 +345,12 @@ TEST(NearMinTime, RiseTimeDefinition) {
     t.push_back(tk);
     q.emplace_back(std::min(tk, 1.0), -std::min(tk, 2.0));
   }
-  const double tr = near_min_time_rise_time<double, 2>(std::span<const double>(t), q,
-                                                       Eigen::Vector2d(0, 0), Eigen::Vector2d(1, -2));
+  const double tr = near_min_time_rise_time<double, 2>(
+      std::span<const double>(t), q, Eigen::Vector2d(0, 0), Eigen::Vector2d(1, -2));
   EXPECT_NEAR(tr, 1.98, 1e-12);
   // A joint that never gets there: +inf.
-  const double never = near_min_time_rise_time<double, 2>(std::span<const double>(t), q,
-                                                          Eigen::Vector2d(0, 0), Eigen::Vector2d(1, -5));
+  const double never = near_min_time_rise_time<double, 2>(
+      std::span<const double>(t), q, Eigen::Vector2d(0, 0), Eigen::Vector2d(1, -5));
   EXPECT_TRUE(std::isinf(never));
 }
 

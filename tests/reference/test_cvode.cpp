@@ -30,7 +30,9 @@ using Method = CvodeOptions::Method;
 // rtol 1e-10 the bound below is therefore 1e-8 for Adams (the figure asked for) but 3e-8
 // for BDF, which does not reach 1e-8 there (2.3e-8 on the oscillator, 1.3e-8 in the
 // sampled loop). Used wherever a CVODE result is compared with an exact one.
-double global_error_bound(Method m, double rtol) { return (m == Method::bdf ? 300.0 : 100.0) * rtol; }
+double global_error_bound(Method m, double rtol) {
+  return (m == Method::bdf ? 300.0 : 100.0) * rtol;
+}
 
 CvodeOptions tight(Method m) {
   CvodeOptions o;
@@ -122,9 +124,10 @@ double oscillator_error(Method m, double rtol) {
 TEST_P(CvodeMethods, HarmonicOscillatorMatchesClosedForm) {
   const double err = oscillator_error(GetParam(), 1e-10);
   const double err_tight = oscillator_error(GetParam(), 1e-12);
-  std::printf("[ figure ] %s oscillator max error over [0, 4 pi]: %.3e (rtol 1e-10), %.3e "
-              "(rtol 1e-12)\n",
-              GetParam() == Method::bdf ? "BDF" : "Adams", err, err_tight);
+  std::printf(
+      "[ figure ] %s oscillator max error over [0, 4 pi]: %.3e (rtol 1e-10), %.3e "
+      "(rtol 1e-12)\n",
+      GetParam() == Method::bdf ? "BDF" : "Adams", err, err_tight);
   EXPECT_LT(err, global_error_bound(GetParam(), 1e-10));
   EXPECT_LT(err_tight, err / 10.0);
 }
@@ -156,9 +159,10 @@ TEST_P(CvodeMethods, AgreesWithRk4OnUndampedPendulum) {
 
 // The closed loop at h = 10 ms (long enough for the hold to matter): the CVODE advancer
 // must reproduce RK4 with 100 substeps per sample (h_s = 1e-4, error ~1e-14) to the global
-// error bound (1e-8 Adams, 3e-8 BDF at rtol 1e-10) in every recorded state and command, and it must have restarted at every sample because
-// the PD command changes every sample. A continuous (no hold) PD loop differs from both by
-// far more than 1e-8, so the comparison does see the hold.
+// error bound (1e-8 Adams, 3e-8 BDF at rtol 1e-10) in every recorded state and command, and
+// it must have restarted at every sample because the PD command changes every sample. A
+// continuous (no hold) PD loop differs from both by far more than 1e-8, so the comparison
+// does see the hold.
 TEST_P(CvodeMethods, ClosedLoopHoldsTheCommandLikeFixedStep) {
   PendulumParams<double> pp;
   pp.damping = 0.1;
@@ -191,10 +195,11 @@ TEST_P(CvodeMethods, ClosedLoopHoldsTheCommandLikeFixedStep) {
     max_du = std::max(max_du, std::abs(cv.u()[k](0) - rk4.u()[k](0)));
   }
   const auto stats = loop.advancer().stats();
-  std::printf("[ figure ] %s ZOH loop |CVODE - RK4x100| state %.3e, command %.3e; %ld steps, "
-              "%ld rhs evals, %ld restarts\n",
-              GetParam() == Method::bdf ? "BDF" : "Adams", max_dx, max_du, stats.steps,
-              stats.rhs_evals, stats.reinits);
+  std::printf(
+      "[ figure ] %s ZOH loop |CVODE - RK4x100| state %.3e, command %.3e; %ld steps, "
+      "%ld rhs evals, %ld restarts\n",
+      GetParam() == Method::bdf ? "BDF" : "Adams", max_dx, max_du, stats.steps, stats.rhs_evals,
+      stats.reinits);
   const double bound = global_error_bound(GetParam(), 1e-10);
   EXPECT_LT(max_dx, bound);
   EXPECT_LT(max_du, (20.0 + 4.0) * bound);  // u = kp e + kd (0 - w), kp = 20, kd = 4
@@ -215,7 +220,8 @@ TEST_P(CvodeMethods, ClosedLoopHoldsTheCommandLikeFixedStep) {
   double max_cont = 0.0;
   for (long k = 0; k < n; ++k) {
     for (int i = 0; i < 100; ++i) xc = Rk4::step(cont, 0.0, xc, Continuous::Input::Zero(), hs);
-    max_cont = std::max(max_cont, (xc - cv.x()[static_cast<std::size_t>(k + 1)]).lpNorm<Eigen::Infinity>());
+    max_cont = std::max(max_cont,
+                        (xc - cv.x()[static_cast<std::size_t>(k + 1)]).lpNorm<Eigen::Infinity>());
   }
   std::printf("[ figure ] continuous-PD vs ZOH difference %.3e\n", max_cont);
   EXPECT_GT(max_cont, 1e-4);
@@ -268,8 +274,7 @@ TEST(CvodeErrors, NanRightHandSideNamesTheFlagAndTheTime) {
   {
     CvodeAdvancer<NanAfter> adv(tight(Method::bdf));
     NanAfter::State x(1.0);
-    const std::string msg =
-        what_of([&] { adv.advance(p, 0.0, x, NanAfter::Input::Zero(), 1.0); });
+    const std::string msg = what_of([&] { adv.advance(p, 0.0, x, NanAfter::Input::Zero(), 1.0); });
     std::printf("[ figure ] %s\n", msg.c_str());
     // 20 non-finite values in one call make the failure unrecoverable.
     EXPECT_EQ(msg.rfind("CVODE: CV_RHSFUNC_FAIL at t = ", 0), 0u) << msg;
@@ -279,7 +284,8 @@ TEST(CvodeErrors, NanRightHandSideNamesTheFlagAndTheTime) {
     const double t_nan = std::stod(msg.substr(pos + key.size()));
     EXPECT_GE(t_nan, 0.5);
     EXPECT_LT(t_nan, 1.0);
-    const double t_fail = std::stod(msg.substr(std::string("CVODE: CV_RHSFUNC_FAIL at t = ").size()));
+    const double t_fail =
+        std::stod(msg.substr(std::string("CVODE: CV_RHSFUNC_FAIL at t = ").size()));
     EXPECT_NEAR(t_fail, 0.5, 1e-6);  // CVODE got as close to the bad time as it could
   }
   // NaN at the very first evaluation.
@@ -375,9 +381,9 @@ TEST(CvodeEvents, OscillatorZeroCrossingsAndTurningPointsInTheLoop) {
   const EventOscillator p;
   PdGains<double, 1> zero_gains;
   PdController<double, 1> pd(zero_gains, 0.1);
-  ClosedLoop loop(p, pd, [](double) { return Vector<double, 2>(0.0, 0.0); },
-                  CvodeAdvancer<EventOscillator>(tight(Method::bdf)), 0.1,
-                  EventOscillator::State(1.0, 0.0));
+  ClosedLoop loop(
+      p, pd, [](double) { return Vector<double, 2>(0.0, 0.0); },
+      CvodeAdvancer<EventOscillator>(tight(Method::bdf)), 0.1, EventOscillator::State(1.0, 0.0));
   const long n = 50;  // 5 s
   for (long k = 0; k < n; ++k) loop.step(NullSink{});
   const auto& ev = loop.advancer().events();
@@ -405,8 +411,8 @@ TEST(CvodeEvents, OscillatorZeroCrossingsAndTurningPointsInTheLoop) {
     EXPECT_EQ(dir_zero[k], k % 2 == 0 ? -1 : 1);
   }
   for (std::size_t k = 0; k < t_turn.size(); ++k) {
-    max_err = std::max(max_err,
-                       std::abs(t_turn[k] - static_cast<double>(k + 1) * std::numbers::pi / w));
+    max_err =
+        std::max(max_err, std::abs(t_turn[k] - static_cast<double>(k + 1) * std::numbers::pi / w));
   }
   std::printf("[ figure ] oscillator event times max error %.3e\n", max_err);
   EXPECT_LT(max_err, 1e-9);

@@ -159,8 +159,10 @@ TEST(Optimize, FailedEvaluationsAreInfeasibleNotFatal) {
     e.objective = std::pow(x[0] - 2.0, 2) + std::pow(x[1] - 1.0, 2);
     if (x[0] + x[1] > 1.0) {
       ++failed;
-      if (failed % 2 == 0) e.ok = false;
-      else e.objective = std::nan("");
+      if (failed % 2 == 0)
+        e.ok = false;
+      else
+        e.objective = std::nan("");
     }
     return e;
   };
@@ -221,13 +223,15 @@ TEST(Optimize, NloptFailureCodesAreNamed) {
 TEST(Optimize, BadSetUpsThrowSolverError) {
   OptimizeOptions o;
   o.stages = {stage("LN_NOT_AN_ALGORITHM", 10)};
-  EXPECT_NE(message_of([&] { (void)optimize(rosenbrock(), o); }).find("unknown algorithm"), std::string::npos);
+  EXPECT_NE(message_of([&] { (void)optimize(rosenbrock(), o); }).find("unknown algorithm"),
+            std::string::npos);
   o.stages = {stage("LN_BOBYQA", 10)};
   OptimizeProblem p = rosenbrock();
   p.lower[0] = 3.0;
   EXPECT_NE(message_of([&] { (void)optimize(p, o); }).find("bounds"), std::string::npos);
   o.stages = {stage("LN_BOBYQA", 0)};
-  EXPECT_NE(message_of([&] { (void)optimize(rosenbrock(), o); }).find("max_evaluations"), std::string::npos);
+  EXPECT_NE(message_of([&] { (void)optimize(rosenbrock(), o); }).find("max_evaluations"),
+            std::string::npos);
 }
 
 TEST(Optimize, CallbackExceptionPropagates) {

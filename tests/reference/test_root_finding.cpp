@@ -62,7 +62,9 @@ TEST(FindRoot, CubicWithThreeRootsReturnsOneOfThem) {
 // f = (x - 0.2)^2 + 1e-3 - 20 max(0, x - 0.9) on [0, 1]: |f| has a local minimum of 1e-3
 // at x = 0.2, right downhill from the regula-falsi guess 0.03, and the only root is where
 // the steep ramp after 0.9 pulls f below zero: x^2 - 20.4 x + 18.041 = 0.
-double near_touching(double x) { return (x - 0.2) * (x - 0.2) + 1e-3 - 20.0 * std::max(0.0, x - 0.9); }
+double near_touching(double x) {
+  return (x - 0.2) * (x - 0.2) + 1e-3 - 20.0 * std::max(0.0, x - 0.9);
+}
 const double kNearTouchingRoot = (20.4 - std::sqrt(20.4 * 20.4 - 4.0 * 18.041)) / 2.0;
 
 TEST(FindRoot, LocalMinimumOfAbsFIsNotTakenForTheRoot) {
@@ -100,8 +102,7 @@ TEST(FindRoot, NonFiniteValueThrows) {
   EXPECT_NE(msg.find("is not finite"), std::string::npos) << msg;
   // Inside the bracket, where the first (regula-falsi) guess 1.5 lands.
   msg = message_of([&] {
-    (void)find_root([&](double x) { return std::abs(x - 1.5) < 0.1 ? nan : x - 1.5; }, 1.0,
-                    2.0);
+    (void)find_root([&](double x) { return std::abs(x - 1.5) < 0.1 ? nan : x - 1.5; }, 1.0, 2.0);
   });
   EXPECT_NE(msg.find("is not finite"), std::string::npos) << msg;
   EXPECT_NE(msg.find("nan"), std::string::npos) << msg;

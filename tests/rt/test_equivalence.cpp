@@ -82,8 +82,8 @@ TEST(RtEquivalence, PendulumPdOnAManualClockMatchesSimulateBitForBit) {
   using Ref = PdController<double, 1>::Reference;
   RecordingSink<Pendulum<double>, Ref> sim_rec(static_cast<std::size_t>(n + 1));
   PdController<double, 1> pd_sim(PendulumRig::gains(), rig.h);
-  const auto x_sim = simulate(rig.plant, pd_sim, &PendulumRig::reference, FixedStep<Rk4>{4},
-                              rig.h, rig.x0, n, sim_rec);
+  const auto x_sim = simulate(rig.plant, pd_sim, &PendulumRig::reference, FixedStep<Rk4>{4}, rig.h,
+                              rig.x0, n, sim_rec);
 
   for (DtSource dt : {DtSource::nominal, DtSource::scheduled}) {
     PdController<double, 1> pd(PendulumRig::gains(), rig.h);
@@ -101,7 +101,8 @@ TEST(RtEquivalence, PendulumPdOnAManualClockMatchesSimulateBitForBit) {
     // simulate() returns x(n h); the loop's last write advanced one period further.
     EXPECT_EQ(sim.sample_index(), n + 1);
     Vector<double, 2> x = x_sim;
-    FixedStep<Rk4>{4}.advance(rig.plant, static_cast<double>(n) * rig.h, x, pd.last_command(), rig.h);
+    FixedStep<Rk4>{4}.advance(rig.plant, static_cast<double>(n) * rig.h, x, pd.last_command(),
+                              rig.h);
     EXPECT_EQ(sim.state(), x);
     EXPECT_EQ(pd.faults().latched, pd_sim.faults().latched);
   }

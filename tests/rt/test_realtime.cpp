@@ -38,13 +38,14 @@ constexpr double kH = 1e-3;
 struct ThreadProbe {
   std::atomic<int> policy{-1};
   std::atomic<int> priority{-1};
-  std::atomic<int> cpus{-1};      ///< CPUs in the thread's affinity mask
+  std::atomic<int> cpus{-1};  ///< CPUs in the thread's affinity mask
   std::atomic<int> first_cpu{-1};
-  long start_k = 50;               ///< allocations counted from this sample's read() ...
-  long end_k = -1;                 ///< ... to this sample's write()
+  long start_k = 50;  ///< allocations counted from this sample's read() ...
+  long end_k = -1;    ///< ... to this sample's write()
   std::size_t new_start = 0, malloc_start = 0;
   std::atomic<long> new_count{-1}, malloc_count{-1};
-  std::atomic<long> fresh_in_window{0};  ///< samples start_k .. end_k read fresh (hardware with fresh())
+  std::atomic<long> fresh_in_window{
+      0};  ///< samples start_k .. end_k read fresh (hardware with fresh())
 };
 
 template <class Inner>
@@ -79,7 +80,8 @@ struct Probed {
     }
     Measurement y = inner->read(tick);
     if constexpr (requires { inner->fresh(); }) {
-      if (tick.k >= probe->start_k && tick.k <= probe->end_k && inner->fresh()) ++probe->fresh_in_window;
+      if (tick.k >= probe->start_k && tick.k <= probe->end_k && inner->fresh())
+        ++probe->fresh_in_window;
     }
     return y;
   }
@@ -179,11 +181,11 @@ TEST(RtRealtime, AShortRealRunIsConsistentAndReportsThePrivilegesItGot) {
   std::ostringstream csv;
   TelemetryCsv writer(csv);
   testing::internal::CaptureStderr();
-  const RtReport rep = run_realtime(loop, samples_for_duration(0.2, kH), t,
-                                    [&](const decltype(loop)::Telemetry& s) {
-                                      ++drained;
-                                      writer(s);
-                                    });
+  const RtReport rep =
+      run_realtime(loop, samples_for_duration(0.2, kH), t, [&](const decltype(loop)::Telemetry& s) {
+        ++drained;
+        writer(s);
+      });
   const std::string err = testing::internal::GetCapturedStderr();
 
   EXPECT_EQ(rep.requested, 201);
@@ -238,8 +240,8 @@ TEST(RtRealtime, AShortRealRunIsConsistentAndReportsThePrivilegesItGot) {
 /// says what was refused.
 [[noreturn]] void run_unprivileged() {
   rlimit zero{0, 0};
-  const bool dropped = drop_caps() && setrlimit(RLIMIT_RTPRIO, &zero) == 0 &&
-                       setrlimit(RLIMIT_MEMLOCK, &zero) == 0;
+  const bool dropped =
+      drop_caps() && setrlimit(RLIMIT_RTPRIO, &zero) == 0 && setrlimit(RLIMIT_MEMLOCK, &zero) == 0;
   PendulumPlant rig;
   const Vector<double, 2> x0(0.2, 0.0);
   SimulatedPlant sim(rig.plant, FixedStep<Rk4>{4}, x0, kH);
@@ -254,7 +256,8 @@ TEST(RtRealtime, AShortRealRunIsConsistentAndReportsThePrivilegesItGot) {
   if (p.sched_fifo || p.sched_fifo_error != EPERM || p.policy == SCHED_FIFO) bad |= 2;
   if (p.mlockall || p.mlockall_error == 0) bad |= 4;
   if (p.affinity || p.affinity_error == 0) bad |= 8;
-  if (rep.samples + rep.skipped != rep.requested || rep.requested != 101 || rep.samples < 1) bad |= 16;
+  if (rep.samples + rep.skipped != rep.requested || rep.requested != 101 || rep.samples < 1)
+    bad |= 16;
   std::fprintf(stderr, "unprivileged run: samples %ld skipped %ld, verdict %d\n", rep.samples,
                rep.skipped, bad);
   std::fflush(stderr);
@@ -297,12 +300,14 @@ void echo_plant(UdpSocket* s, const std::atomic<bool>* stop) {
     if (!s->wait_readable(20)) continue;
     const UdpSocket::Datagram d = s->receive(in);
     if (d.size < 0) continue;
-    const wire::Decoded dec = wire::decode(std::span<const std::byte>(in.data(), static_cast<std::size_t>(d.size)),
-                                           wire::Kind::command, 1);
+    const wire::Decoded dec =
+        wire::decode(std::span<const std::byte>(in.data(), static_cast<std::size_t>(d.size)),
+                     wire::Kind::command, 1);
     if (dec.error != wire::Error::none) continue;
     const std::array<double, 2> y{static_cast<double>(dec.header.sequence + 1), 0.0};
-    const std::size_t n = wire::encode<double>(out, wire::Kind::measurement, dec.header.sequence + 1,
-                                               dec.header.timestamp + kH, std::span<const double>(y));
+    const std::size_t n =
+        wire::encode<double>(out, wire::Kind::measurement, dec.header.sequence + 1,
+                             dec.header.timestamp + kH, std::span<const double>(y));
     (void)s->send(std::span<const std::byte>(out.data(), n));
   }
 }

@@ -223,9 +223,9 @@ TEST(RtSchedule, DtSourceSetsWhatTheControllerIsSteppedWith) {
   for (double dt : nominal.dts) EXPECT_EQ(dt, -1.0);  // step(y, r): the nominal h
   const OverrunRun scheduled = run_with_overrun(OverrunPolicy::skip, DtSource::scheduled);
   ASSERT_EQ(scheduled.dts.size(), 10u);
-  EXPECT_EQ(scheduled.dts[0], -1.0);    // the first sample has no interval: step(y, r)
-  EXPECT_EQ(scheduled.dts[5], 1e-3);    // sample 5
-  EXPECT_EQ(scheduled.dts[6], 3e-3);    // sample 8, after skipping 6 and 7
+  EXPECT_EQ(scheduled.dts[0], -1.0);  // the first sample has no interval: step(y, r)
+  EXPECT_EQ(scheduled.dts[5], 1e-3);  // sample 5
+  EXPECT_EQ(scheduled.dts[6], 3e-3);  // sample 8, after skipping 6 and 7
   const OverrunRun measured = run_with_overrun(OverrunPolicy::catch_up, DtSource::measured);
   ASSERT_EQ(measured.dts.size(), 12u);
   EXPECT_NEAR(measured.dts[5], 1e-3, 1e-15);    // wake 5 - wake 4
@@ -373,8 +373,8 @@ TEST(RtHistogram, PercentilesAreUpperBinEdgesCappedAtTheMaximum) {
 TEST(RtWire, RoundTripAndEveryMalformationIsRejected) {
   std::array<std::byte, wire::kMaxPacketBytes> buf{};
   const std::array<double, 3> v{1.5, -2.25, std::numeric_limits<double>::quiet_NaN()};
-  const std::size_t n = wire::encode<double>(buf, wire::Kind::measurement, 42, 0.042,
-                                             std::span<const double>(v));
+  const std::size_t n =
+      wire::encode<double>(buf, wire::Kind::measurement, 42, 0.042, std::span<const double>(v));
   ASSERT_EQ(n, 32u + 24u);
   // Little-endian magic "RTMP", version 1, kind 2, sequence 42.
   EXPECT_EQ(static_cast<char>(buf[0]), 'R');
@@ -398,7 +398,8 @@ TEST(RtWire, RoundTripAndEveryMalformationIsRejected) {
   auto corrupt = [&](std::size_t at, std::byte b, wire::Error e) {
     auto c = buf;
     c[at] = b;
-    EXPECT_EQ(wire::decode(std::span<const std::byte>(c.data(), n), wire::Kind::measurement, 3).error, e)
+    EXPECT_EQ(
+        wire::decode(std::span<const std::byte>(c.data(), n), wire::Kind::measurement, 3).error, e)
         << "byte " << at;
   };
   corrupt(0, std::byte{'X'}, wire::Error::bad_magic);
@@ -408,10 +409,13 @@ TEST(RtWire, RoundTripAndEveryMalformationIsRejected) {
   auto nan_t = buf;
   nan_t[22] = std::byte{0xF8};
   nan_t[23] = std::byte{0x7F};
-  EXPECT_EQ(wire::decode(std::span<const std::byte>(nan_t.data(), n), wire::Kind::measurement, 3).error,
-            wire::Error::bad_timestamp);
+  EXPECT_EQ(
+      wire::decode(std::span<const std::byte>(nan_t.data(), n), wire::Kind::measurement, 3).error,
+      wire::Error::bad_timestamp);
   const std::array<double, 65> too_many{};
-  EXPECT_EQ(wire::encode<double>(buf, wire::Kind::command, 0, 0.0, std::span<const double>(too_many)), 0u);
+  EXPECT_EQ(
+      wire::encode<double>(buf, wire::Kind::command, 0, 0.0, std::span<const double>(too_many)),
+      0u);
 }
 
 }  // namespace

@@ -105,8 +105,9 @@ class FakePlant {
   static void send_measurement(UdpSocket& s, long seq, const Vector<double, 2>& y) {
     std::array<std::byte, wire::kMaxPacketBytes> b{};
     const std::array<double, 2> v{y(0), y(1)};
-    const std::size_t n = wire::encode<double>(b, wire::Kind::measurement, static_cast<std::uint64_t>(seq),
-                                               static_cast<double>(seq) * kH, std::span<const double>(v));
+    const std::size_t n =
+        wire::encode<double>(b, wire::Kind::measurement, static_cast<std::uint64_t>(seq),
+                             static_cast<double>(seq) * kH, std::span<const double>(v));
     (void)s.send(std::span<const std::byte>(b.data(), n));
   }
   /// Six packets that must all be rejected, each carrying values that differ from x_.
@@ -123,7 +124,7 @@ class FakePlant {
     n = wire::encode<double>(b, wire::Kind::measurement, 1000, 0.0, two);
     (void)socket_.send(std::span<const std::byte>(b.data(), n));  // a sequence from the future
     n = wire::encode<double>(b, wire::Kind::command, seq, 0.0, two);
-    (void)socket_.send(std::span<const std::byte>(b.data(), n));  // the wrong kind
+    (void)socket_.send(std::span<const std::byte>(b.data(), n));         // the wrong kind
     (void)socket_.send(std::span<const std::byte>(b.data(), b.size()));  // 2048 bytes
     n = wire::encode<double>(b, wire::Kind::measurement, seq, 0.0, two);
     (void)foreign_.send(std::span<const std::byte>(b.data(), n));  // well formed, wrong sender

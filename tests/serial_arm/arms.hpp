@@ -30,13 +30,12 @@ inline std::array<DhRow<double>, 6> ur5_dh_rows() {
   const double m[6] = {3.7, 8.393, 2.33, 1.219, 1.219, 0.1879};
   const Eigen::Vector3d c[6] = {{0, -0.02561, 0.00193}, {0.2125, 0, 0.11336}, {0.15, 0, 0.0265},
                                 {0, -0.0018, 0.01634},  {0, 0.0018, 0.01634}, {0, 0, -0.001159}};
-  const Eigen::Vector3d I[6] = {
-      {0.014972358333333331, 0.01040625, 0.014972358333333331},
-      {0.0151074, 0.13388583541666665, 0.13388583541666665},
-      {0.004095, 0.031216803515624995, 0.031216803515624995},
-      {0.002013889583333333, 0.0021942, 0.002013889583333333},
-      {0.0018310395833333333, 0.0021942, 0.0018310395833333333},
-      {8.062475833333332e-05, 8.062475833333332e-05, 0.0001321171875}};
+  const Eigen::Vector3d I[6] = {{0.014972358333333331, 0.01040625, 0.014972358333333331},
+                                {0.0151074, 0.13388583541666665, 0.13388583541666665},
+                                {0.004095, 0.031216803515624995, 0.031216803515624995},
+                                {0.002013889583333333, 0.0021942, 0.002013889583333333},
+                                {0.0018310395833333333, 0.0021942, 0.0018310395833333333},
+                                {8.062475833333332e-05, 8.062475833333332e-05, 0.0001321171875}};
   const double effort[6] = {150, 150, 150, 28, 28, 28};
   std::array<DhRow<double>, 6> rows{};
   for (std::size_t i = 0; i < 6; ++i) {
@@ -59,7 +58,8 @@ inline std::array<DhRow<double>, 6> ur5_modified_dh_rows() {
   const double alpha_prev[6] = {0, kHalfPi, 0, 0, kHalfPi, -kHalfPi};
   for (std::size_t i = 0; i < 6; ++i) {
     // Standard frame i = modified frame i * Tx(a_i) Rx(alpha_i).
-    const Placement<double> distal{rotation_about_x(rows[i].alpha), Eigen::Vector3d(rows[i].a, 0, 0)};
+    const Placement<double> distal{rotation_about_x(rows[i].alpha),
+                                   Eigen::Vector3d(rows[i].a, 0, 0)};
     rows[i].link = rows[i].link.transformed(distal);
     rows[i].a = a_prev[i];
     rows[i].alpha = alpha_prev[i];
@@ -74,8 +74,8 @@ inline std::array<DhRow<double>, 7> panda_dh_rows() {
   const double d[7] = {0.333, 0, 0.316, 0, 0.384, 0, 0};
   const double alpha[7] = {0, -kHalfPi, kHalfPi, kHalfPi, -kHalfPi, kHalfPi, kHalfPi};
   const double m[7] = {4.970684, 0.646926, 3.228604, 3.587895, 1.225946, 1.666555, 0.735522};
-  const Eigen::Vector3d c[7] = {{0.003875, 0.002081, 0},        {-0.003141, -0.02872, 0.003495},
-                                {0.027518, 0.039252, -0.066502}, {-0.05317, 0.104419, 0.027454},
+  const Eigen::Vector3d c[7] = {{0.003875, 0.002081, 0},          {-0.003141, -0.02872, 0.003495},
+                                {0.027518, 0.039252, -0.066502},  {-0.05317, 0.104419, 0.027454},
                                 {-0.011953, 0.041065, -0.038437}, {0.060149, -0.014117, -0.010517},
                                 {0.010517, -0.004252, 0.061597}};
   // Ixx, Ixy, Ixz, Iyy, Iyz, Izz about the centre of mass.
@@ -121,9 +121,8 @@ inline SerialArmModel<6> ur5_from_dh() {
   return checked(make_serial_arm_model_from_dh<6, double>(ur5_dh_rows(), DhConvention::standard));
 }
 inline SerialArmModel<7> panda_from_dh() {
-  return checked(make_serial_arm_model_from_dh<7, double>(panda_dh_rows(), DhConvention::modified,
-                                                          Eigen::Vector3d(0, 0, -9.80665),
-                                                          panda_flange()));
+  return checked(make_serial_arm_model_from_dh<7, double>(
+      panda_dh_rows(), DhConvention::modified, Eigen::Vector3d(0, 0, -9.80665), panda_flange()));
 }
 inline SerialArmModel<6> ur5_from_urdf() {
   return checked(make_serial_arm_model<6>(reference::load_urdf(arm_file("ur5.urdf"))));
@@ -136,7 +135,8 @@ inline SerialArmModel<7> panda_from_urdf() {
 /// z), rotated placements, full inertia tensors, armature and friction.
 inline SerialArmModel<5> mixed_arm() {
   SerialArmSpec<5> s;
-  const Eigen::Vector3d axes[5] = {{0, 0, 1}, {0.3, -0.9, 0.2}, {1, 0, 0}, {0.2, 0.5, -0.8}, {0, -1, 0}};
+  const Eigen::Vector3d axes[5] = {
+      {0, 0, 1}, {0.3, -0.9, 0.2}, {1, 0, 0}, {0.2, 0.5, -0.8}, {0, -1, 0}};
   const JointType types[5] = {JointType::revolute, JointType::prismatic, JointType::revolute,
                               JointType::revolute, JointType::prismatic};
   for (std::size_t i = 0; i < 5; ++i) {
@@ -147,7 +147,8 @@ inline SerialArmModel<5> mixed_arm() {
     j.placement = placement_xyz_rpy<double>(Eigen::Vector3d(0.1 * k, -0.05 * k, 0.2),
                                             Eigen::Vector3d(0.3 * k, -0.2, 0.1 * k));
     Eigen::Matrix3d I;
-    I << 0.05 + 0.004 * k, 0.004, -0.003, 0.004, 0.04 + 0.01 * k, 0.002, -0.003, 0.002, 0.03 + 0.005 * k;
+    I << 0.05 + 0.004 * k, 0.004, -0.003, 0.004, 0.04 + 0.01 * k, 0.002, -0.003, 0.002,
+        0.03 + 0.005 * k;
     j.link = LinkInertia<double>{1.0 + 0.5 * k, Eigen::Vector3d(0.05 * k, 0.02, -0.03 * k), I};
     j.armature = 0.01 * k;
     j.friction = JointFriction<double>{0.1 * k, 0.2, 0.05};

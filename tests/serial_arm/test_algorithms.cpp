@@ -100,7 +100,8 @@ void check_jacobian(const SerialArmModel<N>& model, int link, const Eigen::Vecto
   for (int k = 0; k < 5; ++k) {
     const Vector<double, N> q = rnd(2.0);
     forward_kinematics(model, d, q);
-    const Matrix<double, 6, N> J = link == N - 1 ? tip_jacobian(model, d) : frame_jacobian(model, d, link, point);
+    const Matrix<double, 6, N> J =
+        link == N - 1 ? tip_jacobian(model, d) : frame_jacobian(model, d, link, point);
     const auto pose = [&](const Vector<double, N>& qq) {
       forward_kinematics(model, d, qq);
       if (link == N - 1) return d.tip_frame;
@@ -115,7 +116,8 @@ void check_jacobian(const SerialArmModel<N>& model, int link, const Eigen::Vecto
       const Eigen::Matrix3d W = (fp.R - fm.R) / (2 * h) * (0.5 * (fp.R + fm.R)).transpose();
       const Eigen::Vector3d w(W(2, 1) - W(1, 2), W(0, 2) - W(2, 0), W(1, 0) - W(0, 1));
       EXPECT_LT((J.col(j).template head<3>() - v).cwiseAbs().maxCoeff(), 1e-8) << "joint " << j;
-      EXPECT_LT((J.col(j).template tail<3>() - 0.5 * w).cwiseAbs().maxCoeff(), 1e-8) << "joint " << j;
+      EXPECT_LT((J.col(j).template tail<3>() - 0.5 * w).cwiseAbs().maxCoeff(), 1e-8)
+          << "joint " << j;
     }
   }
 }
@@ -131,8 +133,9 @@ TEST(SerialArmJacobian, MatchesFiniteDifferences) {
 // Energy of the unforced, frictionless arm under RK4 at h, 2h, 4h: E(t) - E(0) is the
 // integration error, O(h^4) for RK4, so halving h divides the drift by ~16.
 template <int N>
-std::vector<double> rk4_energy_drift(const SerialArmModel<N>& model, const Vector<double, 2 * N>& x0,
-                                     double duration, const std::vector<double>& steps) {
+std::vector<double> rk4_energy_drift(const SerialArmModel<N>& model,
+                                     const Vector<double, 2 * N>& x0, double duration,
+                                     const std::vector<double>& steps) {
   const SerialArmPlant<N> plant(model);
   std::vector<double> drift;
   const double e0 = plant.energy(x0);
@@ -280,7 +283,8 @@ TEST(SerialArmClosedForm, CylindricalArmWithPrismaticJoints) {
   for (int k = 0; k < 20; ++k) {
     const Eigen::Vector3d q = rnd(1.0), qd = rnd(2.0), qdd = rnd(3.0);
     const double r = q(2) + c3;
-    const Eigen::Matrix3d M = Eigen::Vector3d(I1 + I2 + I3 + m3 * r * r, m2 + m3, m3 + arm3).asDiagonal();
+    const Eigen::Matrix3d M =
+        Eigen::Vector3d(I1 + I2 + I3 + m3 * r * r, m2 + m3, m3 + arm3).asDiagonal();
     Eigen::Matrix3d C;
     C << m3 * r * qd(2), 0, m3 * r * qd(0), 0, 0, 0, -m3 * r * qd(0), 0, 0;
     const Eigen::Vector3d G(0, g * (m2 + m3), 0);
@@ -296,7 +300,9 @@ TEST(SerialArmClosedForm, CylindricalArmWithPrismaticJoints) {
 TEST(SerialArmModel, RefusesUnphysicalSpecs) {
   const auto with = [](auto edit) {
     SerialArmSpec<2> s;
-    for (auto& j : s.joints) j.link = LinkInertia<double>{1.0, Eigen::Vector3d::Zero(), Eigen::Matrix3d::Identity() * 0.01};
+    for (auto& j : s.joints)
+      j.link =
+          LinkInertia<double>{1.0, Eigen::Vector3d::Zero(), Eigen::Matrix3d::Identity() * 0.01};
     edit(s);
     return make_serial_arm_model(s);
   };
@@ -312,11 +318,15 @@ TEST(SerialArmModel, RefusesUnphysicalSpecs) {
                "link inertia violates the triangle inequality (I1 + I2 >= I3)");
   EXPECT_FALSE(with([](SerialArmSpec<2>& s) { s.joints[0].axis.setZero(); }).ok);
   EXPECT_FALSE(with([](SerialArmSpec<2>& s) { s.joints[0].placement.R(0, 0) = 2.0; }).ok);
-  EXPECT_FALSE(with([](SerialArmSpec<2>& s) { s.joints[1].limits.lower = 1.0; s.joints[1].limits.upper = 0.0; }).ok);
+  EXPECT_FALSE(with([](SerialArmSpec<2>& s) {
+                 s.joints[1].limits.lower = 1.0;
+                 s.joints[1].limits.upper = 0.0;
+               }).ok);
   EXPECT_FALSE(with([](SerialArmSpec<2>& s) { s.joints[1].friction.coulomb_width = 0.0; }).ok);
   // Joint 1 about an axis through a point mass, no armature: M is singular.
   const auto r2 = with([](SerialArmSpec<2>& s) {
-    for (auto& j : s.joints) j.link = LinkInertia<double>{1.0, Eigen::Vector3d::Zero(), Eigen::Matrix3d::Zero()};
+    for (auto& j : s.joints)
+      j.link = LinkInertia<double>{1.0, Eigen::Vector3d::Zero(), Eigen::Matrix3d::Zero()};
   });
   EXPECT_FALSE(r2.ok);
   EXPECT_EQ(r2.joint, -1);
@@ -356,12 +366,14 @@ TEST(SerialArmFloat, CompilesAndAgreesWithDouble) {
   const Vector<float, 6> qf = q.cast<float>(), qdf = qd.cast<float>(), qddf = qdd.cast<float>();
   // float carries ~7 digits; torques are O(10) N m, accelerations O(10) rad/s^2.
   const auto close = [](const auto& a, const auto& b) {
-    return (a.template cast<double>() - b).cwiseAbs().maxCoeff() < 1e-4 * (1.0 + b.cwiseAbs().maxCoeff());
+    return (a.template cast<double>() - b).cwiseAbs().maxCoeff() <
+           1e-4 * (1.0 + b.cwiseAbs().maxCoeff());
   };
   EXPECT_TRUE(close(rnea(mf, df, qf, qdf, qddf), rnea(md, dd, q, qd, qdd)));
   EXPECT_TRUE(close(crba(mf, df, qf), crba(md, dd, q)));
   EXPECT_TRUE(close(aba(mf, df, qf, qdf, qf), aba(md, dd, q, qd, q)));
-  EXPECT_TRUE(close(forward_dynamics_crba(mf, df, qf, qdf, qf), forward_dynamics_crba(md, dd, q, qd, q)));
+  EXPECT_TRUE(
+      close(forward_dynamics_crba(mf, df, qf, qdf, qf), forward_dynamics_crba(md, dd, q, qd, q)));
   EXPECT_TRUE(close(gravity(mf, df, qf), gravity(md, dd, q)));
   EXPECT_TRUE(close(coriolis_matrix(mf, df, qf, qdf), coriolis_matrix(md, dd, q, qd)));
   forward_kinematics(mf, df, qf);

@@ -27,8 +27,8 @@ void check_no_allocation(const SerialArmModel<N>& model) {
   drives.gear_ratio.setConstant(100.0);
   drives.rotor_inertia.setConstant(2e-5);
   const DrivenSerialArm<N> driven(model, drives);
-  FeedbackLinearizationController<DrivenSerialArmDynamics<N>> ctl(driven, FeedbackLinearizationGains<double, N>{}, 1e-3,
-                                                                 AccelerationSource::from_current);
+  FeedbackLinearizationController<DrivenSerialArmDynamics<N>> ctl(
+      driven, FeedbackLinearizationGains<double, N>{}, 1e-3, AccelerationSource::from_current);
   Random<N> rnd;
   const Vector<double, N> q = rnd(1.0), qd = rnd(1.0), qdd = rnd(1.0), u = rnd(10.0);
   Vector<double, 2 * N> x;
@@ -96,7 +96,8 @@ TEST(SerialArmAllocation, NoneAtSevenJoints) { check_no_allocation<7>(panda_from
 TEST(SerialArmAllocation, TheCountersSeeAllocations) {
   // The check is live: one heap vector is seen by the operator-new counter and by the
   // malloc wrapper (count() is the larger of the two, so each is checked on its own).
-  const std::size_t news = rtmanip::test::allocation_count(), mallocs = rtmanip::test::c_allocation_count();
+  const std::size_t news = rtmanip::test::allocation_count(),
+                    mallocs = rtmanip::test::c_allocation_count();
   // Through a volatile pointer: an optimiser may elide a new-expression's allocation (a
   // std::vector's, which clang does at -O1), never a call it cannot see through.
   void* (*volatile allocate)(std::size_t) = static_cast<void* (*)(std::size_t)>(&::operator new);

@@ -176,12 +176,12 @@ TwistedArm rrr() {
 
 // ---- the closed form -------------------------------------------------------------------------
 struct Kinematics {
-  std::array<Mat3, 3> R, W;            // link frames, rotated inertias R I R^T
-  std::array<Vec3, 3> o, z, c;         // origins, joint axes, centres of mass (base)
-  std::array<Mat3, 3> Jv, Jw;  // link Jacobians at the centres of mass (columns: joints)
-  Mat3 Rt;                             // tip frame
+  std::array<Mat3, 3> R, W;     // link frames, rotated inertias R I R^T
+  std::array<Vec3, 3> o, z, c;  // origins, joint axes, centres of mass (base)
+  std::array<Mat3, 3> Jv, Jw;   // link Jacobians at the centres of mass (columns: joints)
+  Mat3 Rt;                      // tip frame
   Vec3 ot;
-  Mat3 Jt_v, Jt_w;                    // tip-origin Jacobian
+  Mat3 Jt_v, Jt_w;  // tip-origin Jacobian
 };
 
 class ClosedForm {
@@ -402,8 +402,8 @@ std::string urdf_of(const TwistedArm& a) {
     const bool prismatic = k == 2 && !a.revolute3;
     s += "  <joint name=\"j" + std::to_string(k + 1) + "\" type=\"" +
          (prismatic ? "prismatic" : "continuous") + "\"><parent link=\"" +
-         (k == 0 ? std::string("base") : "link" + std::to_string(k)) + "\"/><child link=\"" +
-         name + "\"/>" + origin(a.joints[k].xyz, a.joints[k].rpy) + "<axis xyz=\"" +
+         (k == 0 ? std::string("base") : "link" + std::to_string(k)) + "\"/><child link=\"" + name +
+         "\"/>" + origin(a.joints[k].xyz, a.joints[k].rpy) + "<axis xyz=\"" +
          triple(a.joints[k].axis) + "\"/>" +
          (prismatic ? "<limit lower=\"-1\" upper=\"1\" effort=\"100\" velocity=\"2\"/>" : "") +
          "</joint>\n";
@@ -431,8 +431,8 @@ double max_abs(const Eigen::Ref<const Eigen::MatrixXd>& x) { return x.cwiseAbs()
 struct Worst {
   static constexpr int kCount = 13;
   static constexpr std::array<const char*, kCount> kNames = {
-      "crba",        "gravity",      "coriolis_matrix", "bias",          "rnea",
-      "aba",         "kinetic",      "potential",       "link rotations", "link origins",
+      "crba",         "gravity",    "coriolis_matrix", "bias",           "rnea",
+      "aba",          "kinetic",    "potential",       "link rotations", "link origins",
       "tip rotation", "tip origin", "tip_jacobian"};
   std::array<double, kCount> value{};
   void note(int i, double rel) {
@@ -484,8 +484,8 @@ void check_against_closed_form(const SerialArmModel<3>& model, const TwistedArm&
     worst.note(10, max_abs(d.tip_frame.R - k.Rt));
     worst.note(11, max_abs(d.tip_frame.p - k.ot) / rho);
     const Matrix<double, 6, 3> J = tip_jacobian(model, d);
-    worst.note(12, std::max(max_abs(J.topRows<3>() - k.Jt_v) / rho,
-                            max_abs(J.bottomRows<3>() - k.Jt_w)));
+    worst.note(
+        12, std::max(max_abs(J.topRows<3>() - k.Jt_v) / rho, max_abs(J.bottomRows<3>() - k.Jt_w)));
   }
   std::printf("%s, largest relative differences over 400 states:\n", name);
   for (int i = 0; i < Worst::kCount; ++i) {

@@ -45,8 +45,9 @@ TEST(ComputedTorque, OneStepMatchesTheHandComputation) {
   ComputedTorqueController<double, 1, SerialArmPlant<1>> ctl(g, 1e-3, plant);
   const double q = 0.3, qd = 0.2, q_d = 0.7, qd_d = 0.5, qdd_d = 1.0;
   // u = (I_zz + m l^2 + armature) (q_d'' + kd (q_d' - q') + kp (q_d - q)) + m g l cos q
-  const double expected = (kIzz + kM * kL * kL + kArm) * (qdd_d + 20.0 * (qd_d - qd) + 100.0 * (q_d - q)) +
-                          kM * kG * kL * std::cos(q);
+  const double expected =
+      (kIzz + kM * kL * kL + kArm) * (qdd_d + 20.0 * (qd_d - qd) + 100.0 * (q_d - q)) +
+      kM * kG * kL * std::cos(q);
   const auto u = ctl.step(Vector<double, 2>(q, qd), Vector<double, 3>(q_d, qd_d, qdd_d));
   EXPECT_NEAR(u(0), expected, 1e-12 * std::abs(expected));
   EXPECT_EQ(ctl.faults().last, Fault::none);
@@ -68,8 +69,8 @@ TEST(ComputedTorque, LawIsTheInverseDynamicsOfTheCommandedAcceleration) {
     r << rnd(2.0), rnd(1.0), rnd(3.0);
     Vector<double, 12> y;
     y << q, qd;
-    const Vector<double, 6> v = r.tail<6>() + g.kd.cwiseProduct(r.segment<6>(6) - qd) +
-                                g.kp.cwiseProduct(r.head<6>() - q);
+    const Vector<double, 6> v =
+        r.tail<6>() + g.kd.cwiseProduct(r.segment<6>(6) - qd) + g.kp.cwiseProduct(r.head<6>() - q);
     SerialArmData<6> d;
     const Vector<double, 6> expected = rnea(arm.model, d, q, qd, v);
     const Vector<double, 6> u = ctl.step(y, r);
@@ -301,9 +302,10 @@ FrictionRuns friction_runs(double h) {
 
 TEST(ComputedTorque, FrictionCompensatedTrackingStaysOnTheFrictionlessFloor) {
   const FrictionRuns a = friction_runs(2e-3), b = friction_runs(1e-3), c = friction_runs(5e-4);
-  std::printf("h = 2, 1, 0.5 ms: floor %.4e %.4e %.4e, compensated %.4e %.4e %.4e, "
-              "uncompensated %.3e rad\n", a.floor, b.floor, c.floor, a.compensated, b.compensated,
-              c.compensated, b.uncompensated);
+  std::printf(
+      "h = 2, 1, 0.5 ms: floor %.4e %.4e %.4e, compensated %.4e %.4e %.4e, "
+      "uncompensated %.3e rad\n",
+      a.floor, b.floor, c.floor, a.compensated, b.compensated, c.compensated, b.uncompensated);
   EXPECT_LE(b.floor, 1.02 * 9.4e-7);
   EXPECT_LE(b.compensated, 1e-6);
   EXPECT_LT(b.settled, 1e-12);  // 1 s at rest: (1 + 20 t) e^(-20 t) = 4e-8 of the error

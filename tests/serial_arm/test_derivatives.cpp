@@ -49,7 +49,7 @@ Mat<N> dual_partial(G&& g, int which, const Vec<N>& a, const Vec<N>& b, const Ve
 /// The same by central differences with step h (each column from g(. + h e_k) - g(. - h e_k)).
 template <int N, class G>
 Mat<N> central_partial(G&& g, int which, const Vec<N>& a, const Vec<N>& b, const Vec<N>& c,
-                      double h) {
+                       double h) {
   Mat<N> J;
   for (int k = 0; k < N; ++k) {
     Vec<N> p[3] = {a, b, c}, m[3] = {a, b, c};
@@ -97,7 +97,8 @@ void check_against_dual_and_differences(const SerialArmModel<N>& model, const ch
     EXPECT_LT(max_abs(Mat<N>(dv.dtau_dq - dq_dual)), 1e3 * kEps * dscale);
     EXPECT_LT(max_abs(Mat<N>(dv.dtau_dv - dv_dual)), 1e3 * kEps * dscale);
     worst_rnea = std::max(worst_rnea, std::max(max_abs(Mat<N>(dv.dtau_dq - dq_dual)),
-                                               max_abs(Mat<N>(dv.dtau_dv - dv_dual))) / dscale);
+                                               max_abs(Mat<N>(dv.dtau_dv - dv_dual))) /
+                                          dscale);
     // Central differences, h = 1e-5: truncation h^2/6 |tau'''| ~ 2e-11 scale (the third
     // derivatives are of the order of the terms: trigonometric in q, quadratic in qd), and
     // round-off eps |tau| / h ~ 2e-11 scale; bound 1e-8 scale.
@@ -107,7 +108,8 @@ void check_against_dual_and_differences(const SerialArmModel<N>& model, const ch
     EXPECT_LT(max_abs(Mat<N>(dv.dtau_dq - dq_fd)), 1e-8 * dscale);
     EXPECT_LT(max_abs(Mat<N>(dv.dtau_dv - dv_fd)), 1e-8 * dscale);
     worst_fd = std::max(worst_fd, std::max(max_abs(Mat<N>(dv.dtau_dq - dq_fd)),
-                                           max_abs(Mat<N>(dv.dtau_dv - dv_fd))) / dscale);
+                                           max_abs(Mat<N>(dv.dtau_dv - dv_fd))) /
+                                      dscale);
 
     // ---- ABA
     aba_derivatives(model, dv, q, qd, tau);
@@ -127,15 +129,18 @@ void check_against_dual_and_differences(const SerialArmModel<N>& model, const ch
     EXPECT_LT(max_abs(Mat<N>(dv.ddq_dv - av_dual)), 1e-9 * ascale);
     EXPECT_LT(max_abs(Mat<N>(dv.Minv - at_dual)), 1e-9 * (1.0 + max_abs(at_dual)));
     worst_aba = std::max(worst_aba, std::max(max_abs(Mat<N>(dv.ddq_dq - aq_dual)),
-                                               max_abs(Mat<N>(dv.ddq_dv - av_dual))) / ascale);
+                                             max_abs(Mat<N>(dv.ddq_dv - av_dual))) /
+                                        ascale);
     // Central differences of aba (h = 1e-5, as above, times the condition of M).
     const Mat<N> aq_fd = central_partial<N>(aba_plain, 0, q, qd, tau, h);
     const Mat<N> av_fd = central_partial<N>(aba_plain, 1, q, qd, tau, h);
     EXPECT_LT(max_abs(Mat<N>(dv.ddq_dq - aq_fd)), 1e-6 * ascale);
     EXPECT_LT(max_abs(Mat<N>(dv.ddq_dv - av_fd)), 1e-6 * ascale);
   }
-  std::printf("%s: largest difference relative to the scale: RNEA vs dual %.2e, ABA vs dual "
-              "%.2e, RNEA vs central %.2e\n", name, worst_rnea, worst_aba, worst_fd);
+  std::printf(
+      "%s: largest difference relative to the scale: RNEA vs dual %.2e, ABA vs dual "
+      "%.2e, RNEA vs central %.2e\n",
+      name, worst_rnea, worst_aba, worst_fd);
 }
 
 TEST(SerialArmDerivatives, Ur5AgainstDualPassesAndCentralDifferences) {

@@ -24,7 +24,8 @@ using Plant3 = SerialArmPlant<3>;
 using V3 = Eigen::Vector3d;
 
 SerialArmModel<3> seed003_model(GyrationAbout about = GyrationAbout::link_origin) {
-  return checked(make_serial_arm_model(serial_arm_spec_from_dh_arm(paper_three_link_params<double>(about))));
+  return checked(
+      make_serial_arm_model(serial_arm_spec_from_dh_arm(paper_three_link_params<double>(about))));
 }
 
 double rel(const Eigen::MatrixXd& a, const Eigen::MatrixXd& b) {
@@ -47,7 +48,8 @@ TEST(SerialArmDh, Seed003ArmReproducesDhArm) {
       EXPECT_LT(rel(bias(model, d, q, qd), arm.bias(q, qd)), 1e-12);
       EXPECT_LT(rel(coriolis_matrix(model, d, q, qd), arm.coriolis_matrix(q, qd)), 1e-12);
       EXPECT_LT(rel(aba(model, d, q, qd, u), arm.forward_dynamics(q, qd, u)), 1e-12);
-      EXPECT_LT(rel(forward_dynamics_crba(model, d, q, qd, u), arm.forward_dynamics(q, qd, u)), 1e-12);
+      EXPECT_LT(rel(forward_dynamics_crba(model, d, q, qd, u), arm.forward_dynamics(q, qd, u)),
+                1e-12);
       Arm3::State x;
       x << q, qd;
       EXPECT_LT(rel(plant.derivative(0.0, x, u), arm.derivative(0.0, x, u)), 1e-12);
@@ -112,10 +114,12 @@ LoopRun run_case(const P& plant, const NearMinTimeDesign<double, 3>& design, con
   };
   LoopRun r;
   const auto xf = design.x_f;
-  r.x_end = simulate(plant, ctl, [&](double) { return xf; }, FixedStep<Rk4>{10}, T, x0,
-                     sample_count(2.0, T), sink);
+  r.x_end = simulate(
+      plant, ctl, [&](double) { return xf; }, FixedStep<Rk4>{10}, T, x0, sample_count(2.0, T),
+      sink);
   r.saturated = ctl.saturated_samples();
-  r.rise_time = near_min_time_rise_time<double, 3>(std::span<const double>(t), q, V3(x0.head<3>()), target(c));
+  r.rise_time = near_min_time_rise_time<double, 3>(std::span<const double>(t), q, V3(x0.head<3>()),
+                                                   target(c));
   return r;
 }
 
@@ -129,8 +133,9 @@ TEST(SerialArmDh, Table3RiseTimesMatchDhArm) {
       const auto design = design_for(arm, c, T);
       const LoopRun a = run_case(arm, design, c);
       const LoopRun b = run_case(plant, design, c);
-      std::printf("case %c, T = %2.0f ms: rise time DhArm %.12f ms, serial arm %.12f ms (diff %.1e ms)\n",
-                  c.name, T * 1e3, a.rise_time * 1e3, b.rise_time * 1e3, (b.rise_time - a.rise_time) * 1e3);
+      std::printf(
+          "case %c, T = %2.0f ms: rise time DhArm %.12f ms, serial arm %.12f ms (diff %.1e ms)\n",
+          c.name, T * 1e3, a.rise_time * 1e3, b.rise_time * 1e3, (b.rise_time - a.rise_time) * 1e3);
       EXPECT_TRUE(std::isfinite(a.rise_time));
       EXPECT_NEAR(b.rise_time * 1e3, a.rise_time * 1e3, 1e-9) << c.name << " T " << T;
       EXPECT_EQ(a.saturated, b.saturated);
@@ -156,10 +161,11 @@ TEST(SerialArmDh, Table3RiseTimesWithEachModelsOwnDesign) {
       EXPECT_LT(rel(db.Gamma, da.Gamma), 1e-8);
       const LoopRun a = run_case(arm, da, c);
       const LoopRun b = run_case(plant, db, c);
-      std::printf("case %c, T = %2.0f ms, own designs: rise time DhArm %.12f ms, serial arm %.12f ms "
-                  "(diff %.1e ms; design |A| diff %.1e)\n",
-                  c.name, T * 1e3, a.rise_time * 1e3, b.rise_time * 1e3, (b.rise_time - a.rise_time) * 1e3,
-                  rel(db.A, da.A));
+      std::printf(
+          "case %c, T = %2.0f ms, own designs: rise time DhArm %.12f ms, serial arm %.12f ms "
+          "(diff %.1e ms; design |A| diff %.1e)\n",
+          c.name, T * 1e3, a.rise_time * 1e3, b.rise_time * 1e3, (b.rise_time - a.rise_time) * 1e3,
+          rel(db.A, da.A));
       EXPECT_NEAR(b.rise_time * 1e3, a.rise_time * 1e3, 1e-6) << c.name << " T " << T;
       EXPECT_EQ(a.saturated, b.saturated);
     }
@@ -188,8 +194,8 @@ void expect_same_model(const SerialArmModel<N>& a, const SerialArmModel<N>& b, d
 
 TEST(SerialArmDh, StandardAndModifiedTablesBuildTheSameUr5) {
   const SerialArmModel<6> std_model = ur5_from_dh();
-  const SerialArmModel<6> mod_model =
-      checked(make_serial_arm_model_from_dh<6, double>(ur5_modified_dh_rows(), DhConvention::modified));
+  const SerialArmModel<6> mod_model = checked(
+      make_serial_arm_model_from_dh<6, double>(ur5_modified_dh_rows(), DhConvention::modified));
   expect_same_model<6>(std_model, mod_model, 1e-12);
 }
 
@@ -213,8 +219,8 @@ TEST(SerialArmDh, StandardAndModifiedTablesWithPrismaticJointsAndOffsets) {
   Placement<double> tool;
   const auto mod = standard_to_modified_dh<4, double>(rows, &tool);
   const auto a = checked(make_serial_arm_model_from_dh<4, double>(rows, DhConvention::standard));
-  const auto b = checked(make_serial_arm_model_from_dh<4, double>(mod, DhConvention::modified,
-                                                                  Eigen::Vector3d(0, 0, -9.80665), tool));
+  const auto b = checked(make_serial_arm_model_from_dh<4, double>(
+      mod, DhConvention::modified, Eigen::Vector3d(0, 0, -9.80665), tool));
   expect_same_model<4>(a, b, 1e-12);
 }
 
@@ -232,22 +238,26 @@ std::string urdf_of(const DhArmParams<3>& p) {
   for (int i = 0; i < 3; ++i) {
     const auto& l = p.links[static_cast<std::size_t>(i)];
     const std::string link = "link" + std::to_string(i + 1);
-    s += "  <joint name=\"joint" + std::to_string(i + 1) + "\" type=\"continuous\">\n    <parent link=\"" +
-         parent + "\"/>\n    <child link=\"" + link + "\"/>\n    <origin xyz=\"" + xyz + "\" rpy=\"" + rpy +
+    s += "  <joint name=\"joint" + std::to_string(i + 1) +
+         "\" type=\"continuous\">\n    <parent link=\"" + parent + "\"/>\n    <child link=\"" +
+         link + "\"/>\n    <origin xyz=\"" + xyz + "\" rpy=\"" + rpy +
          "\"/>\n    <axis xyz=\"0 0 1\"/>\n  </joint>\n";
     const Eigen::Vector3d c = Eigen::Vector3d(l.a, 0, l.d) + rotation_about_x(l.alpha) * l.com;
     const Eigen::Matrix3d& I = l.inertia_com;
-    s += "  <link name=\"" + link + "\">\n    <inertial>\n      <origin xyz=\"" + num(c(0)) + " " + num(c(1)) +
-         " " + num(c(2)) + "\" rpy=\"" + num(l.alpha) + " 0 0\"/>\n      <mass value=\"" + num(l.mass) +
-         "\"/>\n      <inertia ixx=\"" + num(I(0, 0)) + "\" ixy=\"" + num(I(0, 1)) + "\" ixz=\"" +
-         num(I(0, 2)) + "\" iyy=\"" + num(I(1, 1)) + "\" iyz=\"" + num(I(1, 2)) + "\" izz=\"" +
-         num(I(2, 2)) + "\"/>\n    </inertial>\n  </link>\n";
+    s += "  <link name=\"" + link + "\">\n    <inertial>\n      <origin xyz=\"" + num(c(0)) + " " +
+         num(c(1)) + " " + num(c(2)) + "\" rpy=\"" + num(l.alpha) +
+         " 0 0\"/>\n      <mass value=\"" + num(l.mass) + "\"/>\n      <inertia ixx=\"" +
+         num(I(0, 0)) + "\" ixy=\"" + num(I(0, 1)) + "\" ixz=\"" + num(I(0, 2)) + "\" iyy=\"" +
+         num(I(1, 1)) + "\" iyz=\"" + num(I(1, 2)) + "\" izz=\"" + num(I(2, 2)) +
+         "\"/>\n    </inertial>\n  </link>\n";
     parent = link;
     xyz = num(l.a) + " 0 " + num(l.d);
     rpy = num(l.alpha) + " 0 0";
   }
-  s += "  <joint name=\"flange\" type=\"fixed\">\n    <parent link=\"link3\"/>\n    <child link=\"tool\"/>\n"
-       "    <origin xyz=\"" + xyz + "\" rpy=\"" + rpy + "\"/>\n  </joint>\n  <link name=\"tool\"/>\n</robot>\n";
+  s += "  <joint name=\"flange\" type=\"fixed\">\n    <parent link=\"link3\"/>\n    <child "
+       "link=\"tool\"/>\n"
+       "    <origin xyz=\"" +
+       xyz + "\" rpy=\"" + rpy + "\"/>\n  </joint>\n  <link name=\"tool\"/>\n</robot>\n";
   return s;
 }
 
@@ -262,7 +272,8 @@ TEST(SerialArmDh, Seed003ArmThreeWaysAgree) {
     rows[i].alpha = alpha[i];
     rows[i].link = LinkInertia<double>{p.links[i].mass, p.links[i].com, p.links[i].inertia_com};
   }
-  const auto from_dh = checked(make_serial_arm_model_from_dh<3, double>(rows, DhConvention::standard));
+  const auto from_dh =
+      checked(make_serial_arm_model_from_dh<3, double>(rows, DhConvention::standard));
   // 2. A URDF of it (tip at the flange, the DH frame 3).
   reference::UrdfOptions opt;
   opt.tip_link = "tool";

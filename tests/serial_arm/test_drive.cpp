@@ -69,11 +69,13 @@ TEST(DrivenSerialArm, Seed001ReproducesArmatureArmDerivativeAndOutput) {
         const Vec3 u = rnd3(40.0);
         EXPECT_LT(rel(general.derivative(0.0, x, u), closed.derivative(0.0, x, u)), 1e-9);
         EXPECT_LT(rel(general.output(0.0, x), closed.output(0.0, x)), 1e-9);
-        EXPECT_NEAR(general.total_energy(x), closed.total_energy(x), 1e-9 * std::abs(closed.total_energy(x)));
+        EXPECT_NEAR(general.total_energy(x), closed.total_energy(x),
+                    1e-9 * std::abs(closed.total_energy(x)));
         const Vec3 q = x.head<3>(), qd = x.segment<3>(3), qdd = x.tail<3>();
         EXPECT_LT(rel(general.mass_matrix(q), closed.mass_matrix(q)), 1e-9);
         EXPECT_LT(rel(general.bias_torque(q, qd), closed.bias_torque(q, qd)), 1e-9);
-        EXPECT_LT(rel(general.armature_current(q, qd, qdd), closed.armature_current(q, qd, qdd)), 1e-9);
+        EXPECT_LT(rel(general.armature_current(q, qd, qdd), closed.armature_current(q, qd, qdd)),
+                  1e-9);
         const auto tg = general.third_order_terms(q, qd, qdd);
         const auto tc = closed.third_order_terms(q, qd, qdd);
         EXPECT_LT(rel(tg.d, tc.d), 1e-9);
@@ -88,8 +90,9 @@ TEST(DrivenSerialArm, Seed001ReproducesArmatureArmDerivativeAndOutput) {
 TEST(DrivenSerialArm, PerturbedEstimateIsTheArmOfThePerturbedParameters) {
   // The estimate the controller entry builds (perturbed) against the seed 001 arm built from
   // parameters perturbed by hand: by groups (seed 001's patterns) and parameter by parameter
-  // (to round-off: (m3 + payload)(1 + e) against m3 (1 + e) + payload (1 + e)) (joint 2's link is m2 at l2,
-  // joint 3's m3 + payload at l3, joint 1's link massless with nothing to scale).
+  // (to round-off: (m3 + payload)(1 + e) against m3 (1 + e) + payload (1 + e)) (joint 2's
+  // link is m2 at l2, joint 3's m3 + payload at l3, joint 1's link massless with nothing to
+  // scale).
   const auto p = params_with(2.0, 1.0);
   const GenModel truth = seed001_arm(p);
   Random<9> rnd;
@@ -122,10 +125,12 @@ TEST(DrivenSerialArm, PerturbedEstimateIsTheArmOfThePerturbedParameters) {
   for (int k = 0; k < 30; ++k) {
     const Vector<double, 9> x = rnd(2.0);
     const Vec3 qq = x.head<3>(), qd = x.segment<3>(3), qdd = x.tail<3>();
-    const auto a = by_group.third_order_terms(qq, qd, qdd), b = by_hand_group.third_order_terms(qq, qd, qdd);
+    const auto a = by_group.third_order_terms(qq, qd, qdd),
+               b = by_hand_group.third_order_terms(qq, qd, qdd);
     EXPECT_LT(rel(a.d, b.d), 1e-14);
     EXPECT_LT(rel(a.p, b.p), 1e-14);
-    const auto c = by_joint.third_order_terms(qq, qd, qdd), d = by_hand_joint.third_order_terms(qq, qd, qdd);
+    const auto c = by_joint.third_order_terms(qq, qd, qdd),
+               d = by_hand_joint.third_order_terms(qq, qd, qdd);
     EXPECT_LT(rel(c.d, d.d), 1e-14);
     EXPECT_LT(rel(c.p, d.p), 1e-14);
     moved = std::max(moved, rel(c.p, truth.third_order_terms(qq, qd, qdd).p));
@@ -141,7 +146,8 @@ TEST(DrivenSerialArm, Seed001FeedbackLinearizationLawMatches) {
   using CtlGen = FeedbackLinearizationController<GenModel>;
   const BlendedRampTrajectory<double, 3> traj{Vec3(0.0, 1.0, 0.1), Vec3(1.2, -0.5, 1.6), 2.0};
   for (double delta : {0.0, 0.05, 0.10}) {
-    for (AccelerationSource src : {AccelerationSource::measured, AccelerationSource::from_current}) {
+    for (AccelerationSource src :
+         {AccelerationSource::measured, AccelerationSource::from_current}) {
       const auto p = params_with(2.0, 1.0);
       const auto est = scaled_parameters(p, delta, ParameterErrorSigns{-1, -1, -1, -1, -1, -1, -1});
       CtlClosed a(ClosedModel(est), FeedbackLinearizationGains<double, 3>{}, 0.01, src);
@@ -164,8 +170,9 @@ TEST(DrivenSerialArm, PerturbedEstimateIsTheSeed001EstimatedModel) {
   // arm built from the closed form's estimated parameters (scaled_parameters): the same
   // third-order terms, for each parameter group alone and all together.
   const auto p = params_with(2.0, 1.0);
-  const ParameterErrorSigns cases[] = {{-1, 0, 0, 0, 0, 0, 0}, {0, 1, 0, 0, 0, 0, 0}, {0, 0, -1, 0, 0, 0, 0},
-                                       {0, 0, 0, 1, 0, 0, 0},  {0, 0, 0, 0, -1, 0, 0}, {0, 0, 0, 0, 0, 1, 0},
+  const ParameterErrorSigns cases[] = {{-1, 0, 0, 0, 0, 0, 0}, {0, 1, 0, 0, 0, 0, 0},
+                                       {0, 0, -1, 0, 0, 0, 0}, {0, 0, 0, 1, 0, 0, 0},
+                                       {0, 0, 0, 0, -1, 0, 0}, {0, 0, 0, 0, 0, 1, 0},
                                        {0, 0, 0, 0, 0, 0, -1}, {-1, -1, -1, -1, -1, -1, -1}};
   Random<3> rnd;
   for (const ParameterErrorSigns& signs : cases) {
@@ -173,7 +180,8 @@ TEST(DrivenSerialArm, PerturbedEstimateIsTheSeed001EstimatedModel) {
     const GenModel expected = seed001_arm(scaled_parameters(p, 0.05, signs));
     for (int k = 0; k < 10; ++k) {
       const Vec3 q = rnd(1.5), qd = rnd(1.0), qdd = rnd(2.0);
-      const auto a = perturbed.third_order_terms(q, qd, qdd), b = expected.third_order_terms(q, qd, qdd);
+      const auto a = perturbed.third_order_terms(q, qd, qdd),
+                 b = expected.third_order_terms(q, qd, qdd);
       EXPECT_LT(rel(a.d, b.d), 1e-12);
       EXPECT_LT(rel(a.p, b.p), 1e-12);
     }
@@ -204,7 +212,8 @@ Summary run_table1(const PlantT& plant, const ModelT& estimate, const typename P
   o.max_steps = 1000000;
   ZeroCommand<double, 3, Traj::Reference> none;
   RecordingSink<Loop, Traj::Reference> sink(202);
-  simulate(loop, none, traj, reference::CvodeAdvancer<Loop>(o), 0.01, x0, sample_count(2.0, 0.01), sink);
+  simulate(loop, none, traj, reference::CvodeAdvancer<Loop>(o), 0.01, x0, sample_count(2.0, 0.01),
+           sink);
   Summary s;
   for (std::size_t k = 0; k < sink.size(); ++k) {
     const Vec3 e = sink.r()[k].template head<3>() - sink.x()[k].template head<3>();
@@ -232,15 +241,16 @@ TEST(DrivenSerialArm, Seed001Table1ClosedLoopMatchesClosedForm) {
       const Summary a = run_table1(closed, ClosedModel(est), closed.holding_state(qi));
       const Summary b = run_table1(general, seed001_arm(est), general.holding_state(qi));
       ASSERT_TRUE(a.finite && b.finite);
-      std::printf("delta %.2f payload %.0f kg: max |e| closed form (%.4f %.4f %.4f) deg, serial arm "
-                  "(%.4f %.4f %.4f) deg; e(2 s) (%.4f %.4f %.4f) / (%.4f %.4f %.4f) deg; "
-                  "differences %.1e, %.1e rad\n",
-                  delta, payload, a.max_abs_error(0) * kDeg, a.max_abs_error(1) * kDeg,
-                  a.max_abs_error(2) * kDeg, b.max_abs_error(0) * kDeg, b.max_abs_error(1) * kDeg,
-                  b.max_abs_error(2) * kDeg, a.error_at_end(0) * kDeg, a.error_at_end(1) * kDeg,
-                  a.error_at_end(2) * kDeg, b.error_at_end(0) * kDeg, b.error_at_end(1) * kDeg,
-                  b.error_at_end(2) * kDeg, (a.max_abs_error - b.max_abs_error).cwiseAbs().maxCoeff(),
-                  (a.error_at_end - b.error_at_end).cwiseAbs().maxCoeff());
+      std::printf(
+          "delta %.2f payload %.0f kg: max |e| closed form (%.4f %.4f %.4f) deg, serial arm "
+          "(%.4f %.4f %.4f) deg; e(2 s) (%.4f %.4f %.4f) / (%.4f %.4f %.4f) deg; "
+          "differences %.1e, %.1e rad\n",
+          delta, payload, a.max_abs_error(0) * kDeg, a.max_abs_error(1) * kDeg,
+          a.max_abs_error(2) * kDeg, b.max_abs_error(0) * kDeg, b.max_abs_error(1) * kDeg,
+          b.max_abs_error(2) * kDeg, a.error_at_end(0) * kDeg, a.error_at_end(1) * kDeg,
+          a.error_at_end(2) * kDeg, b.error_at_end(0) * kDeg, b.error_at_end(1) * kDeg,
+          b.error_at_end(2) * kDeg, (a.max_abs_error - b.max_abs_error).cwiseAbs().maxCoeff(),
+          (a.error_at_end - b.error_at_end).cwiseAbs().maxCoeff());
       EXPECT_LT((a.max_abs_error - b.max_abs_error).cwiseAbs().maxCoeff(), 1e-6);
       EXPECT_LT((a.error_at_end - b.error_at_end).cwiseAbs().maxCoeff(), 1e-6);
     }
@@ -279,7 +289,8 @@ TEST(DrivenSerialArm, TorqueRateIsTheTimeDerivativeOfMqddPlusH) {
     const auto tau_at = [&](double t) {
       SerialArmData<6> d;
       const Vector<double, 6> qt = q + t * qd, qdt = qd + t * qdd;
-      return Vector<double, 6>(rnea(dyn.model(), d, qt, qdt, qdd) + joint_friction(dyn.model(), qdt));
+      return Vector<double, 6>(rnea(dyn.model(), d, qt, qdt, qdd) +
+                               joint_friction(dyn.model(), qdt));
     };
     const double h = 1e-6;
     const Vector<double, 6> fd = (tau_at(h) - tau_at(-h)) / (2 * h);
@@ -295,7 +306,8 @@ TEST(DrivenSerialArm, TorqueRateIsTheTimeDerivativeOfMqddPlusH) {
     const Vector<double, 6> i = tau.cwiseQuotient(nkt);
     SerialArmData<6> d;
     const Vector<double, 6> di = (rate + crba(dyn.model(), d, q) * qddd).cwiseQuotient(nkt);
-    const Vector<double, 6> u_circuit = dr.inductance.cwiseProduct(di) + dr.resistance.cwiseProduct(i) +
+    const Vector<double, 6> u_circuit = dr.inductance.cwiseProduct(di) +
+                                        dr.resistance.cwiseProduct(i) +
                                         dr.back_emf.cwiseProduct(dr.gear_ratio).cwiseProduct(qd);
     EXPECT_LT(rel(u, u_circuit), 1e-12);
   }

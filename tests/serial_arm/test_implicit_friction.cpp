@@ -84,19 +84,19 @@ TEST(ImplicitFriction, LightWristStaysStableAtOneMillisecond) {
   const Vector<double, 4> x0 = swinging_state();
   // Without input the arm falls under gravity and stops on its friction: every state stays
   // finite and no joint speeds up beyond its start, 5 rad/s (a stable scheme dissipates).
-  for (const auto& [name, x] : {std::pair{"rk4", run<Rk4>(plant, x0, u, 1e-3, 2.0)},
-                                std::pair{"semi_implicit_euler",
-                                          run<SemiImplicitEuler>(plant, x0, u, 1e-3, 2.0)}}) {
+  for (const auto& [name, x] :
+       {std::pair{"rk4", run<Rk4>(plant, x0, u, 1e-3, 2.0)},
+        std::pair{"semi_implicit_euler", run<SemiImplicitEuler>(plant, x0, u, 1e-3, 2.0)}}) {
     SCOPED_TRACE(name);
     EXPECT_TRUE(x.allFinite());
     EXPECT_LT(x.tail<2>().cwiseAbs().maxCoeff(), 5.0);
   }
   // The explicit treatments of the same friction diverge (|1 - 730| > 1 per step).
   const ExplicitFriction<SerialArmPlant<2>> explicit_plant{{}, plant};
-  for (const auto& x : {run<Rk4>(explicit_plant, x0, u, 1e-3, 0.05),
-                        run<SemiImplicitEuler>(explicit_plant, x0, u, 1e-3, 0.05),
-                        run<ExplicitEuler>(plant, x0, u, 1e-3, 0.05),
-                        run<Heun>(plant, x0, u, 1e-3, 0.05)}) {
+  for (const auto& x :
+       {run<Rk4>(explicit_plant, x0, u, 1e-3, 0.05),
+        run<SemiImplicitEuler>(explicit_plant, x0, u, 1e-3, 0.05),
+        run<ExplicitEuler>(plant, x0, u, 1e-3, 0.05), run<Heun>(plant, x0, u, 1e-3, 0.05)}) {
     EXPECT_FALSE(x.allFinite() && x.cwiseAbs().maxCoeff() < 1e6);
   }
 }
@@ -119,8 +119,10 @@ void check_energy_never_grows(const char* name) {
   }
   const double t0 = plant.kinetic_energy(swinging_state().head<2>(), swinging_state().tail<2>());
   const double t_end = plant.kinetic_energy(x.head<2>(), x.tail<2>());
-  std::printf("%s: E %.6f -> %.6f J over 3 s (kinetic %.3e -> %.3e J), largest change in one "
-              "step %+.3e J\n", name, e0, e, t0, t_end, worst_rise);
+  std::printf(
+      "%s: E %.6f -> %.6f J over 3 s (kinetic %.3e -> %.3e J), largest change in one "
+      "step %+.3e J\n",
+      name, e0, e, t0, t_end, worst_rise);
   EXPECT_LE(worst_rise, 1e-13);
   // It did dissipate: the arm came to rest on its friction (it creeps under gravity at
   // g / (D = 102 N m s/rad), some 1e-2 rad/s: kinetic energy below 1e-3 of the start's).
@@ -203,8 +205,8 @@ void expect_orders(const std::vector<double>& e, double p, double band, const ch
   for (std::size_t i = 0; i + 1 < e.size(); ++i) std::printf(" %.2f", std::log2(e[i] / e[i + 1]));
   std::printf("\n");
   for (std::size_t i = 0; i + 1 < e.size(); ++i)
-    EXPECT_NEAR(std::log2(e[i] / e[i + 1]), p, band) << name << " between steps " << i << ", "
-                                                     << i + 1;
+    EXPECT_NEAR(std::log2(e[i] / e[i + 1]), p, band)
+        << name << " between steps " << i << ", " << i + 1;
 }
 
 // The five-joint arm of arms.hpp (prismatic joints, armature) with viscous friction of
@@ -292,7 +294,8 @@ TEST(ImplicitFriction, FrictionSlopeIsTheDerivativeOfTheFriction) {
     const double d = 1e-7;
     const Vector<double, 2> fd =
         (joint_friction(m, Vector<double, 2>(qd + Vector<double, 2>::Constant(d))) -
-         joint_friction(m, Vector<double, 2>(qd - Vector<double, 2>::Constant(d)))) / (2 * d);
+         joint_friction(m, Vector<double, 2>(qd - Vector<double, 2>::Constant(d)))) /
+        (2 * d);
     EXPECT_LT((joint_friction_slope(m, qd) - fd).cwiseAbs().maxCoeff(), 1e-6 * 102.0) << v;
   }
   EXPECT_NEAR(joint_friction_slope(m, Vector<double, 2>::Zero())(0), 102.0, 1e-12);

@@ -159,9 +159,12 @@ TEST(RealRobots, PandaWithoutATipNamesCandidates) {
     EXPECT_EQ(e.file(), file.string());
     EXPECT_EQ(e.line(), 223);
     EXPECT_EQ(e.element(), "link 'panda_hand'");
-    EXPECT_NE(e.reason().find("joints 'panda_finger_joint1', 'panda_finger_joint2' lead to movable"),
-              std::string::npos) << e.what();
-    EXPECT_NE(e.reason().find("e.g. 'panda_hand' (where it branches"), std::string::npos) << e.what();
+    EXPECT_NE(
+        e.reason().find("joints 'panda_finger_joint1', 'panda_finger_joint2' lead to movable"),
+        std::string::npos)
+        << e.what();
+    EXPECT_NE(e.reason().find("e.g. 'panda_hand' (where it branches"), std::string::npos)
+        << e.what();
     EXPECT_NE(e.reason().find("a leaf: 'panda_leftfinger', 'panda_rightfinger'"), std::string::npos)
         << e.what();
   }

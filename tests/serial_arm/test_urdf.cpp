@@ -92,8 +92,10 @@ std::string robot(const std::string& body) {
 std::string link(const std::string& name, const std::string& inertial = "") {
   return "<link name=\"" + name + "\">" + inertial + "</link>\n";
 }
-std::string inertial(double mass, const std::string& xyz = "0 0 0", const std::string& rpy = "0 0 0",
-                     const std::string& tensor = "ixx=\"0.01\" ixy=\"0\" ixz=\"0\" iyy=\"0.02\" iyz=\"0\" izz=\"0.015\"") {
+std::string inertial(double mass, const std::string& xyz = "0 0 0",
+                     const std::string& rpy = "0 0 0",
+                     const std::string& tensor =
+                         "ixx=\"0.01\" ixy=\"0\" ixz=\"0\" iyy=\"0.02\" iyz=\"0\" izz=\"0.015\"") {
   return "<inertial><origin xyz=\"" + xyz + "\" rpy=\"" + rpy + "\"/><mass value=\"" +
          std::to_string(mass) + "\"/><inertia " + tensor + "/></inertial>";
 }
@@ -101,7 +103,8 @@ std::string joint(const std::string& name, const std::string& type, const std::s
                   const std::string& child, const std::string& extra = "",
                   const std::string& xyz = "0 0 0.1", const std::string& rpy = "0 0 0") {
   std::string s = "<joint name=\"" + name + "\" type=\"" + type + "\"><parent link=\"" + parent +
-                  "\"/><child link=\"" + child + "\"/><origin xyz=\"" + xyz + "\" rpy=\"" + rpy + "\"/>";
+                  "\"/><child link=\"" + child + "\"/><origin xyz=\"" + xyz + "\" rpy=\"" + rpy +
+                  "\"/>";
   if (type == "revolute" || type == "prismatic")
     s += "<limit lower=\"-1\" upper=\"1\" effort=\"10\" velocity=\"2\"/>";
   return s + extra + "</joint>\n";
@@ -116,13 +119,14 @@ TEST(Urdf, FixedJointsMergeAndInertialRotationsAreHonoured) {
   // Link a carries, by a fixed joint at (0.3, 0, 0.1) turned 90 deg about z, a link c whose
   // inertial frame is at (0.05, 0.02, 0) turned 90 deg about x; c has a fixed child d with
   // no inertial (a frame), which must merge to nothing.
-  const std::string tensor_c = "ixx=\"0.01\" ixy=\"0.002\" ixz=\"0\" iyy=\"0.03\" iyz=\"0\" izz=\"0.025\"";
-  const std::string xml = robot(
-      link("base") + link("a", inertial(1.5, "0.1 0 0", "0 0 0")) +
-      link("c", inertial(0.5, "0.05 0.02 0", "1.5707963267948966 0 0", tensor_c)) + link("d") +
-      joint("j1", "revolute", "base", "a", "<axis xyz=\"0 1 0\"/>") +
-      joint("fix_c", "fixed", "a", "c", "", "0.3 0 0.1", "0 0 1.5707963267948966") +
-      joint("fix_d", "fixed", "c", "d", "", "0 0 0.2"));
+  const std::string tensor_c =
+      "ixx=\"0.01\" ixy=\"0.002\" ixz=\"0\" iyy=\"0.03\" iyz=\"0\" izz=\"0.025\"";
+  const std::string xml =
+      robot(link("base") + link("a", inertial(1.5, "0.1 0 0", "0 0 0")) +
+            link("c", inertial(0.5, "0.05 0.02 0", "1.5707963267948966 0 0", tensor_c)) +
+            link("d") + joint("j1", "revolute", "base", "a", "<axis xyz=\"0 1 0\"/>") +
+            joint("fix_c", "fixed", "a", "c", "", "0.3 0 0.1", "0 0 1.5707963267948966") +
+            joint("fix_d", "fixed", "c", "d", "", "0 0 0.2"));
   const SerialArmDescription desc = reference::parse_urdf(xml, "merge.urdf");
   ASSERT_EQ(desc.dof(), 1);
   const LinkInertia<double>& got = desc.joints[0].joint.link;
@@ -138,7 +142,8 @@ TEST(Urdf, FixedJointsMergeAndInertialRotationsAreHonoured) {
   const Eigen::Vector3d c = (ma * ca + mc * cc) / m;
   const auto steiner = [&](double mk, const Eigen::Vector3d& ck) {
     const Eigen::Vector3d dk = ck - c;
-    return Eigen::Matrix3d(mk * (dk.squaredNorm() * Eigen::Matrix3d::Identity() - dk * dk.transpose()));
+    return Eigen::Matrix3d(mk *
+                           (dk.squaredNorm() * Eigen::Matrix3d::Identity() - dk * dk.transpose()));
   };
   const Eigen::Matrix3d Ia = Eigen::Vector3d(0.01, 0.02, 0.015).asDiagonal();
   const Eigen::Matrix3d I = Ia + steiner(ma, ca) + R * Ic * R.transpose() + steiner(mc, cc);
@@ -158,10 +163,10 @@ TEST(Urdf, FixedJointsMergeAndInertialRotationsAreHonoured) {
 
 TEST(Urdf, FixedJointsBeforeTheFirstJointPlaceTheChain) {
   // world -> (fixed, lifted and turned) base -> j1: the fixed links belong to the base.
-  const std::string xml = robot(
-      link("world") + link("base", inertial(9.0)) + link("a", inertial(1.0)) +
-      joint("mount", "fixed", "world", "base", "", "0 0 0.5", "0 0 0.3") +
-      joint("j1", "continuous", "base", "a", "<axis xyz=\"1 0 0\"/>", "0.1 0 0"));
+  const std::string xml =
+      robot(link("world") + link("base", inertial(9.0)) + link("a", inertial(1.0)) +
+            joint("mount", "fixed", "world", "base", "", "0 0 0.5", "0 0 0.3") +
+            joint("j1", "continuous", "base", "a", "<axis xyz=\"1 0 0\"/>", "0.1 0 0"));
   const SerialArmDescription desc = reference::parse_urdf(xml, "mount.urdf");
   ASSERT_EQ(desc.dof(), 1);
   EXPECT_EQ(desc.base_link, "world");
@@ -179,7 +184,8 @@ TEST(Urdf, FixedJointsBeforeTheFirstJointPlaceTheChain) {
 TEST(Urdf, DynamicsLimitsAndPrismaticJoints) {
   const std::string xml = robot(
       link("base") + link("a", inertial(1.0)) + link("b", inertial(2.0)) +
-      joint("lift", "prismatic", "base", "a", "<axis xyz=\"0 0 2\"/><dynamics damping=\"3.5\" friction=\"1.25\"/>") +
+      joint("lift", "prismatic", "base", "a",
+            "<axis xyz=\"0 0 2\"/><dynamics damping=\"3.5\" friction=\"1.25\"/>") +
       joint("turn", "revolute", "a", "b", "<axis xyz=\"0 -1 0\"/><dynamics damping=\"0.5\"/>"));
   UrdfOptions opt;
   opt.coulomb_width = 0.02;
@@ -219,8 +225,7 @@ std::string limited(const std::string& name, const std::string& type, const std:
   return "<joint name=\"" + name + "\" type=\"" + type + "\"><parent link=\"" + parent +
          "\"/><child link=\"" + child + "\"/><origin xyz=\"" + xyz +
          "\" rpy=\"0 0 0\"/><axis xyz=\"" + axis + "\"/><limit lower=\"" + num(lower) +
-         "\" upper=\"" + num(upper) +
-         "\" effort=\"10\" velocity=\"2\"/>" + extra + "</joint>\n";
+         "\" upper=\"" + num(upper) + "\" effort=\"10\" velocity=\"2\"/>" + extra + "</joint>\n";
 }
 /// The 1-based line of the first occurrence of `needle` in `text` (0, and a failure, if none).
 int line_of(const std::string& text, const std::string& needle) {
@@ -362,9 +367,9 @@ TEST(Urdf, HandWithTwoFingersLockedAtGivenPositions) {
   EXPECT_EQ(bare_a.merged_links, 0);
   opt.tip_link = "hand";
   const SerialArmDescription bare_hand = reference::parse_urdf(xml, "hand.urdf", opt);
-  expect_inertia(bare_hand.joints[0].joint.link,
-                 by_hand({{1.0, Eigen::Vector3d::Zero(), kIa},
-                          {0.6, Eigen::Vector3d(0, 0, 0.23), kIhand}}));
+  expect_inertia(
+      bare_hand.joints[0].joint.link,
+      by_hand({{1.0, Eigen::Vector3d::Zero(), kIa}, {0.6, Eigen::Vector3d(0, 0, 0.23), kIhand}}));
   EXPECT_EQ(bare_hand.merged_links, 1);
 }
 
@@ -455,13 +460,13 @@ TEST(Urdf, FrameMarkersAndMassZeroTensorsAreTakenAsGiven) {
   // has no parallel-axis term, so a's tensor gains Rx(90) diag(1, 2, 3) Rx(90)^T 1e-3 =
   // diag(1, 3, 2) 1e-3 and its mass and centre of mass stay.
   const std::string zero_tensor = diag(0, 0, 0);
-  const std::string xml = robot(
-      link("base") + link("a", inertial(1.0)) +
-      link("marker", inertial(0.0, "0 0 0", "0 0 0", zero_tensor)) +
-      link("rotor", inertial(0.0, "0 0 0", "0 0 0", diag(0.001, 0.002, 0.003))) +
-      joint("j1", "revolute", "base", "a") +
-      joint("fix_marker", "fixed", "a", "marker", "", "0 0 0.3") +
-      joint("fix_rotor", "fixed", "a", "rotor", "", "0.5 0 0", "1.5707963267948966 0 0"));
+  const std::string xml =
+      robot(link("base") + link("a", inertial(1.0)) +
+            link("marker", inertial(0.0, "0 0 0", "0 0 0", zero_tensor)) +
+            link("rotor", inertial(0.0, "0 0 0", "0 0 0", diag(0.001, 0.002, 0.003))) +
+            joint("j1", "revolute", "base", "a") +
+            joint("fix_marker", "fixed", "a", "marker", "", "0 0 0.3") +
+            joint("fix_rotor", "fixed", "a", "rotor", "", "0.5 0 0", "1.5707963267948966 0 0"));
   UrdfOptions opt;
   opt.tip_link = "marker";
   const SerialArmDescription d = reference::parse_urdf(xml, "markers.urdf", opt);
@@ -505,7 +510,8 @@ TEST(Urdf, AMassLessMovingBodyLoadsAndTheModelCheckIsTheGuard) {
   const auto refused = make_serial_arm_model<1>(reference::parse_urdf(nothing, "massless.urdf"));
   EXPECT_FALSE(refused.ok);
   EXPECT_NE(refused.error.find("the mass matrix is not positive definite at q = 0"),
-            std::string::npos) << refused.error;
+            std::string::npos)
+      << refused.error;
 }
 
 // ---- refusals ------------------------------------------------------------------------------
@@ -546,70 +552,144 @@ std::vector<Refusal> refusals() {
                    "<mimic joint=\"" + leader + "\"/>");
   };
   return {
-      {"syntax_error", robot(link("base") + "<link name=\"a\">\n</lnk>\n"), {}, "", "</lnk>",
-       "not a valid URDF (Error reading end tag.)", ""},
-      {"no_robot_element", "<?xml version=\"1.0\"?>\n<rabbit/>\n", {}, "", "",
-       "not a valid URDF (Could not find the 'robot' element", ""},
+      {"syntax_error",
+       robot(link("base") + "<link name=\"a\">\n</lnk>\n"),
+       {},
+       "",
+       "</lnk>",
+       "not a valid URDF (Error reading end tag.)",
+       ""},
+      {"no_robot_element",
+       "<?xml version=\"1.0\"?>\n<rabbit/>\n",
+       {},
+       "",
+       "",
+       "not a valid URDF (Could not find the 'robot' element",
+       ""},
       {"joint_without_limits",
        robot(link("base") + link("a") +
              "<joint name=\"j\" type=\"revolute\"><parent link=\"base\"/><child link=\"a\"/>"
              "</joint>\n"),
-       {}, "joint 'j'", "<joint name=\"j\"", "does not specify limits", ""},
-      {"unknown_child_link", robot(two + joint("j3", "revolute", "b", "ghost")), {}, "joint 'j3'",
-       "<joint name=\"j3\"", "child link [ghost] of joint [j3] not found", ""},
+       {},
+       "joint 'j'",
+       "<joint name=\"j\"",
+       "does not specify limits",
+       ""},
+      {"unknown_child_link",
+       robot(two + joint("j3", "revolute", "b", "ghost")),
+       {},
+       "joint 'j3'",
+       "<joint name=\"j3\"",
+       "child link [ghost] of joint [j3] not found",
+       ""},
       {"non_finite_inertia",
        robot(link("base") + link("a", inertial(1.0, "0 0 0", "0 0 0", diag(0.01, 0.01, kInf))) +
              joint("j1", "revolute", "base", "a")),
-       {}, "link 'a'", "<link name=\"a\"", "izz is not a valid double", ""},
+       {},
+       "link 'a'",
+       "<link name=\"a\"",
+       "izz is not a valid double",
+       ""},
       {"non_finite_mass",
-       robot(link("base") + link("a", inertial(kNaN)) + joint("j1", "revolute", "base", "a")), {},
-       "link 'a'", "<link name=\"a\"", "mass [nan] is not a float", ""},
-      {"two_parents", robot(two + joint("j3", "revolute", "b", "a")), {}, "joint 'j3'",
-       "<joint name=\"j3\"", "link 'a' already has the parent joint 'j1'", ""},
+       robot(link("base") + link("a", inertial(kNaN)) + joint("j1", "revolute", "base", "a")),
+       {},
+       "link 'a'",
+       "<link name=\"a\"",
+       "mass [nan] is not a float",
+       ""},
+      {"two_parents",
+       robot(two + joint("j3", "revolute", "b", "a")),
+       {},
+       "joint 'j3'",
+       "<joint name=\"j3\"",
+       "link 'a' already has the parent joint 'j1'",
+       ""},
       {"cycle",
        robot(two + link("c", inertial(1.0)) + link("d", inertial(1.0)) +
              joint("j3", "revolute", "c", "d") + joint("j4", "revolute", "d", "c")),
-       {}, "joint 'j3'", "<joint name=\"j3\"",
-       "the joints form a cycle (link 'c' is its own ancestor)", ""},
-      {"second_root", robot(two + link("stray", inertial(1.0))), {}, "link 'stray'",
-       "<link name=\"stray\"", "a second root link (the first is 'base')", ""},
+       {},
+       "joint 'j3'",
+       "<joint name=\"j3\"",
+       "the joints form a cycle (link 'c' is its own ancestor)",
+       ""},
+      {"second_root",
+       robot(two + link("stray", inertial(1.0))),
+       {},
+       "link 'stray'",
+       "<link name=\"stray\"",
+       "a second root link (the first is 'base')",
+       ""},
       {"branching_without_tip",
-       robot(two + link("f", inertial(0.1)) + joint("finger", "prismatic", "a", "f")), {},
-       "link 'a'", "<link name=\"a\"", "the tree branches here", ""},
+       robot(two + link("f", inertial(0.1)) + joint("finger", "prismatic", "a", "f")),
+       {},
+       "link 'a'",
+       "<link name=\"a\"",
+       "the tree branches here",
+       ""},
       {"unknown_tip", robot(two), with_tip("nowhere"), "link 'nowhere'", "",
        "the tip link does not exist", "tip_link"},
       {"tip_is_the_root", robot(two), with_tip("base"), "link 'base'", "<link name=\"base\"",
        "the chain from link 'base' to the tip has no movable joint", "tip_link"},
       {"no_movable_joint",
-       robot(link("base") + link("a", inertial(1.0)) + joint("j1", "fixed", "base", "a")), {}, "",
-       "", "the chain from link 'base' has no movable joint", ""},
+       robot(link("base") + link("a", inertial(1.0)) + joint("j1", "fixed", "base", "a")),
+       {},
+       "",
+       "",
+       "the chain from link 'base' has no movable joint",
+       ""},
       {"floating_on_the_chain",
-       robot(link("base") + link("a", inertial(1.0)) + joint("free", "floating", "base", "a")), {},
-       "joint 'free'", "<joint name=\"free\"", "floating joints are not supported on the chain",
+       robot(link("base") + link("a", inertial(1.0)) + joint("free", "floating", "base", "a")),
+       {},
+       "joint 'free'",
+       "<joint name=\"free\"",
+       "floating joints are not supported on the chain",
        ""},
       {"planar_on_the_chain",
-       robot(link("base") + link("a", inertial(1.0)) + joint("slide", "planar", "base", "a")), {},
-       "joint 'slide'", "<joint name=\"slide\"", "planar joints are not supported on the chain",
+       robot(link("base") + link("a", inertial(1.0)) + joint("slide", "planar", "base", "a")),
+       {},
+       "joint 'slide'",
+       "<joint name=\"slide\"",
+       "planar joints are not supported on the chain",
        ""},
       {"mimic_on_the_chain",
        robot(two + link("c", inertial(1.0)) +
              joint("j3", "revolute", "b", "c", "<mimic joint=\"j2\" multiplier=\"2\"/>")),
-       {}, "joint 'j3'", "<joint name=\"j3\"",
-       "mimic joints are not supported on the chain (joint 'j2' drives it)", ""},
-      {"zero_axis", robot(link("base") + link("a", inertial(1.0)) +
-                          joint("j1", "revolute", "base", "a", "<axis xyz=\"0 0 0\"/>")),
-       {}, "joint 'j1'", "<joint name=\"j1\"", "the joint axis is zero", ""},
+       {},
+       "joint 'j3'",
+       "<joint name=\"j3\"",
+       "mimic joints are not supported on the chain (joint 'j2' drives it)",
+       ""},
+      {"zero_axis",
+       robot(link("base") + link("a", inertial(1.0)) +
+             joint("j1", "revolute", "base", "a", "<axis xyz=\"0 0 0\"/>")),
+       {},
+       "joint 'j1'",
+       "<joint name=\"j1\"",
+       "the joint axis is zero",
+       ""},
       {"negative_mass",
-       robot(link("base") + link("a", inertial(-2.0)) + joint("j1", "revolute", "base", "a")), {},
-       "link 'a'", "<link name=\"a\"", "link mass must be finite and >= 0", ""},
+       robot(link("base") + link("a", inertial(-2.0)) + joint("j1", "revolute", "base", "a")),
+       {},
+       "link 'a'",
+       "<link name=\"a\"",
+       "link mass must be finite and >= 0",
+       ""},
       {"tensor_not_positive_semi_definite",
        robot(link("base") + link("a", inertial(1.0, "0 0 0", "0 0 0", not_psd)) +
              joint("j1", "revolute", "base", "a")),
-       {}, "link 'a'", "<link name=\"a\"", "link inertia must be positive semi-definite", ""},
+       {},
+       "link 'a'",
+       "<link name=\"a\"",
+       "link inertia must be positive semi-definite",
+       ""},
       {"tensor_breaks_the_triangle_inequality",
        robot(link("base") + link("a", inertial(1.0, "0 0 0", "0 0 0", diag(0.01, 0.01, 0.05))) +
              joint("j1", "revolute", "base", "a")),
-       {}, "link 'a'", "<link name=\"a\"", "link inertia violates the triangle inequality", ""},
+       {},
+       "link 'a'",
+       "<link name=\"a\"",
+       "link inertia violates the triangle inequality",
+       ""},
       {"coulomb_width_not_positive", robot(two), zero_width, "", "",
        "the Coulomb smoothing width must be > 0", "coulomb_width"},
       {"locked_unknown_joint", hand_urdf(), locking("thumb", 0.0), "joint 'thumb'", "",
@@ -632,9 +712,9 @@ std::vector<Refusal> refusals() {
        "the locked value 0.05 is outside the joint's limits [0, 0.04]", "locked_joints"},
       {"locked_with_drop_beyond_tip", hand_urdf(), drop, "joint 'finger_l'",
        "<joint name=\"finger_l\"", "nothing is locked with drop_beyond_tip", "locked_joints"},
-      {"mimic_of_a_chain_joint",
-       robot(two + link("f", inertial(0.1)) + mimic("f", "j2")), with_tip("b"), "joint 'f'",
-       "<joint name=\"f\"", "follows joint 'j2' (mimic), which is on the chain", ""},
+      {"mimic_of_a_chain_joint", robot(two + link("f", inertial(0.1)) + mimic("f", "j2")),
+       with_tip("b"), "joint 'f'", "<joint name=\"f\"",
+       "follows joint 'j2' (mimic), which is on the chain", ""},
       {"mimic_of_no_joint", hand_urdf("<mimic joint=\"ghost\"/>"), with_tip("hand"),
        "joint 'finger_r'", "<joint name=\"finger_r\"",
        "follows joint 'ghost' (mimic), which does not exist", ""},
@@ -701,7 +781,8 @@ TEST(Urdf, FilesAndDirectories) {
   }
   const std::filesystem::path dir = std::filesystem::path(RTMANIP_SOURCE_DIR) / "config";
   const SerialArmDescription a = reference::load_urdf(dir, "serial_arm/ur5.urdf", UrdfOptions{});
-  const SerialArmDescription b = reference::load_urdf("/ignored", dir / "serial_arm/ur5.urdf", UrdfOptions{});
+  const SerialArmDescription b =
+      reference::load_urdf("/ignored", dir / "serial_arm/ur5.urdf", UrdfOptions{});
   EXPECT_EQ(a.dof(), 6);
   EXPECT_EQ(b.dof(), 6);
   // A URDF error inside a file names the file.

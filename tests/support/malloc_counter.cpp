@@ -2,9 +2,10 @@
 // memalign) made by the code linked into a benchmark program. Eigen's allocator calls
 // std::malloc directly, not operator new, and EIGEN_RUNTIME_NO_MALLOC only asserts in builds
 // with assertions, so in a Release build an Eigen heap allocation would escape the operator
-// new counter of tests/support/alloc_counter.cpp. tests/CMakeLists.txt and bench/CMakeLists.txt link the programs
-// with -Wl,--wrap=<function>, which sends every call from the linked objects (the
-// header-only library, the benchmarks, the operator new replacement) here. Calls made
+// new counter of tests/support/alloc_counter.cpp. tests/CMakeLists.txt and
+// bench/CMakeLists.txt link the programs with -Wl,--wrap=<function>, which sends every call
+// from the linked objects (the header-only library, the benchmarks, the operator new
+// replacement) here. Calls made
 // inside shared libraries are not seen; none of those is on the real-time path.
 #include "malloc_counter.hpp"
 

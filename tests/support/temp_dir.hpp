@@ -16,8 +16,8 @@ inline std::filesystem::path fresh_test_dir() {
   const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
   std::string name = std::string("rtmanip_") + info->test_suite_name() + "_" + info->name();
   for (char& ch : name) {
-    const bool keep = (ch >= 'a' && ch <= 'z') || (ch >= 'A' && ch <= 'Z') || (ch >= '0' && ch <= '9') ||
-                      ch == '-' || ch == '_';
+    const bool keep = (ch >= 'a' && ch <= 'z') || (ch >= 'A' && ch <= 'Z') ||
+                      (ch >= '0' && ch <= '9') || ch == '-' || ch == '_';
     if (!keep) ch = '_';
   }
   const std::filesystem::path dir =

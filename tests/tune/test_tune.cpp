@@ -41,7 +41,8 @@ constexpr double kAgree = 1e-10;
 
 namespace {
 
-const fs::path kScenario = fs::path(RTMANIP_SOURCE_DIR) / "config" / "pendulum" / "tune_pd_ise.yaml";
+const fs::path kScenario =
+    fs::path(RTMANIP_SOURCE_DIR) / "config" / "pendulum" / "tune_pd_ise.yaml";
 
 /// The physical data of the shipped scenario, read from the file so that the derivation
 /// follows it.
@@ -197,7 +198,8 @@ class Tune : public rtmanip::test::TempDirTest<> {
  protected:
   /// rtmanip tune <file> --json --out <dir>/<out> [extra]; the parsed report.
   json tune(const fs::path& file, const std::string& out, const std::string& extra = "") const {
-    const auto r = run_cli("tune '" + file.string() + "' --json --out '" + (dir_ / out).string() + "' " + extra);
+    const auto r = run_cli("tune '" + file.string() + "' --json --out '" + (dir_ / out).string() +
+                           "' " + extra);
     EXPECT_EQ(r.code, 0) << r.err;
     if (r.code != 0) return json::object();
     return json::parse(r.out);
@@ -230,7 +232,8 @@ std::string with_tune_block(const std::string& block) {
 int line_of(const std::string& text, const std::string& needle) {
   const auto at = text.find(needle);
   EXPECT_NE(at, std::string::npos) << needle;
-  return 1 + static_cast<int>(std::count(text.begin(), text.begin() + static_cast<std::ptrdiff_t>(at), '\n'));
+  return 1 + static_cast<int>(
+                 std::count(text.begin(), text.begin() + static_cast<std::ptrdiff_t>(at), '\n'));
 }
 
 double param_after(const json& j, const std::string& key) {
@@ -247,7 +250,8 @@ TEST(TuneDerivation, TheSampledLoopFormulaIsTheRunsIse) {
   // gains); kAgree = 1e-10 relative covers both.
   const Plant p = read_plant();
   const SampledLoop loop(p);
-  const auto r = run_cli("run '" + kScenario.string() + "' --json --set controller.kp=9 --set controller.kd=2.5");
+  const auto r = run_cli("run '" + kScenario.string() +
+                         "' --json --set controller.kp=9 --set controller.kd=2.5");
   ASSERT_EQ(r.code, 0) << r.err;
   const json j = json::parse(r.out);
   const double ise = j["metrics"]["ise"].get<double>();
@@ -288,7 +292,8 @@ TEST_F(Tune, RecoversTheDerivedIseOptimumOfPdOnTheLinearPlant) {
   const fs::path tuned = j["tune"]["tuned_scenario"].get<std::string>();
   ASSERT_TRUE(fs::exists(tuned));
   EXPECT_EQ(slurp(tuned).find("\ntune:"), std::string::npos);
-  const auto r = run_cli("run '" + tuned.string() + "' --json --out '" + (dir_ / "rerun").string() + "'");
+  const auto r =
+      run_cli("run '" + tuned.string() + "' --json --out '" + (dir_ / "rerun").string() + "'");
   ASSERT_EQ(r.code, 0) << r.err;
   const json rerun = json::parse(r.out);
   EXPECT_NEAR(rerun["metrics"]["ise"].get<double>(), ise, 1e-12 * ise);
@@ -408,7 +413,8 @@ TEST_P(TuneBadInput, ExitTwoNamingFileLineAndKeyAndWritesNothing) {
   const fs::path file = write("bad.yaml", text);
   const auto r = run_cli("tune '" + file.string() + "' --out '" + (dir_ / "out").string() + "'");
   EXPECT_EQ(r.code, 2) << r.err;
-  const std::string where = file.string() + ":" + std::to_string(line_of(text, b.needle)) + ": " + b.key;
+  const std::string where =
+      file.string() + ":" + std::to_string(line_of(text, b.needle)) + ": " + b.key;
   EXPECT_NE(r.err.find(where), std::string::npos) << "expected '" << where << "' in: " << r.err;
   EXPECT_NE(r.err.find(b.what), std::string::npos) << r.err;
   EXPECT_EQ(files_under("out"), 0u);
@@ -420,30 +426,38 @@ INSTANTIATE_TEST_SUITE_P(
         BadBlock{"reversed_bounds",
                  "tune:\n  parameters:\n    controller.kp: [25.0, 1.0]\n  objective: ise\n",
                  "controller.kp: [25", "tune.parameters[controller.kp]", "lower < upper"},
-        BadBlock{"unknown_objective", "tune:\n  parameters:\n    controller.kp: [1.0, 25.0]\n  objective: isee\n",
+        BadBlock{"unknown_objective",
+                 "tune:\n  parameters:\n    controller.kp: [1.0, 25.0]\n  objective: isee\n",
                  "objective: isee", "tune.objective", "isee"},
         BadBlock{"constraint_syntax",
-                 "tune:\n  parameters:\n    controller.kp: [1.0, 25.0]\n  objective: ise\n  constraints:\n"
+                 "tune:\n  parameters:\n    controller.kp: [1.0, 25.0]\n  objective: ise\n  "
+                 "constraints:\n"
                  "    - overshoot_percent < 2\n",
                  "- overshoot_percent < 2", "tune.constraints", "overshoot_percent < 2"},
         BadBlock{"constraint_unknown_metric",
-                 "tune:\n  parameters:\n    controller.kp: [1.0, 25.0]\n  objective: ise\n  constraints:\n"
+                 "tune:\n  parameters:\n    controller.kp: [1.0, 25.0]\n  objective: ise\n  "
+                 "constraints:\n"
                  "    - no_such_metric <= 2\n",
                  "- no_such_metric", "tune.constraints", "no_such_metric"},
-        BadBlock{"unknown_key",
-                 "tune:\n  parameters:\n    controller.kp: [1.0, 25.0]\n  objective: ise\n  algorithm:\n"
-                 "    globl: GN_ISRES\n",
-                 "globl", "tune.algorithm.globl", "unknown key"},
-        BadBlock{"unknown_algorithm",
-                 "tune:\n  parameters:\n    controller.kp: [1.0, 25.0]\n  objective: ise\n  algorithm:\n"
-                 "    local: LN_NOPE\n",
-                 "LN_NOPE", "tune.algorithm.local", "LN_NOPE"},
-        BadBlock{"bobyqa_with_constraints",
-                 "tune:\n  parameters:\n    controller.kp: [1.0, 25.0]\n    controller.kd: [0.0, 10.0]\n"
-                 "  objective: ise\n  constraints:\n    - max_abs_command <= 10\n  algorithm:\n    local: LN_BOBYQA\n",
-                 "local: LN_BOBYQA", "tune.algorithm.local", "LN_BOBYQA takes no constraints"},
+        BadBlock{
+            "unknown_key",
+            "tune:\n  parameters:\n    controller.kp: [1.0, 25.0]\n  objective: ise\n  algorithm:\n"
+            "    globl: GN_ISRES\n",
+            "globl", "tune.algorithm.globl", "unknown key"},
+        BadBlock{
+            "unknown_algorithm",
+            "tune:\n  parameters:\n    controller.kp: [1.0, 25.0]\n  objective: ise\n  algorithm:\n"
+            "    local: LN_NOPE\n",
+            "LN_NOPE", "tune.algorithm.local", "LN_NOPE"},
+        BadBlock{
+            "bobyqa_with_constraints",
+            "tune:\n  parameters:\n    controller.kp: [1.0, 25.0]\n    controller.kd: [0.0, 10.0]\n"
+            "  objective: ise\n  constraints:\n    - max_abs_command <= 10\n  algorithm:\n    "
+            "local: LN_BOBYQA\n",
+            "local: LN_BOBYQA", "tune.algorithm.local", "LN_BOBYQA takes no constraints"},
         BadBlock{"bound_the_scenario_refuses",
-                 "tune:\n  parameters:\n    controller.kp: [1.0, 25.0]\n    controller.kd: [-1.0, 10.0]\n"
+                 "tune:\n  parameters:\n    controller.kp: [1.0, 25.0]\n    controller.kd: [-1.0, "
+                 "10.0]\n"
                  "  objective: ise\n",
                  "controller.kd: [-1", "tune.parameters[controller.kd]", "refuses -1"},
         BadBlock{"no_parameters", "tune:\n  parameters: {}\n  objective: ise\n", "parameters: {}",

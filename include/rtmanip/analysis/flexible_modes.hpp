@@ -20,7 +20,7 @@ namespace rtmanip {
 
 template <class Scalar, int N>
 struct NaturalFrequencies {
-  Vector<Scalar, N> omega = Vector<Scalar, N>::Zero();  ///< rad/s, ascending
+  Vector<Scalar, N> omega = Vector<Scalar, N>::Zero();         ///< rad/s, ascending
   Matrix<Scalar, N, N> shapes = Matrix<Scalar, N, N>::Zero();  ///< columns: M-normalised v
   bool ok = false;
   const char* error = nullptr;
@@ -64,8 +64,7 @@ template <int N, class Scalar>
 [[nodiscard]] NaturalFrequencies<Scalar, N> clamped_frequencies(
     const FlexibleLink<N, Scalar>& link,
     const typename FlexibleLink<N, Scalar>::Coordinates& q_star) noexcept {
-  const SquareMatrix<Scalar, N> m =
-      link.mass_matrix(q_star).template bottomRightCorner<N, N>();
+  const SquareMatrix<Scalar, N> m = link.mass_matrix(q_star).template bottomRightCorner<N, N>();
   const SquareMatrix<Scalar, N> k =
       link.stiffness_matrix(q_star).template bottomRightCorner<N, N>();
   return natural_frequencies<Scalar, N>(m, k);

@@ -50,30 +50,30 @@ namespace rtmanip {
 /// [p2 p4 p5], [p3 p5 p6]]. Valid when A_j is Hurwitz (a below the stability margin).
 template <class S>
 [[nodiscard]] SquareMatrix<S, 3> lyapunov_joint_closed_form(S k1, S k2, S k3, S a) noexcept {
-  const S den = (a * a * a - a * a * k3 + a * k2 - k1) *
-                (S(8) * a * a * a - S(8) * a * a * k3 + S(2) * a * k2 + S(2) * a * k3 * k3 + k1 -
-                 k2 * k3);
+  const S den =
+      (a * a * a - a * a * k3 + a * k2 - k1) *
+      (S(8) * a * a * a - S(8) * a * a * k3 + S(2) * a * k2 + S(2) * a * k3 * k3 + k1 - k2 * k3);
   // Numerators generated symbolically and written in Horner form in a.
   const S n1 = a * (a * (a * (a * (-8 * a + 16 * k3) - 4 * (k1 * k1) - 10 * k2 - 10 * (k3 * k3)) +
                          k1 * (2 * k1 * k3 + 5) + 11 * k2 * k3 + 2 * (k3 * k3 * k3)) +
                     k1 * (k1 * (-k2 - 3) - 4 * k3) + k2 * (-2 * k2 - 3 * (k3 * k3))) +
                k1 * (k1 * (k1 + k3) - k2 + (k3 * k3)) + (k2 * k2) * k3;
-  const S n2 = a * (a * (a * (4 * a + k1 * (2 - 4 * k2) - 8 * k3) +
-                         k1 * (3 * k1 + 2 * k2 * k3 - 3 * k3) + 4 * k2 + 5 * (k3 * k3)) +
-                    k1 * (-k1 * k3 + k2 * (-k2 - 1) + (k3 * k3) - 1) - 4 * k2 * k3 -
-                    (k3 * k3 * k3)) +
-               (k1 * k1) * (k2 + 1) + k2 * (k3 * k3);
+  const S n2 =
+      a * (a * (a * (4 * a + k1 * (2 - 4 * k2) - 8 * k3) + k1 * (3 * k1 + 2 * k2 * k3 - 3 * k3) +
+                4 * k2 + 5 * (k3 * k3)) +
+           k1 * (-k1 * k3 + k2 * (-k2 - 1) + (k3 * k3) - 1) - 4 * k2 * k3 - (k3 * k3 * k3)) +
+      (k1 * k1) * (k2 + 1) + k2 * (k3 * k3);
   const S n3 = a * (a * (a * (-4 * a * k1 + 2 * k1 * k3 - 2) + k1 * (-k2 - 3) + 3 * k3) +
                     k1 * (k1 + k3) - 2 * k2 - (k3 * k3)) -
                k1 + k2 * k3;
-  const S n4 = a * (a * (a * (a * (-8 * a + 16 * k3) + k2 * (-4 * k2 - 6) - 10 * (k3 * k3) - 4) +
-                         k1 * (6 * k2 + 5) + k2 * (2 * k2 * k3 + 5 * k3) +
-                         k3 * (2 * (k3 * k3) + 8)) +
-                    k1 * (-3 * k1 - 2 * k2 * k3 - 4 * k3) +
-                    k2 * (k2 * (-k2 - 1) - (k3 * k3) - 1) - 5 * (k3 * k3)) +
-               k1 * (k1 * k3 + k2 * (k2 + 1) + (k3 * k3) + 1) + (k3 * k3 * k3);
-  const S n5 = a * (a * (a * (a * (4 - 4 * k2) + 2 * k1 + 2 * k2 * k3 - 6 * k3) +
-                         k2 * (1 - k2) + 2 * (k3 * k3) + 3) -
+  const S n4 =
+      a * (a * (a * (a * (-8 * a + 16 * k3) + k2 * (-4 * k2 - 6) - 10 * (k3 * k3) - 4) +
+                k1 * (6 * k2 + 5) + k2 * (2 * k2 * k3 + 5 * k3) + k3 * (2 * (k3 * k3) + 8)) +
+           k1 * (-3 * k1 - 2 * k2 * k3 - 4 * k3) + k2 * (k2 * (-k2 - 1) - (k3 * k3) - 1) -
+           5 * (k3 * k3)) +
+      k1 * (k1 * k3 + k2 * (k2 + 1) + (k3 * k3) + 1) + (k3 * k3 * k3);
+  const S n5 = a * (a * (a * (a * (4 - 4 * k2) + 2 * k1 + 2 * k2 * k3 - 6 * k3) + k2 * (1 - k2) +
+                         2 * (k3 * k3) + 3) -
                     k1 - k2 * k3 - 4 * k3) +
                k1 * (k1 + k3) + (k3 * k3);
   const S n6 = a * (a * (a * (a * (-8 * a + 8 * k3) - 6 * k2 - 2 * (k3 * k3) - 4) + 5 * k1 +
@@ -109,8 +109,8 @@ template <class S, int M>
 
 /// Theorem 4.2 numerically: lyapunov_continuous(A_c + a I, 2 I) (eq. 4-12).
 template <class S, int N>
-[[nodiscard]] LyapunovResult<S, 3 * N> theorem_4_2_numeric(const FeedbackLinearizationGains<S, N>& g,
-                                                           S a) {
+[[nodiscard]] LyapunovResult<S, 3 * N> theorem_4_2_numeric(
+    const FeedbackLinearizationGains<S, N>& g, S a) {
   return detail::shifted_lyapunov<S, 3 * N>(closed_loop_matrix(g), a);
 }
 
@@ -136,11 +136,12 @@ namespace detail {
 /// H = B Delta [k_1 ... k_K] for an error state of K blocks of N: zero except the last
 /// block row, whose block c is Delta diag(gains[c]).
 template <class S, int N, int K>
-[[nodiscard]] SquareMatrix<S, K * N> last_row_perturbation(const SquareMatrix<S, N>& delta,
-                                                           const std::array<Vector<S, N>, K>& gains) noexcept {
-  SquareMatrix<S, K * N> h = SquareMatrix<S, K * N>::Zero();
+[[nodiscard]] SquareMatrix<S, K * N> last_row_perturbation(
+    const SquareMatrix<S, N>& delta, const std::array<Vector<S, N>, K>& gains) noexcept {
+  SquareMatrix<S, K* N> h = SquareMatrix<S, K * N>::Zero();
   for (int c = 0; c < K; ++c)
-    h.template block<N, N>((K - 1) * N, c * N) = delta * gains[static_cast<std::size_t>(c)].asDiagonal();
+    h.template block<N, N>((K - 1) * N, c * N) =
+        delta * gains[static_cast<std::size_t>(c)].asDiagonal();
   return h;
 }
 }  // namespace detail
@@ -155,7 +156,8 @@ template <class S, int N>
 namespace detail {
 /// 1 / s_max(sym(P_m U)) for any size M of the error state.
 template <class S, int M>
-[[nodiscard]] S condition_1_bound_of(const SquareMatrix<S, M>& p, const SquareMatrix<S, M>& u) noexcept {
+[[nodiscard]] S condition_1_bound_of(const SquareMatrix<S, M>& p,
+                                     const SquareMatrix<S, M>& u) noexcept {
   const SquareMatrix<S, M> pm_u = p.cwiseAbs() * u;
   const SquareMatrix<S, M> sym = S(0.5) * (pm_u + pm_u.transpose());
   // For a symmetric matrix the largest singular value is the largest |eigenvalue|.
@@ -177,7 +179,7 @@ template <class S, int M>
 template <class S, int N, int K>
 [[nodiscard]] SquareMatrix<S, K * N> last_row_structure(const SquareMatrix<S, N>& delta_pattern,
                                                         bool shifted_diagonal) noexcept {
-  SquareMatrix<S, K * N> u = SquareMatrix<S, K * N>::Zero();
+  SquareMatrix<S, K* N> u = SquareMatrix<S, K * N>::Zero();
   for (int c = 0; c < K; ++c)
     for (int i = 0; i < N; ++i)
       for (int j = 0; j < N; ++j)
@@ -215,7 +217,7 @@ struct Condition1Result {
   S a = S(0);        ///< margin of A_c (eig(A_c) < -a)
   S b = S(0);        ///< certified margin of A_c + H (eig < -b) when `holds`
   bool holds = false;
-  bool ok = false;   ///< false when A_c + a I is not Hurwitz or b > a
+  bool ok = false;  ///< false when A_c + a I is not Hurwitz or b > a
   const char* error = nullptr;
 };
 
@@ -230,8 +232,10 @@ namespace detail {
 /// Condition 1 for the error dynamics e' = (A_c + H) e of any size M: the margins, A_c + a I
 /// Hurwitz, then epsilon against the bound with P = p_of() (called only when A_c passes).
 template <class S, int M, class POf>
-[[nodiscard]] Condition1Result<S> condition_1_of(const SquareMatrix<S, M>& ac, POf p_of, const SquareMatrix<S, M>& h,
-                                                 const SquareMatrix<S, M>& structure, S a, S b) noexcept {
+[[nodiscard]] Condition1Result<S> condition_1_of(const SquareMatrix<S, M>& ac, POf p_of,
+                                                 const SquareMatrix<S, M>& h,
+                                                 const SquareMatrix<S, M>& structure, S a,
+                                                 S b) noexcept {
   Condition1Result<S> r;
   r.a = a;
   r.b = b;
@@ -259,7 +263,8 @@ template <class S, int N>
                                               const SquareMatrix<S, 3 * N>& structure, S a,
                                               S b) noexcept {
   const SquareMatrix<S, 3 * N> ac = closed_loop_matrix(g);
-  return detail::condition_1_of<S, 3 * N>(ac, [&] { return theorem_4_2_closed_form(g, a); }, h, structure, a, b);
+  return detail::condition_1_of<S, 3 * N>(
+      ac, [&] { return theorem_4_2_closed_form(g, a); }, h, structure, a, b);
 }
 
 /// Largest x in [0, x_max] with holds(x) true, assuming holds is true below a threshold and
@@ -284,7 +289,10 @@ template <class S, class Pred>
   if (!found_false) return x_max;
   while (hi - lo > tol) {
     const S mid = S(0.5) * (lo + hi);
-    if (holds(mid)) lo = mid; else hi = mid;
+    if (holds(mid))
+      lo = mid;
+    else
+      hi = mid;
   }
   return lo;
 }
@@ -302,26 +310,24 @@ template <class S, int N>
 
 /// The 0/1 structure U of E = H - (a - b) I (eq. 4-14) for the augmented error.
 template <class S, int N>
-[[nodiscard]] SquareMatrix<S, 4 * N> integral_perturbation_structure(const SquareMatrix<S, N>& delta_pattern,
-                                                                     bool shifted_diagonal) noexcept {
+[[nodiscard]] SquareMatrix<S, 4 * N> integral_perturbation_structure(
+    const SquareMatrix<S, N>& delta_pattern, bool shifted_diagonal) noexcept {
   return detail::last_row_structure<S, N, 4>(delta_pattern, shifted_diagonal);
 }
 
 /// Theorem 4.2 for the augmented A_c: lyapunov_continuous(A_c + a I, 2 I).
 template <class S, int N>
-[[nodiscard]] LyapunovResult<S, 4 * N> integral_theorem_4_2(const IntegralFeedbackLinearizationGains<S, N>& g,
-                                                            S a) {
+[[nodiscard]] LyapunovResult<S, 4 * N> integral_theorem_4_2(
+    const IntegralFeedbackLinearizationGains<S, N>& g, S a) {
   return detail::shifted_lyapunov<S, 4 * N>(integral_closed_loop_matrix(g), a);
 }
 
 /// Condition 1 for the augmented error dynamics, for a given H (one configuration) and
 /// the P of integral_theorem_4_2 at margin a (solved once by the caller: it allocates).
 template <class S, int N>
-[[nodiscard]] Condition1Result<S> integral_condition_1(const IntegralFeedbackLinearizationGains<S, N>& g,
-                                                       const LyapunovResult<S, 4 * N>& lyapunov,
-                                                       const SquareMatrix<S, 4 * N>& h,
-                                                       const SquareMatrix<S, 4 * N>& structure, S a,
-                                                       S b) noexcept {
+[[nodiscard]] Condition1Result<S> integral_condition_1(
+    const IntegralFeedbackLinearizationGains<S, N>& g, const LyapunovResult<S, 4 * N>& lyapunov,
+    const SquareMatrix<S, 4 * N>& h, const SquareMatrix<S, 4 * N>& structure, S a, S b) noexcept {
   if (!lyapunov.ok) {
     Condition1Result<S> r;
     r.a = a;
@@ -330,7 +336,8 @@ template <class S, int N>
     return r;
   }
   const SquareMatrix<S, 4 * N> ac = integral_closed_loop_matrix(g);
-  return detail::condition_1_of<S, 4 * N>(ac, [&] { return lyapunov.P; }, h, structure, a, b);
+  return detail::condition_1_of<S, 4 * N>(
+      ac, [&] { return lyapunov.P; }, h, structure, a, b);
 }
 
 }  // namespace rtmanip

@@ -84,14 +84,13 @@ template <class S>
 
 /// K + K_p b c: eq. (5) with the errata's sign.
 template <class S>
-[[nodiscard]] Mat4<S> closed_loop_stiffness(const MasterSlaveParams<S>& p, S kp,
-                                            S alpha) noexcept {
-  return stiffness_matrix(p) + kp * control_direction(alpha) * measurement_direction<S>().transpose();
+[[nodiscard]] Mat4<S> closed_loop_stiffness(const MasterSlaveParams<S>& p, S kp, S alpha) noexcept {
+  return stiffness_matrix(p) +
+         kp * control_direction(alpha) * measurement_direction<S>().transpose();
 }
 /// D + K_d b c: eq. (5) with the errata's sign.
 template <class S>
-[[nodiscard]] Mat4<S> closed_loop_damping(const MasterSlaveParams<S>& p, S kd,
-                                          S alpha) noexcept {
+[[nodiscard]] Mat4<S> closed_loop_damping(const MasterSlaveParams<S>& p, S kd, S alpha) noexcept {
   return damping_matrix(p) + kd * control_direction(alpha) * measurement_direction<S>().transpose();
 }
 
@@ -199,8 +198,7 @@ template <class S>
 ///   g1 = Km (1/J_eq + 1/J1), g2 = Ks (a/J_eq + 1/J2), g3 = a Km Ks / J_eq^2.
 /// For a = 1 it is eq. (7). The fourth frequency goes to infinity.
 template <class S>
-[[nodiscard]] Vector<S, 3> kp_infinity_limit_hz(const MasterSlaveParams<S>& p,
-                                                S alpha) noexcept {
+[[nodiscard]] Vector<S, 3> kp_infinity_limit_hz(const MasterSlaveParams<S>& p, S alpha) noexcept {
   const S jeq = p.jm + alpha * p.js;
   const S g1 = p.km * (S(1) / jeq + S(1) / p.j1);
   const S g2 = p.ks * (alpha / jeq + S(1) / p.j2);
@@ -234,8 +232,8 @@ template <class S>
 template <class S>
 struct ClosedLoopPole {
   std::complex<S> pole;
-  S hz = S(0);            ///< |s| / 2 pi
-  S damping_ratio = S(0); ///< -Re(s) / |s| (1 for a real pole)
+  S hz = S(0);             ///< |s| / 2 pi
+  S damping_ratio = S(0);  ///< -Re(s) / |s| (1 for a real pole)
 };
 
 /// The closed-loop poles of eq. (5), one per conjugate pair (Im >= 0), sorted by |s|.
@@ -288,8 +286,7 @@ template <class S>
                 k = closed_loop_stiffness(p, kp, alpha);
   const S scale = k.norm() + std::abs(s) * d.norm() + std::norm(s) * m.norm();
   const SquareMatrix<C, 4> ps =
-      (s * s * m.template cast<C>() + s * d.template cast<C>() + k.template cast<C>()) /
-      C(scale);
+      (s * s * m.template cast<C>() + s * d.template cast<C>() + k.template cast<C>()) / C(scale);
   const Vec4<S> b = control_direction(alpha), c = measurement_direction<S>();
   Matrix<C, 5, 4> obs;
   obs.template topRows<4>() = ps;
@@ -319,9 +316,8 @@ struct UncontrollableModes {
 };
 
 template <class S>
-[[nodiscard]] UncontrollableModes<S> uncontrollable_modes(const MasterSlaveParams<S>& p, S kp,
-                                                          S kd, S alpha,
-                                                          S rel_tol = S(1e-6)) noexcept {
+[[nodiscard]] UncontrollableModes<S> uncontrollable_modes(const MasterSlaveParams<S>& p, S kp, S kd,
+                                                          S alpha, S rel_tol = S(1e-6)) noexcept {
   const ClosedLoopPoles<S> poles = closed_loop_poles(p, kp, kd, alpha);
   const OpenLoopModes<S> open = open_loop_modes(p);
   // A frequency scale for "zero" and for merging repeated poles.
@@ -472,10 +468,10 @@ template <class S>
 
 template <class S>
 struct FrfSummary {
-  S peak_gain = S(0);         ///< max |G(j w)| on the grid
-  S peak_hz = S(0);           ///< where it occurs
-  S bandwidth_hz = S(0);      ///< first frequency where |20 log10 |G|| reaches 3 dB
-  bool left_band = false;     ///< false: the gain stayed within +-3 dB up to f_max
+  S peak_gain = S(0);      ///< max |G(j w)| on the grid
+  S peak_hz = S(0);        ///< where it occurs
+  S bandwidth_hz = S(0);   ///< first frequency where |20 log10 |G|| reaches 3 dB
+  bool left_band = false;  ///< false: the gain stayed within +-3 dB up to f_max
 };
 
 /// Scans |G(j 2 pi f)| on a log grid of n points in [f_min, f_max]; the band edge is
@@ -515,8 +511,7 @@ FrfSummary<S> scan_link_frf(const MasterSlaveParams<S>& p, S kp, S kd, S alpha, 
 
 template <class S>
 [[nodiscard]] FrfSummary<S> link_frf_summary(const MasterSlaveParams<S>& p, S kp, S kd, S alpha,
-                                             S f_min = S(0.01), S f_max = S(1000),
-                                             int n = 4000) {
+                                             S f_min = S(0.01), S f_max = S(1000), int n = 4000) {
   return scan_link_frf(p, kp, kd, alpha, f_min, f_max, n, [](S, S, S) {});
 }
 
@@ -538,7 +533,7 @@ struct TendonCandidate {
   S km = S(0), ks = S(0);
   S min_frequency_ratio = S(0);  ///< min over load cases of f_s2 / f_m2
   bool feasible = false;
-  S kp = S(0), kd = S(0);        ///< eq. (18) gains, designed at the heaviest load case
+  S kp = S(0), kd = S(0);  ///< eq. (18) gains, designed at the heaviest load case
   /// Dominant-mode separation (sec. 4): min over load cases of w3 / w2 of eq. (11).
   S separation = S(0);
 };
@@ -673,7 +668,9 @@ template <class S>
                                        S h_lo = S(1e-6), S h_hi = S(1e-2),
                                        const LinearContact<S>& contact = {},
                                        S tol = S(1e-6)) noexcept {
-  auto stable = [&](S h) { return sampled_loop_spectral_radius(p, kp, kd, alpha, h, contact) <= S(1) + tol; };
+  auto stable = [&](S h) {
+    return sampled_loop_spectral_radius(p, kp, kd, alpha, h, contact) <= S(1) + tol;
+  };
   if (stable(h_hi)) return h_hi;
   for (int i = 0; i < 60; ++i) {
     const S mid = std::sqrt(h_lo * h_hi);

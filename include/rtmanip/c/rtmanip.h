@@ -9,8 +9,9 @@
  * Memory: nothing is allocated. The caller provides the storage for a controller, either a
  * static rtmanip_*_storage object (big and aligned enough on every target the library is
  * built for; the constants leave room for the controllers to grow) or any buffer of at least
- * rtmanip_*_storage_size() bytes aligned to rtmanip_*_storage_align(). The controller is trivially destructible: to drop it, stop
- * using the storage. A controller is not thread-safe; one caller at a time.
+ * rtmanip_*_storage_size() bytes aligned to rtmanip_*_storage_align(). The controller is
+ * trivially destructible: to drop it, stop using the storage. A controller is not
+ * thread-safe; one caller at a time.
  *
  * Real-time path: *_step() and *_reset() never allocate, never block, do no I/O and never
  * fail. A sample time dt <= 0, NaN or Inf, or a NaN/Inf measurement or reference, holds the
@@ -48,10 +49,10 @@ const char* rtmanip_status_string(rtmanip_status status);
 /* Fault bits, the values of rtmanip::Fault (core/fault.hpp). The sample checks that raise
  * the last two are off by default and not configurable through this API. */
 #define RTMANIP_FAULT_NONE 0x00u
-#define RTMANIP_FAULT_BAD_SAMPLE_TIME 0x01u  /* dt <= 0, NaN or Inf: the last command was held */
-#define RTMANIP_FAULT_NON_FINITE_INPUT 0x02u /* NaN/Inf measurement or reference: held */
-#define RTMANIP_FAULT_SATURATED 0x04u        /* the command was clipped to its limits */
-#define RTMANIP_FAULT_SOLVER 0x08u           /* an internal computation was not finite: held */
+#define RTMANIP_FAULT_BAD_SAMPLE_TIME 0x01u    /* dt <= 0, NaN or Inf: the last command was held */
+#define RTMANIP_FAULT_NON_FINITE_INPUT 0x02u   /* NaN/Inf measurement or reference: held */
+#define RTMANIP_FAULT_SATURATED 0x04u          /* the command was clipped to its limits */
+#define RTMANIP_FAULT_SOLVER 0x08u             /* an internal computation was not finite: held */
 #define RTMANIP_FAULT_STALE_MEASUREMENT 0x10u  /* the measurement repeated (dropout): held */
 #define RTMANIP_FAULT_SAMPLE_TIME_JITTER 0x20u /* dt off the nominal period: reported only */
 
@@ -76,16 +77,16 @@ typedef struct rtmanip_faults {
 #else
 #define RTMANIP_STORAGE_ALIGNAS
 #endif
-#define RTMANIP_STORAGE_ALIGN_MEMBERS  \
+#define RTMANIP_STORAGE_ALIGN_MEMBERS                     \
   RTMANIP_STORAGE_ALIGNAS long double align_long_double_; \
-  double align_double_;                \
-  long long align_long_long_;          \
+  double align_double_;                                   \
+  long long align_long_long_;                             \
   void* align_pointer_
 
 /* ---- modified PID (rtmanip::ModifiedPid) ---------------------------------------------- */
 
 typedef enum rtmanip_pid_derivative {
-  RTMANIP_PID_DERIVATIVE_TUSTIN = 0,  /* eq. (22) */
+  RTMANIP_PID_DERIVATIVE_TUSTIN = 0, /* eq. (22) */
   RTMANIP_PID_DERIVATIVE_BACKWARD = 1
 } rtmanip_pid_derivative;
 
@@ -149,29 +150,25 @@ size_t rtmanip_modified_pid_f_storage_align(void);
 rtmanip_modified_pid* rtmanip_modified_pid_create(void* storage, size_t storage_size,
                                                   const rtmanip_modified_pid_params* params,
                                                   double sample_time, rtmanip_status* status);
-rtmanip_modified_pid_f* rtmanip_modified_pid_f_create(
-    void* storage, size_t storage_size, const rtmanip_modified_pid_params_f* params,
-    float sample_time, rtmanip_status* status);
+rtmanip_modified_pid_f* rtmanip_modified_pid_f_create(void* storage, size_t storage_size,
+                                                      const rtmanip_modified_pid_params_f* params,
+                                                      float sample_time, rtmanip_status* status);
 
 /* The paper's start (I = 0, D = 0, y_prev = 0, command 0), or bumpless if params say so. */
 void rtmanip_modified_pid_reset(rtmanip_modified_pid* pid);
 void rtmanip_modified_pid_f_reset(rtmanip_modified_pid_f* pid);
 
 /* One sample at the sample time given to create(), or at a measured dt: returns u. */
-double rtmanip_modified_pid_step(rtmanip_modified_pid* pid, double measurement,
-                                 double reference);
-double rtmanip_modified_pid_step_dt(rtmanip_modified_pid* pid, double measurement,
-                                    double reference, double dt);
-float rtmanip_modified_pid_f_step(rtmanip_modified_pid_f* pid, float measurement,
-                                  float reference);
+double rtmanip_modified_pid_step(rtmanip_modified_pid* pid, double measurement, double reference);
+double rtmanip_modified_pid_step_dt(rtmanip_modified_pid* pid, double measurement, double reference,
+                                    double dt);
+float rtmanip_modified_pid_f_step(rtmanip_modified_pid_f* pid, float measurement, float reference);
 float rtmanip_modified_pid_f_step_dt(rtmanip_modified_pid_f* pid, float measurement,
                                      float reference, float dt);
 
 /* The P, I (before its update) and D terms of the last good step. */
-void rtmanip_modified_pid_terms(const rtmanip_modified_pid* pid, double* p, double* i,
-                                double* d);
-void rtmanip_modified_pid_f_terms(const rtmanip_modified_pid_f* pid, float* p, float* i,
-                                  float* d);
+void rtmanip_modified_pid_terms(const rtmanip_modified_pid* pid, double* p, double* i, double* d);
+void rtmanip_modified_pid_f_terms(const rtmanip_modified_pid_f* pid, float* p, float* i, float* d);
 
 rtmanip_faults rtmanip_modified_pid_faults(const rtmanip_modified_pid* pid);
 rtmanip_faults rtmanip_modified_pid_f_faults(const rtmanip_modified_pid_f* pid);
@@ -226,9 +223,9 @@ size_t rtmanip_bilateral_pd_f_storage_align(void);
 rtmanip_bilateral_pd* rtmanip_bilateral_pd_create(void* storage, size_t storage_size,
                                                   const rtmanip_bilateral_pd_params* params,
                                                   double sample_time, rtmanip_status* status);
-rtmanip_bilateral_pd_f* rtmanip_bilateral_pd_f_create(
-    void* storage, size_t storage_size, const rtmanip_bilateral_pd_params_f* params,
-    float sample_time, rtmanip_status* status);
+rtmanip_bilateral_pd_f* rtmanip_bilateral_pd_f_create(void* storage, size_t storage_size,
+                                                      const rtmanip_bilateral_pd_params_f* params,
+                                                      float sample_time, rtmanip_status* status);
 
 void rtmanip_bilateral_pd_reset(rtmanip_bilateral_pd* pd);
 void rtmanip_bilateral_pd_f_reset(rtmanip_bilateral_pd_f* pd);
@@ -237,8 +234,8 @@ void rtmanip_bilateral_pd_f_reset(rtmanip_bilateral_pd_f* pd);
  * There is no reference: the slave follows the master. */
 void rtmanip_bilateral_pd_step(rtmanip_bilateral_pd* pd, const double measurement[4],
                                double command[2]);
-void rtmanip_bilateral_pd_step_dt(rtmanip_bilateral_pd* pd, const double measurement[4],
-                                  double dt, double command[2]);
+void rtmanip_bilateral_pd_step_dt(rtmanip_bilateral_pd* pd, const double measurement[4], double dt,
+                                  double command[2]);
 void rtmanip_bilateral_pd_f_step(rtmanip_bilateral_pd_f* pd, const float measurement[4],
                                  float command[2]);
 void rtmanip_bilateral_pd_f_step_dt(rtmanip_bilateral_pd_f* pd, const float measurement[4],

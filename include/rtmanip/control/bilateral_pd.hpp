@@ -32,23 +32,22 @@ enum class RateSource { measured, differenced };
 
 template <class Scalar = double>
 struct BilateralPdParams {
-  Scalar kp = Scalar(0);     ///< N m/rad
-  Scalar kd = Scalar(0);     ///< N m s/rad
-  Scalar alpha = Scalar(0);  ///< force-reflection ratio a >= 0
+  Scalar kp = Scalar(0);                   ///< N m/rad
+  Scalar kd = Scalar(0);                   ///< N m s/rad
+  Scalar alpha = Scalar(0);                ///< force-reflection ratio a >= 0
   Scalar master_torque_limit = Scalar(0);  ///< |tau_mc| limit (N m), 0 = none
   Scalar slave_torque_limit = Scalar(0);   ///< |tau_sc| limit (N m), 0 = none
   RateSource rates = RateSource::measured;
 
   [[nodiscard]] Validation validate() const noexcept {
-    return first_failure(
-        require(non_negative_finite(kp), "kp", "kp must be finite and >= 0"),
-        require(non_negative_finite(kd), "kd", "kd must be finite and >= 0"),
-        require(non_negative_finite(alpha), "alpha",
-                "alpha (force-reflection ratio) must be finite and >= 0"),
-        require(non_negative_finite(master_torque_limit), "master_torque_limit",
-                "master_torque_limit must be finite and >= 0"),
-        require(non_negative_finite(slave_torque_limit), "slave_torque_limit",
-                "slave_torque_limit must be finite and >= 0"));
+    return first_failure(require(non_negative_finite(kp), "kp", "kp must be finite and >= 0"),
+                         require(non_negative_finite(kd), "kd", "kd must be finite and >= 0"),
+                         require(non_negative_finite(alpha), "alpha",
+                                 "alpha (force-reflection ratio) must be finite and >= 0"),
+                         require(non_negative_finite(master_torque_limit), "master_torque_limit",
+                                 "master_torque_limit must be finite and >= 0"),
+                         require(non_negative_finite(slave_torque_limit), "slave_torque_limit",
+                                 "slave_torque_limit must be finite and >= 0"));
   }
 };
 
@@ -61,7 +60,8 @@ class BilateralPd {
   using Command = Vector<Scalar, 2>;
 
   BilateralPd(const BilateralPdParams<Scalar>& params, Scalar sample_time) noexcept
-      : p_(params), h_(sample_time),
+      : p_(params),
+        h_(sample_time),
         configured_(params.validate().ok && valid_sample_time(sample_time)) {
     reset();
   }

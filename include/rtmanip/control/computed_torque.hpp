@@ -58,11 +58,12 @@ struct ComputedTorqueGains {
   /// model; ignored otherwise).
   bool friction_compensation = true;
   [[nodiscard]] Validation validate() const noexcept {
-    return first_failure(
-        require(kp.allFinite() && (kp.array() >= Scalar(0)).all(), "kp", "kp must be finite and >= 0"),
-        require(kd.allFinite() && (kd.array() >= Scalar(0)).all(), "kd", "kd must be finite and >= 0"),
-        require(u_max.allFinite() && (u_max.array() >= Scalar(0)).all(), "u_max",
-                "must be finite and >= 0 (0 = no limit)"));
+    return first_failure(require(kp.allFinite() && (kp.array() >= Scalar(0)).all(), "kp",
+                                 "kp must be finite and >= 0"),
+                         require(kd.allFinite() && (kd.array() >= Scalar(0)).all(), "kd",
+                                 "kd must be finite and >= 0"),
+                         require(u_max.allFinite() && (u_max.array() >= Scalar(0)).all(), "u_max",
+                                 "must be finite and >= 0 (0 = no limit)"));
   }
 };
 
@@ -74,8 +75,8 @@ template <class Scalar>
   if (!(x >= Scalar(0))) return Scalar(0.5);
   if (x < Scalar(0.1)) {
     const Scalar x2 = x * x;
-    return Scalar(0.5) + x * (Scalar(1) / Scalar(12) -
-                              x2 * (Scalar(1) / Scalar(720) - x2 / Scalar(30240)));
+    return Scalar(0.5) +
+           x * (Scalar(1) / Scalar(12) - x2 * (Scalar(1) / Scalar(720) - x2 / Scalar(30240)));
   }
   return Scalar(1) / -std::expm1(-x) - Scalar(1) / x;
 }
@@ -91,7 +92,9 @@ class ComputedTorqueController {
   using Gains = ComputedTorqueGains<Scalar, N>;
 
   ComputedTorqueController(const Gains& gains, Scalar sample_time, const Model& model) noexcept
-      : gains_(gains), h_(sample_time), model_(model),
+      : gains_(gains),
+        h_(sample_time),
+        model_(model),
         configured_(gains.validate().ok && valid_sample_time(sample_time)) {
     reset();
   }
@@ -104,10 +107,14 @@ class ComputedTorqueController {
 
   /// Dropout and jitter checks (rtmanip/core/sample_monitor.hpp); both off by default.
   void set_sample_checks(const SampleChecks<Scalar>& checks) noexcept { guard_.configure(checks); }
-  [[nodiscard]] const SampleChecks<Scalar>& sample_checks() const noexcept { return guard_.checks(); }
+  [[nodiscard]] const SampleChecks<Scalar>& sample_checks() const noexcept {
+    return guard_.checks();
+  }
 
   /// One update at the nominal sample time.
-  [[nodiscard]] Command step(const Measurement& y, const Reference& r) noexcept { return step(y, r, h_); }
+  [[nodiscard]] Command step(const Measurement& y, const Reference& r) noexcept {
+    return step(y, r, h_);
+  }
 
   /// One update with a measured sample time dt.
   [[nodiscard]] Command step(const Measurement& y, const Reference& r, Scalar dt) noexcept {

@@ -95,8 +95,10 @@ struct FeedbackLinearizationGains {
     if (!voltage_limit.allFinite()) return Validation::failure("voltage_limit", "must be finite");
     for (int j = 0; j < N; ++j) {
       if (!(k1(j) > 0 && k2(j) > 0 && k3(j) > 0 && k3(j) * k2(j) > k1(j)))
-        return Validation::failure("k1", "gains must be positive with k3 k2 > k1 per joint (A_c Hurwitz)");
-      if (voltage_limit(j) < 0) return Validation::failure("voltage_limit", "must be >= 0 (0 = none)");
+        return Validation::failure(
+            "k1", "gains must be positive with k3 k2 > k1 per joint (A_c Hurwitz)");
+      if (voltage_limit(j) < 0)
+        return Validation::failure("voltage_limit", "must be >= 0 (0 = none)");
     }
     return {};
   }
@@ -191,10 +193,13 @@ enum class AccelerationSource { measured, from_current };
 /// A model usable by the controller: the third-order terms of eq. (2-4) and q'' from the
 /// motor current.
 template <class M>
-concept ThirdOrderManipulatorModel = requires(const M& m, const Vector<typename M::Scalar, M::kDof>& v) {
+concept ThirdOrderManipulatorModel = requires(const M& m,
+                                              const Vector<typename M::Scalar, M::kDof>& v) {
   typename M::Scalar;
   { M::kDof } -> std::convertible_to<int>;
-  { m.third_order_terms(v, v, v).d } -> std::convertible_to<SquareMatrix<typename M::Scalar, M::kDof>>;
+  {
+    m.third_order_terms(v, v, v).d
+    } -> std::convertible_to<SquareMatrix<typename M::Scalar, M::kDof>>;
   { m.third_order_terms(v, v, v).p } -> std::convertible_to<Vector<typename M::Scalar, M::kDof>>;
   { m.joint_acceleration(v, v, v) } -> std::convertible_to<Vector<typename M::Scalar, M::kDof>>;
 };
@@ -214,7 +219,10 @@ class FeedbackLinearizationController {
   FeedbackLinearizationController(const Model& estimated_model, const Gains& gains,
                                   Scalar sample_time,
                                   AccelerationSource source = AccelerationSource::measured) noexcept
-      : model_(estimated_model), gains_(gains), h_(sample_time), source_(source),
+      : model_(estimated_model),
+        gains_(gains),
+        h_(sample_time),
+        source_(source),
         configured_(gains.validate().ok && valid_sample_time(sample_time)) {
     reset();
   }
@@ -258,8 +266,7 @@ class FeedbackLinearizationController {
           y.template segment<N>(0), y.template segment<N>(N), y.template segment<N>(3 * N));
     }
     res.e = error_coordinates<Scalar, N>(x, r);  // eq. (3-6)
-    const auto terms = model_.third_order_terms(x.template segment<N>(0),
-                                                x.template segment<N>(N),
+    const auto terms = model_.third_order_terms(x.template segment<N>(0), x.template segment<N>(N),
                                                 x.template segment<N>(2 * N));
     const Vector<Scalar, N> v = r.template segment<N>(3 * N) +
                                 gains_.k1.cwiseProduct(res.e.template segment<N>(0)) +
@@ -332,12 +339,11 @@ struct TimeShiftedReference {
 /// disturbance, zero in normal use). This is the analogue (h -> 0) limit of the sampled
 /// controller; the sample time of the loop is then only the recording interval.
 template <class PlantT, class ControllerT, class RefFn>
-class AnalogFeedbackLoop
-    : public PlantTypes<typename PlantT::Scalar, PlantT::kStates, PlantT::kInputs,
-                        PlantT::kOutputs> {
+class AnalogFeedbackLoop : public PlantTypes<typename PlantT::Scalar, PlantT::kStates,
+                                             PlantT::kInputs, PlantT::kOutputs> {
  public:
-  using Base = PlantTypes<typename PlantT::Scalar, PlantT::kStates, PlantT::kInputs,
-                          PlantT::kOutputs>;
+  using Base =
+      PlantTypes<typename PlantT::Scalar, PlantT::kStates, PlantT::kInputs, PlantT::kOutputs>;
   using typename Base::Input;
   using typename Base::Output;
   using typename Base::Scalar;

@@ -37,10 +37,10 @@ template <class Scalar, int N>
 struct IntegralFeedbackLinearizationGains {
   using Vec = Vector<Scalar, N>;
   // No defaults: integral_gains_from_poles() or integral_gains_with_pole() set them.
-  Vec k0 = Vec::Zero();  ///< 1/s^4
-  Vec k1 = Vec::Zero();  ///< 1/s^3
-  Vec k2 = Vec::Zero();  ///< 1/s^2
-  Vec k3 = Vec::Zero();  ///< 1/s
+  Vec k0 = Vec::Zero();             ///< 1/s^4
+  Vec k1 = Vec::Zero();             ///< 1/s^3
+  Vec k2 = Vec::Zero();             ///< 1/s^2
+  Vec k3 = Vec::Zero();             ///< 1/s
   Vec voltage_limit = Vec::Zero();  ///< V; 0 = no limit on that joint
 
   /// Finite, and each joint's s^4 + k3 s^3 + k2 s^2 + k1 s + k0 Hurwitz (Routh: all > 0,
@@ -51,9 +51,12 @@ struct IntegralFeedbackLinearizationGains {
     if (!voltage_limit.allFinite()) return Validation::failure("voltage_limit", "must be finite");
     for (int j = 0; j < N; ++j) {
       const Scalar a0 = k0(j), a1 = k1(j), a2 = k2(j), a3 = k3(j);
-      if (!(a0 > 0 && a1 > 0 && a2 > 0 && a3 > 0 && a3 * a2 > a1 && a3 * a2 * a1 > a1 * a1 + a3 * a3 * a0))
-        return Validation::failure("k0", "s^4 + k3 s^3 + k2 s^2 + k1 s + k0 must be Hurwitz per joint (Routh)");
-      if (voltage_limit(j) < 0) return Validation::failure("voltage_limit", "must be >= 0 (0 = none)");
+      if (!(a0 > 0 && a1 > 0 && a2 > 0 && a3 > 0 && a3 * a2 > a1 &&
+            a3 * a2 * a1 > a1 * a1 + a3 * a3 * a0))
+        return Validation::failure(
+            "k0", "s^4 + k3 s^3 + k2 s^2 + k1 s + k0 must be Hurwitz per joint (Routh)");
+      if (voltage_limit(j) < 0)
+        return Validation::failure("voltage_limit", "must be >= 0 (0 = none)");
     }
     return {};
   }
@@ -91,7 +94,9 @@ template <class Scalar, int N>
     std::array<C, 5> c{C(1), C(0), C(0), C(0), C(0)};  // c[k]: coefficient of s^k, degree 0 so far
     int degree = 0;
     for (const auto& m : mu) {
-      for (int k = degree + 1; k >= 1; --k) c[static_cast<std::size_t>(k)] = c[static_cast<std::size_t>(k - 1)] - m * c[static_cast<std::size_t>(k)];
+      for (int k = degree + 1; k >= 1; --k)
+        c[static_cast<std::size_t>(k)] =
+            c[static_cast<std::size_t>(k - 1)] - m * c[static_cast<std::size_t>(k)];
       c[0] = -m * c[0];
       ++degree;
     }
@@ -142,7 +147,8 @@ template <class Scalar>
     if (next == s) return -s;
     s = next;
   }
-  return std::abs(((s + k3) * s + k2) * s + k1) <= Scalar(1e3) * std::numeric_limits<Scalar>::epsilon() * k1
+  return std::abs(((s + k3) * s + k2) * s + k1) <=
+                 Scalar(1e3) * std::numeric_limits<Scalar>::epsilon() * k1
              ? -s
              : std::numeric_limits<Scalar>::quiet_NaN();
 }
@@ -178,8 +184,9 @@ class IntegralFeedbackLinearizationController {
   using Integral = Vector<Scalar, N>;
   using LawResult = typename Plain::LawResult;
 
-  IntegralFeedbackLinearizationController(const Model& estimated_model, const Gains& gains, Scalar sample_time,
-                                          AccelerationSource source = AccelerationSource::measured) noexcept
+  IntegralFeedbackLinearizationController(
+      const Model& estimated_model, const Gains& gains, Scalar sample_time,
+      AccelerationSource source = AccelerationSource::measured) noexcept
       : plain_(estimated_model, plain_gains(gains), sample_time, source),
         gains_(gains),
         h_(sample_time),
@@ -200,7 +207,8 @@ class IntegralFeedbackLinearizationController {
   void set_sample_checks(const SampleChecks<Scalar>& checks) noexcept { guard_.configure(checks); }
 
   /// The law at (y, r) with the integral z (pure: usable in an ODE right-hand side).
-  [[nodiscard]] LawResult evaluate(const Measurement& y, const Reference& r, const Integral& z) const noexcept {
+  [[nodiscard]] LawResult evaluate(const Measurement& y, const Reference& r,
+                                   const Integral& z) const noexcept {
     Reference shifted = r;
     shifted.template segment<N>(3 * N) += gains_.k0.cwiseProduct(z);
     return plain_.evaluate(y, shifted);
@@ -212,12 +220,15 @@ class IntegralFeedbackLinearizationController {
     Integral d = law.e.template head<N>();
     for (int j = 0; j < N; ++j) {
       const Scalar lim = gains_.voltage_limit(j);
-      if (lim > Scalar(0) && std::abs(law.u(j)) >= lim && d(j) * law.u(j) > Scalar(0)) d(j) = Scalar(0);
+      if (lim > Scalar(0) && std::abs(law.u(j)) >= lim && d(j) * law.u(j) > Scalar(0))
+        d(j) = Scalar(0);
     }
     return d;
   }
 
-  [[nodiscard]] Command step(const Measurement& y, const Reference& r) noexcept { return step(y, r, h_); }
+  [[nodiscard]] Command step(const Measurement& y, const Reference& r) noexcept {
+    return step(y, r, h_);
+  }
 
   [[nodiscard]] Command step(const Measurement& y, const Reference& r, Scalar dt) noexcept {
     if (guard_.holds(faults_, configured_, dt, h_, y.allFinite() && r.allFinite(), y)) return u_;
@@ -280,8 +291,8 @@ class AnalogIntegralFeedbackLoop
     : public PlantTypes<typename PlantT::Scalar, PlantT::kStates + ControllerT::N, PlantT::kInputs,
                         PlantT::kOutputs> {
  public:
-  using Base = PlantTypes<typename PlantT::Scalar, PlantT::kStates + ControllerT::N, PlantT::kInputs,
-                          PlantT::kOutputs>;
+  using Base = PlantTypes<typename PlantT::Scalar, PlantT::kStates + ControllerT::N,
+                          PlantT::kInputs, PlantT::kOutputs>;
   using typename Base::Input;
   using typename Base::Output;
   using typename Base::Scalar;
@@ -300,7 +311,8 @@ class AnalogIntegralFeedbackLoop
   [[nodiscard]] State derivative(Scalar t, const State& x, const Input& w) const noexcept {
     const auto l = law(t, x);
     State d;
-    d.template head<kPlantStates>() = plant_.derivative(t, x.template head<kPlantStates>(), Input(l.u + w));
+    d.template head<kPlantStates>() =
+        plant_.derivative(t, x.template head<kPlantStates>(), Input(l.u + w));
     d.template tail<kJoints>() = controller_.integrand(l);
     return d;
   }

@@ -49,20 +49,22 @@ struct ModifiedPidParams {
   Scalar u_min = -std::numeric_limits<Scalar>::infinity();  ///< output limits (off: +-inf)
   Scalar u_max = std::numeric_limits<Scalar>::infinity();
   AntiWindup anti_windup = AntiWindup::none;
-  Scalar tracking_time = Scalar(0);  ///< Tt for back-calculation, s
-  bool bumpless = false;             ///< reset() starts bumpless from initial_output
-  Scalar initial_output = Scalar(0); ///< the first command of a bumpless start, N m
+  Scalar tracking_time = Scalar(0);   ///< Tt for back-calculation, s
+  bool bumpless = false;              ///< reset() starts bumpless from initial_output
+  Scalar initial_output = Scalar(0);  ///< the first command of a bumpless start, N m
 
   [[nodiscard]] Validation validate() const noexcept {
     return first_failure(
         require(positive_finite(kp), "kp", "modified_pid: kp must be > 0"),
         require(non_negative_finite(ki), "ki", "modified_pid: ki must be >= 0"),
         require(non_negative_finite(kd), "kd", "modified_pid: kd must be >= 0"),
-        require(std::isfinite(b) && b >= Scalar(0) && b <= Scalar(1), "b", "modified_pid: b must be in [0, 1]"),
+        require(std::isfinite(b) && b >= Scalar(0) && b <= Scalar(1), "b",
+                "modified_pid: b must be in [0, 1]"),
         require(positive_finite(n), "n", "modified_pid: n must be > 0"),
         require(!std::isnan(u_min) && !std::isnan(u_max) && u_min < u_max, "u_max",
                 "modified_pid: need u_min < u_max"),
-        require(std::isfinite(initial_output), "initial_output", "modified_pid: initial_output must be finite"),
+        require(std::isfinite(initial_output), "initial_output",
+                "modified_pid: initial_output must be finite"),
         require(anti_windup != AntiWindup::back_calculation || positive_finite(tracking_time),
                 "tracking_time", "modified_pid: back-calculation needs tracking_time > 0"));
   }
@@ -80,7 +82,9 @@ class ModifiedPid {
   /// The parameters must pass validate() (checked by the caller at set-up time); invalid
   /// ones make every step hold its command and raise Fault::invalid_parameters.
   ModifiedPid(const Params& params, Scalar sample_time) noexcept
-      : p_(params), h_(sample_time), valid_(params.validate().ok && valid_sample_time(sample_time)) {
+      : p_(params),
+        h_(sample_time),
+        valid_(params.validate().ok && valid_sample_time(sample_time)) {
     reset();
   }
 

@@ -109,10 +109,10 @@ inline constexpr int kNearMinTimeMaxHorizon = 32;
 template <class Scalar, int N>
 struct NearMinTimeParams {
   Vector<Scalar, N> u_max = Vector<Scalar, N>::Zero();  ///< N m, every entry > 0
-  Scalar eta_max = Scalar(0.999);                        ///< upper end of the pole search, < 1
-  int scan_points = 200;                                 ///< coarse grid on (0, eta_max]
-  int bisection_iterations = 30;                         ///< halvings of each bracket
-  int max_candidates = kNearMinTimeMaxCandidates;        ///< boundary points refined, 1..4
+  Scalar eta_max = Scalar(0.999);                       ///< upper end of the pole search, < 1
+  int scan_points = 200;                                ///< coarse grid on (0, eta_max]
+  int bisection_iterations = 30;                        ///< halvings of each bracket
+  int max_candidates = kNearMinTimeMaxCandidates;       ///< boundary points refined, 1..4
   EtaSelection selection = EtaSelection::torque_reversal;
   // minimum_time_plan only:
   int horizon = kNearMinTimeMaxHorizon;  ///< longest plan, samples (<= the capacity H)
@@ -127,8 +127,7 @@ struct NearMinTimeParams {
                 "every torque limit u_max must be finite and > 0"),
         require(std::isfinite(eta_max) && eta_max > Scalar(0) && eta_max < Scalar(1), "eta_max",
                 "must lie in (0, 1)"),
-        require(scan_points >= 1 && scan_points <= 100000, "scan_points",
-                "must be in [1, 100000]"),
+        require(scan_points >= 1 && scan_points <= 100000, "scan_points", "must be in [1, 100000]"),
         require(bisection_iterations >= 0 && bisection_iterations <= 200, "bisection_iterations",
                 "must be in [0, 200]"),
         require(max_candidates >= 1 && max_candidates <= kNearMinTimeMaxCandidates,
@@ -173,9 +172,9 @@ struct NearMinTimeDesign {
 namespace detail {
 /// The design from a linearization about (X_f, U_f) (eqs. (4), (5), (11)-(13)).
 template <Plant P>
-[[nodiscard]] NearMinTimeDesign<typename P::Scalar, P::kInputs, P::kStates> design_from_linearization(
-    const Linearization<P>& lin, const typename P::State& x_f, const typename P::Input& u_f,
-    typename P::Scalar T) noexcept {
+[[nodiscard]] NearMinTimeDesign<typename P::Scalar, P::kInputs, P::kStates>
+design_from_linearization(const Linearization<P>& lin, const typename P::State& x_f,
+                          const typename P::Input& u_f, typename P::Scalar T) noexcept {
   using S = typename P::Scalar;
   constexpr int N = P::kInputs;
   NearMinTimeDesign<S, N, P::kStates> d;
@@ -224,21 +223,24 @@ template <Plant P>
 /// a ZOH at period T and builds the shifted deadbeat family. X_f must be an equilibrium
 /// under U_f.
 template <Plant P>
-  requires(P::kInputs <= P::kStates)
-[[nodiscard]] NearMinTimeDesign<typename P::Scalar, P::kInputs, P::kStates> design_near_min_time(
-    const P& plant, const typename P::State& x_f, const typename P::Input& u_f,
-    typename P::Scalar T,
-    typename P::Scalar rel_step = default_rel_step<typename P::Scalar>()) noexcept {
+requires(P::kInputs <= P::kStates) [[nodiscard]] NearMinTimeDesign<
+    typename P::Scalar, P::kInputs,
+    P::kStates> design_near_min_time(const P& plant, const typename P::State& x_f,
+                                     const typename P::Input& u_f, typename P::Scalar T,
+                                     typename P::Scalar rel_step =
+                                         default_rel_step<typename P::Scalar>()) noexcept {
   using S = typename P::Scalar;
   if (!valid_sample_time(T) || !x_f.allFinite() || !u_f.allFinite())
     return detail::design_from_linearization<P>(Linearization<P>{}, x_f, u_f, T);
-  return detail::design_from_linearization<P>(linearize(plant, S(0), x_f, u_f, rel_step), x_f, u_f, T);
+  return detail::design_from_linearization<P>(linearize(plant, S(0), x_f, u_f, rel_step), x_f, u_f,
+                                              T);
 }
 
 /// A plant that gives the exact linearization at a rest state [q, 0] under its holding input
 /// (an arm: rest_linearization(q), core/linear_control.hpp).
 template <class P>
-concept RestLinearizablePlant = EquilibriumPlant<P> && requires(const P& p, const JointVectorOf<P>& q) {
+concept RestLinearizablePlant = EquilibriumPlant<P> &&
+    requires(const P& p, const JointVectorOf<P>& q) {
   { p.rest_linearization(q) } -> std::same_as<Linearization<P>>;
 };
 
@@ -246,10 +248,12 @@ concept RestLinearizablePlant = EquilibriumPlant<P> && requires(const P& p, cons
 /// U_f = g(q_f)): the design at that equilibrium, with the joint velocities read through
 /// the plant's joint_state().
 template <EquilibriumPlant P>
-  requires(P::kInputs <= P::kStates)
-[[nodiscard]] NearMinTimeDesign<typename P::Scalar, P::kInputs, P::kStates> design_near_min_time(
-    const P& plant, const JointVectorOf<P>& q_f, typename P::Scalar T,
-    typename P::Scalar rel_step = default_rel_step<typename P::Scalar>()) noexcept {
+requires(P::kInputs <= P::kStates) [[nodiscard]] NearMinTimeDesign<
+    typename P::Scalar, P::kInputs,
+    P::kStates> design_near_min_time(const P& plant, const JointVectorOf<P>& q_f,
+                                     typename P::Scalar T,
+                                     typename P::Scalar rel_step =
+                                         default_rel_step<typename P::Scalar>()) noexcept {
   using S = typename P::Scalar;
   constexpr int N = P::kInputs;
   if (!q_f.allFinite()) {
@@ -298,10 +302,10 @@ class SamplePredictor {
 /// A plant that gives the exact linearization of its derivative about any state and input
 /// (SerialArmPlant::linearization, from the analytical ABA derivatives).
 template <class P>
-concept StateLinearizablePlant =
-    Plant<P> && requires(const P& p, const typename P::State& x, const typename P::Input& u) {
-      { p.linearization(x, u) } -> std::same_as<Linearization<P>>;
-    };
+concept StateLinearizablePlant = Plant<P> &&
+    requires(const P& p, const typename P::State& x, const typename P::Input& u) {
+  { p.linearization(x, u) } -> std::same_as<Linearization<P>>;
+};
 
 /// The plant a predictor should use for P: the plant itself. A model with an equivalent
 /// plant that offers exact linearizations overloads it (DhArm<N>: the serial arm of
@@ -347,7 +351,9 @@ class PlantSamplePredictor final
   static constexpr int NX = P::kStates;
   PlantSamplePredictor(const P& plant, Scalar sample_time, int substeps = 2,
                        Scalar rel_step = default_rel_step<Scalar>())
-      : plant_(plant), sample_time_(sample_time), substeps_(substeps < 1 ? 1 : substeps),
+      : plant_(plant),
+        sample_time_(sample_time),
+        substeps_(substeps < 1 ? 1 : substeps),
         rel_step_(rel_step) {}
   bool predict(const Vector<Scalar, NX>& x, const Vector<Scalar, N>& u, Vector<Scalar, NX>& x_next,
                Matrix<Scalar, NX, NX>& phi, Matrix<Scalar, NX, N>& gamma) const noexcept override {
@@ -393,7 +399,9 @@ class FiniteDifferenceSamplePredictor final
   static constexpr int NX = P::kStates;
   FiniteDifferenceSamplePredictor(const P& plant, Scalar sample_time, int substeps = 2,
                                   Scalar rel_step = default_rel_step<Scalar>())
-      : plant_(plant), sample_time_(sample_time), substeps_(substeps < 1 ? 1 : substeps),
+      : plant_(plant),
+        sample_time_(sample_time),
+        substeps_(substeps < 1 ? 1 : substeps),
         rel_step_(rel_step) {}
   bool predict(const Vector<Scalar, NX>& x, const Vector<Scalar, N>& u, Vector<Scalar, NX>& x_next,
                Matrix<Scalar, NX, NX>& phi, Matrix<Scalar, NX, N>& gamma) const noexcept override {
@@ -500,7 +508,7 @@ class NearMinTimeController {
       // ends (each such boundary point satisfies eq. (8)), and the least-violating pole.
       struct Transition {
         Scalar lo, hi;
-        bool entering;  // infeasible at lo, feasible at hi (else the reverse)
+        bool entering;   // infeasible at lo, feasible at hi (else the reverse)
         Command u_feas;  // the command at the feasible end
       };
       std::array<Transition, kNearMinTimeMaxCandidates> tr{};
@@ -513,8 +521,8 @@ class NearMinTimeController {
       const int want = sel == EtaSelection::smallest ? 1 : params_.max_candidates;
       const Scalar step_eta = params_.eta_max / static_cast<Scalar>(params_.scan_points);
       for (int j = 1; j <= params_.scan_points && n_tr < want; ++j) {
-        const Scalar e = (j == params_.scan_points) ? params_.eta_max
-                                                    : step_eta * static_cast<Scalar>(j);
+        const Scalar e =
+            (j == params_.scan_points) ? params_.eta_max : step_eta * static_cast<Scalar>(j);
         Scalar rj;
         const Command uj = command_at(e, rj);
         if (rj < best_ratio) {
@@ -635,7 +643,8 @@ class NearMinTimeController {
         if (!predictor_->predict(x_nom_[uz(k)], ub, x_nom_[uz(k + 1)], phi_[uz(k)], gamma_[uz(k)]))
           return false;
       } else {
-        x_nom_[uz(k + 1)] = r + design_.Phi * (x_nom_[uz(k)] - r) + design_.Gamma * (ub - design_.u_f);
+        x_nom_[uz(k + 1)] =
+            r + design_.Phi * (x_nom_[uz(k)] - r) + design_.Gamma * (ub - design_.u_f);
         phi_[uz(k)] = design_.Phi;
         gamma_[uz(k)] = design_.Gamma;
       }
@@ -753,8 +762,10 @@ class NearMinTimeController {
     } else if (try_plan(g, r)) {
       hi = g;
       if (g > 1) {
-        if (try_plan(g - 1, r)) hi = g - 1;
-        else lo = g - 1;
+        if (try_plan(g - 1, r))
+          hi = g - 1;
+        else
+          lo = g - 1;
       }
     } else {
       lo = g;
@@ -766,15 +777,21 @@ class NearMinTimeController {
         // horizon.
         lo = g + 1;
         const int far = 4 * (g + 1) <= hz ? 2 * (g + 1) : hz;
-        if (try_plan(far, r)) hi = far;
-        else if (far < hz && try_plan(hz, r)) { lo = far; hi = hz; }
+        if (try_plan(far, r))
+          hi = far;
+        else if (far < hz && try_plan(hz, r)) {
+          lo = far;
+          hi = hz;
+        }
       }
     }
     if (hi > 0) {
       while (hi - lo > 1) {
         const int mid = lo + (hi - lo) / 2;
-        if (try_plan(mid, r)) hi = mid;
-        else lo = mid;
+        if (try_plan(mid, r))
+          hi = mid;
+        else
+          lo = mid;
       }
     }
     const int found = hi;

@@ -40,7 +40,8 @@ class PdController {
   using Command = Vector<Scalar, N>;
 
   PdController(const PdGains<Scalar, N>& gains, Scalar sample_time) noexcept
-      : gains_(gains), h_(sample_time),
+      : gains_(gains),
+        h_(sample_time),
         configured_(gains.validate().ok && valid_sample_time(sample_time)) {
     reset();
   }

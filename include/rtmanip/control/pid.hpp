@@ -39,7 +39,9 @@ struct PidGains {
   Vec tracking_time = Vec::Ones();  ///< Tt of back-calculation (s)
 
   [[nodiscard]] Validation validate() const noexcept {
-    const auto nonneg = [](const Vec& v) { return v.allFinite() && (v.array() >= Scalar(0)).all(); };
+    const auto nonneg = [](const Vec& v) {
+      return v.allFinite() && (v.array() >= Scalar(0)).all();
+    };
     return first_failure(
         require(nonneg(kp), "kp", "kp must be finite and >= 0"),
         require(nonneg(ki), "ki", "ki must be finite and >= 0"),
@@ -91,7 +93,9 @@ class JointPid {
   using Gains = PidGains<Scalar, N>;
 
   JointPid(const Gains& gains, Scalar sample_time, const Compensation& compensation = {}) noexcept
-      : gains_(gains), h_(sample_time), compensation_(compensation),
+      : gains_(gains),
+        h_(sample_time),
+        compensation_(compensation),
         configured_(gains.validate().ok && valid_sample_time(sample_time)) {
     reset();
   }

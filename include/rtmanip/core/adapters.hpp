@@ -57,8 +57,8 @@ struct SelectState {
   template <Plant P>
   static constexpr int outputs = M;
   template <Plant P>
-  [[nodiscard]] Vector<typename P::Scalar, M> operator()(const P&, typename P::Scalar,
-                                                         const typename P::State& x) const noexcept {
+  [[nodiscard]] Vector<typename P::Scalar, M> operator()(
+      const P&, typename P::Scalar, const typename P::State& x) const noexcept {
     Vector<typename P::Scalar, M> y;
     for (int i = 0; i < M; ++i) y(i) = x(index[static_cast<std::size_t>(i)]);
     return y;
@@ -177,7 +177,9 @@ class PerJoint {
   [[nodiscard]] const FaultStatus& faults() const noexcept { return faults_; }
   [[nodiscard]] const Command& last_command() const noexcept { return u_; }
   [[nodiscard]] C& joint(int j) noexcept { return joints_[static_cast<std::size_t>(j)]; }
-  [[nodiscard]] const C& joint(int j) const noexcept { return joints_[static_cast<std::size_t>(j)]; }
+  [[nodiscard]] const C& joint(int j) const noexcept {
+    return joints_[static_cast<std::size_t>(j)];
+  }
 
  private:
   [[nodiscard]] static typename C::Measurement measurement(const Measurement& y, int j) noexcept {

@@ -34,8 +34,8 @@ namespace rtmanip {
 enum class LpStatus {
   optimal,     ///< feasible, and no variable improves c^T x
   infeasible,  ///< phase 1 ended (optimal or at max_pivots) with the artificial sum above tolerance
-  pivot_limit, ///< max_pivots reached in phase 2: the point is feasible, maybe not optimal
-  bad_input,   ///< sizes out of capacity, or non-finite data
+  pivot_limit,  ///< max_pivots reached in phase 2: the point is feasible, maybe not optimal
+  bad_input,    ///< sizes out of capacity, or non-finite data
 };
 
 template <class Scalar, int M, int V>
@@ -146,7 +146,8 @@ class BoundedLp {
       Scalar cj = phase1 ? Scalar(0) : c_[idx(j)];
       for (int i = 0; i < m_; ++i) {
         const int bj = basis_[idx(i)];
-        const Scalar cb = phase1 ? (bj >= V ? Scalar(1) : Scalar(0)) : (bj >= V ? Scalar(0) : c_[idx(bj)]);
+        const Scalar cb =
+            phase1 ? (bj >= V ? Scalar(1) : Scalar(0)) : (bj >= V ? Scalar(0) : c_[idx(bj)]);
         cj -= cb * t_[idx(i)][idx(j)];
       }
       d_[idx(j)] = cj;
@@ -243,7 +244,7 @@ class BoundedLp {
   std::array<Scalar, static_cast<std::size_t>(kCols)> ub_{};
   std::array<Scalar, static_cast<std::size_t>(kCols)> d_{};
   std::array<bool, static_cast<std::size_t>(kCols)> upper_{};
-  std::array<bool, static_cast<std::size_t>(V)> basic_{};  ///< structural column in the basis
+  std::array<bool, static_cast<std::size_t>(V)> basic_{};        ///< structural column in the basis
   std::array<bool, static_cast<std::size_t>(V)> start_upper_{};  ///< warm start (phase 1)
   int m_ = 0, n_ = 0;
   int pivots_ = 0;

@@ -73,7 +73,7 @@ concept EquilibriumPlant = JointStatePlant<P> && requires(const P& p, const Join
 
 template <class P>
 concept DrivePlant = Plant<P> && requires(const P& p) {
-  { p.drive_model() };
+  {p.drive_model()};
   requires P::kOutputs == 4 * P::kInputs;
 };
 
@@ -83,11 +83,11 @@ concept MasterSlavePlant = JointStatePlant<P> && P::kInputs == 2 && requires {
 };
 
 template <class P>
-concept InverseDynamicsPlant =
-    JointStatePlant<P> && requires(const P& p, const JointVectorOf<P>& q) {
-      { p.mass_matrix(q) } -> std::convertible_to<SquareMatrix<typename P::Scalar, P::kInputs>>;
-      { p.bias(q, q) } -> std::convertible_to<JointVectorOf<P>>;
-    };
+concept InverseDynamicsPlant = JointStatePlant<P> &&
+    requires(const P& p, const JointVectorOf<P>& q) {
+  { p.mass_matrix(q) } -> std::convertible_to<SquareMatrix<typename P::Scalar, P::kInputs>>;
+  { p.bias(q, q) } -> std::convertible_to<JointVectorOf<P>>;
+};
 
 template <class P>
 concept FrictionPlant = InverseDynamicsPlant<P> && requires(const P& p, const JointVectorOf<P>& v) {

@@ -82,7 +82,8 @@ template <class S, int N, int M>
     level = Phi * level;
   }
   ci.rank = kept;
-  for (int j = 0; j < M; ++j) ci.max_index = std::max(ci.max_index, ci.mu[static_cast<std::size_t>(j)]);
+  for (int j = 0; j < M; ++j)
+    ci.max_index = std::max(ci.max_index, ci.mu[static_cast<std::size_t>(j)]);
   ci.controllable = kept == N;
   return ci;
 }
@@ -157,7 +158,7 @@ DeadbeatDesign<S, N, M> deadbeat_luenberger(const Matrix<S, N, N>& Phi,
     const int j = used[static_cast<std::size_t>(r)];
     const int mu = d.indices.mu[static_cast<std::size_t>(j)];
     const Vector<S, N> e = Vector<S, N>::Unit(last[static_cast<std::size_t>(j)]);
-    const Vector<S, N> q = lu.solve(e);  // row of Q^-1 (as a column)
+    const Vector<S, N> q = lu.solve(e);         // row of Q^-1 (as a column)
     Eigen::Matrix<S, 1, N> qk = q.transpose();  // q^T Phi^k
     Eigen::Matrix<S, 1, N> q_mu_minus_1 = qk;
     S binom = S(1);  // binom(mu, k)

@@ -58,13 +58,20 @@ void pade_uv_low(const Matrix<S, N, N>& a, const std::array<double, L>& b, Matri
 template <class S, int N>
 void pade_uv_13(const Matrix<S, N, N>& a, Matrix<S, N, N>& u, Matrix<S, N, N>& v) noexcept {
   using Mat = Matrix<S, N, N>;
-  constexpr std::array<double, 14> b = {64764752532480000.0, 32382376266240000.0,
-                                        7771770303897600.0,  1187353796428800.0,
-                                        129060195264000.0,   10559470521600.0,
-                                        670442572800.0,      33522128640.0,
-                                        1323241920.0,        40840800.0,
-                                        960960.0,            16380.0,
-                                        182.0,               1.0};
+  constexpr std::array<double, 14> b = {64764752532480000.0,
+                                        32382376266240000.0,
+                                        7771770303897600.0,
+                                        1187353796428800.0,
+                                        129060195264000.0,
+                                        10559470521600.0,
+                                        670442572800.0,
+                                        33522128640.0,
+                                        1323241920.0,
+                                        40840800.0,
+                                        960960.0,
+                                        16380.0,
+                                        182.0,
+                                        1.0};
   const auto c = [&](int i) { return static_cast<S>(b[static_cast<std::size_t>(i)]); };
   const Mat id = Mat::Identity();
   const Mat a2 = a * a;
@@ -118,10 +125,9 @@ template <class S, int N>
     constexpr std::array<double, 6> b5 = {30240.0, 15120.0, 3360.0, 420.0, 30.0, 1.0};
     constexpr std::array<double, 8> b7 = {17297280.0, 8648640.0, 1995840.0, 277200.0,
                                           25200.0,    1512.0,    56.0,      1.0};
-    constexpr std::array<double, 10> b9 = {17643225600.0, 8821612800.0, 2075673600.0,
-                                           302702400.0,   30270240.0,   2162160.0,
-                                           110880.0,      3960.0,       90.0,
-                                           1.0};
+    constexpr std::array<double, 10> b9 = {17643225600.0, 8821612800.0, 2075673600.0, 302702400.0,
+                                           30270240.0,    2162160.0,    110880.0,     3960.0,
+                                           90.0,          1.0};
     const double nd = static_cast<double>(norm);
     if (nd < 1.495585217958292e-2) {
       detail::pade_uv_low(a, b3, u, v);
@@ -211,9 +217,9 @@ template <class S, int N, int M>
 /// ZOH). ok = false with NaN matrices when h is invalid or a block is not finite.
 template <class S, int N, int M>
 [[nodiscard]] DiscretePair<S, 2 * N, M> c2d_zoh_second_order(const Matrix<S, N, N>& a21,
-                                                            const Matrix<S, N, N>& a22,
-                                                            const Matrix<S, N, M>& b2,
-                                                            S h) noexcept {
+                                                             const Matrix<S, N, N>& a22,
+                                                             const Matrix<S, N, M>& b2,
+                                                             S h) noexcept {
   constexpr int NX = 2 * N;
   using Mat = Matrix<S, NX, NX>;
   DiscretePair<S, NX, M> out;

@@ -34,7 +34,8 @@ struct Dual {
   template <class I, std::enable_if_t<std::is_integral_v<I>, int> = 0>
   constexpr explicit Dual(I value) noexcept : a(static_cast<T>(value)), b(T(0)) {}
   // Other floating-point literals (Scalar(0.5) with T = float).
-  template <class F, std::enable_if_t<std::is_floating_point_v<F> && !std::is_same_v<F, T>, int> = 0>
+  template <class F,
+            std::enable_if_t<std::is_floating_point_v<F> && !std::is_same_v<F, T>, int> = 0>
   constexpr explicit Dual(F value) noexcept : a(static_cast<T>(value)), b(T(0)) {}
 
   constexpr Dual& operator+=(const Dual& o) noexcept {
@@ -200,7 +201,8 @@ namespace rtmanip {
 /// f takes and returns Eigen::Matrix<Dual<S>, N, 1> (column k: the passes' dual parts with
 /// the seed e_k).
 template <int N, class S, class F>
-[[nodiscard]] Eigen::Matrix<S, N, N> dual_jacobian(F&& f, const Eigen::Matrix<S, N, 1>& q) noexcept {
+[[nodiscard]] Eigen::Matrix<S, N, N> dual_jacobian(F&& f,
+                                                   const Eigen::Matrix<S, N, 1>& q) noexcept {
   Eigen::Matrix<S, N, N> J;
   for (int k = 0; k < N; ++k) {
     Eigen::Matrix<Dual<S>, N, 1> qk;

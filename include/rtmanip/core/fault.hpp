@@ -7,15 +7,15 @@ namespace rtmanip {
 
 enum class Fault : std::uint8_t {
   none = 0,
-  bad_sample_time = 1u << 0,  ///< dt <= 0, NaN or Inf: the last command was held.
-  non_finite_input = 1u << 1, ///< NaN/Inf in the measurement or reference: held.
-  saturated = 1u << 2,        ///< the command was clipped to its limits.
-  solver = 1u << 3,           ///< an internal solve failed (e.g. singular matrix): held.
-  stale_measurement = 1u << 4,  ///< the measurement repeated (sensor dropout): held.
-  sample_time_jitter = 1u << 5, ///< dt is off the nominal period by more than allowed:
-                                ///< reported only, the step uses the measured dt.
-  invalid_parameters = 1u << 6, ///< the controller was built from parameters that failed
-                                ///< validate(): every step holds its command.
+  bad_sample_time = 1u << 0,     ///< dt <= 0, NaN or Inf: the last command was held.
+  non_finite_input = 1u << 1,    ///< NaN/Inf in the measurement or reference: held.
+  saturated = 1u << 2,           ///< the command was clipped to its limits.
+  solver = 1u << 3,              ///< an internal solve failed (e.g. singular matrix): held.
+  stale_measurement = 1u << 4,   ///< the measurement repeated (sensor dropout): held.
+  sample_time_jitter = 1u << 5,  ///< dt is off the nominal period by more than allowed:
+                                 ///< reported only, the step uses the measured dt.
+  invalid_parameters = 1u << 6,  ///< the controller was built from parameters that failed
+                                 ///< validate(): every step holds its command.
 };
 
 [[nodiscard]] constexpr Fault operator|(Fault a, Fault b) noexcept {

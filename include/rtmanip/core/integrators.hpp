@@ -124,9 +124,8 @@ struct Ark436 {
   static constexpr int stages = 6;
   static constexpr double gamma = 0.25;
   static constexpr double c[stages] = {0.0, 0.5, 83.0 / 250.0, 31.0 / 50.0, 17.0 / 20.0, 1.0};
-  static constexpr double b[stages] = {82889.0 / 524892.0,   0.0,
-                                       15625.0 / 83664.0,    69875.0 / 102672.0,
-                                       -2260.0 / 8211.0,     0.25};
+  static constexpr double b[stages] = {
+      82889.0 / 524892.0, 0.0, 15625.0 / 83664.0, 69875.0 / 102672.0, -2260.0 / 8211.0, 0.25};
   static constexpr double ae[stages][stages] = {
       {0, 0, 0, 0, 0, 0},
       {0.5, 0, 0, 0, 0, 0},
@@ -136,8 +135,7 @@ struct Ark436 {
       {-451086348788.0 / 2902428689909.0, -2682348792572.0 / 7519795681897.0,
        12662868775082.0 / 11960479115383.0, 3355817975965.0 / 11060851509271.0, 0, 0},
       {647845179188.0 / 3216320057751.0, 73281519250.0 / 8382639484533.0,
-       552539513391.0 / 3454668386233.0, 3354512671639.0 / 8306763924573.0, 4040.0 / 17871.0,
-       0}};
+       552539513391.0 / 3454668386233.0, 3354512671639.0 / 8306763924573.0, 4040.0 / 17871.0, 0}};
   static constexpr double ai[stages][stages] = {
       {0, 0, 0, 0, 0, 0},
       {0.25, 0.25, 0, 0, 0, 0},
@@ -155,8 +153,7 @@ struct Ark436 {
 /// stage's velocity); its implicit slope is (v_i - a_i) / (h gamma), no second solve.
 template <SeparableFrictionPlant P>
 [[nodiscard]] typename P::State ark436_step(const P& p, typename P::Scalar t,
-                                            const typename P::State& x,
-                                            const typename P::Input& u,
+                                            const typename P::State& x, const typename P::Input& u,
                                             typename P::Scalar h) noexcept {
   using S = typename P::Scalar;
   using State = typename P::State;
@@ -279,7 +276,7 @@ struct Rk4 {
 struct SemiImplicitEuler {
   static constexpr int order = 1;
   static constexpr std::string_view name = "semi_implicit_euler";
-  static constexpr double real_axis_bound = 2.0;  ///< explicit Euler in the velocity
+  static constexpr double real_axis_bound = 2.0;   ///< explicit Euler in the velocity
   static constexpr bool implicit_friction = true;  ///< on a SeparableFrictionPlant
   template <MechanicalPlant P>
   [[nodiscard]] static typename P::State step(const P& p, typename P::Scalar t,
@@ -308,17 +305,17 @@ struct SemiImplicitEuler {
 };
 
 template <class M, class P>
-concept FixedStepMethod = Plant<P> && requires(const P& p, typename P::Scalar t,
-                                               const typename P::State& x,
-                                               const typename P::Input& u) {
+concept FixedStepMethod = Plant<P> &&
+    requires(const P& p, typename P::Scalar t, const typename P::State& x,
+             const typename P::Input& u) {
   { M::step(p, t, x, u, t) } -> std::same_as<typename P::State>;
 };
 
 /// Advances x over one sample of length h in `substeps` equal plant steps, holding u.
 template <class Method, Plant P>
-  requires FixedStepMethod<Method, P>
-void advance(const P& p, typename P::Scalar t, typename P::State& x,
-             const typename P::Input& u, typename P::Scalar h, int substeps = 1) noexcept {
+requires FixedStepMethod<Method, P>
+void advance(const P& p, typename P::Scalar t, typename P::State& x, const typename P::Input& u,
+             typename P::Scalar h, int substeps = 1) noexcept {
   using S = typename P::Scalar;
   const int k = substeps < 1 ? 1 : substeps;
   const S hs = h / static_cast<S>(k);
@@ -333,9 +330,9 @@ template <class Method>
 struct FixedStep {
   int substeps = 1;
   template <Plant P>
-    requires FixedStepMethod<Method, P>
-  void advance(const P& p, typename P::Scalar t, typename P::State& x,
-               const typename P::Input& u, typename P::Scalar h) noexcept {
+  requires FixedStepMethod<Method, P>
+  void advance(const P& p, typename P::Scalar t, typename P::State& x, const typename P::Input& u,
+               typename P::Scalar h) noexcept {
     rtmanip::advance<Method>(p, t, x, u, h, substeps);
   }
 };

@@ -70,8 +70,7 @@ template <class S>
 /// Plant. ok = false if the point, the step or a derivative value is not finite.
 template <Plant P>
 [[nodiscard]] Linearization<P> linearize(
-    const P& plant, typename P::Scalar t, const typename P::State& x0,
-    const typename P::Input& u0,
+    const P& plant, typename P::Scalar t, const typename P::State& x0, const typename P::Input& u0,
     typename P::Scalar rel_step = default_rel_step<typename P::Scalar>()) noexcept {
   using S = typename P::Scalar;
   using State = typename P::State;
@@ -112,7 +111,6 @@ template <Plant P>
   return lin;
 }
 
-
 /// The exact linearization of a mechanical plant x = [q, q'], x' = [q', M(q)^-1 (u - h)] with
 /// h(q, q') = C(q, q') q' + g(q) + tau_f(q'), at the rest state [q, 0] under its holding input
 /// u = g(q) (tau_f(0) = 0): the Coriolis terms are quadratic in q' and the derivative of
@@ -121,8 +119,9 @@ template <Plant P>
 /// The plant supplies M(q), dg/dq (e.g. by dual numbers) and D; f0 is its own derivative at
 /// the point (zero up to round-off at an equilibrium).
 template <Plant P, class Joint, class JointMatrix>
-[[nodiscard]] Linearization<P> rest_linearization(const P& plant, const Joint& q, const JointMatrix& M,
-                                                  const JointMatrix& dg_dq, const Joint& damping,
+[[nodiscard]] Linearization<P> rest_linearization(const P& plant, const Joint& q,
+                                                  const JointMatrix& M, const JointMatrix& dg_dq,
+                                                  const Joint& damping,
                                                   const typename P::Input& u_hold) noexcept {
   constexpr int N = P::kInputs;
   static_assert(P::kStates == 2 * N, "a mechanical state [q, q']");
@@ -138,7 +137,8 @@ template <Plant P, class Joint, class JointMatrix>
   lin.A.template bottomRightCorner<N, N>() = -ldlt.solve(JointMatrix(damping.asDiagonal()));
   lin.B.template bottomRows<N>() = ldlt.solve(JointMatrix::Identity());
   lin.f0 = plant.derivative(S(0), lin.x0, lin.u0);
-  if (ldlt.info() != Eigen::Success || !lin.A.allFinite() || !lin.B.allFinite() || !lin.f0.allFinite()) {
+  if (ldlt.info() != Eigen::Success || !lin.A.allFinite() || !lin.B.allFinite() ||
+      !lin.f0.allFinite()) {
     lin.ok = false;
     lin.error = "rest_linearization: the mass matrix is singular or a term is not finite at q";
   }
@@ -164,11 +164,11 @@ template <class S, int N, int M>
 /// tol * sigma_max (tol is relative). The default tol = max(N, N*M) * eps is the usual
 /// numerical-rank threshold. The pair is controllable when the rank is N.
 template <class S, int N, int M>
-[[nodiscard]] int controllability_rank(
-    const Matrix<S, N, N>& a, const Matrix<S, N, M>& b,
-    S tol = static_cast<S>(std::max(N, N * M)) * std::numeric_limits<S>::epsilon()) noexcept {
+[[nodiscard]] int controllability_rank(const Matrix<S, N, N>& a, const Matrix<S, N, M>& b,
+                                       S tol = static_cast<S>(std::max(N, N* M)) *
+                                               std::numeric_limits<S>::epsilon()) noexcept {
   if (!a.allFinite() || !b.allFinite()) return 0;
-  const Matrix<S, N, N * M> wc = controllability_matrix(a, b);
+  const Matrix<S, N, N* M> wc = controllability_matrix(a, b);
   const Eigen::JacobiSVD<Matrix<S, N, N * M>> svd(wc);
   const auto& sv = svd.singularValues();  // sorted decreasingly
   if (!(sv(0) > S(0))) return 0;
@@ -235,8 +235,8 @@ template <class S, int N, int M>
     for (int i = 0; i < N; ++i) {
       const Cx p = poles[static_cast<std::size_t>(i)];
       for (int k = i + 1; k >= 1; --k) {
-        c[static_cast<std::size_t>(k)] = c[static_cast<std::size_t>(k - 1)] -
-                                         p * c[static_cast<std::size_t>(k)];
+        c[static_cast<std::size_t>(k)] =
+            c[static_cast<std::size_t>(k - 1)] - p * c[static_cast<std::size_t>(k)];
       }
       c[0] = -p * c[0];
     }
@@ -316,8 +316,7 @@ template <class S, int N>
   }
   const Eigen::FullPivLU<Dyn> lu(kron);
   if (!lu.isInvertible()) {
-    res.error =
-        "lyapunov_continuous: A^T (+) A is singular (two eigenvalues of A sum to zero)";
+    res.error = "lyapunov_continuous: A^T (+) A is singular (two eigenvalues of A sum to zero)";
     return res;
   }
   const DynVec p = lu.solve(rhs);

@@ -20,8 +20,7 @@ class LinearPlant : public PlantTypes<ScalarT, N, M, P> {
 
   LinearPlant(const MatA& a, const MatB& b, const MatC& c, const MatD& d) noexcept
       : a_(a), b_(b), c_(c), d_(d) {}
-  LinearPlant(const MatA& a, const MatB& b) noexcept
-    requires(P == N)
+  LinearPlant(const MatA& a, const MatB& b) noexcept requires(P == N)
       : a_(a), b_(b), c_(MatC::Identity()), d_(MatD::Zero()) {}
 
   [[nodiscard]] State derivative(Scalar, const State& x, const Input& u) const noexcept {

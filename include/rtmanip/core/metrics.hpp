@@ -61,9 +61,8 @@ namespace detail {
 
 /// Step-response metrics; see the header comment for the definitions. t and y accept
 /// std::vector<double> (or any contiguous double range) through std::span.
-[[nodiscard]] inline StepMetrics step_metrics(std::span<const double> t,
-                                              std::span<const double> y, double y_initial,
-                                              double y_target,
+[[nodiscard]] inline StepMetrics step_metrics(std::span<const double> t, std::span<const double> y,
+                                              double y_initial, double y_target,
                                               const MetricsOptions& options = {}) noexcept {
   constexpr double inf = std::numeric_limits<double>::infinity();
   StepMetrics m;
@@ -153,12 +152,12 @@ namespace detail {
 /// step_metrics() computed one sample at a time.
 class StepMetricsAccumulator {
  public:
-  StepMetricsAccumulator(double y_initial, double y_target, const MetricsOptions& options = {}) noexcept
+  StepMetricsAccumulator(double y_initial, double y_target,
+                         const MetricsOptions& options = {}) noexcept
       : y0_(y_initial), target_(y_target), opt_(options), d_(y_target - y_initial) {
-    valid_ = std::isfinite(y_initial) && std::isfinite(y_target) &&
-             options.settling_band > 0.0 && std::isfinite(options.settling_band) &&
-             options.rise_low >= 0.0 && options.rise_high > options.rise_low &&
-             std::isfinite(options.rise_high);
+    valid_ = std::isfinite(y_initial) && std::isfinite(y_target) && options.settling_band > 0.0 &&
+             std::isfinite(options.settling_band) && options.rise_low >= 0.0 &&
+             options.rise_high > options.rise_low && std::isfinite(options.rise_high);
     band_ = options.settling_band * std::abs(d_);
   }
 
@@ -254,7 +253,8 @@ class StepMetricsAccumulator {
 class BandEntryAccumulator {
  public:
   BandEntryAccumulator(double y_initial, double y_target, double band = 0.01) noexcept
-      : target_(y_target), tol_(band * std::abs(y_target - y_initial)),
+      : target_(y_target),
+        tol_(band * std::abs(y_target - y_initial)),
         zero_(y_target == y_initial) {}
   void add(double t, double y) noexcept {
     if (zero_ || done_) return;

@@ -44,17 +44,17 @@ concept MechanicalPlant = Plant<P> && requires {
 /// so that joint damping far stiffer than the step (a light wrist with a maker's URDF damping)
 /// stays stable. SerialArmPlant and DrivenSerialArm offer it.
 template <class P>
-concept SeparableFrictionPlant =
-    Plant<P> && requires(const P& p, typename P::Scalar t, const typename P::State& x,
-                         const typename P::Input& u, const Vector<typename P::Scalar, P::kDof>& v) {
-      { P::kDof } -> std::convertible_to<int>;
-      requires P::kStates >= 2 * P::kDof;
-      { p.mass_matrix(v) } -> std::convertible_to<SquareMatrix<typename P::Scalar, P::kDof>>;
-      { p.friction(v) } -> std::convertible_to<Vector<typename P::Scalar, P::kDof>>;
-      { p.friction_slope(v) } -> std::convertible_to<Vector<typename P::Scalar, P::kDof>>;
-      { p.frictionless_derivative(t, x, u) } -> std::same_as<typename P::State>;
-      { p.has_friction() } -> std::convertible_to<bool>;
-    };
+concept SeparableFrictionPlant = Plant<P> &&
+    requires(const P& p, typename P::Scalar t, const typename P::State& x,
+             const typename P::Input& u, const Vector<typename P::Scalar, P::kDof>& v) {
+  { P::kDof } -> std::convertible_to<int>;
+  requires P::kStates >= 2 * P::kDof;
+  { p.mass_matrix(v) } -> std::convertible_to<SquareMatrix<typename P::Scalar, P::kDof>>;
+  { p.friction(v) } -> std::convertible_to<Vector<typename P::Scalar, P::kDof>>;
+  { p.friction_slope(v) } -> std::convertible_to<Vector<typename P::Scalar, P::kDof>>;
+  { p.frictionless_derivative(t, x, u) } -> std::same_as<typename P::State>;
+  { p.has_friction() } -> std::convertible_to<bool>;
+};
 
 /// Helper that declares the usual aliases for a plant with the given sizes.
 template <class ScalarT, int NStates, int NInputs, int NOutputs>

@@ -98,10 +98,10 @@ struct ReferenceSpec {
   ReferenceShape shape = ReferenceShape::constant;
   Vec from = Vec::Zero();
   Vec to = Vec::Zero();
-  Scalar at = Scalar(0);            ///< s: step instant, start of a profile or filter
-  Scalar duration = Scalar(1);      ///< s: ramp, minimum_jerk, cycloid
-  Scalar bandwidth_hz = Scalar(1);  ///< filtered_step
-  int order = 2;                    ///< filtered_step: 1 or 2
+  Scalar at = Scalar(0);                 ///< s: step instant, start of a profile or filter
+  Scalar duration = Scalar(1);           ///< s: ramp, minimum_jerk, cycloid
+  Scalar bandwidth_hz = Scalar(1);       ///< filtered_step
+  int order = 2;                         ///< filtered_step: 1 or 2
   std::span<const Scalar> table_time;    ///< table: strictly increasing times (s)
   std::span<const Scalar> table_values;  ///< table: N values per row, row-major
 
@@ -124,7 +124,8 @@ struct ReferenceSpec {
         if (table_values.size() != rows * static_cast<std::size_t>(N))
           return Validation::failure("table", "each row needs a time and one value per output");
         for (std::size_t k = 0; k < rows; ++k) {
-          if (!std::isfinite(table_time[k])) return Validation::failure("table", "times must be finite");
+          if (!std::isfinite(table_time[k]))
+            return Validation::failure("table", "times must be finite");
           if (k > 0 && !(table_time[k] > table_time[k - 1]))
             return Validation::failure("table", "times must be strictly increasing");
         }
@@ -236,8 +237,8 @@ class ReferenceSignal {
           return r;
         }
         // First row with time > t (binary search; no allocation).
-        const std::size_t k = static_cast<std::size_t>(
-            std::upper_bound(ts.begin(), ts.end(), t) - ts.begin());
+        const std::size_t k =
+            static_cast<std::size_t>(std::upper_bound(ts.begin(), ts.end(), t) - ts.begin());
         const Scalar t0 = ts[k - 1], t1 = ts[k];
         const Vec v0 = row(k - 1), v1 = row(k);
         const Scalar f = (t - t0) / (t1 - t0);
@@ -252,7 +253,8 @@ class ReferenceSignal {
  private:
   [[nodiscard]] Vec row(std::size_t k) const noexcept {
     Vec v;
-    for (int i = 0; i < N; ++i) v(i) = s_.table_values[k * static_cast<std::size_t>(N) + static_cast<std::size_t>(i)];
+    for (int i = 0; i < N; ++i)
+      v(i) = s_.table_values[k * static_cast<std::size_t>(N) + static_cast<std::size_t>(i)];
     return v;
   }
 
@@ -267,8 +269,10 @@ class ReferenceSignal {
         const Scalar tau = s / T, t2 = tau * tau, t3 = t2 * tau;
         r.value = s_.from + delta * (t3 * (Scalar(10) - Scalar(15) * tau + Scalar(6) * t2));
         r.rate = delta * (Scalar(30) * t2 * (Scalar(1) - Scalar(2) * tau + t2) / T);
-        r.acceleration = delta * (Scalar(60) * tau * (Scalar(1) - Scalar(3) * tau + Scalar(2) * t2) / (T * T));
-        r.jerk = delta * (Scalar(60) * (Scalar(1) - Scalar(6) * tau + Scalar(6) * t2) / (T * T * T));
+        r.acceleration =
+            delta * (Scalar(60) * tau * (Scalar(1) - Scalar(3) * tau + Scalar(2) * t2) / (T * T));
+        r.jerk =
+            delta * (Scalar(60) * (Scalar(1) - Scalar(6) * tau + Scalar(6) * t2) / (T * T * T));
         return;
       }
       default: {  // cycloid, seed 001 section V

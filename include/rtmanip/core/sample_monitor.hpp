@@ -88,7 +88,8 @@ class SampleMonitor {
   /// check(), with its verdict applied to a controller's faults: raises the reports and,
   /// for a stale sample within the hold limit, Fault::stale_measurement as a hold. Returns
   /// true when the controller must hold its last command.
-  [[nodiscard]] bool holds(FaultStatus& faults, const Measurement& y, Scalar dt, Scalar h) noexcept {
+  [[nodiscard]] bool holds(FaultStatus& faults, const Measurement& y, Scalar dt,
+                           Scalar h) noexcept {
     const Verdict v = check(y, dt, h);
     if (any(v.report)) faults.raise(v.report);
     if (v.hold) faults.hold(Fault::stale_measurement);

@@ -17,17 +17,17 @@
 namespace rtmanip {
 
 template <class C, class P>
-concept DiscreteControllerFor =
-    Plant<P> && requires(C& c, const typename P::Output& y, const typename C::Reference& r) {
-      typename C::Reference;
-      { c.step(y, r) } -> std::convertible_to<typename P::Input>;
-      { c.reset() };
-    };
+concept DiscreteControllerFor = Plant<P> &&
+    requires(C& c, const typename P::Output& y, const typename C::Reference& r) {
+  typename C::Reference;
+  { c.step(y, r) } -> std::convertible_to<typename P::Input>;
+  {c.reset()};
+};
 
 template <class A, class P>
 concept AdvancerFor = Plant<P> && requires(A& a, const P& p, typename P::Scalar t,
                                            typename P::State& x, const typename P::Input& u) {
-  { a.advance(p, t, x, u, t) };
+  {a.advance(p, t, x, u, t)};
 };
 
 /// One recorded sample. References point into the loop; copy what you keep. `fault` is
@@ -104,7 +104,7 @@ class RecordingSink {
 /// The closed loop as a value: plant (by reference), controller (by reference), reference
 /// generator and advancer (by value). step() performs exactly one sample.
 template <Plant P, class C, class RefFn, class Advancer>
-  requires DiscreteControllerFor<C, P> && AdvancerFor<Advancer, P>
+requires DiscreteControllerFor<C, P> && AdvancerFor<Advancer, P>
 class ClosedLoop {
  public:
   using Scalar = typename P::Scalar;
@@ -113,8 +113,8 @@ class ClosedLoop {
   using Output = typename P::Output;
   using Reference = typename C::Reference;
 
-  ClosedLoop(const P& plant, C& controller, RefFn reference, Advancer advancer,
-             Scalar sample_time, const State& x0, Scalar t0 = Scalar(0))
+  ClosedLoop(const P& plant, C& controller, RefFn reference, Advancer advancer, Scalar sample_time,
+             const State& x0, Scalar t0 = Scalar(0))
       : plant_(plant),
         controller_(controller),
         reference_(std::move(reference)),
@@ -176,7 +176,7 @@ template <class Scalar>
 /// Runs n samples (t0 .. t0 + (n-1) h), then records the final state at t0 + n h with
 /// one more controller update so that the record spans [t0, t0 + n h]. Returns x(t0 + n h).
 template <Plant P, class C, class RefFn, class Advancer, class Sink>
-  requires DiscreteControllerFor<C, P> && AdvancerFor<Advancer, P>
+requires DiscreteControllerFor<C, P> && AdvancerFor<Advancer, P>
 typename P::State simulate(const P& plant, C& controller, RefFn reference, Advancer advancer,
                            typename P::Scalar sample_time, const typename P::State& x0,
                            long n_samples, Sink&& sink) {

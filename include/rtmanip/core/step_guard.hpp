@@ -17,7 +17,8 @@ namespace rtmanip {
 /// Clips each command u_i to [-u_max_i, u_max_i] where u_max_i > 0 (0: no limit), raising
 /// Fault::saturated when one was clipped.
 template <class Scalar, int N>
-void clip_command(Vector<Scalar, N>& u, const Vector<Scalar, N>& u_max, FaultStatus& faults) noexcept {
+void clip_command(Vector<Scalar, N>& u, const Vector<Scalar, N>& u_max,
+                  FaultStatus& faults) noexcept {
   for (int i = 0; i < N; ++i) {
     const Scalar lim = u_max(i);
     if (lim > Scalar(0) && std::abs(u(i)) > lim) {

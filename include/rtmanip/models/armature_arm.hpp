@@ -71,14 +71,15 @@ struct ArmatureArmParams {
   Scalar mass3 = Scalar(8);           ///< m3 at the end of link 3 (kg)
   Scalar payload = Scalar(0);         ///< payload at the end of link 3 (kg)
   Scalar gravity = Scalar(9.81);      ///< g (m/s^2), along -z
-  // Drives, per joint (section V; K_T and J_rotor chosen, see docs/papers/seed-001-armature-arm.md).
-  Vec3 resistance = Vec3::Constant(Scalar(1.6));           ///< R (ohm)
-  Vec3 inductance = Vec3::Constant(Scalar(0.0048));        ///< L (H)
-  Vec3 back_emf = Vec3::Constant(Scalar(0.19));            ///< K_e (V s/rad)
-  Vec3 torque_constant = Vec3::Constant(Scalar(0.19));     ///< K_T (N m/A)
-  Vec3 rotor_inertia = Vec3::Constant(Scalar(2e-4));       ///< J_rotor (kg m^2)
+  // Drives, per joint (section V; K_T and J_rotor chosen, see
+  // docs/papers/seed-001-armature-arm.md).
+  Vec3 resistance = Vec3::Constant(Scalar(1.6));                         ///< R (ohm)
+  Vec3 inductance = Vec3::Constant(Scalar(0.0048));                      ///< L (H)
+  Vec3 back_emf = Vec3::Constant(Scalar(0.19));                          ///< K_e (V s/rad)
+  Vec3 torque_constant = Vec3::Constant(Scalar(0.19));                   ///< K_T (N m/A)
+  Vec3 rotor_inertia = Vec3::Constant(Scalar(2e-4));                     ///< J_rotor (kg m^2)
   Vec3 gear_ratio = Vec3(Scalar(62.55), Scalar(107.81), Scalar(53.65));  ///< N
-  Vec3 joint_damping = Vec3::Zero();                       ///< B (N m s/rad)
+  Vec3 joint_damping = Vec3::Zero();                                     ///< B (N m s/rad)
 
   /// Reflected armature inertia I_a = N^2 J_rotor (eq. 2-3).
   [[nodiscard]] Vec3 reflected_inertia() const noexcept {
@@ -89,29 +90,27 @@ struct ArmatureArmParams {
   [[nodiscard]] Validation validate() const noexcept {
     const auto pos = [](const Vec3& v) { return v.allFinite() && (v.array() > 0).all(); };
     const auto nonneg = [](const Vec3& v) { return v.allFinite() && (v.array() >= 0).all(); };
-    return first_failure(
-        require(positive_finite(link2_length), "link2_length_m", "must be > 0"),
-        require(positive_finite(link3_length), "link3_length_m", "must be > 0"),
-        require(positive_finite(mass2), "mass2_kg", "must be > 0"),
-        require(positive_finite(mass3), "mass3_kg", "must be > 0"),
-        require(non_negative_finite(payload), "payload_kg", "must be >= 0"),
-        require(std::isfinite(gravity), "gravity_m_s2", "must be finite"),
-        require(nonneg(resistance), "resistance_ohm", "must be >= 0"),
-        require(pos(inductance), "inductance_h", "must be > 0"),
-        require(nonneg(back_emf), "back_emf_v_s_rad", "must be >= 0"),
-        require(nonneg(torque_constant), "torque_constant_n_m_a", "must be >= 0"),
-        require(nonneg(rotor_inertia), "rotor_inertia_kg_m2", "must be >= 0"),
-        require(pos(gear_ratio), "gear_ratio", "must be > 0"),
-        require(nonneg(joint_damping), "joint_damping_n_m_s_rad", "must be >= 0"));
+    return first_failure(require(positive_finite(link2_length), "link2_length_m", "must be > 0"),
+                         require(positive_finite(link3_length), "link3_length_m", "must be > 0"),
+                         require(positive_finite(mass2), "mass2_kg", "must be > 0"),
+                         require(positive_finite(mass3), "mass3_kg", "must be > 0"),
+                         require(non_negative_finite(payload), "payload_kg", "must be >= 0"),
+                         require(std::isfinite(gravity), "gravity_m_s2", "must be finite"),
+                         require(nonneg(resistance), "resistance_ohm", "must be >= 0"),
+                         require(pos(inductance), "inductance_h", "must be > 0"),
+                         require(nonneg(back_emf), "back_emf_v_s_rad", "must be >= 0"),
+                         require(nonneg(torque_constant), "torque_constant_n_m_a", "must be >= 0"),
+                         require(nonneg(rotor_inertia), "rotor_inertia_kg_m2", "must be >= 0"),
+                         require(pos(gear_ratio), "gear_ratio", "must be > 0"),
+                         require(nonneg(joint_damping), "joint_damping_n_m_s_rad", "must be >= 0"));
   }
 };
 
 /// The estimated model of section IV: every mass, length and motor constant scaled by
 /// (1 + sign * delta). Gear ratios and gravity are taken as exactly known.
 template <class Scalar>
-[[nodiscard]] ArmatureArmParams<Scalar> scaled_parameters(const ArmatureArmParams<Scalar>& p,
-                                                          Scalar delta,
-                                                          const ParameterErrorSigns& s = {}) noexcept {
+[[nodiscard]] ArmatureArmParams<Scalar> scaled_parameters(
+    const ArmatureArmParams<Scalar>& p, Scalar delta, const ParameterErrorSigns& s = {}) noexcept {
   const auto f = [delta](int sign) { return Scalar(1) + static_cast<Scalar>(sign) * delta; };
   ArmatureArmParams<Scalar> e = p;
   e.mass2 *= f(s.masses);
@@ -302,11 +301,11 @@ class ArmatureArmDynamics {
         for (int k = 0; k < 3; ++k) {
           Scalar dijk_dot = Scalar(0);
           for (int l = 0; l < 3; ++l) {
-            dijk_dot += Scalar(0.5) *
-                        (d.d2m[k][l](i, j) + d.d2m[j][l](i, k) - d.d2m[i][l](j, k)) * qd(l);
+            dijk_dot +=
+                Scalar(0.5) * (d.d2m[k][l](i, j) + d.d2m[j][l](i, k) - d.d2m[i][l](j, k)) * qd(l);
           }
-          h_dot(i) += dijk_dot * qd(j) * qd(k) +
-                      Scalar(2) * christoffel(d, i, j, k) * qdd(j) * qd(k);
+          h_dot(i) +=
+              dijk_dot * qd(j) * qd(k) + Scalar(2) * christoffel(d, i, j, k) * qdd(j) * qd(k);
         }
       }
     }
@@ -437,8 +436,7 @@ class ArmatureArmThirdOrder : public PlantTypes<ScalarT, 9, 3, 12>,
   using Vec3 = typename Dynamics::Vec3;
   using Mat3 = typename Dynamics::Mat3;
 
-  explicit ArmatureArmThirdOrder(const ArmatureArmParams<Scalar>& p = {}) noexcept
-      : Dynamics(p) {}
+  explicit ArmatureArmThirdOrder(const ArmatureArmParams<Scalar>& p = {}) noexcept : Dynamics(p) {}
 
   [[nodiscard]] State derivative(Scalar /*t*/, const State& x, const Input& u) const noexcept {
     const Vec3 q = x.template segment<3>(0), qd = x.template segment<3>(3),

@@ -64,8 +64,8 @@ struct DhLink {
   }
   /// Shifts an inertia tensor given about the frame-i origin to the centre of mass
   /// (parallel-axis theorem): I_c = I_o - m (|c|^2 E - c c^T).
-  static Matrix3<Scalar> inertia_origin_to_com(const Matrix3<Scalar>& inertia_origin,
-                                               Scalar mass, const Vector3<Scalar>& com) noexcept {
+  static Matrix3<Scalar> inertia_origin_to_com(const Matrix3<Scalar>& inertia_origin, Scalar mass,
+                                               const Vector3<Scalar>& com) noexcept {
     return inertia_origin -
            mass * (com.squaredNorm() * Matrix3<Scalar>::Identity() - com * com.transpose());
   }
@@ -83,8 +83,10 @@ struct DhArmParams {
       if (!std::isfinite(l.a) || !std::isfinite(l.alpha) || !std::isfinite(l.d) ||
           !std::isfinite(l.theta_offset))
         return Validation::failure("links", "DH parameters must be finite");
-      if (!std::isfinite(l.mass) || !(l.mass > Scalar(0))) return Validation::failure("links", "link mass must be > 0");
-      if (!l.com.allFinite() || !l.inertia_com.allFinite()) return Validation::failure("links", "link COM/inertia must be finite");
+      if (!std::isfinite(l.mass) || !(l.mass > Scalar(0)))
+        return Validation::failure("links", "link mass must be > 0");
+      if (!l.com.allFinite() || !l.inertia_com.allFinite())
+        return Validation::failure("links", "link COM/inertia must be finite");
       if ((l.inertia_com - l.inertia_com.transpose()).cwiseAbs().maxCoeff() >
           Scalar(1e-6) * (Scalar(1) + l.inertia_com.cwiseAbs().maxCoeff()))
         return Validation::failure("links", "link inertia must be symmetric");
@@ -93,8 +95,10 @@ struct DhArmParams {
                                                               Eigen::EigenvaluesOnly);
       const Vector3<Scalar> ev = es.eigenvalues();
       const Scalar tol = Scalar(1e-9) * (Scalar(1) + ev.cwiseAbs().maxCoeff());
-      if (ev(0) < -tol) return Validation::failure("links", "link inertia must be positive semi-definite");
-      if (ev(0) + ev(1) < ev(2) - tol) return Validation::failure("links", "link inertia violates the triangle inequality");
+      if (ev(0) < -tol)
+        return Validation::failure("links", "link inertia must be positive semi-definite");
+      if (ev(0) + ev(1) < ev(2) - tol)
+        return Validation::failure("links", "link inertia violates the triangle inequality");
     }
     return {};
   }
@@ -151,8 +155,8 @@ class DhArm : public PlantTypes<ScalarT, 2 * N, N, 2 * N> {
   [[nodiscard]] State joint_state(const State& x) const noexcept { return x; }
   /// The rest state [q, 0] and its holding torque g(q).
   [[nodiscard]] EquilibriumPoint<Scalar, 2 * N, N> equilibrium(const Joint& q) const noexcept {
-    return rest_equilibrium<Scalar, N>(q, gravity(q),
-                                       "near_min_time: the final state X_f and torque U_f must be finite");
+    return rest_equilibrium<Scalar, N>(
+        q, gravity(q), "near_min_time: the final state X_f and torque U_f must be finite");
   }
 
   /// The exact linearization of derivative() at the rest state [q, 0] under the holding
@@ -175,8 +179,10 @@ class DhArm : public PlantTypes<ScalarT, 2 * N, N, 2 * N> {
     }
     pd.gravity = p_.gravity.template cast<D>();
     const DhArm<N, D> dual(pd);
-    const JointMatrix dg = dual_jacobian<N>([&](const Vector<D, N>& qk) { return dual.gravity(qk); }, q);
-    return rtmanip::rest_linearization(*this, q, mass_matrix(q), dg, Joint(Joint::Zero()), gravity(q));
+    const JointMatrix dg =
+        dual_jacobian<N>([&](const Vector<D, N>& qk) { return dual.gravity(qk); }, q);
+    return rtmanip::rest_linearization(*this, q, mass_matrix(q), dg, Joint(Joint::Zero()),
+                                       gravity(q));
   }
 
   // ---- Dynamics ---------------------------------------------------------------------------
@@ -305,9 +311,9 @@ class DhArm : public PlantTypes<ScalarT, 2 * N, N, 2 * N> {
                      const Vec3& base_accel, bool with_velocity) const noexcept {
     std::array<Vec3, N> F, Nm;
     const Vec3 z0 = Vec3::UnitZ();
-    Vec3 w = Vec3::Zero();     // angular velocity of link i-1 (frame i-1)
-    Vec3 wd = Vec3::Zero();    // angular acceleration
-    Vec3 vd = base_accel;      // linear acceleration of origin i-1
+    Vec3 w = Vec3::Zero();   // angular velocity of link i-1 (frame i-1)
+    Vec3 wd = Vec3::Zero();  // angular acceleration
+    Vec3 vd = base_accel;    // linear acceleration of origin i-1
     for (int i = 0; i < N; ++i) {
       const auto& l = p_.links[idx(i)];
       const Mat3 Rt = R[idx(i)].transpose();
@@ -388,7 +394,7 @@ enum class GyrationAbout {
 /// Gravity acts along -z_0 (joint 1 vertical).
 template <class Scalar = double>
 DhArmParams<3, Scalar> paper_three_link_params(GyrationAbout about = GyrationAbout::link_origin,
-                                              Scalar g = Scalar(9.80665)) {
+                                               Scalar g = Scalar(9.80665)) {
   using V = Vector3<Scalar>;
   DhArmParams<3, Scalar> p;
   const Scalar half_pi = Scalar(1.57079632679489661923);
@@ -406,9 +412,8 @@ DhArmParams<3, Scalar> paper_three_link_params(GyrationAbout about = GyrationAbo
     l.mass = mass[i];
     l.com = com[i];
     const Matrix3<Scalar> I = (mass[i] * Scalar(1e-3) * k2[i]).asDiagonal();
-    l.inertia_com = about == GyrationAbout::com
-                        ? I
-                        : DhLink<Scalar>::inertia_origin_to_com(I, mass[i], com[i]);
+    l.inertia_com =
+        about == GyrationAbout::com ? I : DhLink<Scalar>::inertia_origin_to_com(I, mass[i], com[i]);
   }
   p.gravity = V(0, 0, -g);
   return p;

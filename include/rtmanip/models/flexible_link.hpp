@@ -16,7 +16,8 @@
 //
 // Equations of motion from Lagrange's equation (10) with T and Pi of eqs. (7)-(8):
 //   M(a) q'' + c(q, q') + dPi/dq = [Q, 0]
-//   M_tt = J_h + int rho A x^2 + Me l^2 + Je + a^T C a,   C = int rho A phi phi^T + Me phi_l phi_l^T
+//   M_tt = J_h + int rho A x^2 + Me l^2 + Je + a^T C a,
+//          C = int rho A phi phi^T + Me phi_l phi_l^T
 //   M_ta = int rho A x phi + Me l phi_l + Je phi'_l
 //   M_aa = int rho A phi phi^T + Me phi_l phi_l^T + Je phi'_l phi'_l^T
 //   c_t  = 2 theta' a^T C a',   c_a = -theta'^2 C a          (eqs. 11-12)
@@ -67,15 +68,15 @@ enum class Shortening : std::uint8_t { none, paper, exact };
 /// Physical data of the link (uniform beam), SI units.
 template <class Scalar = double>
 struct FlexibleLinkParams {
-  Scalar rho = Scalar(7.9e3);        ///< density, kg/m^3
-  Scalar E = Scalar(1.93e11);        ///< modulus of elasticity, Pa
-  Scalar I = Scalar(6.6133e-12);     ///< area moment of inertia, m^4
-  Scalar A = Scalar(0.3723e-4);      ///< cross-section area, m^2
-  Scalar length = Scalar(1);         ///< m
-  Scalar hub_inertia = Scalar(0);    ///< J_h, kg m^2
-  Scalar end_mass = Scalar(0);       ///< Me, kg
-  Scalar end_inertia = Scalar(0);    ///< Je, kg m^2
-  Scalar g = Scalar(9.81);           ///< m/s^2 (0 for a horizontal plane)
+  Scalar rho = Scalar(7.9e3);      ///< density, kg/m^3
+  Scalar E = Scalar(1.93e11);      ///< modulus of elasticity, Pa
+  Scalar I = Scalar(6.6133e-12);   ///< area moment of inertia, m^4
+  Scalar A = Scalar(0.3723e-4);    ///< cross-section area, m^2
+  Scalar length = Scalar(1);       ///< m
+  Scalar hub_inertia = Scalar(0);  ///< J_h, kg m^2
+  Scalar end_mass = Scalar(0);     ///< Me, kg
+  Scalar end_inertia = Scalar(0);  ///< Je, kg m^2
+  Scalar g = Scalar(9.81);         ///< m/s^2 (0 for a horizontal plane)
   Shortening shortening = Shortening::paper;
 
   [[nodiscard]] Scalar mass_per_length() const noexcept { return rho * A; }
@@ -84,9 +85,12 @@ struct FlexibleLinkParams {
   [[nodiscard]] Validation validate() const noexcept {
     return first_failure(
         require(positive_finite(rho), "rho", "flexible_link: rho (density) must be finite and > 0"),
-        require(positive_finite(E), "E", "flexible_link: E (modulus of elasticity) must be finite and > 0"),
-        require(positive_finite(I), "I", "flexible_link: I (area moment of inertia) must be finite and > 0"),
-        require(positive_finite(A), "A", "flexible_link: A (cross-section area) must be finite and > 0"),
+        require(positive_finite(E), "E",
+                "flexible_link: E (modulus of elasticity) must be finite and > 0"),
+        require(positive_finite(I), "I",
+                "flexible_link: I (area moment of inertia) must be finite and > 0"),
+        require(positive_finite(A), "A",
+                "flexible_link: A (cross-section area) must be finite and > 0"),
         require(positive_finite(length), "length", "flexible_link: length must be finite and > 0"),
         require(non_negative_finite(hub_inertia), "hub_inertia",
                 "flexible_link: hub_inertia must be finite and >= 0"),
@@ -208,7 +212,7 @@ template <class Scalar>
 template <int N, class Scalar>
 struct FlexibleLinkEquilibrium {
   Vector<Scalar, N + 1> q = Vector<Scalar, N + 1>::Zero();  ///< [theta*, a*]
-  Scalar torque = Scalar(0);                                 ///< Q*, N m
+  Scalar torque = Scalar(0);                                ///< Q*, N m
   int iterations = 0;
   Scalar residual = Scalar(0);
   bool ok = false;
@@ -218,8 +222,8 @@ struct FlexibleLinkEquilibrium {
 /// Linearization of eq. (13) about an equilibrium: M dq'' + K dq = [dQ, 0].
 template <int N, class Scalar>
 struct FlexibleLinkLinearization {
-  SquareMatrix<Scalar, N + 1> M;  ///< mass matrix at q*
-  SquareMatrix<Scalar, N + 1> K;  ///< stiffness: Hessian of Pi at q*
+  SquareMatrix<Scalar, N + 1> M;               ///< mass matrix at q*
+  SquareMatrix<Scalar, N + 1> K;               ///< stiffness: Hessian of Pi at q*
   Matrix<Scalar, 2 * (N + 1), 2 * (N + 1)> A;  ///< eq. (27): [[0, I], [-M^-1 K, 0]]
   Matrix<Scalar, 2 * (N + 1), 1> B;            ///< eq. (27): [0; M^-1 e_1]
   Vector<Scalar, 2 * (N + 1)> x0;              ///< the equilibrium state
@@ -247,8 +251,7 @@ class FlexibleLink : public PlantTypes<ScalarT, 2 * (N + 1), 1, 1> {
   using Params = FlexibleLinkParams<Scalar>;
   using ModalData = FlexibleLinkModalData<N, Scalar>;
 
-  FlexibleLink(const Params& params, const ModalData& modal) noexcept
-      : p_(params), d_(modal) {
+  FlexibleLink(const Params& params, const ModalData& modal) noexcept : p_(params), d_(modal) {
     const Scalar l = p_.length, ra = p_.mass_per_length(), me = p_.end_mass;
     const Modal& phl = d_.tip_deflection;
     const Modal& dphl = d_.tip_slope;
@@ -320,7 +323,7 @@ class FlexibleLink : public PlantTypes<ScalarT, 2 * (N + 1), 1, 1> {
     const Modal sa = shortening_ * a;
     Coordinates f;
     f(0) = g * (c * gravity_modal_.dot(a) + s * gravity_moment_) -
-           g * s * Scalar(0.5) * a.dot(sa);                                   // eq. (11)
+           g * s * Scalar(0.5) * a.dot(sa);                                         // eq. (11)
     f.template tail<N>() = d_.stiffness * a + g * s * gravity_modal_ + g * c * sa;  // eq. (12)
     return f;
   }
@@ -331,8 +334,8 @@ class FlexibleLink : public PlantTypes<ScalarT, 2 * (N + 1), 1, 1> {
     const Modal a = q.template tail<N>();
     const Modal sa = shortening_ * a;
     DofMatrix k;
-    k(0, 0) = g * (-s * gravity_modal_.dot(a) + c * gravity_moment_) -
-              g * c * Scalar(0.5) * a.dot(sa);
+    k(0, 0) =
+        g * (-s * gravity_modal_.dot(a) + c * gravity_moment_) - g * c * Scalar(0.5) * a.dot(sa);
     const Modal kta = g * c * gravity_modal_ - g * s * sa;
     k.template block<1, N>(0, 1) = kta.transpose();
     k.template block<N, 1>(1, 0) = kta;
@@ -349,8 +352,8 @@ class FlexibleLink : public PlantTypes<ScalarT, 2 * (N + 1), 1, 1> {
     const Scalar thd = qd(0);
     const Modal ca = centrifugal_ * a;
     Coordinates rhs = -potential_gradient(q);
-    rhs(0) += u(0) - Scalar(2) * thd * ad.dot(ca);                // Coriolis, eq. (11)
-    rhs.template tail<N>() += thd * thd * ca;                      // centrifugal, eq. (12)
+    rhs(0) += u(0) - Scalar(2) * thd * ad.dot(ca);  // Coriolis, eq. (11)
+    rhs.template tail<N>() += thd * thd * ca;       // centrifugal, eq. (12)
     const Eigen::LDLT<DofMatrix> ldlt(mass_matrix(q));
     State dx;
     dx.template head<N + 1>() = qd;

@@ -158,8 +158,8 @@ struct LinkInertia {
 /// tau_f = viscous q' + coulomb tanh(q' / coulomb_width).
 template <class S>
 struct JointFriction {
-  S viscous = S(0);         ///< N m s/rad (N s/m for prismatic joints)
-  S coulomb = S(0);         ///< N m (N)
+  S viscous = S(0);           ///< N m s/rad (N s/m for prismatic joints)
+  S coulomb = S(0);           ///< N m (N)
   S coulomb_width = S(0.01);  ///< rad/s (m/s): tanh(q'/width) reaches 0.76 at q' = width
 };
 
@@ -178,7 +178,7 @@ template <class S>
 struct SerialArmJoint {
   JointType type = JointType::revolute;
   Vector<S, 3> axis = Vector<S, 3>::UnitZ();  ///< in the link frame; normalised on build
-  Placement<S> placement;  ///< link frame in the parent link frame at q = 0
+  Placement<S> placement;                     ///< link frame in the parent link frame at q = 0
   LinkInertia<S> link;
   S armature = S(0);  ///< reflected rotor inertia added to M_ii (kg m^2 or kg)
   JointFriction<S> friction;
@@ -219,10 +219,10 @@ struct SerialArmTree {
   static constexpr std::uint8_t kOriginAtParent = 3;
   static constexpr std::uint8_t kOriginGeneral = 4;
   std::array<S, N> mass{};
-  std::array<Vec3, N> com{};  ///< body frame
-  std::array<Vec3, N> h{};    ///< mass * com, body frame
-  std::array<Mat3, N> Ic{};   ///< about the centre of mass, body axes
-  std::array<Mat3, N> Io{};   ///< about the body origin, body axes
+  std::array<Vec3, N> com{};           ///< body frame
+  std::array<Vec3, N> h{};             ///< mass * com, body frame
+  std::array<Mat3, N> Ic{};            ///< about the centre of mass, body axes
+  std::array<Mat3, N> Io{};            ///< about the body origin, body axes
   std::array<Mat3, N> link_in_body{};  ///< A_i^T: link i's axes in body i (link = body A_i^T)
   Vec armature = Vec::Zero();
   Vec viscous = Vec::Zero();
@@ -317,8 +317,8 @@ class SerialArmModel {
       tree_.h[i] = j.link.mass * tree_.com[i];
       tree_.Ic[i] = At * j.link.inertia * A;
       const Vec3& c = tree_.com[i];
-      tree_.Io[i] = tree_.Ic[i] + j.link.mass * (c.squaredNorm() * Mat3::Identity() -
-                                                 c * c.transpose());
+      tree_.Io[i] =
+          tree_.Ic[i] + j.link.mass * (c.squaredNorm() * Mat3::Identity() - c * c.transpose());
       tree_.link_in_body[i] = At;
       tree_.armature(static_cast<Eigen::Index>(i)) = j.armature;
       tree_.viscous(static_cast<Eigen::Index>(i)) = j.friction.viscous;
@@ -572,8 +572,9 @@ inline Vector<S, 3> to_child(const SerialArmTree<N, S>& t, const SerialArmData<N
 
 /// R_i I R_i^T for a symmetric I.
 template <int N, class S>
-inline SquareMatrix<S, 3> rotate_to_parent(const SerialArmTree<N, S>& t, const SerialArmData<N, S>& d,
-                                           std::size_t i, const SquareMatrix<S, 3>& I) noexcept {
+inline SquareMatrix<S, 3> rotate_to_parent(const SerialArmTree<N, S>& t,
+                                           const SerialArmData<N, S>& d, std::size_t i,
+                                           const SquareMatrix<S, 3>& I) noexcept {
   SquareMatrix<S, 3> out;
   if (t.permuted[i]) {
     // B = Rz I Rz^T, then the permutation moves (and signs) the entries.
@@ -618,8 +619,8 @@ inline Vector<S, 3> cross_z(const Vector<S, 3>& w, const S& k) noexcept {
 /// d, body frames. Gravity enters as a base acceleration -g. kVelocity = false ignores qd,
 /// kAcceleration = false ignores qdd, kGravity = false drops gravity.
 template <bool kVelocity, bool kAcceleration, bool kGravity, int N, class S>
-inline void rnea_pass(const SerialArmTree<N, S>& t, SerialArmData<N, S>& d,
-                      const Vector<S, N>& qd, const Vector<S, N>& qdd) noexcept {
+inline void rnea_pass(const SerialArmTree<N, S>& t, SerialArmData<N, S>& d, const Vector<S, N>& qd,
+                      const Vector<S, N>& qdd) noexcept {
   using Vec3 = Vector<S, 3>;
   Vec3 w_par = Vec3::Zero(), v_par = Vec3::Zero(), dw_par = Vec3::Zero();
   Vec3 dv_par;
@@ -709,7 +710,8 @@ inline void body_poses(const SerialArmTree<N, S>& t, SerialArmData<N, S>& d) noe
       if (i == 0) {
         A = t.R0[0];
       } else {
-        for (int k = 0; k < 3; ++k) A.col(k) = g(k) * d.oR[i - 1].col(P[static_cast<std::size_t>(k)]);
+        for (int k = 0; k < 3; ++k)
+          A.col(k) = g(k) * d.oR[i - 1].col(P[static_cast<std::size_t>(k)]);
       }
       const S c = d.cq[i], s = d.sq[i];
       oR.col(0) = c * A.col(0) + s * A.col(1);
@@ -746,8 +748,8 @@ inline void motion_subspaces(const SerialArmTree<N, S>& t, SerialArmData<N, S>& 
 
 /// Body i's inertia about the base origin in base axes: (m, m c, I_c + m [c]^T[c]).
 template <int N, class S>
-inline void world_inertia(const SerialArmTree<N, S>& t, const SerialArmData<N, S>& d,
-                          std::size_t i, S& m, Vector<S, 3>& h, SquareMatrix<S, 3>& I) noexcept {
+inline void world_inertia(const SerialArmTree<N, S>& t, const SerialArmData<N, S>& d, std::size_t i,
+                          S& m, Vector<S, 3>& h, SquareMatrix<S, 3>& I) noexcept {
   m = t.mass[i];
   const Vector<S, 3> c = d.op[i] + d.oR[i] * t.com[i];
   h = m * c;
@@ -953,7 +955,6 @@ inline Vector<S, 6> force_cross(const Vector<S, 6>& a, const Vector<S, 6>& f) no
   return r;
 }
 
-
 /// Y x for a spatial inertia Y = (m, h, I about the origin) on [linear; angular]:
 /// (m x_l + x_w x h, I x_w + h x x_l).
 template <class S>
@@ -1132,9 +1133,9 @@ const Vector<S, N>& forward_dynamics_crba(const SerialArmModel<N, S>& model,
 
 /// The forward dynamics used by the plant: aba() (see the header comment for why).
 template <int N, class S>
-const Vector<S, N>& forward_dynamics(const SerialArmModel<N, S>& model,
-                                     SerialArmData<N, S>& data, const JointVector<N, S>& q,
-                                     const JointVector<N, S>& qd, const JointVector<N, S>& tau) noexcept {
+const Vector<S, N>& forward_dynamics(const SerialArmModel<N, S>& model, SerialArmData<N, S>& data,
+                                     const JointVector<N, S>& q, const JointVector<N, S>& qd,
+                                     const JointVector<N, S>& tau) noexcept {
   return aba(model, data, q, qd, tau);
 }
 
@@ -1242,7 +1243,8 @@ const SquareMatrix<S, N>& coriolis_matrix(const SerialArmModel<N, S>& model,
     Vec6 wj = inertia_times(j, data.c[j]);
     wj.template head<3>() -= data.Bf[j].cross(sw);
     wj.template tail<3>() += data.BZ[j] * sw;
-    for (std::size_t i = 0; i <= j; ++i) data.M(static_cast<Eigen::Index>(i), ej) = data.S6[i].dot(wj);
+    for (std::size_t i = 0; i <= j; ++i)
+      data.M(static_cast<Eigen::Index>(i), ej) = data.S6[i].dot(wj);
     // Row j left of the diagonal: a = I^c_j S_j, b = B^c_j^T S_j = (0, f x s_l + Z^T s_w).
     const Vec6 a = inertia_times(j, Sj);
     const Vec3 b = data.Bf[j].cross(sl) + data.BZ[j].transpose() * sw;
@@ -1273,9 +1275,9 @@ void forward_kinematics(const SerialArmModel<N, S>& model, SerialArmData<N, S>& 
 /// after forward_kinematics: rows [linear velocity; angular velocity] in base coordinates,
 /// so [v; w] = J qd. Columns after `link` are zero.
 template <int N, class S>
-[[nodiscard]] Matrix<S, 6, N> frame_jacobian(const SerialArmModel<N, S>& model,
-                                             const SerialArmData<N, S>& data, int link,
-                                             const Vector<S, 3>& point = Vector<S, 3>::Zero()) noexcept {
+[[nodiscard]] Matrix<S, 6, N> frame_jacobian(
+    const SerialArmModel<N, S>& model, const SerialArmData<N, S>& data, int link,
+    const Vector<S, 3>& point = Vector<S, 3>::Zero()) noexcept {
   const auto& t = model.tree();
   Matrix<S, 6, N> J = Matrix<S, 6, N>::Zero();
   const auto l = static_cast<std::size_t>(link);
@@ -1383,7 +1385,8 @@ bool positive_semi_definite(const SquareMatrix<S, 3>& A, S tol, S s) noexcept {
 template <class S>
 const char* check_link(const LinkInertia<S>& l) noexcept {
   if (!std::isfinite(l.mass) || !(l.mass >= S(0))) return "link mass must be finite and >= 0";
-  if (!l.com.allFinite() || !l.inertia.allFinite()) return "link centre of mass and inertia must be finite";
+  if (!l.com.allFinite() || !l.inertia.allFinite())
+    return "link centre of mass and inertia must be finite";
   const S scale = S(1) + l.inertia.cwiseAbs().maxCoeff();
   const S tol = S(1e3) * std::numeric_limits<S>::epsilon() * scale;
   if ((l.inertia - l.inertia.transpose()).cwiseAbs().maxCoeff() > tol)
@@ -1405,7 +1408,8 @@ const char* check_link(const LinkInertia<S>& l) noexcept {
 /// finite gravity, and a positive-definite mass matrix at q = 0 (a joint that moves no
 /// mass and has no armature would make M singular).
 template <int N, class S>
-[[nodiscard]] SerialArmModelResult<N, S> make_serial_arm_model(const SerialArmSpec<N, S>& spec) noexcept {
+[[nodiscard]] SerialArmModelResult<N, S> make_serial_arm_model(
+    const SerialArmSpec<N, S>& spec) noexcept {
   SerialArmModelResult<N, S> res;
   const auto fail = [&res](const char* e, int j) {
     res.error = e;
@@ -1424,25 +1428,31 @@ template <int N, class S>
     if (const char* e = detail::check_rotation(j.placement.R)) return fail(e, i);
     if (!j.placement.p.allFinite()) return fail("placement translation must be finite", i);
     if (const char* e = detail::check_link(j.link)) return fail(e, i);
-    if (!std::isfinite(j.armature) || j.armature < S(0)) return fail("armature must be finite and >= 0", i);
+    if (!std::isfinite(j.armature) || j.armature < S(0))
+      return fail("armature must be finite and >= 0", i);
     const auto& f = j.friction;
-    if (!std::isfinite(f.viscous) || f.viscous < S(0)) return fail("viscous friction must be finite and >= 0", i);
-    if (!std::isfinite(f.coulomb) || f.coulomb < S(0)) return fail("Coulomb friction must be finite and >= 0", i);
+    if (!std::isfinite(f.viscous) || f.viscous < S(0))
+      return fail("viscous friction must be finite and >= 0", i);
+    if (!std::isfinite(f.coulomb) || f.coulomb < S(0))
+      return fail("Coulomb friction must be finite and >= 0", i);
     if (!std::isfinite(f.coulomb_width) || !(f.coulomb_width > S(0)))
       return fail("Coulomb smoothing width must be finite and > 0", i);
     const auto& l = j.limits;
     if (std::isnan(l.lower) || std::isnan(l.upper) || !(l.lower <= l.upper))
       return fail("position limits need lower <= upper", i);
     if (std::isnan(l.effort) || !(l.effort > S(0))) return fail("effort limit must be > 0", i);
-    if (std::isnan(l.velocity) || !(l.velocity > S(0))) return fail("velocity limit must be > 0", i);
+    if (std::isnan(l.velocity) || !(l.velocity > S(0)))
+      return fail("velocity limit must be > 0", i);
   }
   res.model = SerialArmModel<N, S>(spec);
   SerialArmData<N, S> d;
   SquareMatrix<S, N> M = crba(res.model, d, Vector<S, N>(Vector<S, N>::Zero()));
   Vector<S, N> x = Vector<S, N>::Zero();
   if (!detail::cholesky_solve(M, x))
-    return fail("the mass matrix is not positive definite at q = 0 (a joint moves no mass "
-                "and has no armature)", -1);
+    return fail(
+        "the mass matrix is not positive definite at q = 0 (a joint moves no mass "
+        "and has no armature)",
+        -1);
   res.ok = true;
   return res;
 }
@@ -1482,7 +1492,8 @@ class SerialArmPlant : public PlantTypes<ScalarT, 2 * N, N, 2 * N> {
   [[nodiscard]] State joint_state(const State& x) const noexcept { return x; }
   /// The rest state [q, 0] and its holding torque g(q) (friction vanishes at rest).
   [[nodiscard]] EquilibriumPoint<Scalar, 2 * N, N> equilibrium(const Joint& q) const noexcept {
-    return rest_equilibrium<Scalar, N>(q, gravity(q), "serial arm: no finite holding torque at that q");
+    return rest_equilibrium<Scalar, N>(q, gravity(q),
+                                       "serial arm: no finite holding torque at that q");
   }
 
   /// The exact linearization of derivative() at the rest state [q, 0] under the holding
@@ -1496,8 +1507,8 @@ class SerialArmPlant : public PlantTypes<ScalarT, 2 * N, N, 2 * N> {
     SerialArmData<N, D> dd;
     const JointMatrix dg = dual_jacobian<N>(
         [&](const Vector<D, N>& qk) { return Vector<D, N>(rtmanip::gravity(dual, dd, qk)); }, q);
-    const Joint damping = model_.viscous_friction() +
-                          model_.coulomb_friction().cwiseQuotient(model_.coulomb_width());
+    const Joint damping =
+        model_.viscous_friction() + model_.coulomb_friction().cwiseQuotient(model_.coulomb_width());
     return rtmanip::rest_linearization(*this, q, mass_matrix(q), dg, damping, gravity(q));
   }
 
@@ -1510,12 +1521,14 @@ class SerialArmPlant : public PlantTypes<ScalarT, 2 * N, N, 2 * N> {
 
   // ---- dynamics in joint space -------------------------------------------------------
   /// tau for the motion (q, q', q''), friction included.
-  [[nodiscard]] Joint inverse_dynamics(const Joint& q, const Joint& qd, const Joint& qdd) const noexcept {
+  [[nodiscard]] Joint inverse_dynamics(const Joint& q, const Joint& qd,
+                                       const Joint& qdd) const noexcept {
     Data d;
     return rnea(model_, d, q, qd, qdd) + joint_friction(model_, qd);
   }
   /// q'' under tau, friction included.
-  [[nodiscard]] Joint forward_dynamics(const Joint& q, const Joint& qd, const Joint& tau) const noexcept {
+  [[nodiscard]] Joint forward_dynamics(const Joint& q, const Joint& qd,
+                                       const Joint& tau) const noexcept {
     Data d;
     return aba(model_, d, q, qd, Joint(tau - joint_friction(model_, qd)));
   }
@@ -1528,7 +1541,9 @@ class SerialArmPlant : public PlantTypes<ScalarT, 2 * N, N, 2 * N> {
     Data d;
     return rtmanip::bias(model_, d, q, qd);
   }
-  [[nodiscard]] Joint friction(const Joint& qd) const noexcept { return joint_friction(model_, qd); }
+  [[nodiscard]] Joint friction(const Joint& qd) const noexcept {
+    return joint_friction(model_, qd);
+  }
   /// d tau_f / d q', diagonal (core/plant.hpp, SeparableFrictionPlant).
   [[nodiscard]] Joint friction_slope(const Joint& qd) const noexcept {
     return joint_friction_slope(model_, qd);

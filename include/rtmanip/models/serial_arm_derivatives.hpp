@@ -84,9 +84,9 @@ struct SerialArmDerivativeData : SerialArmData<N, S> {
   /// Angular part of B^C_k^T S_k (its linear part is zero).
   std::array<Vector<S, 3>, N> BCtS;
   // Results.
-  JointMatrix dtau_dq, dtau_dv;          ///< rnea_derivatives (also filled by aba_derivatives)
-  JointMatrix ddq_dq, ddq_dv, Minv;      ///< aba_derivatives
-  JointMatrix L;                         ///< Cholesky factor of M + diag(armature) (lower)
+  JointMatrix dtau_dq, dtau_dv;      ///< rnea_derivatives (also filled by aba_derivatives)
+  JointMatrix ddq_dq, ddq_dv, Minv;  ///< aba_derivatives
+  JointMatrix L;                     ///< Cholesky factor of M + diag(armature) (lower)
 };
 
 namespace detail {
@@ -186,8 +186,8 @@ inline void assemble_rnea_derivatives(SerialArmDerivativeData<N, S>& d) noexcept
     // Rows k < j.
     const Vec6 phi = inertia_times(d.Ym[j], d.Yh[j], d.YI[j], ddSj) +
                      S(2) * composite_coriolis_times(d, j, dSj) + force_cross(Sj, d.of[j]);
-    const Vec6 theta = S(2) * (inertia_times(d.Ym[j], d.Yh[j], d.YI[j], dSj) +
-                               composite_coriolis_times(d, j, Sj));
+    const Vec6 theta =
+        S(2) * (inertia_times(d.Ym[j], d.Yh[j], d.YI[j], dSj) + composite_coriolis_times(d, j, Sj));
     for (std::size_t k = 0; k < j; ++k) {
       const auto ek = static_cast<Eigen::Index>(k);
       d.dtau_dq(ek, ej) = d.S6[k].dot(phi);

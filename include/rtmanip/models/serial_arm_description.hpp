@@ -41,10 +41,10 @@ struct SerialArmLockedJoint {
 struct SerialArmDescription {
   std::string name;
   std::string base_link;
-  std::string tip_link;  ///< the link that carries the tip frame
+  std::string tip_link;                           ///< the link that carries the tip frame
   std::vector<SerialArmJointDescription> joints;  ///< chain order from the base
   Eigen::Vector3d gravity = Eigen::Vector3d(0.0, 0.0, -9.80665);
-  Placement<double> tip;  ///< tip frame in the last moving link's frame
+  Placement<double> tip;                            ///< tip frame in the last moving link's frame
   std::vector<SerialArmLockedJoint> locked_joints;  ///< off the chain, in file order
   /// Links merged into the moving bodies besides each body's own link (fixed to it, or
   /// below a locked joint), of any mass.
@@ -93,7 +93,8 @@ inline std::string describe_joint(const SerialArmDescription& d, int joint) {
 /// The fixed-N model of a description, checked (make_serial_arm_model on its spec); the
 /// error names the arm and the joint.
 template <int N, class S = double>
-[[nodiscard]] SerialArmFromDescription<N, S> make_serial_arm_model(const SerialArmDescription& desc) {
+[[nodiscard]] SerialArmFromDescription<N, S> make_serial_arm_model(
+    const SerialArmDescription& desc) {
   SerialArmFromDescription<N, S> out;
   if (desc.dof() != N) {
     out.error = detail::describe_joint(desc, -1) + ": has " + std::to_string(desc.dof()) +
@@ -101,7 +102,8 @@ template <int N, class S = double>
     return out;
   }
   SerialArmSpec<N, double> spec;
-  for (std::size_t i = 0; i < static_cast<std::size_t>(N); ++i) spec.joints[i] = desc.joints[i].joint;
+  for (std::size_t i = 0; i < static_cast<std::size_t>(N); ++i)
+    spec.joints[i] = desc.joints[i].joint;
   spec.gravity = desc.gravity;
   spec.tip = desc.tip;
   const auto checked = make_serial_arm_model(spec);
@@ -120,7 +122,8 @@ template <int N, class S = double>
 
 /// The drives of a description: every joint must have one.
 template <int N, class S = double>
-[[nodiscard]] SerialArmDrivesFromDescription<N, S> make_serial_arm_drives(const SerialArmDescription& desc) {
+[[nodiscard]] SerialArmDrivesFromDescription<N, S> make_serial_arm_drives(
+    const SerialArmDescription& desc) {
   SerialArmDrivesFromDescription<N, S> out;
   if (desc.dof() != N) {
     out.error = detail::describe_joint(desc, -1) + ": has " + std::to_string(desc.dof()) +
@@ -136,9 +139,10 @@ template <int N, class S = double>
     }
     const auto& x = *dj.drive;
     j[static_cast<std::size_t>(i)] =
-        JointDrive<S>{S(x.resistance), S(x.inductance), S(x.back_emf), S(x.torque_constant),
-                      S(x.gear_ratio), S(x.rotor_inertia)};
-    SerialArmDrives<1, S> one = SerialArmDrives<1, S>::from_joints({j[static_cast<std::size_t>(i)]});
+        JointDrive<S>{S(x.resistance),      S(x.inductance), S(x.back_emf),
+                      S(x.torque_constant), S(x.gear_ratio), S(x.rotor_inertia)};
+    SerialArmDrives<1, S> one =
+        SerialArmDrives<1, S>::from_joints({j[static_cast<std::size_t>(i)]});
     if (const char* e = one.first_error()) {
       out.error = detail::describe_joint(desc, i) + ": " + e;
       return out;

@@ -62,8 +62,7 @@ Placement<S> dh_rz_tz(S theta, S d) noexcept {
 /// Fills joints[0..n) and the tip from n DH rows.
 template <class S, class Rows>
 void dh_to_joints(const Rows& rows, std::size_t n, DhConvention convention,
-                  SerialArmJoint<S>* joints, Placement<S>& tip,
-                  const Placement<S>& tool) noexcept {
+                  SerialArmJoint<S>* joints, Placement<S>& tip, const Placement<S>& tool) noexcept {
   Placement<S> before = Placement<S>::identity();  // standard: frame i-1 in link i-1
   for (std::size_t i = 0; i < n; ++i) {
     const DhRow<S>& r = rows[i];
@@ -147,8 +146,8 @@ template <int N, class S>
 /// moves from the distal frame i to the frame on joint i (by Tx(a_i) Rx(alpha_i)). The last
 /// (a_N, alpha_N) becomes the returned tool placement.
 template <int N, class S>
-[[nodiscard]] std::array<DhRow<S>, N> standard_to_modified_dh(const std::array<DhRow<S>, N>& rows,
-                                                              Placement<S>* tool = nullptr) noexcept {
+[[nodiscard]] std::array<DhRow<S>, N> standard_to_modified_dh(
+    const std::array<DhRow<S>, N>& rows, Placement<S>* tool = nullptr) noexcept {
   std::array<DhRow<S>, N> out = rows;
   for (std::size_t i = 0; i < static_cast<std::size_t>(N); ++i) {
     out[i].a = i == 0 ? S(0) : rows[i - 1].a;

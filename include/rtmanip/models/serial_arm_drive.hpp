@@ -61,7 +61,8 @@ struct DriveArmErrors {
   }
   /// Every error finite and in (-1, 1): each estimated parameter keeps its sign.
   [[nodiscard]] bool valid() const noexcept {
-    for (const Vec* v : {&mass, &length, &resistance, &inductance, &back_emf, &torque_constant, &rotor_inertia})
+    for (const Vec* v :
+         {&mass, &length, &resistance, &inductance, &back_emf, &torque_constant, &rotor_inertia})
       if (!v->allFinite() || !(v->cwiseAbs().array() < S(1)).all()) return false;
     return true;
   }
@@ -70,12 +71,12 @@ struct DriveArmErrors {
 /// One joint's drive (SI units).
 template <class S>
 struct JointDrive {
-  S resistance = S(1.6);         ///< R (ohm)
-  S inductance = S(0.0048);      ///< L (H)
-  S back_emf = S(0.19);          ///< K_e (V s/rad)
-  S torque_constant = S(0.19);   ///< K_T (N m/A)
-  S gear_ratio = S(1);           ///< N (motor turns per joint turn)
-  S rotor_inertia = S(0);        ///< J (kg m^2)
+  S resistance = S(1.6);        ///< R (ohm)
+  S inductance = S(0.0048);     ///< L (H)
+  S back_emf = S(0.19);         ///< K_e (V s/rad)
+  S torque_constant = S(0.19);  ///< K_T (N m/A)
+  S gear_ratio = S(1);          ///< N (motor turns per joint turn)
+  S rotor_inertia = S(0);       ///< J (kg m^2)
 };
 
 template <int N, class S = double>
@@ -175,7 +176,8 @@ class DrivenSerialArmDynamics {
     return nkt_.cwiseProduct(current);
   }
   /// q'' from M q'' + h = N K_T i (eq. 2-3), by the articulated-body algorithm.
-  [[nodiscard]] Vec joint_acceleration(const Vec& q, const Vec& qd, const Vec& current) const noexcept {
+  [[nodiscard]] Vec joint_acceleration(const Vec& q, const Vec& qd,
+                                       const Vec& current) const noexcept {
     SerialArmData<N, Scalar> d;
     return aba(model_, d, q, qd, Vec(joint_torque(current) - joint_friction(model_, qd)));
   }
@@ -228,7 +230,8 @@ class DrivenSerialArmDynamics {
   /// going with link 1; the rotor-inertia error scales the drive's rotor and the joint's
   /// own armature. Gear ratios, axes, friction and gravity are taken as exactly known.
   /// Design time (copies the model).
-  [[nodiscard]] DrivenSerialArmDynamics perturbed(const DriveArmErrors<N, Scalar>& e) const noexcept {
+  [[nodiscard]] DrivenSerialArmDynamics perturbed(
+      const DriveArmErrors<N, Scalar>& e) const noexcept {
     const Vec one = Vec::Ones();
     const Vec fm = one + e.mass, fl = one + e.length, fj = one + e.rotor_inertia;
     SerialArmSpec<N, Scalar> spec = arm_.spec();
@@ -294,7 +297,8 @@ class DrivenSerialArm : public PlantTypes<ScalarT, 3 * N, N, 4 * N>,
   using Vec = typename Dynamics::Vec;
   using Dynamics::kDof;
 
-  DrivenSerialArm(const typename Dynamics::Model& arm, const typename Dynamics::Drives& drives) noexcept
+  DrivenSerialArm(const typename Dynamics::Model& arm,
+                  const typename Dynamics::Drives& drives) noexcept
       : Dynamics(arm, drives) {}
   explicit DrivenSerialArm(const Dynamics& dynamics) noexcept : Dynamics(dynamics) {}
 
@@ -367,7 +371,8 @@ class DrivenSerialArm : public PlantTypes<ScalarT, 3 * N, N, 4 * N>,
   }
   /// The armature voltage R i that holds the arm at rest at q (i' = 0 at rest).
   [[nodiscard]] Vec gravity(const Vec& q) const noexcept {
-    return this->drives().resistance.cwiseProduct(this->armature_current(q, Vec::Zero(), Vec::Zero()));
+    return this->drives().resistance.cwiseProduct(
+        this->armature_current(q, Vec::Zero(), Vec::Zero()));
   }
   /// At rest at q, held there by the voltage R i.
   [[nodiscard]] EquilibriumPoint<Scalar, 3 * N, N> equilibrium(const Vec& q) const noexcept {

@@ -31,7 +31,8 @@ template <class S>
   s.joints[2].placement.p = Vector<S, 3>(p.link2_length, S(0), S(0));
   s.joints[2].link.mass = p.mass3 + p.payload;  // point mass at the tip
   s.joints[2].link.com = Vector<S, 3>(p.link3_length, S(0), S(0));
-  for (int i = 0; i < 3; ++i) s.joints[static_cast<std::size_t>(i)].friction.viscous = p.joint_damping(i);
+  for (int i = 0; i < 3; ++i)
+    s.joints[static_cast<std::size_t>(i)].friction.viscous = p.joint_damping(i);
   s.tip.p = Vector<S, 3>(p.link3_length, S(0), S(0));
   s.gravity = Vector<S, 3>(S(0), S(0), -p.gravity);
   return s;
@@ -53,7 +54,8 @@ template <class S>
 /// and K_T > 0 assumed, as for ArmatureArm).
 template <class S>
 [[nodiscard]] DrivenSerialArmDynamics<3, S> seed001_arm(const ArmatureArmParams<S>& p) noexcept {
-  return DrivenSerialArmDynamics<3, S>(SerialArmModel<3, S>(seed001_arm_spec(p)), seed001_drives(p));
+  return DrivenSerialArmDynamics<3, S>(SerialArmModel<3, S>(seed001_arm_spec(p)),
+                                       seed001_drives(p));
 }
 
 /// The seed 001 plant, state [q, q', i], armature voltages in: the model the `armature_arm`

@@ -59,21 +59,23 @@ namespace rtmanip {
 
 template <class Scalar = double>
 struct TendonJointParams {
-  Scalar motor_inertia = Scalar(1152e-6);   ///< J_m (kg m^2)
-  Scalar reducer_inertia = Scalar(1e-6);    ///< J_r (kg m^2), > 0 for the 3-DOF model
-  Scalar link_inertia = Scalar(318.5e-6);   ///< J_l (kg m^2)
-  Scalar k_a = Scalar(1e5);                 ///< motor-reducer tendon stiffness per strand (N/m)
-  Scalar k_b = Scalar(1e5);                 ///< reducer-link tendon stiffness per strand (N/m)
-  Scalar r_motor = Scalar(0.02);            ///< r_m (m)
-  Scalar r_a = Scalar(0.02);                ///< reducer radius on the motor side (m)
-  Scalar r_b = Scalar(0.02);                ///< reducer radius on the link side (m)
-  Scalar r_link = Scalar(0.02);             ///< r_l (m)
+  Scalar motor_inertia = Scalar(1152e-6);  ///< J_m (kg m^2)
+  Scalar reducer_inertia = Scalar(1e-6);   ///< J_r (kg m^2), > 0 for the 3-DOF model
+  Scalar link_inertia = Scalar(318.5e-6);  ///< J_l (kg m^2)
+  Scalar k_a = Scalar(1e5);                ///< motor-reducer tendon stiffness per strand (N/m)
+  Scalar k_b = Scalar(1e5);                ///< reducer-link tendon stiffness per strand (N/m)
+  Scalar r_motor = Scalar(0.02);           ///< r_m (m)
+  Scalar r_a = Scalar(0.02);               ///< reducer radius on the motor side (m)
+  Scalar r_b = Scalar(0.02);               ///< reducer radius on the link side (m)
+  Scalar r_link = Scalar(0.02);            ///< r_l (m)
 
   [[nodiscard]] Validation validate() const noexcept {
-    if (!positive_finite(motor_inertia)) return Validation::failure("motor_inertia", "motor_inertia must be finite and > 0");
+    if (!positive_finite(motor_inertia))
+      return Validation::failure("motor_inertia", "motor_inertia must be finite and > 0");
     if (!positive_finite(reducer_inertia))
       return Validation::failure("reducer_inertia", "reducer_inertia must be finite and > 0");
-    if (!positive_finite(link_inertia)) return Validation::failure("link_inertia", "link_inertia must be finite and > 0");
+    if (!positive_finite(link_inertia))
+      return Validation::failure("link_inertia", "link_inertia must be finite and > 0");
     if (!positive_finite(k_a)) return Validation::failure("k_a", "k_a must be finite and > 0");
     if (!positive_finite(k_b)) return Validation::failure("k_b", "k_b must be finite and > 0");
     if (!positive_finite(r_motor) || !positive_finite(r_a) || !positive_finite(r_b) ||
@@ -86,9 +88,9 @@ struct TendonJointParams {
   [[nodiscard]] SquareMatrix<Scalar, 3> stiffness_matrix() const noexcept {
     const Scalar ka = Scalar(2) * k_a, kb = Scalar(2) * k_b;
     SquareMatrix<Scalar, 3> k;
-    k << ka * r_motor * r_motor, -ka * r_motor * r_a, Scalar(0),
-        -ka * r_a * r_motor, ka * r_a * r_a + kb * r_b * r_b, -kb * r_b * r_link,
-        Scalar(0), -kb * r_link * r_b, kb * r_link * r_link;
+    k << ka * r_motor * r_motor, -ka * r_motor * r_a, Scalar(0), -ka * r_a * r_motor,
+        ka * r_a * r_a + kb * r_b * r_b, -kb * r_b * r_link, Scalar(0), -kb * r_link * r_b,
+        kb * r_link * r_link;
     return k;
   }
   [[nodiscard]] SquareMatrix<Scalar, 3> mass_matrix() const noexcept {
@@ -172,14 +174,22 @@ struct MasterSlaveParams {
   Scalar cs = Scalar(0);         ///< slave tendon damping (N m s/rad), optional
 
   [[nodiscard]] Validation validate() const noexcept {
-    if (!positive_finite(j1)) return Validation::failure("j1", "j1 (master link inertia) must be finite and > 0");
-    if (!positive_finite(jm)) return Validation::failure("jm", "jm (master drive inertia) must be finite and > 0");
-    if (!positive_finite(js)) return Validation::failure("js", "js (slave drive inertia) must be finite and > 0");
-    if (!positive_finite(j2)) return Validation::failure("j2", "j2 (slave link inertia) must be finite and > 0");
-    if (!positive_finite(km)) return Validation::failure("km", "km (master tendon stiffness) must be finite and > 0");
-    if (!positive_finite(ks)) return Validation::failure("ks", "ks (slave tendon stiffness) must be finite and > 0");
-    if (!non_negative_finite(cm)) return Validation::failure("cm", "cm (master tendon damping) must be >= 0");
-    if (!non_negative_finite(cs)) return Validation::failure("cs", "cs (slave tendon damping) must be >= 0");
+    if (!positive_finite(j1))
+      return Validation::failure("j1", "j1 (master link inertia) must be finite and > 0");
+    if (!positive_finite(jm))
+      return Validation::failure("jm", "jm (master drive inertia) must be finite and > 0");
+    if (!positive_finite(js))
+      return Validation::failure("js", "js (slave drive inertia) must be finite and > 0");
+    if (!positive_finite(j2))
+      return Validation::failure("j2", "j2 (slave link inertia) must be finite and > 0");
+    if (!positive_finite(km))
+      return Validation::failure("km", "km (master tendon stiffness) must be finite and > 0");
+    if (!positive_finite(ks))
+      return Validation::failure("ks", "ks (slave tendon stiffness) must be finite and > 0");
+    if (!non_negative_finite(cm))
+      return Validation::failure("cm", "cm (master tendon damping) must be >= 0");
+    if (!non_negative_finite(cs))
+      return Validation::failure("cs", "cs (slave tendon damping) must be >= 0");
     return {};
   }
 };
@@ -197,13 +207,18 @@ struct OperatorParams {
   int filter_order = 1;                    ///< prescribed motion: 1 or 2 (Butterworth)
 
   [[nodiscard]] Validation validate() const noexcept {
-    if (!std::isfinite(torque)) return Validation::failure("torque", "operator torque must be finite");
-    if (!std::isfinite(onset_time)) return Validation::failure("onset_time_s", "operator onset_time must be finite");
+    if (!std::isfinite(torque))
+      return Validation::failure("torque", "operator torque must be finite");
+    if (!std::isfinite(onset_time))
+      return Validation::failure("onset_time_s", "operator onset_time must be finite");
     if (mode == OperatorMode::prescribed_motion) {
-      if (!std::isfinite(step_amplitude)) return Validation::failure("step_amplitude", "step_amplitude must be finite");
+      if (!std::isfinite(step_amplitude))
+        return Validation::failure("step_amplitude", "step_amplitude must be finite");
       if (!positive_finite(filter_bandwidth_hz))
-        return Validation::failure("filter_bandwidth_hz", "filter_bandwidth_hz must be finite and > 0");
-      if (filter_order != 1 && filter_order != 2) return Validation::failure("filter_order", "filter_order must be 1 or 2");
+        return Validation::failure("filter_bandwidth_hz",
+                                   "filter_bandwidth_hz must be finite and > 0");
+      if (filter_order != 1 && filter_order != 2)
+        return Validation::failure("filter_order", "filter_order must be 1 or 2");
     }
     return {};
   }
@@ -219,9 +234,12 @@ struct WallParams {
 
   [[nodiscard]] Validation validate() const noexcept {
     if (!enabled) return {};
-    if (!std::isfinite(position)) return Validation::failure("position_deg", "wall position must be finite");
-    if (!positive_finite(stiffness)) return Validation::failure("stiffness", "wall stiffness must be finite and > 0");
-    if (!non_negative_finite(damping)) return Validation::failure("damping", "wall damping must be >= 0");
+    if (!std::isfinite(position))
+      return Validation::failure("position_deg", "wall position must be finite");
+    if (!positive_finite(stiffness))
+      return Validation::failure("stiffness", "wall stiffness must be finite and > 0");
+    if (!non_negative_finite(damping))
+      return Validation::failure("damping", "wall damping must be >= 0");
     return {};
   }
 };

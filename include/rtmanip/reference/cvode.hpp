@@ -138,8 +138,8 @@ class CvodeAdvancer {
     int restarts = 0;
     while (reached < t_end) {
       if (++restarts > kMaxEventsPerSample) {
-        throw SolverError("CVODE", "events in [" + std::to_string(t) + ", " +
-                                       std::to_string(t_end) + "]",
+        throw SolverError("CVODE",
+                          "events in [" + std::to_string(t) + ", " + std::to_string(t_end) + "]",
                           "more than " + std::to_string(kMaxEventsPerSample) +
                               " root events in one sample (chattering event function?)");
       }

@@ -37,12 +37,12 @@ struct FlexibleModesOptions {
 /// The first n modes and their integrals (dynamic sizes; see FlexibleLinkModalData for the
 /// meaning and units of each integral).
 struct FlexibleModes {
-  double length = 0.0;                  ///< l, m
-  std::vector<double> alpha;            ///< 1/m, ascending
-  Eigen::MatrixXd coefficients;         ///< 4 x n, column i: C1..C4 with C1 = 1
-  Eigen::MatrixXd bounded_coefficients; ///< 4 x n: [C1, C2, D1, D2] of phi = C1 sin + C2 cos
-                                        ///< + D1 e^(-alpha x) + D2 e^(-alpha (l - x))
-  std::vector<RootResult> roots;        ///< NLopt reports, in lambda = alpha l
+  double length = 0.0;                   ///< l, m
+  std::vector<double> alpha;             ///< 1/m, ascending
+  Eigen::MatrixXd coefficients;          ///< 4 x n, column i: C1..C4 with C1 = 1
+  Eigen::MatrixXd bounded_coefficients;  ///< 4 x n: [C1, C2, D1, D2] of phi = C1 sin + C2 cos
+                                         ///< + D1 e^(-alpha x) + D2 e^(-alpha (l - x))
+  std::vector<RootResult> roots;         ///< NLopt reports, in lambda = alpha l
   Eigen::MatrixXd mass, stiffness, slope_tension, slope_squared;
   Eigen::VectorXd first_moment, mass_integral, tip_deflection, tip_slope, chord_shortening;
   /// Exact cantilever-with-end-mass natural frequencies alpha_i^2 sqrt(EI / rho A), rad/s.
@@ -51,13 +51,11 @@ struct FlexibleModes {
 
 /// The characteristic function of eq. (6) at alpha (1/m) in the bounded basis (see above).
 /// Throws std::invalid_argument for invalid parameters or alpha <= 0.
-[[nodiscard]] double characteristic_determinant(const FlexibleLinkParams<double>& p,
-                                                double alpha);
+[[nodiscard]] double characteristic_determinant(const FlexibleLinkParams<double>& p, double alpha);
 
 /// The first n roots alpha_1 < ... < alpha_n (1/m). Throws std::invalid_argument for bad
 /// parameters or n < 1, SolverError if NLopt fails or a root is missed.
-[[nodiscard]] std::vector<double> characteristic_roots(const FlexibleLinkParams<double>& p,
-                                                       int n,
+[[nodiscard]] std::vector<double> characteristic_roots(const FlexibleLinkParams<double>& p, int n,
                                                        const FlexibleModesOptions& options = {});
 
 /// Roots, coefficients (from the null space of eq. 6) and integrals of the first n modes.
@@ -108,9 +106,9 @@ template <int N>
 
 /// One of Tables 2-5: [mode][end mass] frequencies in Hz (NaN where the extraction lost one).
 struct PaperFrequencyTable {
-  int table;            ///< 2..5
-  double length;        ///< m
-  bool shortening;      ///< Table 5 includes the shortening effect on mode 1
+  int table;        ///< 2..5
+  double length;    ///< m
+  bool shortening;  ///< Table 5 includes the shortening effect on mode 1
   double measured[4][4];
   double computed[4][4];
 };

@@ -50,9 +50,9 @@ namespace rtmanip::reference {
 /// when the optimiser asks for them and the problem says it supplies them.
 struct Evaluation {
   double objective = 0.0;
-  std::vector<double> inequality;  ///< c_i(x), feasible when <= 0
-  std::vector<double> equality;    ///< h_j(x), feasible when = 0
-  bool ok = true;                  ///< false: the evaluation failed (infeasible point)
+  std::vector<double> inequality;           ///< c_i(x), feasible when <= 0
+  std::vector<double> equality;             ///< h_j(x), feasible when = 0
+  bool ok = true;                           ///< false: the evaluation failed (infeasible point)
   std::vector<double> objective_gradient;   ///< n
   std::vector<double> inequality_jacobian;  ///< m x n
   std::vector<double> equality_jacobian;    ///< p x n
@@ -65,8 +65,8 @@ struct OptimizeProblem {
   int equality_count = 0;
   /// f, c, h at x (and their gradients when `gradients` is true and supplies_gradients).
   std::function<Evaluation(const std::vector<double>& x, bool gradients)> evaluate;
-  bool supplies_gradients = false;  ///< else LD_* stages get central differences
-  double fd_step = 1e-6;            ///< central-difference step, relative to the box width
+  bool supplies_gradients = false;    ///< else LD_* stages get central differences
+  double fd_step = 1e-6;              ///< central-difference step, relative to the box width
   double inequality_tolerance = 0.0;  ///< c_i <= this counts as feasible
   double equality_tolerance = 1e-8;   ///< |h_j| <= this counts as feasible
 };
@@ -79,17 +79,18 @@ struct OptimizeStage {
   double ftol_rel = 0.0;                      ///< 0 = unset
   double ftol_abs = 0.0;                      ///< 0 = unset
   int population = 0;                         ///< GN_ISRES / GN_ESCH population, 0 = NLopt's
-  double initial_step = 0.0;  ///< derivative-free local step, relative to the box width; 0 = NLopt's
+  double initial_step =
+      0.0;  ///< derivative-free local step, relative to the box width; 0 = NLopt's
   bool allow_penalty = false;  ///< an algorithm without constraints may minimise the merit
 };
 
 /// Reported after every evaluation.
 struct OptimizeProgress {
-  int evaluations = 0;   ///< so far, over every stage
-  int budget = 0;        ///< the sum of the stages' budgets
-  int stage = 0;         ///< index of the running stage
+  int evaluations = 0;  ///< so far, over every stage
+  int budget = 0;       ///< the sum of the stages' budgets
+  int stage = 0;        ///< index of the running stage
   const std::string* algorithm = nullptr;
-  double best = 0.0;     ///< the best objective so far (of the feasible points, if any)
+  double best = 0.0;  ///< the best objective so far (of the feasible points, if any)
   bool feasible = false;
 };
 
@@ -104,15 +105,15 @@ struct OptimizeOptions {
 
 struct StageResult {
   std::string algorithm;
-  std::string status;      ///< NLopt's result, e.g. "NLOPT_MAXEVAL_REACHED"
-  int code = 0;            ///< its numeric value (negative: a failure)
-  int evaluations = 0;     ///< made in this stage (gradients by differences included)
+  std::string status;   ///< NLopt's result, e.g. "NLOPT_MAXEVAL_REACHED"
+  int code = 0;         ///< its numeric value (negative: a failure)
+  int evaluations = 0;  ///< made in this stage (gradients by differences included)
   bool used_penalty = false;
 };
 
 struct OptimizeResult {
-  std::vector<double> x;   ///< the best feasible point evaluated (else the least infeasible)
-  Evaluation at;           ///< the evaluation at x
+  std::vector<double> x;  ///< the best feasible point evaluated (else the least infeasible)
+  Evaluation at;          ///< the evaluation at x
   bool feasible = false;
   double violation = 0.0;  ///< sum max(0, c_i) + sum |h_j| at x (0 when feasible)
   int evaluations = 0;     ///< over every stage
@@ -123,7 +124,8 @@ struct OptimizeResult {
 /// Runs the stages; see the header comment. Throws SolverError for an unknown algorithm,
 /// an invalid problem (box, sizes), constraints given to an algorithm that cannot take
 /// them (without allow_penalty), and (throw_on_failure) NLopt's failure codes.
-[[nodiscard]] OptimizeResult optimize(const OptimizeProblem& problem, const OptimizeOptions& options);
+[[nodiscard]] OptimizeResult optimize(const OptimizeProblem& problem,
+                                      const OptimizeOptions& options);
 
 /// Whether NLopt knows the name (without "NLOPT_"), and whether that algorithm takes
 /// inequality / equality constraints itself.

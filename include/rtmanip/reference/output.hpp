@@ -76,7 +76,7 @@ struct MemoryOutput {
   std::vector<std::string> columns;  ///< empty for a staged file
   std::vector<double> values;        ///< columns.size() * rows: column c at c * rows
   long rows = 0;
-  std::string text;                  ///< a staged file's contents
+  std::string text;  ///< a staged file's contents
 };
 
 /// The outputs of one command: streamed CSV files and small staged ones, all written to
@@ -107,8 +107,8 @@ class OutputSet {
  private:
   struct Entry {
     std::filesystem::path tmp, final_path;
-    std::unique_ptr<CsvStream> stream;  ///< null for a staged file
-    int slot = -1;                      ///< in the signal-cleanup table
+    std::unique_ptr<CsvStream> stream;     ///< null for a staged file
+    int slot = -1;                         ///< in the signal-cleanup table
     std::unique_ptr<MemoryOutput> memory;  ///< an in-memory set's copy
   };
   std::filesystem::path dir_;

@@ -28,10 +28,10 @@
 namespace rtmanip::reference {
 
 struct RootOptions {
-  double xtol_abs = 1e-13;    ///< NLopt xtol_abs (always set)
-  double xtol_rel = 1e-14;    ///< NLopt xtol_rel (always set)
-  int max_evaluations = 2000; ///< NLopt maxeval (always set), per NLopt run
-  int max_restarts = 4;       ///< narrow-and-re-run attempts after a missed root
+  double xtol_abs = 1e-13;     ///< NLopt xtol_abs (always set)
+  double xtol_rel = 1e-14;     ///< NLopt xtol_rel (always set)
+  int max_evaluations = 2000;  ///< NLopt maxeval (always set), per NLopt run
+  int max_restarts = 4;        ///< narrow-and-re-run attempts after a missed root
   int bisections_per_restart = 8;
 };
 
@@ -39,12 +39,12 @@ struct RootResult {
   double x = 0.0;
   double fx = 0.0;
   int evaluations = 0;
-  std::string status;          ///< NLopt result name, e.g. "NLOPT_XTOL_REACHED"
+  std::string status;  ///< NLopt result name, e.g. "NLOPT_XTOL_REACHED"
   bool roundoff_limited = false;
   double bracket_width = 0.0;  ///< width of the final verified sign-change bracket
   double bracket_lo = 0.0;     ///< the verified bracket [bracket_lo, bracket_hi] holds x
   double bracket_hi = 0.0;
-  int restarts = 0;            ///< times the bracket was narrowed and NLopt re-run
+  int restarts = 0;  ///< times the bracket was narrowed and NLopt re-run
 };
 
 /// Finds a root of f in [a, b] (a <= b; a == b only if f(a) == 0). Throws

@@ -66,7 +66,7 @@ class Params {
   [[nodiscard]] bool is_list(std::string_view key) const;     ///< present and a sequence
   [[nodiscard]] bool is_mapping(std::string_view key) const;  ///< present and a mapping
   [[nodiscard]] int line(std::string_view key) const;         ///< 1-based, 0 if unknown
-  [[nodiscard]] Params child(std::string_view key) const;  ///< required mapping
+  [[nodiscard]] Params child(std::string_view key) const;     ///< required mapping
   /// A required mapping whose keys the author chooses (e.g. the dotted scenario paths under
   /// tune.parameters): each key is addressed as "<path>[<key>]" in messages and reported to
   /// the key log as "<path>[]", like a list item.
@@ -113,9 +113,9 @@ struct Scenario {
   Params model;       ///< model: mapping (its "type" already read)
   Params controller;  ///< controller: mapping (its "type" already read); may be empty
   std::string model_type;
-  std::string controller_type;  ///< "" when the scenario has no controller
-  Params root;                  ///< the whole document, for optional sections
-  std::string source;           ///< the YAML text it was loaded from
+  std::string controller_type;      ///< "" when the scenario has no controller
+  Params root;                      ///< the whole document, for optional sections
+  std::string source;               ///< the YAML text it was loaded from
   std::vector<Override> overrides;  ///< the overrides applied, in order
   /// Checks that every key of the document was read. Call after the system has parsed.
   void finish() const { root.finish(); }
@@ -154,8 +154,7 @@ void set_key_log(std::function<void(const std::string&)> log);
 [[nodiscard]] Scenario load_scenario(const std::string& file,
                                      const std::vector<Override>& overrides = {});
 /// The same from text in memory; `display_name` is used as the file in messages.
-[[nodiscard]] Scenario load_scenario_text(const std::string& yaml,
-                                          const std::string& display_name,
+[[nodiscard]] Scenario load_scenario_text(const std::string& yaml, const std::string& display_name,
                                           const std::vector<Override>& overrides = {});
 
 }  // namespace rtmanip::io

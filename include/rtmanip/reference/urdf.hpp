@@ -75,8 +75,8 @@ class UrdfError : public std::runtime_error {
 };
 
 struct UrdfOptions {
-  std::string tip_link;          ///< empty: the chain must not branch
-  double coulomb_width = 0.01;   ///< rad/s (m/s), the tanh smoothing of <dynamics friction>
+  std::string tip_link;         ///< empty: the chain must not branch
+  double coulomb_width = 0.01;  ///< rad/s (m/s), the tanh smoothing of <dynamics friction>
   Eigen::Vector3d gravity = Eigen::Vector3d(0.0, 0.0, -9.80665);  ///< base frame (m/s^2)
   /// Positions of joints off the chain (rad or m); the others take 0, or their lower limit
   /// where 0 lies outside their limits.

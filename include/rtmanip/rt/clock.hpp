@@ -20,12 +20,14 @@ inline constexpr Nanoseconds kNanosecondsPerSecond = 1'000'000'000;
 
 template <class C>
 concept LoopClock = requires(C& c) {
-  { c.now() } noexcept -> std::same_as<Nanoseconds>;
+  { c.now() }
+  noexcept->std::same_as<Nanoseconds>;
 };
 
 template <class S>
 concept LoopSleeper = requires(S& s, Nanoseconds deadline) {
-  { s.sleep_until(deadline) } noexcept;
+  { s.sleep_until(deadline) }
+  noexcept;
 };
 
 /// CLOCK_MONOTONIC: never set, never steps; what clock_nanosleep below sleeps on.

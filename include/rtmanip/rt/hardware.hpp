@@ -27,42 +27,46 @@ namespace rtmanip::rt {
 /// One sample of the periodic loop, as the hardware sees it.
 template <class Scalar>
 struct Tick {
-  long k = 0;                 ///< sample index
-  Scalar t = Scalar(0);       ///< its nominal instant t0 + k h (computed, not accumulated)
-  Scalar h = Scalar(0);       ///< the nominal period
+  long k = 0;                   ///< sample index
+  Scalar t = Scalar(0);         ///< its nominal instant t0 + k h (computed, not accumulated)
+  Scalar h = Scalar(0);         ///< the nominal period
   Nanoseconds deadline_ns = 0;  ///< its absolute deadline on the loop clock
 };
 
 template <class H>
-concept HardwareInterface =
-    requires(H& hw, const Tick<typename H::Scalar>& tick, const typename H::Command& u) {
-      typename H::Scalar;
-      typename H::Measurement;
-      typename H::Command;
-      { hw.read(tick) } noexcept -> std::convertible_to<typename H::Measurement>;
-      { hw.write(tick, u) } noexcept;
-    };
+concept HardwareInterface = requires(H& hw, const Tick<typename H::Scalar>& tick,
+                                     const typename H::Command& u) {
+  typename H::Scalar;
+  typename H::Measurement;
+  typename H::Command;
+  { hw.read(tick) }
+  noexcept->std::convertible_to<typename H::Measurement>;
+  { hw.write(tick, u) }
+  noexcept;
+};
 
 /// Counters a hardware interface may report (all zero when it has none).
 struct HardwareStats {
-  std::uint64_t received = 0;     ///< datagrams (or frames) received
-  std::uint64_t fresh = 0;        ///< samples that got a new measurement
-  std::uint64_t dropouts = 0;     ///< samples that got the previous measurement again
-  std::uint64_t late = 0;         ///< valid measurements that arrived after their sample
-  std::uint64_t duplicates = 0;   ///< second copies of a measurement already used
-  std::uint64_t malformed = 0;    ///< packets rejected unread (format, size, sender, sequence)
-  std::uint64_t sent = 0;         ///< commands sent
-  std::uint64_t send_errors = 0;  ///< commands the OS did not take (never retried)
+  std::uint64_t received = 0;      ///< datagrams (or frames) received
+  std::uint64_t fresh = 0;         ///< samples that got a new measurement
+  std::uint64_t dropouts = 0;      ///< samples that got the previous measurement again
+  std::uint64_t late = 0;          ///< valid measurements that arrived after their sample
+  std::uint64_t duplicates = 0;    ///< second copies of a measurement already used
+  std::uint64_t malformed = 0;     ///< packets rejected unread (format, size, sender, sequence)
+  std::uint64_t sent = 0;          ///< commands sent
+  std::uint64_t send_errors = 0;   ///< commands the OS did not take (never retried)
   std::uint64_t held_periods = 0;  ///< periods a simulated plant ran on a held command
 };
 
 template <class H>
 concept HasFreshFlag = requires(const H& hw) {
-  { hw.fresh() } noexcept -> std::convertible_to<bool>;
+  { hw.fresh() }
+  noexcept->std::convertible_to<bool>;
 };
 template <class H>
 concept HasHardwareStats = requires(const H& hw) {
-  { hw.stats() } noexcept -> std::convertible_to<HardwareStats>;
+  { hw.stats() }
+  noexcept->std::convertible_to<HardwareStats>;
 };
 
 /// A simulated plant behind the hardware interface, stepped in the loop's own thread:
@@ -83,17 +87,16 @@ concept HasHardwareStats = requires(const H& hw) {
 /// another process: UdpHardware. The advancer must not throw (FixedStep does; the CVODE
 /// advancer allocates and throws, and is for rtmanip::simulate only).
 template <Plant P, class Advancer>
-  requires AdvancerFor<Advancer, P>
+requires AdvancerFor<Advancer, P>
 class SimulatedPlant {
  public:
   using Scalar = typename P::Scalar;
   using State = typename P::State;
   using Measurement = typename P::Output;
   using Command = typename P::Input;
-  static constexpr bool kNoexcept =
-      noexcept(std::declval<Advancer&>().advance(std::declval<const P&>(), Scalar(0),
-                                                 std::declval<State&>(),
-                                                 std::declval<const Command&>(), Scalar(0)));
+  static constexpr bool kNoexcept = noexcept(
+      std::declval<Advancer&>().advance(std::declval<const P&>(), Scalar(0), std::declval<State&>(),
+                                        std::declval<const Command&>(), Scalar(0)));
 
   /// The plant is held by reference (it must outlive this object), as ClosedLoop does.
   SimulatedPlant(const P& plant, Advancer advancer, const State& x0, Scalar sample_time,

@@ -51,23 +51,22 @@ struct LoopOptions {
   OverrunPolicy overrun = OverrunPolicy::skip;
   DtSource dt = DtSource::nominal;
   std::size_t telemetry_capacity = std::size_t{1} << 16;  ///< samples; 0 = no telemetry
-  Nanoseconds latency_bin_ns = 1000;       ///< wake-up latency histogram: 1 us bins
-  std::size_t latency_bins = 20000;        ///< ... up to 20 ms, then one overflow bin
-  Nanoseconds duration_bin_ns = 100;       ///< step and cycle time histograms: 0.1 us bins
-  std::size_t duration_bins = 100000;      ///< ... up to 10 ms
+  Nanoseconds latency_bin_ns = 1000;                      ///< wake-up latency histogram: 1 us bins
+  std::size_t latency_bins = 20000;    ///< ... up to 20 ms, then one overflow bin
+  Nanoseconds duration_bin_ns = 100;   ///< step and cycle time histograms: 0.1 us bins
+  std::size_t duration_bins = 100000;  ///< ... up to 10 ms
 };
-
 
 /// What the loop records per sample, for the telemetry ring.
 template <class Scalar, class Measurement, class Reference, class Command>
 struct TelemetrySample {
-  long k = 0;                 ///< sample index
-  Scalar t = Scalar(0);       ///< nominal instant t0 + k h
-  Measurement y{};            ///< what read() returned
-  Reference r{};              ///< r(t_k)
-  Command u{};                ///< the command written
+  long k = 0;                  ///< sample index
+  Scalar t = Scalar(0);        ///< nominal instant t0 + k h
+  Measurement y{};             ///< what read() returned
+  Reference r{};               ///< r(t_k)
+  Command u{};                 ///< the command written
   Fault faults = Fault::none;  ///< the controller's faults of this step (if it reports any)
-  bool fresh = true;          ///< read() delivered a new measurement (false: a dropout)
+  bool fresh = true;           ///< read() delivered a new measurement (false: a dropout)
   Nanoseconds latency_ns = 0;  ///< wake-up time minus deadline
   Nanoseconds step_ns = 0;     ///< controller step
   Nanoseconds cycle_ns = 0;    ///< wake-up to the end of write()
@@ -75,14 +74,14 @@ struct TelemetrySample {
 
 /// Counts of a run (read them after the loop has stopped).
 struct LoopCounters {
-  long requested = 0;        ///< sample instants asked for (k = 0 .. requested-1)
-  long samples = 0;          ///< cycles executed
-  long deadline_misses = 0;  ///< cycles that ended after the next deadline
-  long skipped = 0;          ///< sample instants skipped by the skip policy
+  long requested = 0;          ///< sample instants asked for (k = 0 .. requested-1)
+  long samples = 0;            ///< cycles executed
+  long deadline_misses = 0;    ///< cycles that ended after the next deadline
+  long skipped = 0;            ///< sample instants skipped by the skip policy
   long telemetry_dropped = 0;  ///< samples not recorded because the ring was full
-  bool stopped = false;      ///< ended by request_stop() before all samples
+  bool stopped = false;        ///< ended by request_stop() before all samples
   Nanoseconds first_deadline = 0;
-  Nanoseconds end_ns = 0;    ///< end of the last cycle
+  Nanoseconds end_ns = 0;  ///< end of the last cycle
 };
 
 /// The sample instants of a run of the given duration: k = 0 .. round(duration / h), the
@@ -93,19 +92,17 @@ template <class Scalar>
 }
 
 template <class C, class H>
-concept LoopControllerFor =
-    HardwareInterface<H> &&
+concept LoopControllerFor = HardwareInterface<H> &&
     requires(C& c, const typename H::Measurement& y, const typename C::Reference& r) {
-      typename C::Reference;
-      { c.step(y, r) } -> std::convertible_to<typename H::Command>;
-    };
+  typename C::Reference;
+  { c.step(y, r) } -> std::convertible_to<typename H::Command>;
+};
 
 template <HardwareInterface Hw, class Controller, class RefFn, LoopClock Clock = MonotonicClock,
           LoopSleeper Sleeper = AbsoluteSleeper>
-  requires LoopControllerFor<Controller, Hw> &&
-           requires(RefFn& f, typename Hw::Scalar t) {
-             { f(t) } -> std::convertible_to<typename Controller::Reference>;
-           }
+requires LoopControllerFor<Controller, Hw> && requires(RefFn& f, typename Hw::Scalar t) {
+  { f(t) } -> std::convertible_to<typename Controller::Reference>;
+}
 class PeriodicLoop {
  public:
   using Hardware = Hw;
@@ -137,9 +134,7 @@ class PeriodicLoop {
 
   /// Prepares a run of sample instants k = 0 .. count-1 whose first deadline is one period
   /// from now; clears the counters and histograms (not the telemetry ring).
-  void start(long count) noexcept {
-    start_at(count, clock_.now() + deadline_offset(1));
-  }
+  void start(long count) noexcept { start_at(count, clock_.now() + deadline_offset(1)); }
   void start_at(long count, Nanoseconds first_deadline) noexcept {
     counters_ = LoopCounters{};
     counters_.requested = count < 0 ? 0 : count;
@@ -223,7 +218,9 @@ class PeriodicLoop {
 
   /// From any thread: the loop ends before its next cycle.
   void request_stop() noexcept { stop_.store(true, std::memory_order_relaxed); }
-  [[nodiscard]] bool stop_requested() const noexcept { return stop_.load(std::memory_order_relaxed); }
+  [[nodiscard]] bool stop_requested() const noexcept {
+    return stop_.load(std::memory_order_relaxed);
+  }
 
   /// The absolute deadline of sample k: first deadline + round(k h) (no accumulation).
   [[nodiscard]] Nanoseconds deadline_at(long k) const noexcept {

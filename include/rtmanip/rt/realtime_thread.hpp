@@ -22,11 +22,11 @@
 namespace rtmanip::rt {
 
 struct RtThreadOptions {
-  bool sched_fifo = true;     ///< ask for SCHED_FIFO
-  int priority = 80;          ///< SCHED_FIFO priority, 1..99
-  bool lock_memory = true;    ///< ask for mlockall(MCL_CURRENT | MCL_FUTURE)
-  int cpu = -1;               ///< pin the thread to this CPU; -1 = no affinity
-  std::size_t stack_bytes = std::size_t{1} << 20;          ///< the thread's stack size
+  bool sched_fifo = true;                          ///< ask for SCHED_FIFO
+  int priority = 80;                               ///< SCHED_FIFO priority, 1..99
+  bool lock_memory = true;                         ///< ask for mlockall(MCL_CURRENT | MCL_FUTURE)
+  int cpu = -1;                                    ///< pin the thread to this CPU; -1 = no affinity
+  std::size_t stack_bytes = std::size_t{1} << 20;  ///< the thread's stack size
   std::size_t prefault_stack_bytes = std::size_t{256} << 10;  ///< touched before the body
   /// Where start() prints the one line about privileges (rtmanip::rt::describe); nullptr
   /// for none. It is printed from the calling (non-real-time) thread.
@@ -37,18 +37,18 @@ struct RtThreadOptions {
 struct Privileges {
   bool sched_fifo_requested = false;
   bool sched_fifo = false;
-  int priority = 0;              ///< the priority in force (0 under SCHED_OTHER)
+  int priority = 0;  ///< the priority in force (0 under SCHED_OTHER)
   int sched_fifo_error = 0;
   bool mlockall_requested = false;
   bool mlockall = false;
   int mlockall_error = 0;
   bool affinity_requested = false;
   bool affinity = false;
-  int cpu = -1;                  ///< the CPU asked for
+  int cpu = -1;  ///< the CPU asked for
   int affinity_error = 0;
   std::size_t stack_prefaulted_bytes = 0;
-  long timer_slack_ns = 0;       ///< the thread's timer slack after set-up (PR_GET_TIMERSLACK)
-  int policy = 0;                ///< sched_getscheduler(0) on the thread after set-up
+  long timer_slack_ns = 0;  ///< the thread's timer slack after set-up (PR_GET_TIMERSLACK)
+  int policy = 0;           ///< sched_getscheduler(0) on the thread after set-up
 };
 
 /// One line: "sched_fifo=granted(priority=80) mlockall=denied(EPERM) affinity=not_requested".

@@ -43,13 +43,13 @@ struct DurationStats {
 struct RtReport {
   double sample_time_s = 0;
   OverrunPolicy overrun = OverrunPolicy::skip;
-  long requested = 0;        ///< sample instants asked for
-  long samples = 0;          ///< cycles executed
+  long requested = 0;  ///< sample instants asked for
+  long samples = 0;    ///< cycles executed
   long deadline_misses = 0;
-  long skipped = 0;          ///< sample instants skipped (skip policy)
+  long skipped = 0;  ///< sample instants skipped (skip policy)
   long telemetry_dropped = 0;
-  bool stopped = false;      ///< ended early by request_stop()
-  double wall_time_s = 0;    ///< first deadline to the end of the last cycle
+  bool stopped = false;    ///< ended early by request_stop()
+  double wall_time_s = 0;  ///< first deadline to the end of the last cycle
   DurationStats wakeup_latency, step_time, cycle_time;
   bool realtime_thread = false;  ///< run by RtRunner (privileges below are meaningful)
   Privileges privileges{};

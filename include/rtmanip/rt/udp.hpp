@@ -78,10 +78,10 @@ class UdpSocket {
 };
 
 struct UdpOptions {
-  std::uint16_t local_port = 0;        ///< where the loop receives measurements; 0 = any free
-  std::uint16_t peer_port = 0;         ///< where the plant receives commands
-  const char* address = "127.0.0.1";   ///< both ends (loopback by default)
-  int max_datagrams_per_read = 64;     ///< bounds the time one read() may take
+  std::uint16_t local_port = 0;       ///< where the loop receives measurements; 0 = any free
+  std::uint16_t peer_port = 0;        ///< where the plant receives commands
+  const char* address = "127.0.0.1";  ///< both ends (loopback by default)
+  int max_datagrams_per_read = 64;    ///< bounds the time one read() may take
 };
 
 template <class ScalarT, int NMeasurement, int NCommand>
@@ -149,7 +149,8 @@ class UdpHardware {
 
   void write(const Tick<Scalar>& tick, const Command& u) noexcept {
     std::array<double, static_cast<std::size_t>(NCommand)> values{};
-    for (int j = 0; j < NCommand; ++j) values[static_cast<std::size_t>(j)] = static_cast<double>(u(j));
+    for (int j = 0; j < NCommand; ++j)
+      values[static_cast<std::size_t>(j)] = static_cast<double>(u(j));
     const std::size_t n = wire::encode<double>(
         tx_, wire::Kind::command, static_cast<std::uint64_t>(tick.k < 0 ? 0 : tick.k),
         static_cast<double>(tick.t), std::span<const double>(values.data(), values.size()));

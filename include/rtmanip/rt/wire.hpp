@@ -48,12 +48,12 @@ struct Header {
 
 enum class Error : std::uint8_t {
   none,
-  too_short,      ///< fewer than 32 bytes
+  too_short,  ///< fewer than 32 bytes
   bad_magic,
   bad_version,
-  bad_kind,       ///< not the kind the receiver expects
-  bad_count,      ///< not the receiver's dimension, or more than kMaxValues
-  bad_size,       ///< size != 32 + 8 count
+  bad_kind,   ///< not the kind the receiver expects
+  bad_count,  ///< not the receiver's dimension, or more than kMaxValues
+  bad_size,   ///< size != 32 + 8 count
   bad_reserved,
   bad_timestamp,  ///< NaN or infinite
 };
@@ -164,7 +164,8 @@ struct Decoded {
 
 /// Value i of a packet that decode() accepted.
 [[nodiscard]] inline double value(std::span<const std::byte> in, std::uint32_t i) noexcept {
-  return std::bit_cast<double>(detail::get<std::uint64_t>(in.data() + kHeaderBytes + 8 * std::size_t{i}));
+  return std::bit_cast<double>(
+      detail::get<std::uint64_t>(in.data() + kHeaderBytes + 8 * std::size_t{i}));
 }
 
 }  // namespace rtmanip::rt::wire
