@@ -2,7 +2,8 @@
 # Installs the Debian 12 packages rtmanip needs, but only those that are missing.
 #   scripts/deps.sh cli   what building and running the command line needs (README command 1)
 #   scripts/deps.sh       everything the test suite needs: also the tests, benchmarks,
-#                         sanitizers, Arm cross toolchain and plotting (README command 2),
+#                         sanitizers, Arm cross toolchain, plotting and the layout check
+#                         (clang-format 14) (README command 2),
 #                         and the Python environment .venv (nanobind, scikit-build-core,
 #                         numpy, pandas, pytest, dask[distributed]) from the package index
 #   scripts/deps.sh examples   the same, and matplotlib and python-control in .venv for
@@ -12,7 +13,7 @@ CLI_PKGS=(cmake ninja-build g++ clang-14 libomp-14-dev libeigen3-dev libsundials
           libyaml-cpp-dev libcli11-dev nlohmann-json3-dev liburdfdom-dev)
 TEST_PKGS=(libgtest-dev libbenchmark-dev
            python3-matplotlib python3-dev python3-venv
-           clang-14 libclang-rt-14-dev libomp-14-dev
+           clang-14 libclang-rt-14-dev libomp-14-dev clang-format-14
            gcc-arm-none-eabi binutils-arm-none-eabi libnewlib-arm-none-eabi libstdc++-arm-none-eabi-newlib)
 PKGS=("${CLI_PKGS[@]}")
 if [ "${1:-all}" != "cli" ]; then PKGS+=("${TEST_PKGS[@]}"); fi

@@ -137,6 +137,15 @@ add_test(NAME packaging_find_package
     -P ${CMAKE_CURRENT_SOURCE_DIR}/consumer/run_consumer.cmake)
 set_tests_properties(packaging_find_package PROPERTIES LABELS packaging TIMEOUT 600)
 
+# The layout: every C++ file of the tree as .clang-format says, checked with clang-format 14
+# (scripts/deps.sh installs it; scripts/format.sh applies it). Without the program the test
+# fails and names the package: it never skips.
+find_program(RTMANIP_CLANG_FORMAT NAMES clang-format-14)
+add_test(NAME format
+  COMMAND ${CMAKE_COMMAND} -DCLANG_FORMAT=${RTMANIP_CLANG_FORMAT} -DSOURCE_DIR=${PROJECT_SOURCE_DIR}
+          -P ${PROJECT_SOURCE_DIR}/cmake/check_format.cmake)
+set_tests_properties(format PROPERTIES LABELS format TIMEOUT 120)
+
 # The plotting helper turns a CSV written by the CLI into a non-empty PNG.
 if(TARGET rtmanip AND EXISTS /usr/bin/python3)
   add_test(NAME plot_helper
