@@ -1,6 +1,7 @@
 // The conformance suite of every model, typed over the plant types: derivative() is finite
 // and allocates nothing; without damping, input and drive losses the energy is conserved
-// (RK4 drift shrinks with the step as h^4); the input Jacobian B = df/du by central
+// (RK4 drift shrinks with the step as h^4; for the linearized link, its quadratic energy
+// about the equilibrium); the input Jacobian B = df/du by central
 // differences (rtmanip::linearize) equals the model's own (M^-1 for a torque-driven
 // mechanical plant, L^-1 on the currents of the armature arm, eq. (27)'s B for the
 // linearized link), and where the model has an analytic state Jacobian, so does A.
@@ -74,7 +75,16 @@ struct FlexibleLinkLinearizedCase {
   }
   static P plant() { return P(lin()); }
   static P::State state() { return FlexibleLinkCase::state(); }
-  static double energy(const P&, const P::State&) { return std::nan(""); }
+  // The linearization's own energy. Eq. (27) is M dq'' + K dq = e_1 (u - u0) about the
+  // equilibrium (M and K symmetric), so with u = 0 the hub feels the constant torque -u0 and
+  // E = 1/2 dq'^T M dq' + 1/2 dq^T K dq + u0 dq_1 is conserved: dE/dt = dq'^T (M dq'' + K dq)
+  // + u0 dq_1' = 0.
+  static double energy(const P&, const P::State& x) {
+    static const FlexibleLinkLinearization<2, double> l = lin();
+    const P::State d = x - l.x0;
+    const Vector<double, 3> dq = d.head<3>(), dv = d.tail<3>();
+    return 0.5 * dv.dot(l.M * dv) + 0.5 * dq.dot(l.K * dq) + l.u0 * dq(0);
+  }
   static Matrix<double, 6, 1> input_jacobian(const P&, const P::State&) { return lin().B; }
   static bool analytic_a(const P&, const P::State&, Matrix<double, 6, 6>& a) {
     a = lin().A;  // eq. (27)
@@ -176,7 +186,7 @@ TYPED_TEST(ModelConformance, EnergyIsConservedWithoutLossesAndInput) {
   const P p = TypeParam::plant();
   const typename P::State x0 = TypeParam::state();
   const double e0 = TypeParam::energy(p, x0);
-  if (std::isnan(e0)) GTEST_SKIP() << "the linearized plant has no energy of its own";
+  ASSERT_TRUE(std::isfinite(e0));
   const typename P::Input u = P::Input::Zero();
   // RK4 over 0.2 s (0.02 s for the stiff tendons) at two steps: the drift is small and
   // falls like h^4.
