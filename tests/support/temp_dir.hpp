@@ -10,8 +10,10 @@
 
 namespace rtmanip::test {
 
-/// The running test's own directory, created empty. Characters of the suite and test names
-/// other than letters, digits, '-' and '_' (a parameterised test's '/') become '_'.
+/// The running test's own directory, created empty by the test's first call; a later call
+/// in the same test returns it as it is (what the test wrote there stays). Characters of the
+/// suite and test names other than letters, digits, '-' and '_' (a parameterised test's '/')
+/// become '_'.
 inline std::filesystem::path fresh_test_dir() {
   const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
   std::string name = std::string("rtmanip_") + info->test_suite_name() + "_" + info->name();
@@ -22,7 +24,11 @@ inline std::filesystem::path fresh_test_dir() {
   }
   const std::filesystem::path dir =
       std::filesystem::temp_directory_path() / (name + "_" + std::to_string(::getpid()));
-  std::filesystem::remove_all(dir);
+  static const ::testing::TestInfo* emptied_for = nullptr;  // the test whose directory it is
+  if (emptied_for != info) {
+    std::filesystem::remove_all(dir);
+    emptied_for = info;
+  }
   std::filesystem::create_directories(dir);
   return dir;
 }
