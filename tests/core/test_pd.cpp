@@ -144,25 +144,25 @@ TEST(Pd, IsTheSameLawAsJointPidWithZeroKi) {
   }
 }
 
-TEST(Pd, HandComputedStepWithARateReference) {
-  PdGains<double, 1> g;
-  g.kp << 10.0;
-  g.kd << 2.0;
-  g.feedforward << 0.3;
-  PdController<double, 1> pd(g, 1e-3);
-  // q_d = 1, q_d' = 0.5; q = 0.2, q' = 0.1: u = 10 * 0.8 + 2 * 0.4 + 0.3 = 9.1
-  const auto u = pd.step(Vector<double, 2>(0.2, 0.1), Vector<double, 2>(1.0, 0.5));
-  EXPECT_EQ(u(0), 10.0 * (1.0 - 0.2) + 2.0 * (0.5 - 0.1) + 0.3);
-  EXPECT_DOUBLE_EQ(u(0), 9.1);
+/// One step of a one-axis PD with kp 10, kd 2 and u_ff 0.3 from q = 0.2, q' = 0.1 towards
+/// q_d = 1, q_d' = 0.5.
+template <class S>
+S rate_reference_step() {
+  PdGains<S, 1> g;
+  g.kp << S(10);
+  g.kd << S(2);
+  g.feedforward << S(0.3);
+  PdController<S, 1> pd(g, S(1e-3));
+  const auto u = pd.step(Vector<S, 2>(S(0.2), S(0.1)), Vector<S, 2>(S(1), S(0.5)));
   EXPECT_FALSE(any(pd.faults().latched));
+  return u(0);
+}
 
-  PdGains<float, 1> gf;
-  gf.kp << 10.0f;
-  gf.kd << 2.0f;
-  gf.feedforward << 0.3f;
-  PdController<float, 1> pdf(gf, 1e-3f);
-  const auto uf = pdf.step(Vector<float, 2>(0.2f, 0.1f), Vector<float, 2>(1.0f, 0.5f));
-  EXPECT_FLOAT_EQ(uf(0), 9.1f);
+TEST(Pd, HandComputedStepWithARateReference) {
+  // u = 10 * 0.8 + 2 * 0.4 + 0.3 = 9.1
+  EXPECT_EQ(rate_reference_step<double>(), 10.0 * (1.0 - 0.2) + 2.0 * (0.5 - 0.1) + 0.3);
+  EXPECT_DOUBLE_EQ(rate_reference_step<double>(), 9.1);
+  EXPECT_FLOAT_EQ(rate_reference_step<float>(), 9.1f);
 }
 
 }  // namespace
