@@ -65,13 +65,18 @@ endif()
 
 include(RtmanipCApi)
 
+# The runner library and its entries (src/runner/, src/entries/): for the CLI and Python.
+if(RTMANIP_BUILD_REFERENCE AND (RTMANIP_BUILD_APPS OR RTMANIP_BUILD_PYTHON))
+  include(RtmanipRunner)
+endif()
+
 if(RTMANIP_BUILD_APPS AND RTMANIP_BUILD_REFERENCE)
   add_subdirectory(apps)
 endif()
 
 if(RTMANIP_BUILD_PYTHON)
-  if(NOT TARGET rtmanip_runner)
-    message(FATAL_ERROR "RTMANIP_BUILD_PYTHON needs RTMANIP_BUILD_APPS and RTMANIP_BUILD_REFERENCE")
+  if(NOT TARGET rtmanip_entries)
+    message(FATAL_ERROR "RTMANIP_BUILD_PYTHON needs RTMANIP_BUILD_REFERENCE")
   endif()
   if(RTMANIP_BUILD_TESTS)
     enable_testing()

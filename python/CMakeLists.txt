@@ -21,7 +21,7 @@ find_package(nanobind CONFIG REQUIRED)
 
 nanobind_add_module(rtmanip_python NB_STATIC NOMINSIZE NB_DOMAIN rtmanip src/core.cpp)
 set_target_properties(rtmanip_python PROPERTIES OUTPUT_NAME _core)
-target_link_libraries(rtmanip_python PRIVATE rtmanip_runner)
+target_link_libraries(rtmanip_python PRIVATE rtmanip_entries)
 # The runner's functions called from within the module bind to the module's own
 # definitions, directly rather than through the PLT. (The runner's static libraries have
 # default visibility, so the module exports their symbols as well as PyInit__core.)

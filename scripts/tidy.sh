@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
-# Runs the clang-tidy 14 checks of .clang-tidy over the compiled part (src/) and the
-# runner's own sources (apps/runner/), or over the files given, against a configured
-# build's compile_commands.json (default build/asan: README command 2 configures it).
+# Runs the clang-tidy 14 checks of .clang-tidy over the compiled parts in src/ (the
+# reference library, the real-time loop and the runner library; not the entries), or over
+# the files given, against a configured build's compile_commands.json (default build/asan:
+# README command 2 configures it).
 #   scripts/tidy.sh [build-dir] [files...]
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -12,7 +13,7 @@ if [ ! -f "$build/compile_commands.json" ]; then
   exit 2
 fi
 if [ "$#" -eq 0 ]; then
-  set -- $(find src apps/runner -name '*.cpp' | sort)
+  set -- $(find src -name '*.cpp' -not -path 'src/entries/*' -not -path 'src/experiments/*' -not -path 'src/design/*' | sort)
 fi
 status=0
 for f in "$@"; do

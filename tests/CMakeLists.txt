@@ -45,7 +45,7 @@ function(rtmanip_leave_out_test name why)
   set_property(GLOBAL APPEND PROPERTY RTMANIP_TESTS_LEFT_OUT "${name}: needs ${why}")
 endfunction()
 set(RTMANIP_NEEDS_REFERENCE "rtmanip_reference (RTMANIP_BUILD_REFERENCE=ON)")
-set(RTMANIP_NEEDS_RUNNER "the command line's runner (RTMANIP_BUILD_APPS=ON and RTMANIP_BUILD_REFERENCE=ON)")
+set(RTMANIP_NEEDS_RUNNER "the runner library and its entries (RTMANIP_BUILD_REFERENCE=ON with RTMANIP_BUILD_APPS=ON or RTMANIP_BUILD_PYTHON=ON)")
 
 # Every tests/<area>/test_*.cpp is one test program. Areas that need the compiled
 # reference library (CVODE, NLopt, YAML) or the CLI link it.
@@ -83,8 +83,8 @@ foreach(area_dir ${RTMANIP_TEST_AREAS})
     # in memory beside the CLI's run) links it.
     file(STRINGS ${src} uses_runner REGEX "#include \"runner/")
     if(uses_runner)
-      if(TARGET rtmanip_runner)
-        list(APPEND libs rtmanip_runner)
+      if(TARGET rtmanip_entries)
+        list(APPEND libs rtmanip_entries)
       else()
         list(APPEND missing "${RTMANIP_NEEDS_RUNNER}")
       endif()
@@ -145,6 +145,13 @@ add_test(NAME format
   COMMAND ${CMAKE_COMMAND} -DCLANG_FORMAT=${RTMANIP_CLANG_FORMAT} -DSOURCE_DIR=${PROJECT_SOURCE_DIR}
           -P ${PROJECT_SOURCE_DIR}/cmake/check_format.cmake)
 set_tests_properties(format PROPERTIES LABELS format TIMEOUT 120)
+
+# The layers: the header-only library includes nothing compiled, and the runner library
+# names no entry (cmake/check_layering.cmake).
+add_test(NAME layering
+  COMMAND ${CMAKE_COMMAND} -DSOURCE_DIR=${PROJECT_SOURCE_DIR}
+          -P ${PROJECT_SOURCE_DIR}/cmake/check_layering.cmake)
+set_tests_properties(layering PROPERTIES LABELS format TIMEOUT 60)
 
 # The plotting helper turns a CSV written by the CLI into a non-empty PNG.
 if(TARGET rtmanip AND EXISTS /usr/bin/python3)

@@ -8,7 +8,7 @@ parameter sweeps (locally or on a Dask cluster), the models and controllers.
     df = rtmanip.sweep(sc, rtmanip.grid({"controller.kp": (20, 80, 7)}))
 
 The metrics are those of ``rtmanip run --json`` bit for bit: both come from the same C++
-prepare/run/report steps (apps/runner/command.hpp). The GIL is released while C++ runs.
+prepare/run/report steps (src/runner/command.hpp). The GIL is released while C++ runs.
 """
 from ._core import DivergedError, ScenarioError, SolverError
 from ._scenario import Result, Scenario, load, loads, model, simulate

@@ -1,5 +1,5 @@
 // rtmanip._core: the Python module. It binds the command line's registries and runner
-// (apps/runner): a scenario is prepared and run exactly as `rtmanip run` does
+// (src/runner): a scenario is prepared and run exactly as `rtmanip run` does
 // (runner/command.hpp), swept as `rtmanip sweep` does (runner/sweep.hpp); a model is built
 // by its model entry; the PID controller is the header-only JointPid. The GIL is released
 // while C++ runs. Pure-Python API: python/rtmanip/__init__.py.

@@ -15,7 +15,7 @@
 #include "rtmanip/reference/format.hpp"
 
 namespace rtmanip::cli {
-DhArmParams<3, double> read_dh_arm_params(const io::Params& m);  // apps/models/dh_arm.cpp
+DhArmParams<3, double> read_dh_arm_params(const io::Params& m);  // src/entries/models/dh_arm.cpp
 }
 
 namespace {

@@ -19,9 +19,9 @@ endif()
 # coverage (-fsanitize=fuzzer), the corpus (every shipped scenario) and the dictionary
 # steer it. RTMANIP_FUZZ_PREPARE_SECONDS bounds the run.
 set(RTMANIP_FUZZ_PREPARE_SECONDS 60 CACHE STRING "Seconds the fuzz_prepare test fuzzes for")
-if(TARGET rtmanip_runner AND CMAKE_CXX_COMPILER_ID STREQUAL "Clang" AND CMAKE_CXX_FLAGS MATCHES "address")
+if(TARGET rtmanip_entries AND CMAKE_CXX_COMPILER_ID STREQUAL "Clang" AND CMAKE_CXX_FLAGS MATCHES "address")
   add_executable(fuzz_prepare fuzz_prepare.cpp)
-  target_link_libraries(fuzz_prepare PRIVATE rtmanip_runner yaml-cpp)
+  target_link_libraries(fuzz_prepare PRIVATE rtmanip_entries yaml-cpp)
   target_compile_options(fuzz_prepare PRIVATE -fsanitize=fuzzer)
   target_link_options(fuzz_prepare PRIVATE -fsanitize=fuzzer)
   rtmanip_set_warnings(fuzz_prepare)

@@ -1,5 +1,5 @@
 // rtmanip analyze on a near_min_time scenario: the digital minimum-time limit
-// (apps/design/minimum_time.hpp), run as a user would.
+// (src/design/minimum_time.hpp), run as a user would.
 //
 // Exact solution: the pendulum with g = 0, no damping, m = 1 kg and l = 1 m is the double
 // integrator q'' = u (J = 1 kg m^2), which RK4 integrates exactly under a constant input

@@ -45,7 +45,7 @@
 // over its inertia M (h D / M): explicit Euler 2, Heun 2, RK4 2.785 (the real root of
 // x^3 - 4 x^2 + 12 x - 24), symplectic Euler 2 (its velocity update is explicit Euler);
 // none where the friction is implicit. The command line warns when a scenario is beyond it
-// (apps/runner/advance.hpp).
+// (src/runner/advance.hpp).
 #include <Eigen/Cholesky>
 
 #include <array>
