@@ -1,41 +1,50 @@
 #pragma once
 // The capabilities a model offers and a controller needs, by name (for `rtmanip list`
-// and for refusing an impossible pair), each decided by a concept of core/concepts.hpp.
+// and for refusing an impossible pair), each decided by a concept of core/concepts.hpp
+// (or core/plant.hpp). A capability is one line of RTMANIP_CAPABILITIES:
+//   X(enumerator, concept, name in `rtmanip list --json`, phrase in messages)
+// where the message reads "<controller> needs <phrase>; <model> has none".
 #include <string>
 #include <vector>
 
 #include "rtmanip/core/concepts.hpp"
 #include "rtmanip/core/plant.hpp"
 
+// clang-format off
+#define RTMANIP_CAPABILITIES(X)                                                               \
+  X(joint_state, JointStatePlant, "joint_state", "a measured joint state [q, q_dot]")          \
+  X(gravity, GravityPlant, "gravity_torque", "a gravity torque")                               \
+  X(linearization, EquilibriumPlant, "linearization",                                          \
+    "a linearization (an equilibrium at the target)")                                          \
+  X(third_order_drive, DrivePlant, "third_order_drive", "a third-order drive model")           \
+  X(master_slave, MasterSlavePlant, "master_slave", "a master-slave pair")                     \
+  X(inverse_dynamics, InverseDynamicsPlant, "inverse_dynamics",                                \
+    "inverse dynamics (mass matrix and bias)")                                                 \
+  X(joint_friction, FrictionPlant, "joint_friction",                                           \
+    "a joint friction model beside its inverse dynamics")                                      \
+  X(mechanical, MechanicalPlant, "mechanical", "a mechanical state [q, q_dot]")                \
+  X(elastic_joints, ElasticJointPlant, "elastic_joints",                                       \
+    "elastic joints (motor state and joint stiffness)")
+// clang-format on
+
 namespace rtmanip::cli {
 
-enum class Capability {
-  joint_state,        ///< JointStatePlant
-  gravity,            ///< GravityPlant
-  linearization,      ///< EquilibriumPlant
-  third_order_drive,  ///< DrivePlant
-  master_slave,       ///< MasterSlavePlant
-  inverse_dynamics,   ///< InverseDynamicsPlant
-  joint_friction,     ///< FrictionPlant: tau_f(q_dot) beside the inverse dynamics
-  mechanical,         ///< MechanicalPlant: state [q, q_dot] (semi-implicit Euler)
-};
-
+#define RTMANIP_CAPABILITY_ENUMERATOR(e, ...) e,
+enum class Capability { RTMANIP_CAPABILITIES(RTMANIP_CAPABILITY_ENUMERATOR) };
 inline constexpr Capability kAllCapabilities[] = {
-    Capability::joint_state,       Capability::gravity,      Capability::linearization,
-    Capability::third_order_drive, Capability::master_slave, Capability::inverse_dynamics,
-    Capability::joint_friction,    Capability::mechanical};
+#define RTMANIP_CAPABILITY_VALUE(e, ...) Capability::e,
+    RTMANIP_CAPABILITIES(RTMANIP_CAPABILITY_VALUE)
+#undef RTMANIP_CAPABILITY_VALUE
+};
+#undef RTMANIP_CAPABILITY_ENUMERATOR
 
 /// The name used in `rtmanip list --json`.
 [[nodiscard]] constexpr const char* name(Capability c) noexcept {
   switch (c) {
-    case Capability::joint_state: return "joint_state";
-    case Capability::gravity: return "gravity_torque";
-    case Capability::linearization: return "linearization";
-    case Capability::third_order_drive: return "third_order_drive";
-    case Capability::master_slave: return "master_slave";
-    case Capability::inverse_dynamics: return "inverse_dynamics";
-    case Capability::joint_friction: return "joint_friction";
-    case Capability::mechanical: return "mechanical";
+#define RTMANIP_CAPABILITY_NAME(e, concept_name, json, phrase_text) \
+  case Capability::e: return json;
+    RTMANIP_CAPABILITIES(RTMANIP_CAPABILITY_NAME)
+#undef RTMANIP_CAPABILITY_NAME
   }
   return "?";
 }
@@ -43,14 +52,10 @@ inline constexpr Capability kAllCapabilities[] = {
 /// The phrase used in messages: "<controller> needs <phrase>; <model> has none".
 [[nodiscard]] constexpr const char* phrase(Capability c) noexcept {
   switch (c) {
-    case Capability::joint_state: return "a measured joint state [q, q_dot]";
-    case Capability::gravity: return "a gravity torque";
-    case Capability::linearization: return "a linearization (an equilibrium at the target)";
-    case Capability::third_order_drive: return "a third-order drive model";
-    case Capability::master_slave: return "a master-slave pair";
-    case Capability::inverse_dynamics: return "inverse dynamics (mass matrix and bias)";
-    case Capability::joint_friction: return "a joint friction model beside its inverse dynamics";
-    case Capability::mechanical: return "a mechanical state [q, q_dot]";
+#define RTMANIP_CAPABILITY_PHRASE(e, concept_name, json, phrase_text) \
+  case Capability::e: return phrase_text;
+    RTMANIP_CAPABILITIES(RTMANIP_CAPABILITY_PHRASE)
+#undef RTMANIP_CAPABILITY_PHRASE
   }
   return "?";
 }
@@ -58,14 +63,10 @@ inline constexpr Capability kAllCapabilities[] = {
 template <class P>
 [[nodiscard]] constexpr bool offers(Capability c) noexcept {
   switch (c) {
-    case Capability::joint_state: return JointStatePlant<P>;
-    case Capability::gravity: return GravityPlant<P>;
-    case Capability::linearization: return EquilibriumPlant<P>;
-    case Capability::third_order_drive: return DrivePlant<P>;
-    case Capability::master_slave: return MasterSlavePlant<P>;
-    case Capability::inverse_dynamics: return InverseDynamicsPlant<P>;
-    case Capability::joint_friction: return FrictionPlant<P>;
-    case Capability::mechanical: return MechanicalPlant<P>;
+#define RTMANIP_CAPABILITY_OFFERED(e, concept_name, json, phrase_text) \
+  case Capability::e: return concept_name<P>;
+    RTMANIP_CAPABILITIES(RTMANIP_CAPABILITY_OFFERED)
+#undef RTMANIP_CAPABILITY_OFFERED
   }
   return false;
 }

@@ -11,6 +11,7 @@
 
 #include "alloc_counter.hpp"
 #include "rtmanip/control/bilateral_pd.hpp"
+#include "rtmanip/control/elastic_joint_pd.hpp"
 #include "rtmanip/control/feedback_linearization.hpp"
 #include "rtmanip/control/feedback_linearization_integral.hpp"
 #include "rtmanip/control/modified_pid.hpp"
@@ -20,6 +21,7 @@
 #include "rtmanip/core/adapters.hpp"
 #include "rtmanip/models/armature_arm.hpp"
 #include "rtmanip/models/dh_arm.hpp"
+#include "rtmanip/models/elastic_joint_arm.hpp"
 #include "rtmanip/models/pendulum.hpp"
 
 namespace {
@@ -91,6 +93,22 @@ struct GravityPidCase {
   }
   static Stream<C> stream() {
     return {typename C::Measurement(S(0.2), S(0)), typename C::Reference(S(0.8), S(0))};
+  }
+};
+
+template <class S>
+struct ElasticJointPdCase {
+  using C = ElasticJointPd<S, 2, ElasticJointArm<S>>;
+  static C make() {
+    ElasticJointPdGains<S, 2> g;
+    g.kp << S(60), S(30);
+    g.kd << S(8), S(4);
+    g.u_max << S(20), S(0);
+    return C(g, S(1e-3), ElasticJointArm<S>());
+  }
+  static Stream<C> stream() {
+    return {typename C::Measurement(S(0.1), S(-0.2), S(0.0), S(0.1)),
+            typename C::Reference(S(0.5), S(0.3))};
   }
 };
 
@@ -258,7 +276,8 @@ using Cases = ::testing::Types<
     BilateralCase<float>, FeedbackLinearizationCase<double>, FeedbackLinearizationCase<float>,
     IntegralFeedbackLinearizationCase<double>, IntegralFeedbackLinearizationCase<float>,
     NearMinTimeArmCase<double>, NearMinTimeArmCase<float>, NearMinTimePlanArmCase<double>,
-    NearMinTimePlanArmCase<float>, NearMinTimePendulumCase<double>, NearMinTimePendulumCase<float>>;
+    NearMinTimePlanArmCase<float>, NearMinTimePendulumCase<double>, NearMinTimePendulumCase<float>,
+    ElasticJointPdCase<double>, ElasticJointPdCase<float>>;
 TYPED_TEST_SUITE(ControllerConformance, Cases);
 
 template <class V>

@@ -14,6 +14,7 @@
 #include "rtmanip/core/linear_control.hpp"
 #include "rtmanip/models/armature_arm.hpp"
 #include "rtmanip/models/dh_arm.hpp"
+#include "rtmanip/models/elastic_joint_arm.hpp"
 #include "rtmanip/models/flexible_link.hpp"
 #include "rtmanip/models/pendulum.hpp"
 #include "rtmanip/models/tendon_master_slave.hpp"
@@ -155,11 +156,37 @@ struct DhArmCase {
   static constexpr double kStep = 2e-4;  // RK4 step of the energy test (s)
 };
 
+struct ElasticJointArmCase {
+  using P = ElasticJointArm<double>;
+  static P plant() {
+    ElasticJointArmParams<double> q;  // no motor damping: lossless
+    q.stiffness << 80.0, 40.0;
+    q.rotor_inertia << 0.3, 0.2;
+    return P(q);
+  }
+  static P::State state() {
+    P::State x;
+    x << 0.4, -0.7, 0.45, -0.6, 0.8, -1.1, 0.3, 0.5;
+    return x;
+  }
+  static double energy(const P& p, const P::State& x) { return p.energy(x); }
+  /// u enters the motors only: theta'' = J^-1 (u - ...).
+  static Matrix<double, 8, 2> input_jacobian(const P& p, const P::State&) {
+    Matrix<double, 8, 2> b = Matrix<double, 8, 2>::Zero();
+    b(6, 0) = 1.0 / p.params().rotor_inertia(0);
+    b(7, 1) = 1.0 / p.params().rotor_inertia(1);
+    return b;
+  }
+  static bool analytic_a(const P&, const P::State&, Matrix<double, 8, 8>&) { return false; }
+  // The stiffest spring-rotor mode: sqrt(k / J) ~ 16 rad/s, omega h = 3e-3.
+  static constexpr double kStep = 2e-4;
+};
+
 template <class Case>
 class ModelConformance : public ::testing::Test {};
 
 using Cases = ::testing::Types<PendulumCase, FlexibleLinkCase, FlexibleLinkLinearizedCase,
-                               ArmatureArmCase, MasterSlaveCase, DhArmCase>;
+                               ArmatureArmCase, MasterSlaveCase, DhArmCase, ElasticJointArmCase>;
 TYPED_TEST_SUITE(ModelConformance, Cases);
 
 TYPED_TEST(ModelConformance, DerivativeIsFiniteAndDoesNotAllocate) {

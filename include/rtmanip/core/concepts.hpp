@@ -22,6 +22,9 @@
 //                        command's units, its diagonal slope friction_slope(q_dot) and
 //                        has_friction() (friction compensation).
 //   EffortLimitedPlant   effort_limit() -> |u_i| limits declared by the model (0 = none).
+//   ElasticJointPlant    a GravityPlant whose joints are driven through springs:
+//                        motor_state(x) -> [theta, theta_dot] of the motors and
+//                        joint_stiffness() -> K (elastic-joint PD, Tomei).
 #include <concepts>
 
 #include "rtmanip/core/plant.hpp"
@@ -99,6 +102,12 @@ concept FrictionPlant = InverseDynamicsPlant<P> && requires(const P& p, const Jo
 template <class P>
 concept EffortLimitedPlant = Plant<P> && requires(const P& p) {
   { p.effort_limit() } -> std::convertible_to<JointVectorOf<P>>;
+};
+
+template <class P>
+concept ElasticJointPlant = GravityPlant<P> && requires(const P& p, const typename P::State& x) {
+  { p.motor_state(x) } -> std::same_as<Vector<typename P::Scalar, 2 * P::kInputs>>;
+  { p.joint_stiffness() } -> std::convertible_to<JointVectorOf<P>>;
 };
 
 }  // namespace rtmanip

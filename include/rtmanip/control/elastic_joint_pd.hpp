@@ -1,0 +1,114 @@
+#pragma once
+// PD on the motors with gravity compensation at the set-point, for arms with elastic joints
+// (P. Tomei, "A simple PD controller for robots with elastic joints", IEEE Trans. Automatic
+// Control 36(10), 1991):
+//     u = Kp (theta_d - theta) - Kd theta' + g(q_d),   theta_d = q_d + K^-1 g(q_d)
+// where q_d is the links' set-point, K the joint stiffness and g the links' gravity torque.
+// At q = q_d at rest the springs carry g(q_d) with theta = theta_d, so u = g(q_d) holds the
+// arm there. Tomei proves the rest state globally asymptotically stable for Kp, Kd > 0 when
+// the smallest eigenvalue of [[K, -K], [-K, K + Kp]] exceeds a bound alpha of the gravity
+// torque's gradient (|dg/dq| <= alpha): stiff enough springs and a stiff enough PD.
+// The law reads the motors only (collocated), not the links.
+//
+// Measurement [theta, theta'] (2N, the motors), reference q_d (N), command u (N), clipped
+// to u_max where given. The model is any type with gravity(q) and joint_stiffness()
+// (rtmanip/models/elastic_joint_arm.hpp). step() runs the checks of core/step_guard.hpp.
+#include "rtmanip/core/fault.hpp"
+#include "rtmanip/core/step_guard.hpp"
+#include "rtmanip/core/types.hpp"
+#include "rtmanip/core/validation.hpp"
+
+namespace rtmanip {
+
+template <class Scalar, int N>
+struct ElasticJointPdGains {
+  Vector<Scalar, N> kp = Vector<Scalar, N>::Zero();     ///< on the motor angle (N m / rad)
+  Vector<Scalar, N> kd = Vector<Scalar, N>::Zero();     ///< on the motor rate (N m s / rad)
+  Vector<Scalar, N> u_max = Vector<Scalar, N>::Zero();  ///< 0 = no limit on that motor
+  [[nodiscard]] Validation validate() const noexcept {
+    return first_failure(
+        require(kp.allFinite() && (kp.array() > 0).all(), "kp", "must be finite and > 0"),
+        require(kd.allFinite() && (kd.array() > 0).all(), "kd", "must be finite and > 0"),
+        require(u_max.allFinite() && (u_max.array() >= 0).all(), "u_max",
+                "must be finite and >= 0 (0 = no limit)"));
+  }
+};
+
+/// A model the law can compensate: the links' gravity torque and the joints' stiffness.
+template <class M, class Scalar, int N>
+concept ElasticJointModel = requires(const M& m, const Vector<Scalar, N>& q) {
+  { m.gravity(q) } -> std::convertible_to<Vector<Scalar, N>>;
+  { m.joint_stiffness() } -> std::convertible_to<Vector<Scalar, N>>;
+};
+
+template <class ScalarT, int N, class Model>
+requires ElasticJointModel<Model, ScalarT, N>
+class ElasticJointPd {
+ public:
+  using Scalar = ScalarT;
+  using Vec = Vector<Scalar, N>;
+  using Measurement = Vector<Scalar, 2 * N>;  ///< [theta, theta']
+  using Reference = Vec;                      ///< q_d
+  using Command = Vec;
+  using Gains = ElasticJointPdGains<Scalar, N>;
+
+  ElasticJointPd(const Gains& gains, Scalar sample_time, const Model& model) noexcept
+      : gains_(gains),
+        model_(model),
+        h_(sample_time),
+        configured_(gains.validate().ok && valid_sample_time(sample_time) &&
+                    model.joint_stiffness().allFinite() &&
+                    (model.joint_stiffness().array() > 0).all()) {
+    reset();
+  }
+
+  void reset() noexcept {
+    u_.setZero();
+    faults_.clear();
+    guard_.reset();
+  }
+
+  void set_sample_checks(const SampleChecks<Scalar>& checks) noexcept { guard_.configure(checks); }
+  [[nodiscard]] const SampleChecks<Scalar>& sample_checks() const noexcept {
+    return guard_.checks();
+  }
+
+  [[nodiscard]] Command step(const Measurement& y, const Reference& r) noexcept {
+    return step(y, r, h_);
+  }
+
+  [[nodiscard]] Command step(const Measurement& y, const Reference& q_d, Scalar dt) noexcept {
+    if (guard_.holds(faults_, configured_, dt, h_, y.allFinite() && q_d.allFinite(), y)) return u_;
+    const Vec g_d = model_.gravity(q_d);
+    const Vec theta_d = q_d + g_d.cwiseQuotient(model_.joint_stiffness());
+    Command u = gains_.kp.cwiseProduct(theta_d - y.template head<N>()) -
+                gains_.kd.cwiseProduct(y.template tail<N>()) + g_d;
+    if (!u.allFinite()) {
+      faults_.hold(Fault::solver);
+      return u_;
+    }
+    clip_command(u, gains_.u_max, faults_);
+    u_ = u;
+    return u_;
+  }
+
+  /// theta_d: the motor angles that hold the links at q_d.
+  [[nodiscard]] Vec motor_setpoint(const Reference& q_d) const noexcept {
+    return q_d + model_.gravity(q_d).cwiseQuotient(model_.joint_stiffness());
+  }
+  [[nodiscard]] const Command& last_command() const noexcept { return u_; }
+  [[nodiscard]] const FaultStatus& faults() const noexcept { return faults_; }
+  [[nodiscard]] Scalar sample_time() const noexcept { return h_; }
+  [[nodiscard]] const Gains& gains() const noexcept { return gains_; }
+
+ private:
+  Gains gains_;
+  Model model_;
+  Scalar h_;
+  bool configured_;
+  Command u_;
+  FaultStatus faults_;
+  StepGuard<Scalar, 2 * N> guard_;
+};
+
+}  // namespace rtmanip
