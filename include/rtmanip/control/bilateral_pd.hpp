@@ -18,11 +18,13 @@
 // Faults: invalid parameters, dt <= 0 or non-finite, or a NaN/Inf among the entries used,
 // hold the last command and raise a fault (core/step_guard.hpp); the controller state is
 // untouched (the time of a rejected sample with a valid dt is carried over to the next
-// difference). Optional torque limits clip each command and raise Fault::saturated.
+// difference: the on_hold hook). Optional torque limits clip each command and raise
+// Fault::saturated. The skeleton (faults, holds, sample checks, reset()) is
+// DiscreteController's (control/discrete_controller.hpp).
 #include <cmath>
 
+#include "rtmanip/control/discrete_controller.hpp"
 #include "rtmanip/core/fault.hpp"
-#include "rtmanip/core/step_guard.hpp"
 #include "rtmanip/core/types.hpp"
 #include "rtmanip/core/validation.hpp"
 
@@ -52,7 +54,10 @@ struct BilateralPdParams {
 };
 
 template <class ScalarT = double>
-class BilateralPd {
+class BilateralPd : public DiscreteController<BilateralPd<ScalarT>, ScalarT, 4, 0, 2> {
+  using Base = DiscreteController<BilateralPd, ScalarT, 4, 0, 2>;
+  friend Base;
+
  public:
   using Scalar = ScalarT;
   using Measurement = Vector<Scalar, 4>;
@@ -60,43 +65,37 @@ class BilateralPd {
   using Command = Vector<Scalar, 2>;
 
   BilateralPd(const BilateralPdParams<Scalar>& params, Scalar sample_time) noexcept
-      : p_(params),
-        h_(sample_time),
-        configured_(params.validate().ok && valid_sample_time(sample_time)) {
-    reset();
+      : Base(sample_time, params.validate().ok && valid_sample_time(sample_time)), p_(params) {
+    this->reset();
   }
 
-  void reset() noexcept {
-    u_.setZero();
-    faults_.clear();
+  [[nodiscard]] const BilateralPdParams<Scalar>& params() const noexcept { return p_; }
+
+ private:
+  /// The entries the law reads: both angles, and the rates unless they are differenced.
+  [[nodiscard]] bool inputs_finite(const Measurement& y, const Reference& /*r*/) const noexcept {
+    const bool differenced = p_.rates == RateSource::differenced;
+    return std::isfinite(y(0)) && std::isfinite(y(1)) &&
+           (differenced || (std::isfinite(y(2)) && std::isfinite(y(3))));
+  }
+
+  /// reset(): no difference history, command zero.
+  [[nodiscard]] Command do_reset() noexcept {
     e_prev_ = Scalar(0);
     pending_dt_ = Scalar(0);
     have_prev_ = false;
-    guard_.reset();
+    return Command::Zero();
   }
 
-  /// Dropout and jitter checks (rtmanip/core/sample_monitor.hpp); both off by default.
-  void set_sample_checks(const SampleChecks<Scalar>& checks) noexcept { guard_.configure(checks); }
-  [[nodiscard]] const SampleChecks<Scalar>& sample_checks() const noexcept {
-    return guard_.checks();
+  /// A rejected sample with a valid dt still counts toward the next difference.
+  void on_hold(Scalar dt) noexcept {
+    if (this->configured() && valid_sample_time(dt)) pending_dt_ += dt;
   }
 
-  [[nodiscard]] Command step(const Measurement& y, const Reference& r) noexcept {
-    return step(y, r, h_);
-  }
-
-  [[nodiscard]] Command step(const Measurement& y, const Reference& /*r*/, Scalar dt) noexcept {
-    const bool differenced = p_.rates == RateSource::differenced;
-    const bool finite = std::isfinite(y(0)) && std::isfinite(y(1)) &&
-                        (differenced || (std::isfinite(y(2)) && std::isfinite(y(3))));
-    if (guard_.holds(faults_, configured_, dt, h_, finite, y)) {
-      // A rejected sample with a valid dt still counts toward the next difference.
-      if (configured_ && valid_sample_time(dt)) pending_dt_ += dt;
-      return u_;
-    }
+  [[nodiscard]] Command do_step(const Measurement& y, const Reference& /*r*/, Scalar dt) noexcept {
     const Scalar e = y(1) - y(0);  // th_s - th_m
     Scalar e_rate;
-    if (differenced) {
+    if (p_.rates == RateSource::differenced) {
       const Scalar span = pending_dt_ + dt;
       e_rate = have_prev_ ? (e - e_prev_) / span : Scalar(0);
     } else {
@@ -109,32 +108,20 @@ class BilateralPd {
     e_prev_ = e;
     pending_dt_ = Scalar(0);
     have_prev_ = true;
-    u_ = u;
-    return u_;
+    return u;
   }
 
-  [[nodiscard]] const Command& last_command() const noexcept { return u_; }
-  [[nodiscard]] const FaultStatus& faults() const noexcept { return faults_; }
-  [[nodiscard]] Scalar sample_time() const noexcept { return h_; }
-  [[nodiscard]] const BilateralPdParams<Scalar>& params() const noexcept { return p_; }
-
- private:
   void clip(Scalar& v, Scalar limit) noexcept {
     if (limit > Scalar(0) && std::abs(v) > limit) {
       v = std::copysign(limit, v);
-      faults_.raise(Fault::saturated);
+      this->fault_status().raise(Fault::saturated);
     }
   }
 
   BilateralPdParams<Scalar> p_;
-  Scalar h_;
-  bool configured_;
-  Command u_;
-  FaultStatus faults_;
   Scalar e_prev_ = Scalar(0);
   Scalar pending_dt_ = Scalar(0);
   bool have_prev_ = false;
-  StepGuard<Scalar, 4> guard_;
 };
 
 }  // namespace rtmanip

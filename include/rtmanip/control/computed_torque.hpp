@@ -38,9 +38,11 @@
 //
 // Invalid gains, a bad dt or a NaN/Inf input hold the last command and raise a fault
 // (core/step_guard.hpp); step() is noexcept and never allocates (the model's algorithms
-// are fixed-size).
+// are fixed-size). The skeleton (faults, holds, sample checks, reset()) is
+// DiscreteController's (control/discrete_controller.hpp).
 #include <cmath>
 
+#include "rtmanip/control/discrete_controller.hpp"
 #include "rtmanip/core/concepts.hpp"
 #include "rtmanip/core/fault.hpp"
 #include "rtmanip/core/step_guard.hpp"
@@ -82,7 +84,12 @@ template <class Scalar>
 }
 
 template <class ScalarT, int N, class Model>
-class ComputedTorqueController {
+class ComputedTorqueController
+    : public DiscreteController<ComputedTorqueController<ScalarT, N, Model>, ScalarT, 2 * N, 3 * N,
+                                N> {
+  using Base = DiscreteController<ComputedTorqueController, ScalarT, 2 * N, 3 * N, N>;
+  friend Base;
+
  public:
   using Scalar = ScalarT;
   using Vec = Vector<Scalar, N>;
@@ -92,33 +99,19 @@ class ComputedTorqueController {
   using Gains = ComputedTorqueGains<Scalar, N>;
 
   ComputedTorqueController(const Gains& gains, Scalar sample_time, const Model& model) noexcept
-      : gains_(gains),
-        h_(sample_time),
-        model_(model),
-        configured_(gains.validate().ok && valid_sample_time(sample_time)) {
-    reset();
+      : Base(sample_time, gains.validate().ok && valid_sample_time(sample_time)),
+        gains_(gains),
+        model_(model) {
+    this->reset();
   }
 
-  void reset() noexcept {
-    u_.setZero();
-    faults_.clear();
-    guard_.reset();
-  }
+  [[nodiscard]] const Gains& gains() const noexcept { return gains_; }
+  [[nodiscard]] const Model& model() const noexcept { return model_; }
 
-  /// Dropout and jitter checks (rtmanip/core/sample_monitor.hpp); both off by default.
-  void set_sample_checks(const SampleChecks<Scalar>& checks) noexcept { guard_.configure(checks); }
-  [[nodiscard]] const SampleChecks<Scalar>& sample_checks() const noexcept {
-    return guard_.checks();
-  }
-
-  /// One update at the nominal sample time.
-  [[nodiscard]] Command step(const Measurement& y, const Reference& r) noexcept {
-    return step(y, r, h_);
-  }
-
-  /// One update with a measured sample time dt.
-  [[nodiscard]] Command step(const Measurement& y, const Reference& r, Scalar dt) noexcept {
-    if (guard_.holds(faults_, configured_, dt, h_, y.allFinite() && r.allFinite(), y)) return u_;
+ private:
+  /// One accepted update with the measured sample time dt (the guard has passed; see
+  /// DiscreteController::step).
+  [[nodiscard]] Command do_step(const Measurement& y, const Reference& r, Scalar dt) noexcept {
     const Vec q = y.template head<N>();
     const Vec qd = y.template tail<N>();
     const Vec e = r.template head<N>() - q;
@@ -136,28 +129,15 @@ class ComputedTorqueController {
       }
     }
     if (!u.allFinite()) {  // the model failed at this state: hold
-      faults_.hold(Fault::non_finite_input);
-      return u_;
+      this->fault_status().hold(Fault::non_finite_input);
+      return this->last_command();
     }
-    clip_command(u, gains_.u_max, faults_);
-    u_ = u;
-    return u_;
+    clip_command(u, gains_.u_max, this->fault_status());
+    return u;
   }
 
-  [[nodiscard]] const Command& last_command() const noexcept { return u_; }
-  [[nodiscard]] const FaultStatus& faults() const noexcept { return faults_; }
-  [[nodiscard]] Scalar sample_time() const noexcept { return h_; }
-  [[nodiscard]] const Gains& gains() const noexcept { return gains_; }
-  [[nodiscard]] const Model& model() const noexcept { return model_; }
-
- private:
   Gains gains_;
-  Scalar h_;
   Model model_;
-  bool configured_;
-  Command u_;
-  FaultStatus faults_;
-  StepGuard<Scalar, 2 * N> guard_;
 };
 
 }  // namespace rtmanip

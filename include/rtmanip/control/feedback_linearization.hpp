@@ -17,6 +17,8 @@
 //
 // The law is static, so the sample time only gates the update: dt <= 0 or NaN, or NaN/Inf
 // in the measurement or the reference, holds the last command and raises a fault.
+// The skeleton (faults, holds, sample checks, reset()) is DiscreteController's
+// (control/discrete_controller.hpp).
 #include <Eigen/Cholesky>
 
 #include <algorithm>
@@ -28,9 +30,9 @@
 #include <limits>
 #include <numbers>
 
+#include "rtmanip/control/discrete_controller.hpp"
 #include "rtmanip/core/fault.hpp"
 #include "rtmanip/core/plant.hpp"
-#include "rtmanip/core/step_guard.hpp"
 #include "rtmanip/core/types.hpp"
 #include "rtmanip/core/validation.hpp"
 
@@ -206,7 +208,13 @@ concept ThirdOrderManipulatorModel = requires(const M& m,
 
 /// The controller of eq. (4-7), evaluated with an estimated model (D_c, P_c).
 template <ThirdOrderManipulatorModel Model>
-class FeedbackLinearizationController {
+class FeedbackLinearizationController
+    : public DiscreteController<FeedbackLinearizationController<Model>, typename Model::Scalar,
+                                4 * Model::kDof, 4 * Model::kDof, Model::kDof> {
+  using Base = DiscreteController<FeedbackLinearizationController, typename Model::Scalar,
+                                  4 * Model::kDof, 4 * Model::kDof, Model::kDof>;
+  friend Base;
+
  public:
   using Scalar = typename Model::Scalar;
   static constexpr int N = Model::kDof;
@@ -219,29 +227,11 @@ class FeedbackLinearizationController {
   FeedbackLinearizationController(const Model& estimated_model, const Gains& gains,
                                   Scalar sample_time,
                                   AccelerationSource source = AccelerationSource::measured) noexcept
-      : model_(estimated_model),
+      : Base(sample_time, gains.validate().ok && valid_sample_time(sample_time)),
+        model_(estimated_model),
         gains_(gains),
-        h_(sample_time),
-        source_(source),
-        configured_(gains.validate().ok && valid_sample_time(sample_time)) {
-    reset();
-  }
-
-  void reset() noexcept {
-    u_.setZero();
-    e_.setZero();
-    faults_.clear();
-    guard_.reset();
-  }
-
-  /// Dropout and jitter checks (rtmanip/core/sample_monitor.hpp); both off by default.
-  void set_sample_checks(const SampleChecks<Scalar>& checks) noexcept { guard_.configure(checks); }
-  [[nodiscard]] const SampleChecks<Scalar>& sample_checks() const noexcept {
-    return guard_.checks();
-  }
-
-  [[nodiscard]] Command step(const Measurement& y, const Reference& r) noexcept {
-    return step(y, r, h_);
+        source_(source) {
+    this->reset();
   }
 
   /// The result of the law for one measurement, without touching the controller state.
@@ -287,39 +277,36 @@ class FeedbackLinearizationController {
     return res;
   }
 
-  [[nodiscard]] Command step(const Measurement& y, const Reference& r, Scalar dt) noexcept {
-    // A stale sample is held before the law is evaluated, not after.
-    if (guard_.holds(faults_, configured_, dt, h_, y.allFinite() && r.allFinite(), y)) return u_;
-    const LawResult res = evaluate(y, r);
-    if (any(res.fault)) {
-      faults_.hold(res.fault);
-      return u_;
-    }
-    if (res.saturated) faults_.raise(Fault::saturated);
-    e_ = res.e;
-    u_ = res.u;
-    return u_;
-  }
-
-  [[nodiscard]] const Command& last_command() const noexcept { return u_; }
   /// The error coordinates of the last accepted step.
   [[nodiscard]] const ErrorState& last_error() const noexcept { return e_; }
-  [[nodiscard]] const FaultStatus& faults() const noexcept { return faults_; }
-  [[nodiscard]] Scalar sample_time() const noexcept { return h_; }
   [[nodiscard]] const Gains& gains() const noexcept { return gains_; }
   [[nodiscard]] const Model& model() const noexcept { return model_; }
   [[nodiscard]] AccelerationSource acceleration_source() const noexcept { return source_; }
 
  private:
+  /// reset(): error coordinates and command zero.
+  [[nodiscard]] Command do_reset() noexcept {
+    e_.setZero();
+    return Command::Zero();
+  }
+
+  /// One accepted update: the guard (a stale sample included) has passed before the law
+  /// is evaluated (DiscreteController::step).
+  [[nodiscard]] Command do_step(const Measurement& y, const Reference& r, Scalar /*dt*/) noexcept {
+    const LawResult res = evaluate(y, r);
+    if (any(res.fault)) {
+      this->fault_status().hold(res.fault);
+      return this->last_command();
+    }
+    if (res.saturated) this->fault_status().raise(Fault::saturated);
+    e_ = res.e;
+    return res.u;
+  }
+
   Model model_;
   Gains gains_;
-  Scalar h_;
   AccelerationSource source_;
-  bool configured_;
-  Command u_;
   ErrorState e_;
-  FaultStatus faults_;
-  StepGuard<Scalar, 4 * N> guard_;
 };
 
 /// r(t + t0): lets a run be split at a discontinuity of the reference (each piece then

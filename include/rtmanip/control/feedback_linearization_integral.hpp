@@ -28,6 +28,7 @@
 #include <cstddef>
 #include <limits>
 
+#include "rtmanip/control/discrete_controller.hpp"
 #include "rtmanip/control/feedback_linearization.hpp"
 
 namespace rtmanip {
@@ -171,8 +172,17 @@ template <class Scalar, int N>
 /// The law with integral action. Sampled use: step() updates e0 by the trapezoidal rule
 /// over the measured dt after each accepted sample; analog use: AnalogIntegralFeedbackLoop
 /// carries e0 in its state and calls evaluate()/integrand().
+/// The sampled skeleton (faults, holds, sample checks, reset()) is DiscreteController's
+/// (control/discrete_controller.hpp).
 template <ThirdOrderManipulatorModel Model>
-class IntegralFeedbackLinearizationController {
+class IntegralFeedbackLinearizationController
+    : public DiscreteController<IntegralFeedbackLinearizationController<Model>,
+                                typename Model::Scalar, 4 * Model::kDof, 4 * Model::kDof,
+                                Model::kDof> {
+  using Base = DiscreteController<IntegralFeedbackLinearizationController, typename Model::Scalar,
+                                  4 * Model::kDof, 4 * Model::kDof, Model::kDof>;
+  friend Base;
+
  public:
   using Scalar = typename Model::Scalar;
   static constexpr int N = Model::kDof;
@@ -187,24 +197,11 @@ class IntegralFeedbackLinearizationController {
   IntegralFeedbackLinearizationController(
       const Model& estimated_model, const Gains& gains, Scalar sample_time,
       AccelerationSource source = AccelerationSource::measured) noexcept
-      : plain_(estimated_model, plain_gains(gains), sample_time, source),
-        gains_(gains),
-        h_(sample_time),
-        configured_(gains.validate().ok && valid_sample_time(sample_time)) {
-    reset();
+      : Base(sample_time, gains.validate().ok && valid_sample_time(sample_time)),
+        plain_(estimated_model, plain_gains(gains), sample_time, source),
+        gains_(gains) {
+    this->reset();
   }
-
-  void reset() noexcept {
-    plain_.reset();
-    z_.setZero();
-    e1_prev_.setZero();
-    have_prev_ = false;
-    u_.setZero();
-    faults_.clear();
-    guard_.reset();
-  }
-
-  void set_sample_checks(const SampleChecks<Scalar>& checks) noexcept { guard_.configure(checks); }
 
   /// The law at (y, r) with the integral z (pure: usable in an ODE right-hand side).
   [[nodiscard]] LawResult evaluate(const Measurement& y, const Reference& r,
@@ -226,17 +223,28 @@ class IntegralFeedbackLinearizationController {
     return d;
   }
 
-  [[nodiscard]] Command step(const Measurement& y, const Reference& r) noexcept {
-    return step(y, r, h_);
+  [[nodiscard]] const Integral& integral() const noexcept { return z_; }
+  [[nodiscard]] const Gains& gains() const noexcept { return gains_; }
+  [[nodiscard]] const Model& model() const noexcept { return plain_.model(); }
+
+ private:
+  /// reset(): integral and history cleared, command zero.
+  [[nodiscard]] Command do_reset() noexcept {
+    plain_.reset();
+    z_.setZero();
+    e1_prev_.setZero();
+    have_prev_ = false;
+    return Command::Zero();
   }
 
-  [[nodiscard]] Command step(const Measurement& y, const Reference& r, Scalar dt) noexcept {
-    if (guard_.holds(faults_, configured_, dt, h_, y.allFinite() && r.allFinite(), y)) return u_;
+  /// One accepted update (the guard has passed; see DiscreteController::step).
+  [[nodiscard]] Command do_step(const Measurement& y, const Reference& r, Scalar dt) noexcept {
+    FaultStatus& faults = this->fault_status();
     // e0 over the last interval (trapezoid of e1), then the law with the updated integral.
     LawResult law = evaluate(y, r, z_);
     if (any(law.fault)) {
-      faults_.hold(law.fault);
-      return u_;
+      faults.hold(law.fault);
+      return this->last_command();
     }
     if (have_prev_) {
       const Integral d = integrand(law);
@@ -244,25 +252,16 @@ class IntegralFeedbackLinearizationController {
         if (d(j) != Scalar(0)) z_(j) += Scalar(0.5) * dt * (e1_prev_(j) + d(j));
       law = evaluate(y, r, z_);
       if (any(law.fault)) {
-        faults_.hold(law.fault);
-        return u_;
+        faults.hold(law.fault);
+        return this->last_command();
       }
     }
-    if (law.saturated) faults_.raise(Fault::saturated);
+    if (law.saturated) faults.raise(Fault::saturated);
     e1_prev_ = integrand(law);
     have_prev_ = true;
-    u_ = law.u;
-    return u_;
+    return law.u;
   }
 
-  [[nodiscard]] const Command& last_command() const noexcept { return u_; }
-  [[nodiscard]] const Integral& integral() const noexcept { return z_; }
-  [[nodiscard]] const FaultStatus& faults() const noexcept { return faults_; }
-  [[nodiscard]] const Gains& gains() const noexcept { return gains_; }
-  [[nodiscard]] Scalar sample_time() const noexcept { return h_; }
-  [[nodiscard]] const Model& model() const noexcept { return plain_.model(); }
-
- private:
   static FeedbackLinearizationGains<Scalar, N> plain_gains(const Gains& g) noexcept {
     FeedbackLinearizationGains<Scalar, N> p;
     p.k1 = g.k1;
@@ -274,14 +273,9 @@ class IntegralFeedbackLinearizationController {
 
   Plain plain_;  // evaluate() only: its own gains check (third order) does not apply here
   Gains gains_;
-  Scalar h_;
-  bool configured_;
   Integral z_;
   Integral e1_prev_;
   bool have_prev_ = false;
-  Command u_;
-  FaultStatus faults_;
-  StepGuard<Scalar, 4 * N> guard_;
 };
 
 /// The integral law applied continuously: the plant's state followed by e0 (N), with

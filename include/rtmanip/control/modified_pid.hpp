@@ -21,15 +21,17 @@
 //
 // Invalid parameters, a bad dt (<= 0, NaN, Inf) or a NaN/Inf measurement or reference hold
 // the last command, raise a fault and leave the state untouched (core/step_guard.hpp).
-// step() is noexcept and never allocates. On an N-joint arm, wrap one per joint with
-// PerJoint (core/adapters.hpp).
+// step() is noexcept and never allocates. The skeleton (faults, holds, sample checks,
+// reset()) is DiscreteController's (control/discrete_controller.hpp); last_command() is
+// the scalar command and reset(u0) the bumpless start on top of it. On an N-joint arm,
+// wrap one per joint with PerJoint (core/adapters.hpp).
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
 #include <limits>
 
+#include "rtmanip/control/discrete_controller.hpp"
 #include "rtmanip/core/fault.hpp"
-#include "rtmanip/core/step_guard.hpp"
 #include "rtmanip/core/types.hpp"
 #include "rtmanip/core/validation.hpp"
 
@@ -71,7 +73,10 @@ struct ModifiedPidParams {
 };
 
 template <class ScalarT = double>
-class ModifiedPid {
+class ModifiedPid : public DiscreteController<ModifiedPid<ScalarT>, ScalarT, 1, 1, 1> {
+  using Base = DiscreteController<ModifiedPid, ScalarT, 1, 1, 1>;
+  friend Base;
+
  public:
   using Scalar = ScalarT;
   using Measurement = Vector<Scalar, 1>;
@@ -82,21 +87,13 @@ class ModifiedPid {
   /// The parameters must pass validate() (checked by the caller at set-up time); invalid
   /// ones make every step hold its command and raise Fault::invalid_parameters.
   ModifiedPid(const Params& params, Scalar sample_time) noexcept
-      : p_(params),
-        h_(sample_time),
-        valid_(params.validate().ok && valid_sample_time(sample_time)) {
-    reset();
+      : Base(sample_time, params.validate().ok && valid_sample_time(sample_time)), p_(params) {
+    this->reset();
   }
 
-  /// The paper's start: I = 0, D = 0, y_prev = 0, command 0; or, with params.bumpless,
-  /// the bumpless start from params.initial_output (see reset(u0)).
-  void reset() noexcept {
-    if (p_.bumpless) {
-      reset(p_.initial_output);
-      return;
-    }
-    clear_state();
-  }
+  /// reset(): the paper's start, I = 0, D = 0, y_prev = 0, command 0; or, with
+  /// params.bumpless, the bumpless start from params.initial_output (see reset(u0)).
+  using Base::reset;
 
   /// Bumpless start: the first step takes y_prev = y (no derivative kick) and sets the
   /// integrator so that its command equals u0.
@@ -104,15 +101,32 @@ class ModifiedPid {
     clear_state();
     bumpless_ = true;
     u_start_ = u0;
-    u_ = u0;
+    this->reset_to(Command::Constant(u0));
   }
 
-  [[nodiscard]] Command step(const Measurement& y, const Reference& r) noexcept {
-    return step(y, r, h_);
+  /// The three terms of the last good step (integral before its update).
+  struct Terms {
+    Scalar p = Scalar(0), i = Scalar(0), d = Scalar(0);
+  };
+  [[nodiscard]] const Terms& terms() const noexcept { return last_; }
+  [[nodiscard]] Scalar integral() const noexcept { return integral_; }
+  /// The last command as a scalar (the base's Command has one entry).
+  [[nodiscard]] Scalar last_command() const noexcept { return Base::last_command()(0); }
+  [[nodiscard]] const Params& params() const noexcept { return p_; }
+
+ private:
+  /// reset() (the base's): the paper's start, or the bumpless one with params.bumpless.
+  [[nodiscard]] Command do_reset() noexcept {
+    clear_state();
+    if (p_.bumpless) {
+      bumpless_ = true;
+      u_start_ = p_.initial_output;
+    }
+    return Command::Constant(u_start_);
   }
 
-  [[nodiscard]] Command step(const Measurement& y, const Reference& r, Scalar dt) noexcept {
-    if (guard_.holds(faults_, valid_, dt, h_, y.allFinite() && r.allFinite(), y)) return hold();
+  /// One accepted update (the guard has passed; see DiscreteController::step).
+  [[nodiscard]] Command do_step(const Measurement& y, const Reference& r, Scalar dt) noexcept {
     const Scalar yk = y(0), rk = r(0);
     const Scalar y_prev = bumpless_ ? yk : y_prev_;
     const Scalar prop = p_.kp * (p_.b * rk - yk);  // eq. (20)
@@ -135,7 +149,7 @@ class ModifiedPid {
     const Scalar v = prop + integral + deriv;
     const Scalar u = std::clamp(v, p_.u_min, p_.u_max);
     const bool saturated = u != v;
-    if (saturated) faults_.raise(Fault::saturated);
+    if (saturated) this->fault_status().raise(Fault::saturated);
 
     const Scalar e = rk - yk;  // eq. (18): the integral acts on the full error
     Scalar integral_next = integral + p_.ki * dt * e;  // eq. (21)
@@ -146,64 +160,33 @@ class ModifiedPid {
       integral_next += dt / p_.tracking_time * (u - v);
     }
     if (!std::isfinite(integral_next) || !std::isfinite(deriv) || !std::isfinite(u)) {
-      faults_.hold(Fault::solver);
-      return hold();
+      this->fault_status().hold(Fault::solver);
+      return Base::last_command();
     }
     integral_ = integral_next;
     d_prev_ = deriv;
     y_prev_ = yk;
-    u_ = u;
     bumpless_ = false;
     last_ = {prop, integral, deriv};
-    return hold();
+    return Command::Constant(u);
   }
 
-  /// The three terms of the last good step (integral before its update).
-  struct Terms {
-    Scalar p = Scalar(0), i = Scalar(0), d = Scalar(0);
-  };
-  [[nodiscard]] const Terms& terms() const noexcept { return last_; }
-  [[nodiscard]] Scalar integral() const noexcept { return integral_; }
-  [[nodiscard]] Scalar last_command() const noexcept { return u_; }
-  [[nodiscard]] const FaultStatus& faults() const noexcept { return faults_; }
-  [[nodiscard]] Scalar sample_time() const noexcept { return h_; }
-  [[nodiscard]] const Params& params() const noexcept { return p_; }
-  /// Dropout and jitter checks (rtmanip/core/sample_monitor.hpp); both off by default.
-  void set_sample_checks(const SampleChecks<Scalar>& checks) noexcept { guard_.configure(checks); }
-  [[nodiscard]] const SampleChecks<Scalar>& sample_checks() const noexcept {
-    return guard_.checks();
-  }
-
- private:
+  /// The law's state at the paper's start (the skeleton's part is the base's reset_to).
   void clear_state() noexcept {
     integral_ = Scalar(0);
     d_prev_ = Scalar(0);
     y_prev_ = Scalar(0);
-    u_ = Scalar(0);
     bumpless_ = false;
     u_start_ = Scalar(0);
-    faults_.clear();
-    guard_.reset();
-  }
-
-  [[nodiscard]] Command hold() const noexcept {
-    Command c;
-    c(0) = u_;
-    return c;
   }
 
   Params p_;
-  Scalar h_;
-  bool valid_;
   Scalar integral_ = Scalar(0);
   Scalar d_prev_ = Scalar(0);
   Scalar y_prev_ = Scalar(0);
-  Scalar u_ = Scalar(0);
   bool bumpless_ = false;
   Scalar u_start_ = Scalar(0);
   Terms last_{};
-  FaultStatus faults_;
-  StepGuard<Scalar, 1> guard_;
 };
 
 }  // namespace rtmanip

@@ -63,12 +63,19 @@
 // Measurement: the full state X (for an arm [q, q_dot], rad, rad/s). Reference: the
 // commanded final state X_f; the gains belong to the design point, so the reference should
 // be the design's X_f. Command: U (N m).
+//
+// A measured dt different from the design period is accepted (the gains are those of the
+// design period); dt <= 0, NaN or Inf, or a non-finite state or reference, holds the last
+// command and raises a fault. The skeleton (faults, holds, sample checks, reset()) is
+// DiscreteController's (control/discrete_controller.hpp), with the design's period T as
+// its sample time and U_f as the command after reset().
 #include <algorithm>
 #include <cmath>
 #include <limits>
 #include <span>
 #include <type_traits>
 
+#include "rtmanip/control/discrete_controller.hpp"
 #include "rtmanip/core/bounded_lp.hpp"
 #include "rtmanip/core/concepts.hpp"
 #include "rtmanip/core/deadbeat.hpp"
@@ -77,7 +84,6 @@
 #include "rtmanip/core/integrators.hpp"
 #include "rtmanip/core/linear_control.hpp"
 #include "rtmanip/core/plant.hpp"
-#include "rtmanip/core/step_guard.hpp"
 #include "rtmanip/core/types.hpp"
 #include "rtmanip/core/validation.hpp"
 
@@ -422,7 +428,11 @@ class FiniteDifferenceSamplePredictor final
 };
 
 template <class ScalarT, int N, int NX = 2 * N, int H = kNearMinTimeMaxHorizon>
-class NearMinTimeController {
+class NearMinTimeController
+    : public DiscreteController<NearMinTimeController<ScalarT, N, NX, H>, ScalarT, NX, NX, N> {
+  using Base = DiscreteController<NearMinTimeController, ScalarT, NX, NX, N>;
+  friend Base;
+
  public:
   using Scalar = ScalarT;
   static constexpr int kStates = NX;
@@ -435,22 +445,54 @@ class NearMinTimeController {
   /// A design that is not ok or invalid parameters make an inert controller: valid() is
   /// false and every step() holds U_f with Fault::invalid_parameters raised.
   NearMinTimeController(const Design& design, const Params& params) noexcept
-      : design_(design), params_(params) {
-    valid_ = design_.ok && params_.validate().ok && params_.horizon <= H;
+      : Base(design.sample_time, design.ok && params.validate().ok && params.horizon <= H),
+        design_(design),
+        params_(params) {
     for (auto& w : w_) w.setZero();
     // The plan cost's weights (k + 1)^p, fixed by the parameters.
     for (int k = 0; k < H; ++k)
       weight_[uz(k)] = std::pow(static_cast<Scalar>(k + 1), params_.effort_weight_exponent);
-    if (valid_) {
+    if (valid()) {
       inv_u_max_ = params_.u_max.cwiseInverse();
     } else {
       inv_u_max_.setZero();
     }
-    reset();
+    this->reset();
   }
 
-  void reset() noexcept {
-    u_ = design_.u_f.allFinite() ? design_.u_f : Command::Zero();
+  [[nodiscard]] bool valid() const noexcept { return this->configured(); }
+  /// The pole used at the last sample (0 = deadbeat).
+  [[nodiscard]] Scalar eta() const noexcept { return eta_; }
+  /// max_i |U_i| / U_max,i of the last command (after any clipping).
+  [[nodiscard]] Scalar torque_ratio() const noexcept { return ratio_; }
+  /// True when the last sample used a braking (torque-reversing) solution, eqs. (9)-(10).
+  [[nodiscard]] bool braking() const noexcept { return braking_; }
+  /// Width of the final bisection bracket of the last step (0 if no search was made).
+  [[nodiscard]] Scalar bracket() const noexcept { return bracket_; }
+  /// Ratio evaluations made by the last step (<= params().max_evaluations()).
+  [[nodiscard]] int evaluations() const noexcept { return evaluations_; }
+  [[nodiscard]] long saturated_samples() const noexcept { return saturated_samples_; }
+  /// minimum_time_plan: the samples of the plan used at the last step (1 = the plan
+  /// reaches X_f at the next sample); 0 when the paper's rule was used.
+  [[nodiscard]] int plan_samples() const noexcept { return plan_samples_; }
+  /// Linear programs solved and simplex pivots made by the last step.
+  [[nodiscard]] int lp_solves() const noexcept { return lp_solves_; }
+  [[nodiscard]] int pivots() const noexcept { return pivots_; }
+  /// The predictor of minimum_time_plan (not owned; it must outlive the controller's use).
+  /// Without one, the plan predicts with the design's linearisation at X_f (Phi, Gamma).
+  void set_predictor(const SamplePredictor<Scalar, N, NX>* predictor) noexcept {
+    predictor_ = predictor;
+  }
+  [[nodiscard]] const Design& design() const noexcept { return design_; }
+  [[nodiscard]] const Params& params() const noexcept { return params_; }
+  /// K(eta) (for analysis; not used by step(), which works with K_p dX).
+  [[nodiscard]] Matrix<Scalar, N, kStates> gain(Scalar eta) const noexcept {
+    return design_.deadbeat.gain(eta);
+  }
+
+ private:
+  /// reset(): the command U_f (zero when the design has none), the statistics cleared.
+  [[nodiscard]] Command do_reset() noexcept {
     eta_ = Scalar(0);
     ratio_ = Scalar(0);
     bracket_ = Scalar(0);
@@ -462,29 +504,22 @@ class NearMinTimeController {
     last_plan_ = params_.horizon;
     lp_solves_ = 0;
     pivots_ = 0;
-    faults_.clear();
-    guard_.reset();
+    return design_.u_f.allFinite() ? design_.u_f : Command::Zero();
   }
 
-  /// Dropout and jitter checks (rtmanip/core/sample_monitor.hpp); both off by default.
-  void set_sample_checks(const SampleChecks<Scalar>& checks) noexcept { guard_.configure(checks); }
-  [[nodiscard]] const SampleChecks<Scalar>& sample_checks() const noexcept {
-    return guard_.checks();
-  }
-
-  [[nodiscard]] Command step(const Measurement& x, const Reference& r) noexcept {
-    return step(x, r, design_.sample_time);
-  }
-
-  /// One sample. A measured dt different from the design period is accepted (the gains
-  /// are those of the design period); dt <= 0, NaN or Inf, or a non-finite state or
-  /// reference, holds the last command and raises a fault.
-  [[nodiscard]] Command step(const Measurement& x, const Reference& r, Scalar dt) noexcept {
+  /// A held step made no evaluations.
+  void on_hold(Scalar /*dt*/) noexcept { clear_step_counts(); }
+  void clear_step_counts() noexcept {
     evaluations_ = 0;
     lp_solves_ = 0;
     pivots_ = 0;
-    if (guard_.holds(faults_, valid_, dt, design_.sample_time, x.allFinite() && r.allFinite(), x))
-      return u_;
+  }
+
+  /// One accepted sample (the guard has passed; see DiscreteController::step). A measured
+  /// dt different from the design period is accepted (the gains are those of the design
+  /// period).
+  [[nodiscard]] Command do_step(const Measurement& x, const Reference& r, Scalar /*dt*/) noexcept {
+    clear_step_counts();
     const Measurement dx = x - r;
     // w_p = K_p dX, so that U(eta) = U_f - sum_p eta^p w_p (eq. (6) with K(eta), eq. (13)).
     const int deg = design_.deadbeat.degree;
@@ -577,54 +612,19 @@ class NearMinTimeController {
         eta = best_eta;
         u = u_best;
         for (int i = 0; i < N; ++i) u(i) = std::clamp(u(i), -params_.u_max(i), params_.u_max(i));
-        faults_.raise(Fault::saturated);
+        this->fault_status().raise(Fault::saturated);
         ++saturated_samples_;
       }
     }
     if (!u.allFinite()) {
-      faults_.hold(Fault::solver);
-      return u_;
+      this->fault_status().hold(Fault::solver);
+      return this->last_command();
     }
-    u_ = u;
     eta_ = eta;
-    ratio_ = (u_.cwiseAbs().cwiseProduct(inv_u_max_)).maxCoeff();
-    return u_;
+    ratio_ = (u.cwiseAbs().cwiseProduct(inv_u_max_)).maxCoeff();
+    return u;
   }
 
-  [[nodiscard]] bool valid() const noexcept { return valid_; }
-  [[nodiscard]] const Command& last_command() const noexcept { return u_; }
-  /// The pole used at the last sample (0 = deadbeat).
-  [[nodiscard]] Scalar eta() const noexcept { return eta_; }
-  /// max_i |U_i| / U_max,i of the last command (after any clipping).
-  [[nodiscard]] Scalar torque_ratio() const noexcept { return ratio_; }
-  /// True when the last sample used a braking (torque-reversing) solution, eqs. (9)-(10).
-  [[nodiscard]] bool braking() const noexcept { return braking_; }
-  /// Width of the final bisection bracket of the last step (0 if no search was made).
-  [[nodiscard]] Scalar bracket() const noexcept { return bracket_; }
-  /// Ratio evaluations made by the last step (<= params().max_evaluations()).
-  [[nodiscard]] int evaluations() const noexcept { return evaluations_; }
-  [[nodiscard]] long saturated_samples() const noexcept { return saturated_samples_; }
-  /// minimum_time_plan: the samples of the plan used at the last step (1 = the plan
-  /// reaches X_f at the next sample); 0 when the paper's rule was used.
-  [[nodiscard]] int plan_samples() const noexcept { return plan_samples_; }
-  /// Linear programs solved and simplex pivots made by the last step.
-  [[nodiscard]] int lp_solves() const noexcept { return lp_solves_; }
-  [[nodiscard]] int pivots() const noexcept { return pivots_; }
-  /// The predictor of minimum_time_plan (not owned; it must outlive the controller's use).
-  /// Without one, the plan predicts with the design's linearisation at X_f (Phi, Gamma).
-  void set_predictor(const SamplePredictor<Scalar, N, NX>* predictor) noexcept {
-    predictor_ = predictor;
-  }
-  [[nodiscard]] const FaultStatus& faults() const noexcept { return faults_; }
-  [[nodiscard]] Scalar sample_time() const noexcept { return design_.sample_time; }
-  [[nodiscard]] const Design& design() const noexcept { return design_; }
-  [[nodiscard]] const Params& params() const noexcept { return params_; }
-  /// K(eta) (for analysis; not used by step(), which works with K_p dX).
-  [[nodiscard]] Matrix<Scalar, N, kStates> gain(Scalar eta) const noexcept {
-    return design_.deadbeat.gain(eta);
-  }
-
- private:
   using StateMatrix = Matrix<Scalar, kStates, kStates>;
   using InputMatrix = Matrix<Scalar, kStates, N>;
   static constexpr std::size_t uz(int i) noexcept { return static_cast<std::size_t>(i); }
@@ -821,18 +821,14 @@ class NearMinTimeController {
 
   Design design_;
   Params params_;
-  bool valid_ = false;
   Command inv_u_max_;
   std::array<Command, kStates + 1> w_{};
-  Command u_;
   Scalar eta_ = Scalar(0);
   Scalar ratio_ = Scalar(0);
   Scalar bracket_ = Scalar(0);
   bool braking_ = false;
   int evaluations_ = 0;
   long saturated_samples_ = 0;
-  FaultStatus faults_;
-  StepGuard<Scalar, kStates> guard_;
   // minimum_time_plan
   const SamplePredictor<Scalar, N, NX>* predictor_ = nullptr;
   std::array<Command, static_cast<std::size_t>(H)> plan_{};  ///< last plan, shifted

@@ -5,8 +5,12 @@
 // command line and Python call `pd` (JointPid with ki = 0, pid.hpp): PD in rtmanip is one
 // law. A set-point q_d is the reference [q_d, 0]. For per-joint PID with integral action,
 // gravity compensation and anti-windup see pid.hpp.
+//
+// Invalid gains, dt <= 0 or NaN, or a non-finite input hold the last command and raise a
+// fault (the step guard of DiscreteController, control/discrete_controller.hpp).
 #include <cmath>
 
+#include "rtmanip/control/discrete_controller.hpp"
 #include "rtmanip/core/fault.hpp"
 #include "rtmanip/core/step_guard.hpp"
 #include "rtmanip/core/types.hpp"
@@ -31,8 +35,13 @@ struct PdGains {
   }
 };
 
+/// The law on the skeleton of DiscreteController (control/discrete_controller.hpp): faults,
+/// holds, sample checks and reset() are the base's.
 template <class ScalarT, int N = 1>
-class PdController {
+class PdController : public DiscreteController<PdController<ScalarT, N>, ScalarT, 2 * N, 2 * N, N> {
+  using Base = DiscreteController<PdController, ScalarT, 2 * N, 2 * N, N>;
+  friend Base;
+
  public:
   using Scalar = ScalarT;
   using Measurement = Vector<Scalar, 2 * N>;
@@ -40,53 +49,23 @@ class PdController {
   using Command = Vector<Scalar, N>;
 
   PdController(const PdGains<Scalar, N>& gains, Scalar sample_time) noexcept
-      : gains_(gains),
-        h_(sample_time),
-        configured_(gains.validate().ok && valid_sample_time(sample_time)) {
-    reset();
+      : Base(sample_time, gains.validate().ok && valid_sample_time(sample_time)), gains_(gains) {
+    this->reset();
   }
 
-  void reset() noexcept {
-    u_.setZero();
-    faults_.clear();
-    guard_.reset();
-  }
-
-  /// Dropout and jitter checks (rtmanip/core/sample_monitor.hpp); both off by default.
-  void set_sample_checks(const SampleChecks<Scalar>& checks) noexcept { guard_.configure(checks); }
-  [[nodiscard]] const SampleChecks<Scalar>& sample_checks() const noexcept {
-    return guard_.checks();
-  }
-
-  /// One update at the nominal sample time.
-  [[nodiscard]] Command step(const Measurement& y, const Reference& r) noexcept {
-    return step(y, r, h_);
-  }
-
-  /// One update with a measured sample time dt. Invalid gains, dt <= 0 or NaN, or a
-  /// non-finite input hold the last command and raise a fault (core/step_guard.hpp).
-  [[nodiscard]] Command step(const Measurement& y, const Reference& r, Scalar dt) noexcept {
-    if (guard_.holds(faults_, configured_, dt, h_, y.allFinite() && r.allFinite(), y)) return u_;
-    Command u = gains_.kp.cwiseProduct(r.template head<N>() - y.template head<N>()) +
-                gains_.kd.cwiseProduct(r.template tail<N>() - y.template tail<N>()) +
-                gains_.feedforward;
-    clip_command(u, gains_.u_max, faults_);
-    u_ = u;
-    return u_;
-  }
-
-  [[nodiscard]] const Command& last_command() const noexcept { return u_; }
-  [[nodiscard]] const FaultStatus& faults() const noexcept { return faults_; }
-  [[nodiscard]] Scalar sample_time() const noexcept { return h_; }
   [[nodiscard]] const PdGains<Scalar, N>& gains() const noexcept { return gains_; }
 
  private:
+  /// One accepted update (the guard has passed; see DiscreteController::step).
+  [[nodiscard]] Command do_step(const Measurement& y, const Reference& r, Scalar /*dt*/) noexcept {
+    Command u = gains_.kp.cwiseProduct(r.template head<N>() - y.template head<N>()) +
+                gains_.kd.cwiseProduct(r.template tail<N>() - y.template tail<N>()) +
+                gains_.feedforward;
+    clip_command(u, gains_.u_max, this->fault_status());
+    return u;
+  }
+
   PdGains<Scalar, N> gains_;
-  Scalar h_;
-  bool configured_;
-  Command u_;
-  FaultStatus faults_;
-  StepGuard<Scalar, 2 * N> guard_;
 };
 
 }  // namespace rtmanip

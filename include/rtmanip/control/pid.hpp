@@ -14,9 +14,11 @@
 // [q_d, q_d'] (2N), command u (N).
 //
 // Invalid gains, a bad dt or a NaN/Inf input hold the last command and raise a fault
-// (core/step_guard.hpp); step() is noexcept and never allocates.
+// (core/step_guard.hpp); step() is noexcept and never allocates. The skeleton (faults,
+// holds, sample checks, reset()) is DiscreteController's (control/discrete_controller.hpp).
 #include <cmath>
 
+#include "rtmanip/control/discrete_controller.hpp"
 #include "rtmanip/core/concepts.hpp"
 #include "rtmanip/core/fault.hpp"
 #include "rtmanip/core/step_guard.hpp"
@@ -83,7 +85,11 @@ struct GravityCompensation {
 };
 
 template <class ScalarT, int N, class Compensation = NoCompensation<ScalarT, N>>
-class JointPid {
+class JointPid
+    : public DiscreteController<JointPid<ScalarT, N, Compensation>, ScalarT, 2 * N, 2 * N, N> {
+  using Base = DiscreteController<JointPid, ScalarT, 2 * N, 2 * N, N>;
+  friend Base;
+
  public:
   using Scalar = ScalarT;
   using Vec = Vector<Scalar, N>;
@@ -93,31 +99,25 @@ class JointPid {
   using Gains = PidGains<Scalar, N>;
 
   JointPid(const Gains& gains, Scalar sample_time, const Compensation& compensation = {}) noexcept
-      : gains_(gains),
-        h_(sample_time),
-        compensation_(compensation),
-        configured_(gains.validate().ok && valid_sample_time(sample_time)) {
-    reset();
+      : Base(sample_time, gains.validate().ok && valid_sample_time(sample_time)),
+        gains_(gains),
+        compensation_(compensation) {
+    this->reset();
   }
 
-  void reset() noexcept {
-    u_.setZero();
+  [[nodiscard]] const Vec& integral() const noexcept { return integral_; }
+  [[nodiscard]] const Gains& gains() const noexcept { return gains_; }
+
+ private:
+  /// reset(): the integrator starts at zero, as does the command.
+  [[nodiscard]] Command do_reset() noexcept {
     integral_.setZero();
-    faults_.clear();
-    guard_.reset();
+    return Command::Zero();
   }
 
-  void set_sample_checks(const SampleChecks<Scalar>& checks) noexcept { guard_.configure(checks); }
-  [[nodiscard]] const SampleChecks<Scalar>& sample_checks() const noexcept {
-    return guard_.checks();
-  }
-
-  [[nodiscard]] Command step(const Measurement& y, const Reference& r) noexcept {
-    return step(y, r, h_);
-  }
-
-  [[nodiscard]] Command step(const Measurement& y, const Reference& r, Scalar dt) noexcept {
-    if (guard_.holds(faults_, configured_, dt, h_, y.allFinite() && r.allFinite(), y)) return u_;
+  /// One accepted update (the guard has passed; see DiscreteController::step).
+  [[nodiscard]] Command do_step(const Measurement& y, const Reference& r, Scalar dt) noexcept {
+    FaultStatus& faults = this->fault_status();
     const Vec q = y.template head<N>(), qd = y.template tail<N>();
     const Vec e = r.template head<N>() - q;
     const Vec c = compensation_(q, qd);
@@ -129,7 +129,7 @@ class JointPid {
       const Scalar lim = gains_.u_max(i);
       if (!(lim > Scalar(0)) || std::abs(v(i)) <= lim) continue;
       u(i) = std::copysign(lim, v(i));
-      faults_.raise(Fault::saturated);
+      faults.raise(Fault::saturated);
       switch (gains_.anti_windup) {
         case PidAntiWindup::conditional:
           if (e(i) * v(i) > Scalar(0)) next(i) = integral_(i);  // the error pushes outward
@@ -141,29 +141,16 @@ class JointPid {
       }
     }
     if (!u.allFinite() || !next.allFinite()) {
-      faults_.hold(Fault::solver);
-      return u_;
+      faults.hold(Fault::solver);
+      return this->last_command();
     }
     integral_ = next;
-    u_ = u;
-    return u_;
+    return u;
   }
 
-  [[nodiscard]] const Command& last_command() const noexcept { return u_; }
-  [[nodiscard]] const Vec& integral() const noexcept { return integral_; }
-  [[nodiscard]] const FaultStatus& faults() const noexcept { return faults_; }
-  [[nodiscard]] Scalar sample_time() const noexcept { return h_; }
-  [[nodiscard]] const Gains& gains() const noexcept { return gains_; }
-
- private:
   Gains gains_;
-  Scalar h_;
   Compensation compensation_;
-  bool configured_;
-  Command u_;
   Vec integral_;
-  FaultStatus faults_;
-  StepGuard<Scalar, 2 * N> guard_;
 };
 
 }  // namespace rtmanip

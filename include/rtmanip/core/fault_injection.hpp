@@ -70,7 +70,7 @@ struct InjectedSample {
 };
 
 template <Plant P, class C, class RefFn, class Advancer>
-requires DiscreteControllerFor<C, P> && AdvancerFor<Advancer, P>
+requires DiscreteControllerFor<C, typename P::Output, typename P::Input> && AdvancerFor<Advancer, P>
 class FaultInjectingLoop {
  public:
   using Scalar = typename P::Scalar;

@@ -7,6 +7,7 @@
 // The first controller update happens at t = t0. The advancer may be a fixed-step method
 // (FixedStep<Rk4>{substeps}) or the CVODE reference advancer from rtmanip::reference.
 #include <cmath>
+#include <concepts>
 #include <cstddef>
 #include <utility>
 #include <vector>
@@ -16,12 +17,14 @@
 
 namespace rtmanip {
 
-template <class C, class P>
-concept DiscreteControllerFor = Plant<P> &&
-    requires(C& c, const typename P::Output& y, const typename C::Reference& r) {
+/// A discrete controller for measurements Y and commands U: a Reference type of its own
+/// and step(y, r) -> U. The one controller concept of both loops: this file's (Y, U the
+/// plant's Output and Input) and the real-time PeriodicLoop's (the hardware's Measurement
+/// and Command, rt/periodic_loop.hpp). Neither loop calls reset(), so it is not required.
+template <class C, class Y, class U>
+concept DiscreteControllerFor = requires(C& c, const Y& y, const typename C::Reference& r) {
   typename C::Reference;
-  { c.step(y, r) } -> std::convertible_to<typename P::Input>;
-  {c.reset()};
+  { c.step(y, r) } -> std::convertible_to<U>;
 };
 
 template <class A, class P>
@@ -104,7 +107,7 @@ class RecordingSink {
 /// The closed loop as a value: plant (by reference), controller (by reference), reference
 /// generator and advancer (by value). step() performs exactly one sample.
 template <Plant P, class C, class RefFn, class Advancer>
-requires DiscreteControllerFor<C, P> && AdvancerFor<Advancer, P>
+requires DiscreteControllerFor<C, typename P::Output, typename P::Input> && AdvancerFor<Advancer, P>
 class ClosedLoop {
  public:
   using Scalar = typename P::Scalar;
@@ -176,7 +179,7 @@ template <class Scalar>
 /// Runs n samples (t0 .. t0 + (n-1) h), then records the final state at t0 + n h with
 /// one more controller update so that the record spans [t0, t0 + n h]. Returns x(t0 + n h).
 template <Plant P, class C, class RefFn, class Advancer, class Sink>
-requires DiscreteControllerFor<C, P> && AdvancerFor<Advancer, P>
+requires DiscreteControllerFor<C, typename P::Output, typename P::Input> && AdvancerFor<Advancer, P>
 typename P::State simulate(const P& plant, C& controller, RefFn reference, Advancer advancer,
                            typename P::Scalar sample_time, const typename P::State& x0,
                            long n_samples, Sink&& sink) {

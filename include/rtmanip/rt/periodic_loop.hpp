@@ -91,16 +91,11 @@ template <class Scalar>
   return rtmanip::sample_count(duration, h) + 1;
 }
 
-template <class C, class H>
-concept LoopControllerFor = HardwareInterface<H> &&
-    requires(C& c, const typename H::Measurement& y, const typename C::Reference& r) {
-  typename C::Reference;
-  { c.step(y, r) } -> std::convertible_to<typename H::Command>;
-};
-
+// The controller concept is the simulation loop's, DiscreteControllerFor (core/simulate.hpp).
 template <HardwareInterface Hw, class Controller, class RefFn, LoopClock Clock = MonotonicClock,
           LoopSleeper Sleeper = AbsoluteSleeper>
-requires LoopControllerFor<Controller, Hw> && requires(RefFn& f, typename Hw::Scalar t) {
+requires DiscreteControllerFor<Controller, typename Hw::Measurement, typename Hw::Command> &&
+    requires(RefFn& f, typename Hw::Scalar t) {
   { f(t) } -> std::convertible_to<typename Controller::Reference>;
 }
 class PeriodicLoop {
