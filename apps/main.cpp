@@ -387,18 +387,19 @@ int main(int argc, char** argv) {
   run->add_option("--integrator", run_args.integrator,
                   "integrator: euler|heun|rk4|semi_implicit_euler|cvode")
       ->check(CLI::IsMember(io::integrator_names()));
-  run->add_flag("--table", run_args.options.table,
+  bool run_table = false, modes_compare_paper = false;
+  std::vector<double> analyze_kp;
+  run->add_flag("--table", run_table,
                 "print the paper's table where the scenario is one of its rows");
 
   auto* modes = app.add_subcommand("modes", "mode shapes and natural frequencies");
   add_common(modes, modes_args, false);
-  modes->add_flag("--compare-paper", modes_args.options.compare_paper,
+  modes->add_flag("--compare-paper", modes_compare_paper,
                   "print the paper's tables: measured, computed, relative error");
 
   auto* analyze = app.add_subcommand("analyze", "linear analysis of a scenario");
   add_common(analyze, analyze_args, true);
-  analyze->add_option("--kp", analyze_args.options.kp,
-                      "proportional gain(s) to analyse (repeatable)");
+  analyze->add_option("--kp", analyze_kp, "proportional gain(s) to analyse (repeatable)");
 
   auto* rt =
       app.add_subcommand("rt", "run the closed loop live on a periodic real-time thread (Linux)");
@@ -473,6 +474,10 @@ int main(int argc, char** argv) {
 
   try {
     if (*list) return list_all(list_json);
+    // The commands' own options, handed to the entries and experiments that read them.
+    if (run_table) run_args.options.flags.insert("table");
+    if (modes_compare_paper) modes_args.options.flags.insert("compare_paper");
+    if (!analyze_kp.empty()) analyze_args.options.numbers["kp"] = analyze_kp;
     if (*run) return execute("run", run_args, "");
     if (*modes) return execute("modes", modes_args, "flexible_link/modes.yaml");
     if (*analyze) return execute("analyze", analyze_args, "");

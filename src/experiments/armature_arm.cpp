@@ -275,7 +275,8 @@ RTMANIP_REGISTER(experiment,
                      "table1", "run", "armature_arm",
                      "Table 1 of seed 001: joint errors under parameter error and payload",
                      [](const io::Scenario& sc, const Options& opt) {
-                       return sc.root.has("table1") || opt.table || names_experiment(sc, "table1");
+                       return sc.root.has("table1") || opt.flag("table") ||
+                              names_experiment(sc, "table1");
                      },
                      prepare_table1});
 RTMANIP_REGISTER(experiment,

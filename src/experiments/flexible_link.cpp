@@ -182,7 +182,7 @@ void compare_paper(Result& res) {
 
 std::unique_ptr<Job> prepare_modes(const io::Scenario& sc, const Options& opt) {
   const Config c = read_config(sc, opt);
-  const bool paper = opt.compare_paper;
+  const bool paper = opt.flag("compare_paper");
   return make_job([c, paper](io::OutputSet&) {
     const FlexibleLinkParams<double>& p = c.params;
     const int n = c.modes;

@@ -202,10 +202,11 @@ std::unique_ptr<Job> prepare_analyze(const io::Scenario& sc, const Options& opt)
   s.design = b.design;
   s.an = read_master_slave_analysis(sc);
   s.sample_time = sc.sample_time_s;
-  for (double k : opt.kp)
+  const std::vector<double> kp = opt.numbers_of("kp");
+  for (double k : kp)
     if (!(std::isfinite(k) && k >= 0.0))
       throw io::ScenarioError("--kp", 0, "", "--kp values must be finite and >= 0");
-  return make_job([s, kp_at = opt.kp, name = sc.name](io::OutputSet& out) {
+  return make_job([s, kp_at = kp, name = sc.name](io::OutputSet& out) {
     return analyze_scenario(s, kp_at, out, name);
   });
 }

@@ -139,7 +139,7 @@ RTMANIP_REGISTER(experiment,
                                  "Table 3 of seed 003: rise times of cases x sample times",
                                  [](const io::Scenario& sc, const Options& opt) {
                                    return sc.controller_type == "near_min_time" &&
-                                          (sc.root.has("table3") || opt.table ||
+                                          (sc.root.has("table3") || opt.flag("table") ||
                                            names_experiment(sc, "table3"));
                                  },
                                  prepare_table3});
@@ -149,7 +149,7 @@ RTMANIP_REGISTER(experiment,
 /// scenario builds.
 std::unique_ptr<Job> prepare_minimum_time(const io::Scenario& sc, const Options& opt) {
   Options o = opt;
-  o.minimum_time = true;
+  o.flags.insert("minimum_time");
   return prepare_closed_loop(sc, o);
 }
 

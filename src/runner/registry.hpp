@@ -15,7 +15,9 @@
 //   2. execute: compute, streaming outputs to temporary files renamed at the end.
 #include <any>
 #include <functional>
+#include <map>
 #include <memory>
+#include <set>
 #include <string>
 #include <type_traits>
 #include <vector>
@@ -49,13 +51,19 @@ struct Result {
 
 /// Options of the command line that reach an entry.
 struct Options {
-  std::string integrator;      ///< --integrator ("" = the scenario's)
-  bool compare_paper = false;  ///< modes --compare-paper
-  bool table = false;          ///< run --table
-  /// analyze on a near_min_time scenario: the near_min_time entry's job computes the
-  /// digital minimum-time limit (design/minimum_time.hpp) instead of running the loop.
-  bool minimum_time = false;
-  std::vector<double> kp;     ///< analyze --kp
+  std::string integrator;  ///< --integrator ("" = the scenario's)
+  /// Options of single commands, set by the command line (or an experiment) and read only
+  /// by the entry or experiment they concern: the runner passes them on and reads none.
+  /// Flags: "table" (run --table), "compare_paper" (modes --compare-paper), "minimum_time"
+  /// (analyze on a near_min_time scenario: the digital minimum-time limit instead of the
+  /// loop); numbers: "kp" (analyze --kp).
+  std::set<std::string> flags;
+  std::map<std::string, std::vector<double>> numbers;
+  [[nodiscard]] bool flag(const std::string& name) const { return flags.count(name) != 0; }
+  [[nodiscard]] std::vector<double> numbers_of(const std::string& name) const {
+    const auto it = numbers.find(name);
+    return it == numbers.end() ? std::vector<double>{} : it->second;
+  }
   long max_rows = 100000000;  ///< --max-rows: largest planned time-series table
   bool progress = false;      ///< a progress line on stderr (a terminal, not --json)
   /// Prepare's warnings on stderr (an integrator beyond its stability bound): off for the

@@ -223,7 +223,7 @@ std::unique_ptr<Job> near_min_time_job(const RunSpec& spec, const P& plant) {
     report.rise = RiseTime<NJ>(
         plant.joint_state(typename P::State(spec.model().x0)).template head<NJ>(), q_f);
     auto to_reference = [xf](const ReferenceValue<double, NJ>&) { return xf; };
-    if (spec.options.minimum_time) {
+    if (spec.options.flag("minimum_time")) {
       const std::vector<int> vel(design.velocity_index.begin(), design.velocity_index.end());
       return make_job([spec, plant, ctl, xf, u_max, vel, paper, predictor](io::OutputSet&) {
         (void)predictor;  // kept alive for ctl
