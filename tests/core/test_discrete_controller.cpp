@@ -9,12 +9,14 @@
 #include "rtmanip/control/bilateral_pd.hpp"
 #include "rtmanip/control/computed_torque.hpp"
 #include "rtmanip/control/discrete_controller.hpp"
+#include "rtmanip/control/elastic_joint_pd.hpp"
 #include "rtmanip/control/feedback_linearization.hpp"
 #include "rtmanip/control/feedback_linearization_integral.hpp"
 #include "rtmanip/control/modified_pid.hpp"
 #include "rtmanip/control/near_min_time.hpp"
 #include "rtmanip/control/pd.hpp"
 #include "rtmanip/control/pid.hpp"
+#include "rtmanip/models/elastic_joint_arm.hpp"
 
 namespace {
 using namespace rtmanip;
@@ -226,6 +228,8 @@ static_assert(kIsDiscreteController<IntegralFeedbackLinearizationController<Thir
 static_assert(kIsDiscreteController<ModifiedPid<double>>);
 static_assert(kIsDiscreteController<ModifiedPid<float>>);
 static_assert(kIsDiscreteController<NearMinTimeController<double, 2>>);
+static_assert(kIsDiscreteController<ElasticJointPd<double, 2, ElasticJointArm<double>>>);
+static_assert(kIsDiscreteController<ElasticJointPd<float, 2, ElasticJointArm<float>>>);
 static_assert(std::is_base_of_v<DiscreteController<Law, double, 2, 1, 1>, Law>);
 
 }  // namespace

@@ -12,7 +12,9 @@
 //
 // Measurement [theta, theta'] (2N, the motors), reference q_d (N), command u (N), clipped
 // to u_max where given. The model is any type with gravity(q) and joint_stiffness()
-// (rtmanip/models/elastic_joint_arm.hpp). step() runs the checks of core/step_guard.hpp.
+// (rtmanip/models/elastic_joint_arm.hpp). The faults, holds, sample checks and reset() are
+// DiscreteController's (control/discrete_controller.hpp).
+#include "rtmanip/control/discrete_controller.hpp"
 #include "rtmanip/core/fault.hpp"
 #include "rtmanip/core/step_guard.hpp"
 #include "rtmanip/core/types.hpp"
@@ -43,7 +45,11 @@ concept ElasticJointModel = requires(const M& m, const Vector<Scalar, N>& q) {
 
 template <class ScalarT, int N, class Model>
 requires ElasticJointModel<Model, ScalarT, N>
-class ElasticJointPd {
+class ElasticJointPd
+    : public DiscreteController<ElasticJointPd<ScalarT, N, Model>, ScalarT, 2 * N, N, N> {
+  using Base = DiscreteController<ElasticJointPd, ScalarT, 2 * N, N, N>;
+  friend Base;
+
  public:
   using Scalar = ScalarT;
   using Vec = Vector<Scalar, N>;
@@ -53,62 +59,38 @@ class ElasticJointPd {
   using Gains = ElasticJointPdGains<Scalar, N>;
 
   ElasticJointPd(const Gains& gains, Scalar sample_time, const Model& model) noexcept
-      : gains_(gains),
-        model_(model),
-        h_(sample_time),
-        configured_(gains.validate().ok && valid_sample_time(sample_time) &&
-                    model.joint_stiffness().allFinite() &&
-                    (model.joint_stiffness().array() > 0).all()) {
-    reset();
-  }
-
-  void reset() noexcept {
-    u_.setZero();
-    faults_.clear();
-    guard_.reset();
-  }
-
-  void set_sample_checks(const SampleChecks<Scalar>& checks) noexcept { guard_.configure(checks); }
-  [[nodiscard]] const SampleChecks<Scalar>& sample_checks() const noexcept {
-    return guard_.checks();
-  }
-
-  [[nodiscard]] Command step(const Measurement& y, const Reference& r) noexcept {
-    return step(y, r, h_);
-  }
-
-  [[nodiscard]] Command step(const Measurement& y, const Reference& q_d, Scalar dt) noexcept {
-    if (guard_.holds(faults_, configured_, dt, h_, y.allFinite() && q_d.allFinite(), y)) return u_;
-    const Vec g_d = model_.gravity(q_d);
-    const Vec theta_d = q_d + g_d.cwiseQuotient(model_.joint_stiffness());
-    Command u = gains_.kp.cwiseProduct(theta_d - y.template head<N>()) -
-                gains_.kd.cwiseProduct(y.template tail<N>()) + g_d;
-    if (!u.allFinite()) {
-      faults_.hold(Fault::solver);
-      return u_;
-    }
-    clip_command(u, gains_.u_max, faults_);
-    u_ = u;
-    return u_;
+      : Base(sample_time, gains.validate().ok && valid_sample_time(sample_time) &&
+                              model.joint_stiffness().allFinite() &&
+                              (model.joint_stiffness().array() > 0).all()),
+        gains_(gains),
+        model_(model) {
+    this->reset();
   }
 
   /// theta_d: the motor angles that hold the links at q_d.
   [[nodiscard]] Vec motor_setpoint(const Reference& q_d) const noexcept {
     return q_d + model_.gravity(q_d).cwiseQuotient(model_.joint_stiffness());
   }
-  [[nodiscard]] const Command& last_command() const noexcept { return u_; }
-  [[nodiscard]] const FaultStatus& faults() const noexcept { return faults_; }
-  [[nodiscard]] Scalar sample_time() const noexcept { return h_; }
   [[nodiscard]] const Gains& gains() const noexcept { return gains_; }
 
  private:
+  /// One accepted update (the guard has passed; see DiscreteController::step).
+  [[nodiscard]] Command do_step(const Measurement& y, const Reference& q_d,
+                                Scalar /*dt*/) noexcept {
+    const Vec g_d = model_.gravity(q_d);
+    const Vec theta_d = q_d + g_d.cwiseQuotient(model_.joint_stiffness());
+    Command u = gains_.kp.cwiseProduct(theta_d - y.template head<N>()) -
+                gains_.kd.cwiseProduct(y.template tail<N>()) + g_d;
+    if (!u.allFinite()) {
+      this->fault_status().hold(Fault::solver);
+      return this->last_command();
+    }
+    clip_command(u, gains_.u_max, this->fault_status());
+    return u;
+  }
+
   Gains gains_;
   Model model_;
-  Scalar h_;
-  bool configured_;
-  Command u_;
-  FaultStatus faults_;
-  StepGuard<Scalar, 2 * N> guard_;
 };
 
 }  // namespace rtmanip
