@@ -19,8 +19,12 @@ target_compile_definitions(rtmanip_bench_support PUBLIC EIGEN_RUNTIME_NO_MALLOC)
 file(GLOB RTMANIP_BENCH_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/bench_*.cpp)
 foreach(src ${RTMANIP_BENCH_SOURCES})
   get_filename_component(stem ${src} NAME_WE)
-  # bench_serial_arm loads the shipped URDFs (rtmanip_reference).
-  if(stem STREQUAL "bench_serial_arm" AND NOT TARGET rtmanip_reference)
+  # A program that includes the compiled part (rtmanip/reference/: CVODE, the flexible
+  # link's modes, the URDF loader) needs rtmanip_reference; without it, it is left out and
+  # configure says so.
+  file(STRINGS ${src} uses_reference REGEX "#include \"rtmanip/reference/")
+  if(uses_reference AND NOT TARGET rtmanip_reference)
+    message(STATUS "rtmanip: ${stem} left out: it needs the reference library (RTMANIP_BUILD_REFERENCE=ON)")
     continue()
   endif()
   add_executable(${stem} ${src})
