@@ -36,9 +36,9 @@
 
 #include "default_scenario.hpp"
 #include "design/tune.hpp"
-#include "rtmanip/reference/output.hpp"
-#include "rtmanip/reference/scenario.hpp"
-#include "rtmanip/reference/solver_error.hpp"
+#include "rtmanip/io/output.hpp"
+#include "rtmanip/io/scenario.hpp"
+#include "rtmanip/solvers/solver_error.hpp"
 #include "runner/command.hpp"
 #include "runner/divergence.hpp"
 #include "runner/registry.hpp"
@@ -488,7 +488,7 @@ int main(int argc, char** argv) {
   } catch (const io::ScenarioError& e) {
     std::cerr << "rtmanip: error: " << e.what() << "\n";
     return kBadInput;
-  } catch (const reference::SolverError& e) {
+  } catch (const solvers::SolverError& e) {
     std::cerr << "rtmanip: solver failed: " << e.what() << "\n";
     return kSolverFailed;
   } catch (const cli::DivergedError& e) {

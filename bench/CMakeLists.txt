@@ -19,35 +19,35 @@ target_compile_definitions(rtmanip_bench_support PUBLIC EIGEN_RUNTIME_NO_MALLOC)
 file(GLOB RTMANIP_BENCH_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/bench_*.cpp)
 foreach(src ${RTMANIP_BENCH_SOURCES})
   get_filename_component(stem ${src} NAME_WE)
-  # A program that includes the compiled part (rtmanip/reference/: CVODE, the flexible
-  # link's modes, the URDF loader) needs rtmanip_reference; without it, it is left out and
-  # configure says so.
-  file(STRINGS ${src} uses_reference REGEX "#include \"rtmanip/reference/")
-  if(uses_reference AND NOT TARGET rtmanip_reference)
-    message(STATUS "rtmanip: ${stem} left out: it needs the reference library (RTMANIP_BUILD_REFERENCE=ON)")
+  # A program that includes the compiled part (rtmanip/io/, rtmanip/solvers/: CVODE, the
+  # flexible link's modes, the URDF loader) needs rtmanip_io and rtmanip_solvers; without
+  # them, it is left out and configure says so.
+  file(STRINGS ${src} uses_compiled REGEX "#include \"rtmanip/(io|solvers)/")
+  if(uses_compiled AND NOT TARGET rtmanip_solvers)
+    message(STATUS "rtmanip: ${stem} left out: it needs rtmanip::io and rtmanip::solvers (RTMANIP_BUILD_IO_SOLVERS=ON)")
     continue()
   endif()
   add_executable(${stem} ${src})
   target_compile_definitions(${stem} PRIVATE RTMANIP_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
   target_link_libraries(${stem} PRIVATE rtmanip_bench_support rtmanip_core benchmark::benchmark)
-  if(TARGET rtmanip_reference)
-    target_link_libraries(${stem} PRIVATE rtmanip_reference)
+  if(TARGET rtmanip_solvers)
+    target_link_libraries(${stem} PRIVATE rtmanip_io rtmanip_solvers)
   endif()
   rtmanip_set_warnings(${stem})
 endforeach()
 
 # The rtmanip side of the peer comparison (bench/peers/run.sh): prints JSON timings.
-if(TARGET rtmanip_reference)
+if(TARGET rtmanip_solvers)
   add_executable(bench_peers_rtmanip ${CMAKE_CURRENT_SOURCE_DIR}/peers/bench_peers_rtmanip.cpp)
-  target_link_libraries(bench_peers_rtmanip PRIVATE rtmanip_core rtmanip_reference)
+  target_link_libraries(bench_peers_rtmanip PRIVATE rtmanip_core rtmanip_io rtmanip_solvers)
   target_compile_definitions(bench_peers_rtmanip PRIVATE RTMANIP_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
   rtmanip_set_warnings(bench_peers_rtmanip)
 endif()
 
 # The periodic real-time loop on this host (bench/rt_latency.sh): latency and step-time
 # percentiles at 1 ms, with and without SCHED_FIFO, idle and under load.
-if(TARGET rtmanip_rt AND TARGET rtmanip_reference)
+if(TARGET rtmanip_rt AND TARGET rtmanip_solvers)
   add_executable(rt_latency ${CMAKE_CURRENT_SOURCE_DIR}/rt_latency.cpp)
-  target_link_libraries(rt_latency PRIVATE rtmanip_rt rtmanip_reference)
+  target_link_libraries(rt_latency PRIVATE rtmanip_rt rtmanip_io rtmanip_solvers)
   rtmanip_set_warnings(rt_latency)
 endif()

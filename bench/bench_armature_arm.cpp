@@ -8,7 +8,7 @@
 #include "rtmanip/core/integrators.hpp"
 #include "rtmanip/core/simulate.hpp"
 #include "rtmanip/models/armature_arm.hpp"
-#include "rtmanip/reference/cvode.hpp"
+#include "rtmanip/solvers/cvode.hpp"
 #include "support/per_call.hpp"
 
 namespace {
@@ -145,12 +145,12 @@ void BM_Run2sCvode(benchmark::State& state) {
   const Traj traj = paper_trajectory();
   const double h = 1e-3;
   const long n = sample_count(2.0, h);
-  reference::CvodeOptions o;
+  solvers::CvodeOptions o;
   o.rtol = 1e-8;
   o.atol = 1e-10;
   for (auto _ : state) {
     Controller ctrl(Model(scaled_parameters(p, -0.05)), FeedbackLinearizationGains<double, 3>{}, h);
-    Arm::State x = simulate(plant, ctrl, traj, reference::CvodeAdvancer<Arm>(o), h,
+    Arm::State x = simulate(plant, ctrl, traj, solvers::CvodeAdvancer<Arm>(o), h,
                             plant.holding_state(traj.q_initial), n, NullSink{});
     benchmark::DoNotOptimize(x);
   }
@@ -166,7 +166,7 @@ void BM_Run2sAnalogCvode(benchmark::State& state) {
   const Traj traj = paper_trajectory();
   const double h = 1e-3;
   const long n = sample_count(2.0, h);
-  reference::CvodeOptions o;
+  solvers::CvodeOptions o;
   o.rtol = 1e-8;
   o.atol = 1e-10;
   using Loop = AnalogFeedbackLoop<Arm, Controller, Traj>;
@@ -175,7 +175,7 @@ void BM_Run2sAnalogCvode(benchmark::State& state) {
                           FeedbackLinearizationGains<double, 3>{}, h);
     const Loop loop(plant, ctrl, traj);
     ZeroCommand<double, 3, Traj::Reference> none;
-    Arm::State x = simulate(loop, none, traj, reference::CvodeAdvancer<Loop>(o), h,
+    Arm::State x = simulate(loop, none, traj, solvers::CvodeAdvancer<Loop>(o), h,
                             plant.holding_state(traj.q_initial), n, NullSink{});
     benchmark::DoNotOptimize(x);
   }

@@ -18,12 +18,12 @@
 #include "rtmanip/core/linear_plant.hpp"
 #include "rtmanip/core/simulate.hpp"
 #include "rtmanip/models/pendulum.hpp"
-#include "rtmanip/reference/cvode.hpp"
+#include "rtmanip/solvers/cvode.hpp"
 
 namespace {
 using namespace rtmanip;
-using reference::CvodeAdvancer;
-using reference::CvodeOptions;
+using solvers::CvodeAdvancer;
+using solvers::CvodeOptions;
 
 constexpr double kSampleTime = 1e-3;
 constexpr long kSamplesPerSecond = 1000;
@@ -41,14 +41,14 @@ void label(benchmark::State& state) {
                  std::to_string(state.range(1)));
 }
 
-void report(benchmark::State& state, const reference::CvodeStats& total) {
+void report(benchmark::State& state, const solvers::CvodeStats& total) {
   const auto per_second = benchmark::Counter::kAvgIterations;
   state.counters["rhs"] = benchmark::Counter(static_cast<double>(total.rhs_evals), per_second);
   state.counters["steps"] = benchmark::Counter(static_cast<double>(total.steps), per_second);
   state.counters["restarts"] = benchmark::Counter(static_cast<double>(total.reinits), per_second);
 }
 
-reference::CvodeStats& operator+=(reference::CvodeStats& a, const reference::CvodeStats& b) {
+solvers::CvodeStats& operator+=(solvers::CvodeStats& a, const solvers::CvodeStats& b) {
   a.steps += b.steps;
   a.rhs_evals += b.rhs_evals;
   a.reinits += b.reinits;
@@ -72,7 +72,7 @@ struct PendulumSetup {
 void BM_CvodePendulumPd(benchmark::State& state) {
   const PendulumSetup s;
   const CvodeOptions o = options_from(state);
-  reference::CvodeStats total;
+  solvers::CvodeStats total;
   for (auto _ : state) {
     PdController<double, 1> pd(s.gains, kSampleTime);
     ClosedLoop loop(s.plant, pd, &PendulumSetup::reference, CvodeAdvancer<Pendulum<double>>(o),
@@ -147,7 +147,7 @@ Vector<double, 6> linear_reference(double) {
 void BM_CvodeLinear6Feedback(benchmark::State& state) {
   const Linear6 plant = make_linear6();
   const CvodeOptions o = options_from(state);
-  reference::CvodeStats total;
+  solvers::CvodeStats total;
   for (auto _ : state) {
     StateFeedback c;
     ClosedLoop loop(plant, c, &linear_reference, CvodeAdvancer<Linear6>(o), kSampleTime,
@@ -164,7 +164,7 @@ void BM_CvodeLinear6OpenLoop(benchmark::State& state) {
   const Linear6 plant = make_linear6();
   const CvodeOptions o = options_from(state);
   const Linear6::Input u(1.0, -0.5);
-  reference::CvodeStats total;
+  solvers::CvodeStats total;
   for (auto _ : state) {
     CvodeAdvancer<Linear6> adv(o);
     Linear6::State x = Linear6::State::Zero();

@@ -11,16 +11,16 @@
 #include "rtmanip/core/integrators.hpp"
 #include "rtmanip/core/simulate.hpp"
 #include "rtmanip/models/flexible_link.hpp"
-#include "rtmanip/reference/cvode.hpp"
-#include "rtmanip/reference/flexible_modes.hpp"
+#include "rtmanip/solvers/cvode.hpp"
+#include "rtmanip/solvers/assumed_modes.hpp"
 #include "support/per_call.hpp"
 
 namespace {
 
 template <int N>
 rtmanip::FlexibleLink<N> link() {
-  const auto p = rtmanip::reference::paper_table1(1, 1, rtmanip::Shortening::paper);
-  return rtmanip::FlexibleLink<N>(p, rtmanip::reference::flexible_link_modal_data<N>(p));
+  const auto p = rtmanip::solvers::paper_table1(1, 1, rtmanip::Shortening::paper);
+  return rtmanip::FlexibleLink<N>(p, rtmanip::solvers::flexible_link_modal_data<N>(p));
 }
 
 template <int N>
@@ -116,8 +116,8 @@ BENCHMARK(BM_PositionScenarioRk4)->Unit(benchmark::kMillisecond);
 
 void BM_PositionScenarioCvode(benchmark::State& state) {
   run_scenario(state, [] {
-    rtmanip::reference::CvodeOptions o;  // defaults: BDF, rtol 1e-8, atol 1e-10
-    return rtmanip::reference::CvodeAdvancer<rtmanip::FlexibleLink<2>>(o);
+    rtmanip::solvers::CvodeOptions o;  // defaults: BDF, rtol 1e-8, atol 1e-10
+    return rtmanip::solvers::CvodeAdvancer<rtmanip::FlexibleLink<2>>(o);
   });
 }
 BENCHMARK(BM_PositionScenarioCvode)->Unit(benchmark::kMillisecond);

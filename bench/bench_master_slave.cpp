@@ -8,7 +8,7 @@
 #include "rtmanip/core/integrators.hpp"
 #include "rtmanip/core/simulate.hpp"
 #include "rtmanip/models/tendon_master_slave.hpp"
-#include "rtmanip/reference/cvode.hpp"
+#include "rtmanip/solvers/cvode.hpp"
 #include "support/per_call.hpp"
 
 namespace {
@@ -118,13 +118,13 @@ BENCHMARK(BM_ContactRk4)->Arg(1)->Arg(4)->Unit(benchmark::kMillisecond);
 
 void BM_ContactCvode(benchmark::State& state) {
   const Plant plant = contact_plant();
-  reference::CvodeOptions o;
+  solvers::CvodeOptions o;
   o.rtol = 1e-9;
   o.atol = 1e-12;
   for (auto _ : state) {
     BilateralPd<double> pd(paper_gains(), 1e-4);
     auto xf = simulate(
-        plant, pd, [](double) { return Ref(); }, reference::CvodeAdvancer<Plant>(o), 1e-4,
+        plant, pd, [](double) { return Ref(); }, solvers::CvodeAdvancer<Plant>(o), 1e-4,
         Plant::State::Zero(), 10000, NullSink{});
     benchmark::DoNotOptimize(xf);
   }

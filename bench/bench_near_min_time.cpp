@@ -22,7 +22,7 @@
 #include "rtmanip/core/simulate.hpp"
 #include "rtmanip/models/serial_arm_description.hpp"
 #include "rtmanip/models/serial_arm_dh.hpp"
-#include "rtmanip/reference/urdf.hpp"
+#include "rtmanip/io/urdf.hpp"
 #include "support/per_call.hpp"
 
 namespace {
@@ -299,7 +299,7 @@ PlanCase<3>& seed003_case() {
 template <int N>
 PlanCase<N> serial_case(const char* name, const char* urdf, const std::vector<double>& armature,
                         const std::vector<double>& q0, const std::vector<double>& qf) {
-  auto desc = reference::load_urdf(std::string(RTMANIP_SOURCE_DIR) + "/config/serial_arm/" + urdf);
+  auto desc = io::load_urdf(std::string(RTMANIP_SOURCE_DIR) + "/config/serial_arm/" + urdf);
   desc.gravity = Eigen::Vector3d(0, 0, -9.81);
   for (std::size_t i = 0; i < armature.size(); ++i) desc.joints[i].joint.armature = armature[i];
   const auto built = make_serial_arm_model<N>(desc);

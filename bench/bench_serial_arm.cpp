@@ -15,7 +15,7 @@
 #include "rtmanip/models/serial_arm_description.hpp"
 #include "rtmanip/models/serial_arm_dh.hpp"
 #include "rtmanip/models/serial_arm_drive.hpp"
-#include "rtmanip/reference/urdf.hpp"
+#include "rtmanip/io/urdf.hpp"
 #include "support/per_call.hpp"
 
 #ifndef RTMANIP_SOURCE_DIR
@@ -39,7 +39,7 @@ const SerialArmModel<3>& arm<3>() {
 template <int N>
 SerialArmModel<N> load(const char* file) {
   const auto r = make_serial_arm_model<N>(
-      reference::load_urdf(std::string(RTMANIP_SOURCE_DIR) + "/config/serial_arm/" + file));
+      io::load_urdf(std::string(RTMANIP_SOURCE_DIR) + "/config/serial_arm/" + file));
   if (!r.ok) throw std::runtime_error(r.error);
   return r.model;
 }

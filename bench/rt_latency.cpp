@@ -28,7 +28,7 @@
 #include "rtmanip/core/integrators.hpp"
 #include "rtmanip/models/dh_arm.hpp"
 #include "rtmanip/models/flexible_link.hpp"
-#include "rtmanip/reference/flexible_modes.hpp"
+#include "rtmanip/solvers/assumed_modes.hpp"
 #include "rtmanip/rt/rt.hpp"
 
 namespace {
@@ -158,8 +158,8 @@ int run_near_min_time(const Args& a) {
 }
 
 int run_modified_pid(const Args& a) {
-  const auto params = reference::paper_table1(1, 1, Shortening::paper);
-  const FlexibleLink<2> plant(params, reference::flexible_link_modal_data<2>(params));
+  const auto params = solvers::paper_table1(1, 1, Shortening::paper);
+  const FlexibleLink<2> plant(params, solvers::flexible_link_modal_data<2>(params));
   ModifiedPidParams<double> g;  // config/flexible_link/position_pid.yaml
   g.kp = 0.9960;
   g.ki = 2.0462;

@@ -14,7 +14,7 @@ macro(rtmanip_require pkg debian)
 endmacro()
 
 rtmanip_require(Eigen3 libeigen3-dev 3.4 NO_MODULE)
-if(RTMANIP_BUILD_REFERENCE)
+if(RTMANIP_BUILD_IO_SOLVERS)
   # SUNDIALS 6.4 exports SUNDIALS::cvode_shared / SUNDIALS::nvecserial_shared
   # (there is no plain SUNDIALS::cvode target in this version).
   rtmanip_require(SUNDIALS libsundials-dev 6)
@@ -23,7 +23,7 @@ if(RTMANIP_BUILD_REFERENCE)
   rtmanip_require(nlohmann_json nlohmann-json3-dev 3)
   # urdfdom 3 exports urdfdom::urdfdom_model (console_bridge comes with it, and TinyXML 1:
   # its urdf_parser.h includes <tinyxml.h> and its interface links libtinyxml.so, which
-  # src/urdf.cpp uses directly for the line numbers of its errors).
+  # src/io/urdf.cpp uses directly for the line numbers of its errors).
   rtmanip_require(urdfdom liburdfdom-dev)
 endif()
 if(RTMANIP_BUILD_APPS)

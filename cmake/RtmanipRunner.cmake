@@ -74,7 +74,7 @@ message(STATUS "rtmanip: ${n_plants} plant types from the model entries")
 file(GLOB RTMANIP_RUNNER_SOURCES CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/src/runner/*.cpp)
 add_library(rtmanip_runner STATIC ${RTMANIP_RUNNER_SOURCES})
 set_target_properties(rtmanip_runner PROPERTIES POSITION_INDEPENDENT_CODE ON)
-target_link_libraries(rtmanip_runner PUBLIC rtmanip_reference rtmanip_core rtmanip_rt
+target_link_libraries(rtmanip_runner PUBLIC rtmanip_io rtmanip_solvers rtmanip_core rtmanip_rt
                                             nlohmann_json::nlohmann_json)
 target_include_directories(rtmanip_runner PUBLIC ${PROJECT_SOURCE_DIR}/src ${CMAKE_BINARY_DIR}/generated)
 rtmanip_set_warnings(rtmanip_runner)

@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # Runs the clang-tidy 14 checks of .clang-tidy over the compiled parts in src/ (the
-# reference library, the real-time loop and the runner library; not the entries), or over
+# libraries io and solvers, the real-time loop and the runner library; not the entries), or over
 # the files given, against a configured build's compile_commands.json (default build/asan:
 # README command 2 configures it).
 #   scripts/tidy.sh [build-dir] [files...]

@@ -44,11 +44,11 @@ set_property(GLOBAL PROPERTY RTMANIP_TESTS_LEFT_OUT "")
 function(rtmanip_leave_out_test name why)
   set_property(GLOBAL APPEND PROPERTY RTMANIP_TESTS_LEFT_OUT "${name}: needs ${why}")
 endfunction()
-set(RTMANIP_NEEDS_REFERENCE "rtmanip_reference (RTMANIP_BUILD_REFERENCE=ON)")
-set(RTMANIP_NEEDS_RUNNER "the runner library and its entries (RTMANIP_BUILD_REFERENCE=ON with RTMANIP_BUILD_APPS=ON or RTMANIP_BUILD_PYTHON=ON)")
+set(RTMANIP_NEEDS_REFERENCE "rtmanip_io and rtmanip_solvers (RTMANIP_BUILD_IO_SOLVERS=ON)")
+set(RTMANIP_NEEDS_RUNNER "the runner library and its entries (RTMANIP_BUILD_IO_SOLVERS=ON with RTMANIP_BUILD_APPS=ON or RTMANIP_BUILD_PYTHON=ON)")
 
 # Every tests/<area>/test_*.cpp is one test program. Areas that need the compiled
-# reference library (CVODE, NLopt, YAML) or the CLI link it.
+# libraries rtmanip::io and rtmanip::solvers (CVODE, NLopt, YAML) or the CLI link them.
 file(GLOB RTMANIP_TEST_AREAS LIST_DIRECTORIES true CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*)
 foreach(area_dir ${RTMANIP_TEST_AREAS})
   if(NOT IS_DIRECTORY ${area_dir})
@@ -68,8 +68,8 @@ foreach(area_dir ${RTMANIP_TEST_AREAS})
     get_filename_component(stem ${src} NAME_WE)
     set(libs "")
     set(missing "")
-    if(TARGET rtmanip_reference)
-      list(APPEND libs rtmanip_reference)
+    if(TARGET rtmanip_solvers)
+      list(APPEND libs rtmanip_io rtmanip_solvers)
     elseif(NOT area STREQUAL "core")
       list(APPEND missing "${RTMANIP_NEEDS_REFERENCE}")
     endif()
@@ -77,7 +77,7 @@ foreach(area_dir ${RTMANIP_TEST_AREAS})
     # the CLI, which is then built first; its path is RTMANIP_CLI.
     file(STRINGS ${src} uses_cli REGEX "RTMANIP_CLI|cli_run.hpp")
     if(uses_cli AND NOT TARGET rtmanip)
-      list(APPEND missing "the rtmanip command line (RTMANIP_BUILD_APPS=ON and RTMANIP_BUILD_REFERENCE=ON)")
+      list(APPEND missing "the rtmanip command line (RTMANIP_BUILD_APPS=ON and RTMANIP_BUILD_IO_SOLVERS=ON)")
     endif()
     # A test that includes the command line's runner ("runner/...", e.g. to run a scenario
     # in memory beside the CLI's run) links it.
@@ -130,7 +130,7 @@ add_test(NAME packaging_find_package
     -DCONSUMER_SOURCE_DIR=${CMAKE_CURRENT_SOURCE_DIR}/consumer
     -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/consumer_work
     -DGENERATOR=${CMAKE_GENERATOR}
-    -DBUILD_REFERENCE=$<IF:$<TARGET_EXISTS:rtmanip_reference>,ON,OFF>
+    -DBUILD_IO_SOLVERS=$<IF:$<TARGET_EXISTS:rtmanip_solvers>,ON,OFF>
     -DCONSUMER_CXX_COMPILER=${CMAKE_CXX_COMPILER}
     "-DCONSUMER_CXX_FLAGS=${CMAKE_CXX_FLAGS}"
     "-DCONSUMER_LINKER_FLAGS=${CMAKE_EXE_LINKER_FLAGS}"

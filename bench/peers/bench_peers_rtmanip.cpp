@@ -39,8 +39,8 @@
 #include "rtmanip/models/serial_arm_derivatives.hpp"
 #include "rtmanip/models/serial_arm_description.hpp"
 #include "rtmanip/models/serial_arm_dh.hpp"
-#include "rtmanip/reference/urdf.hpp"
-#include "rtmanip/reference/cvode.hpp"
+#include "rtmanip/io/urdf.hpp"
+#include "rtmanip/solvers/cvode.hpp"
 
 namespace {
 using namespace rtmanip;
@@ -318,7 +318,7 @@ template <int N>
 std::string serial_arm_section(const std::string& file) {
   using V = Vector<double, N>;
   const std::string path = std::string(RTMANIP_SOURCE_DIR) + "/config/serial_arm/" + file;
-  const auto built = make_serial_arm_model<N>(reference::load_urdf(path));
+  const auto built = make_serial_arm_model<N>(io::load_urdf(path));
   if (!built.ok) throw std::runtime_error(built.error);
   const SerialArmModel<N>& model = built.model;
   SerialArmData<N> d;
@@ -415,11 +415,11 @@ struct PdGravityArm : PlantTypes<double, 6, 3, 6> {
 struct CvodeRun {
   double time_s;
   std::vector<X6> states;  // at every output time
-  reference::CvodeStats stats;
+  solvers::CvodeStats stats;
 };
 
 CvodeRun run_cvode(const PdGravityArm& plant, const X6& x0, const std::vector<double>& t_out,
-                   reference::CvodeOptions o) {
+                   solvers::CvodeOptions o) {
   CvodeRun out{};
   struct User {
     const PdGravityArm* p;
@@ -430,7 +430,7 @@ CvodeRun run_cvode(const PdGravityArm& plant, const X6& x0, const std::vector<do
     dx = u->p->derivative(t, X6(Eigen::Map<const X6>(x)), Vec3::Zero());
   };
   out.time_s = best_seconds_per_call(1, [&] {
-    reference::CvodeSolver solver(6, rhs, &user, o);
+    solvers::CvodeSolver solver(6, rhs, &user, o);
     X6 x = x0;
     solver.reset(0.0, x.data());
     out.states.clear();
@@ -479,12 +479,12 @@ std::string arm_sim_section(const Arm& arm) {
         x0, n, sink);
   });
 
-  reference::CvodeOptions bdf8;
+  solvers::CvodeOptions bdf8;
   bdf8.rtol = 1e-8;
   bdf8.atol = 1e-10;
-  reference::CvodeOptions adams8 = bdf8;
-  adams8.method = reference::CvodeOptions::Method::adams;
-  reference::CvodeOptions bdf12;
+  solvers::CvodeOptions adams8 = bdf8;
+  adams8.method = solvers::CvodeOptions::Method::adams;
+  solvers::CvodeOptions bdf12;
   bdf12.rtol = 1e-12;
   bdf12.atol = 1e-14;
   bdf12.max_steps = 10000000;

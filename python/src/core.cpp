@@ -25,8 +25,8 @@
 #include <vector>
 
 #include "rtmanip/control/pid.hpp"
-#include "rtmanip/reference/scenario.hpp"
-#include "rtmanip/reference/solver_error.hpp"
+#include "rtmanip/io/scenario.hpp"
+#include "rtmanip/solvers/solver_error.hpp"
 #include "runner/advance.hpp"
 #include "runner/command.hpp"
 #include "runner/external_control.hpp"
@@ -582,7 +582,7 @@ NB_MODULE(_core, m) {
       inst.attr("line") = e.line();
       inst.attr("key") = e.key();
       PyErr_SetObject(scenario_error_type, inst.ptr());
-    } catch (const reference::SolverError& e) {
+    } catch (const solvers::SolverError& e) {
       nb::object inst = nb::handle(solver_error_type)(e.what());
       inst.attr("solver") = e.solver();
       inst.attr("where") = e.where();

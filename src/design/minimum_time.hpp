@@ -7,7 +7,7 @@
 //
 // For one N the question is a feasibility problem in the N * n_u inputs. It is solved as
 //     minimise f(u) = |W (X_N(u) - X_f)|^2   subject to  -u_max <= u_k <= u_max
-// with NLopt (reference::optimize; LD_SLSQP by default), W scaling the velocities by the
+// with NLopt (solvers::optimize; LD_SLSQP by default), W scaling the velocities by the
 // sample time so that every entry is an angle (rad, or m). N is feasible when the optimiser
 // ends with |W (X_N - X_f)|_inf <= tolerance. The gradient is exact for the discrete map
 // up to the one-sample Jacobians: by the adjoint recursion
@@ -31,7 +31,7 @@
 #include <string>
 #include <vector>
 
-#include "rtmanip/reference/optimize.hpp"
+#include "rtmanip/solvers/optimize.hpp"
 #include "runner/advance.hpp"
 
 namespace rtmanip::cli {
@@ -92,14 +92,14 @@ class MinimumTimeProblem {
   }
 
   /// f and (when asked) its gradient by the adjoint recursion.
-  reference::Evaluation evaluate(const std::vector<double>& u, bool gradients) {
+  solvers::Evaluation evaluate(const std::vector<double>& u, bool gradients) {
     const int n = static_cast<int>(u.size()) / NU;
     std::vector<State> xs(static_cast<std::size_t>(n) + 1);
     xs[0] = x0_;
     for (int k = 0; k < n; ++k)
       xs[static_cast<std::size_t>(k) + 1] = step(k, xs[static_cast<std::size_t>(k)], input(u, k));
     const State r = w_.cwiseProduct(xs.back() - xf_);
-    reference::Evaluation e;
+    solvers::Evaluation e;
     e.objective = r.squaredNorm();
     e.ok = r.allFinite();
     if (!gradients || !e.ok) return e;
@@ -169,7 +169,7 @@ MinimumTimeResult digital_minimum_time(MinimumTimeProblem<P>& problem, std::vect
   MinimumTimeResult res;
   const auto solve = [&](int n, const std::vector<double>& x0, std::vector<double>& best,
                          double& resid, std::string& status) {
-    reference::OptimizeProblem op;
+    solvers::OptimizeProblem op;
     op.lower.resize(static_cast<std::size_t>(n * NU));
     op.upper.resize(op.lower.size());
     for (int k = 0; k < n; ++k)
@@ -180,8 +180,8 @@ MinimumTimeResult digital_minimum_time(MinimumTimeProblem<P>& problem, std::vect
     op.x0 = x0;
     op.supplies_gradients = true;
     op.evaluate = [&](const std::vector<double>& u, bool g) { return problem.evaluate(u, g); };
-    reference::OptimizeOptions oo;
-    reference::OptimizeStage st;
+    solvers::OptimizeOptions oo;
+    solvers::OptimizeStage st;
     st.algorithm = s.algorithm;
     st.max_evaluations = s.max_evaluations;
     st.xtol_rel = 0.0;
@@ -189,7 +189,7 @@ MinimumTimeResult digital_minimum_time(MinimumTimeProblem<P>& problem, std::vect
     oo.stages.push_back(st);
     oo.throw_on_failure = false;
     oo.what = "digital minimum time";
-    const reference::OptimizeResult r = reference::optimize(op, oo);
+    const solvers::OptimizeResult r = solvers::optimize(op, oo);
     res.evaluations += r.evaluations;
     ++res.solves;
     best = r.x;

@@ -19,8 +19,8 @@
 #include <regex>
 #include <sstream>
 
-#include "rtmanip/reference/optimize.hpp"
-#include "rtmanip/reference/solver_error.hpp"
+#include "rtmanip/solvers/optimize.hpp"
+#include "rtmanip/solvers/solver_error.hpp"
 #include "runner/divergence.hpp"
 #include "runner/units.hpp"
 
@@ -464,7 +464,7 @@ Result execute_tune(const Tuner& tuner, io::OutputSet& out) {
           : 1.0;
   const double sign = spec.objective.maximize ? -1.0 : 1.0;
 
-  reference::OptimizeProblem prob;
+  solvers::OptimizeProblem prob;
   prob.lower.assign(n, 0.0);
   prob.upper.assign(n, 1.0);
   for (std::size_t i = 0; i < n; ++i)
@@ -474,7 +474,7 @@ Result execute_tune(const Tuner& tuner, io::OutputSet& out) {
     std::vector<double> v(n);
     for (std::size_t i = 0; i < n; ++i) v[i] = tuner.value_of(i, z[i]);
     const PointResult r = tuner.evaluate(v);
-    reference::Evaluation e;
+    solvers::Evaluation e;
     e.inequality.assign(m, 0.0);
     if (!r.ok) {
       e.ok = false;
@@ -489,11 +489,11 @@ Result execute_tune(const Tuner& tuner, io::OutputSet& out) {
     }
     return e;
   };
-  reference::OptimizeOptions o;
+  solvers::OptimizeOptions o;
   o.seed = spec.seed;
   o.what = sc.file + ": tune";
   if (!spec.global.empty() && spec.global_evaluations > 0) {
-    reference::OptimizeStage st;
+    solvers::OptimizeStage st;
     st.algorithm = spec.global;
     st.max_evaluations = spec.global_evaluations;
     st.xtol_rel = 0.0;
@@ -502,7 +502,7 @@ Result execute_tune(const Tuner& tuner, io::OutputSet& out) {
     o.stages.push_back(st);
   }
   if (!spec.local.empty() && spec.max_evaluations - spec.global_evaluations > 0) {
-    reference::OptimizeStage st;
+    solvers::OptimizeStage st;
     st.algorithm = spec.local;
     st.local_algorithm = "LN_BOBYQA";
     st.max_evaluations = spec.max_evaluations - spec.global_evaluations;
@@ -512,23 +512,23 @@ Result execute_tune(const Tuner& tuner, io::OutputSet& out) {
   }
   const bool show = tuner.progress();
   if (show) {
-    o.progress = [](const reference::OptimizeProgress& p) {
+    o.progress = [](const solvers::OptimizeProgress& p) {
       std::fprintf(stderr, "\r  tune: %d / %d evaluations (%s), best %.6g%s \033[K", p.evaluations,
                    p.budget, p.algorithm ? p.algorithm->c_str() : "", p.best,
                    p.feasible ? "" : " (infeasible)");
       std::fflush(stderr);
     };
   }
-  reference::OptimizeResult r;
+  solvers::OptimizeResult r;
   try {
-    r = reference::optimize(prob, o);
+    r = solvers::optimize(prob, o);
   } catch (...) {
     if (show) std::fputs("\r\033[K", stderr);
     throw;
   }
   if (show) std::fputs("\r\033[K", stderr);
   if (!r.feasible) {
-    throw reference::SolverError("NLopt", sc.file + ": tune",
+    throw solvers::SolverError("NLopt", sc.file + ": tune",
                                  "no evaluated point meets the constraints (" +
                                      std::to_string(r.evaluations) + " evaluations, " +
                                      std::to_string(r.failed_evaluations) +
@@ -538,7 +538,7 @@ Result execute_tune(const Tuner& tuner, io::OutputSet& out) {
   for (std::size_t i = 0; i < n; ++i) tuned[i] = tuner.value_of(i, r.x[i]);
   const PointResult after = tuner.evaluate(tuned, true);
   if (!after.ok || !tuner.meets(after.constraints))
-    throw reference::SolverError("NLopt", sc.file + ": tune",
+    throw solvers::SolverError("NLopt", sc.file + ": tune",
                                  "the tuned point did not evaluate as it did in the search");
 
   // The tuned scenario: the tuned values, its name + "_tuned", no tune: block.

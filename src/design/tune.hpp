@@ -4,7 +4,7 @@
 // the worst of a set of perturbed plants. Every evaluation is the full closed-loop run of
 // the scenario with the candidate values set as overrides (io::reload, then
 // prepare_closed_loop), so the tuned values are those a user runs; a failed or unstable run
-// counts as infeasible. The search is reference::optimize (NLopt, src/optimize.cpp): a
+// counts as infeasible. The search is solvers::optimize (NLopt, src/solvers/optimize.cpp): a
 // global stage (GN_ISRES or GN_DIRECT_L), then a local one (LN_BOBYQA, LN_COBYLA or
 // AUGLAG), on the parameters scaled to [0, 1]. The tuned scenario is written atomically to
 // <out>/<name>_tuned.yaml without its tune: block. Keys: docs/scenarios.md, "Tuning".

@@ -22,7 +22,7 @@
 #include "entries/models/flexible_link.hpp"
 #include "rtmanip/analysis/flexible_modes.hpp"
 #include "rtmanip/control/modified_pid.hpp"
-#include "rtmanip/reference/flexible_modes.hpp"
+#include "rtmanip/solvers/assumed_modes.hpp"
 #include "runner/registry.hpp"
 #include "runner/units.hpp"
 
@@ -70,7 +70,7 @@ Config read_config(const io::Scenario& sc, const Options& opt) {
 
 template <int N>
 FlexibleLink<N> build_link(const FlexibleLinkParams<double>& p) {
-  FlexibleLink<N> link(p, reference::flexible_link_modal_data<N>(p));
+  FlexibleLink<N> link(p, solvers::flexible_link_modal_data<N>(p));
   const Validation c = link.validate();
   if (!c.ok) throw std::invalid_argument(c.message);
   return link;
@@ -114,7 +114,7 @@ FlexibleLinkParams<double> with_shortening(FlexibleLinkParams<double> p, Shorten
 void compare_paper(Result& res) {
   std::ostringstream s;
   json rows = json::array();
-  const auto& tables = reference::paper_frequency_tables();
+  const auto& tables = solvers::paper_frequency_tables();
   s << "\nComparison with the paper (Table 1 read as documented; hub clamped, link hanging,\n"
        "4 assumed modes). rel. err. = (measured - computed) / measured, in %.\n";
   for (const auto& tab : tables) {
@@ -122,8 +122,8 @@ void compare_paper(Result& res) {
     const Shortening sh = tab.shortening ? Shortening::paper : Shortening::none;
     Frequencies f[4], fx[4];
     for (int mc = 1; mc <= 4; ++mc) {
-      f[mc - 1] = frequencies<4>(reference::paper_table1(lcase, mc, sh), 0.0);
-      fx[mc - 1] = frequencies<4>(reference::paper_table1(lcase, mc, Shortening::exact), 0.0);
+      f[mc - 1] = frequencies<4>(solvers::paper_table1(lcase, mc, sh), 0.0);
+      fx[mc - 1] = frequencies<4>(solvers::paper_table1(lcase, mc, Shortening::exact), 0.0);
     }
     s << "\nTable " << tab.table << " (L = " << tab.length << " m, "
       << (tab.shortening ? "with the paper's shortening effect on mode 1"
@@ -157,8 +157,8 @@ void compare_paper(Result& res) {
     res.metrics["max_abs_rel_err_percent_table" + std::to_string(tab.table)] = worst;
   }
   // The printed alpha / C table (L = 1 m, end mass 1).
-  const auto modes = reference::flexible_modes(reference::paper_table1(1, 1), 3);
-  const auto& pt = reference::paper_mode_table();
+  const auto modes = solvers::flexible_modes(solvers::paper_table1(1, 1), 3);
+  const auto& pt = solvers::paper_mode_table();
   s << "\nalpha / C table (L = 1 m, end mass 1): printed | rtmanip\n";
   json at = json::array();
   for (int k = 0; k < 3; ++k) {
@@ -187,7 +187,7 @@ std::unique_ptr<Job> prepare_modes(const io::Scenario& sc, const Options& opt) {
     const FlexibleLinkParams<double>& p = c.params;
     const int n = c.modes;
     const Shortening sh = p.shortening == Shortening::none ? Shortening::paper : p.shortening;
-    const auto modes = reference::flexible_modes(p, n);
+    const auto modes = solvers::flexible_modes(p, n);
     const Frequencies none = frequencies_n(n, with_shortening(p, Shortening::none), 0.0);
     const Frequencies with = frequencies_n(n, with_shortening(p, sh), 0.0);
     const Frequencies exact = frequencies_n(n, with_shortening(p, Shortening::exact), 0.0);

@@ -4,7 +4,7 @@
 #include <sstream>
 
 #include "divergence.hpp"
-#include "rtmanip/reference/format.hpp"
+#include "rtmanip/io/format.hpp"
 
 namespace rtmanip::cli {
 

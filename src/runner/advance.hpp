@@ -1,6 +1,6 @@
 #pragma once
 // The scenario's integrator as one advancer for ClosedLoop: a fixed-step method with
-// sub-steps, or CVODE (reference::CvodeAdvancer), chosen at run time. Instantiated once
+// sub-steps, or CVODE (solvers::CvodeAdvancer), chosen at run time. Instantiated once
 // per plant of PlantVariant (advance.cpp), so every controller shares the integrators.
 #include <cmath>
 #include <memory>
@@ -12,7 +12,7 @@
 #include "plants.hpp"
 #include "registry.hpp"
 #include "rtmanip/core/integrators.hpp"
-#include "rtmanip/reference/cvode.hpp"
+#include "rtmanip/solvers/cvode.hpp"
 
 namespace rtmanip::cli {
 
@@ -111,13 +111,13 @@ class AnyAdvancer {
 
   [[nodiscard]] IntegratorKind kind() const noexcept { return kind_; }
   /// CVODE's root events so far (empty for a fixed-step method).
-  [[nodiscard]] const std::vector<reference::CvodeEvent>& events() const noexcept;
-  [[nodiscard]] reference::CvodeStats stats() const;
+  [[nodiscard]] const std::vector<solvers::CvodeEvent>& events() const noexcept;
+  [[nodiscard]] solvers::CvodeStats stats() const;
 
  private:
   IntegratorKind kind_;
   int substeps_;
-  std::shared_ptr<reference::CvodeAdvancer<P>> cvode_;  ///< shared: ClosedLoop copies advancers
+  std::shared_ptr<solvers::CvodeAdvancer<P>> cvode_;  ///< shared: ClosedLoop copies advancers
 };
 
 template <Plant P>
@@ -126,7 +126,7 @@ AnyAdvancer<P>::AnyAdvancer(const LoopSettings& s)
   if (kind_ == IntegratorKind::semi_implicit_euler && !MechanicalPlant<P>)
     throw std::invalid_argument("integrator semi_implicit_euler needs a mechanical plant");
   if (kind_ == IntegratorKind::cvode)
-    cvode_ = std::make_shared<reference::CvodeAdvancer<P>>(s.cvode);
+    cvode_ = std::make_shared<solvers::CvodeAdvancer<P>>(s.cvode);
 }
 
 template <Plant P>
@@ -147,14 +147,14 @@ void AnyAdvancer<P>::advance_base(const P& plant, Scalar t, State& x, const Inpu
 }
 
 template <Plant P>
-const std::vector<reference::CvodeEvent>& AnyAdvancer<P>::events() const noexcept {
-  static const std::vector<reference::CvodeEvent> none;
+const std::vector<solvers::CvodeEvent>& AnyAdvancer<P>::events() const noexcept {
+  static const std::vector<solvers::CvodeEvent> none;
   return cvode_ ? cvode_->events() : none;
 }
 
 template <Plant P>
-reference::CvodeStats AnyAdvancer<P>::stats() const {
-  return cvode_ ? cvode_->stats() : reference::CvodeStats{};
+solvers::CvodeStats AnyAdvancer<P>::stats() const {
+  return cvode_ ? cvode_->stats() : solvers::CvodeStats{};
 }
 
 }  // namespace rtmanip::cli

@@ -12,8 +12,8 @@
 #include <nlohmann/json.hpp>
 
 #include "registry.hpp"
-#include "rtmanip/reference/output.hpp"
-#include "rtmanip/reference/scenario.hpp"
+#include "rtmanip/io/output.hpp"
+#include "rtmanip/io/scenario.hpp"
 
 namespace rtmanip::cli {
 
@@ -43,7 +43,7 @@ struct MemoryRun {
 };
 
 /// Executes a prepared command without writing a file. Throws what the job throws
-/// (reference::SolverError for a solver failure).
+/// (solvers::SolverError for a solver failure).
 [[nodiscard]] MemoryRun run_in_memory(const PreparedCommand& prepared, bool keep_outputs);
 
 }  // namespace rtmanip::cli

@@ -93,8 +93,8 @@ LoopSettings loop_settings(const io::Scenario& scenario, const Options& options)
   }
   if (auto c = scenario.root.optional_child("cvode")) {
     const std::string method = c->choice("method", {"bdf", "adams"}, "bdf");
-    s.cvode.method = method == "adams" ? reference::CvodeOptions::Method::adams
-                                       : reference::CvodeOptions::Method::bdf;
+    s.cvode.method = method == "adams" ? solvers::CvodeOptions::Method::adams
+                                       : solvers::CvodeOptions::Method::bdf;
     s.cvode.rtol = c->positive("rtol", s.cvode.rtol);
     s.cvode.atol = c->positive("atol", s.cvode.atol);
     const long max_steps = c->integer("max_steps", s.cvode.max_steps);

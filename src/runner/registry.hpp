@@ -28,9 +28,9 @@
 #include "capabilities.hpp"
 #include "plants.hpp"
 #include "rtmanip/core/reference.hpp"
-#include "rtmanip/reference/cvode.hpp"
-#include "rtmanip/reference/output.hpp"
-#include "rtmanip/reference/scenario.hpp"
+#include "rtmanip/solvers/cvode.hpp"
+#include "rtmanip/io/output.hpp"
+#include "rtmanip/io/scenario.hpp"
 
 namespace rtmanip::cli {
 
@@ -132,8 +132,8 @@ struct LoopSettings {
   long samples = 1000;
   long record_every = 1;  ///< keep every N-th sample in the time series
   /// The reference integrator defaults to tight tolerances (a scenario's cvode: overrides).
-  reference::CvodeOptions cvode = [] {
-    reference::CvodeOptions o;
+  solvers::CvodeOptions cvode = [] {
+    solvers::CvodeOptions o;
     o.rtol = 1e-10;
     o.atol = 1e-12;
     return o;

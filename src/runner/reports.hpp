@@ -20,15 +20,15 @@
 #include <nlohmann/json.hpp>
 
 #include "registry.hpp"
-#include "rtmanip/reference/cvode.hpp"
+#include "rtmanip/solvers/cvode.hpp"
 
 namespace rtmanip::cli {
 
 /// What the model report sees at the end of a run.
 struct ModelOutcome {
   Eigen::VectorXd final_state;
-  const std::vector<reference::CvodeEvent>& events;  ///< CVODE root events (or empty)
-  reference::CvodeStats cvode_stats;
+  const std::vector<solvers::CvodeEvent>& events;  ///< CVODE root events (or empty)
+  solvers::CvodeStats cvode_stats;
   bool cvode = false;
 };
 

@@ -207,8 +207,8 @@ class RunRecorder {
   [[noreturn]] void diverged(double t, const State& last, const State& x) const;
   /// The metrics, the model's report and the one-line summary.
   [[nodiscard]] Result finish(const State& x_final,
-                              const std::vector<reference::CvodeEvent>& events,
-                              const reference::CvodeStats& stats,
+                              const std::vector<solvers::CvodeEvent>& events,
+                              const solvers::CvodeStats& stats,
                               const std::string& controller_name);
 
  private:
@@ -317,8 +317,8 @@ void RunRecorder<P>::diverged(double t, const State& last, const State& x) const
 
 template <class P>
 Result RunRecorder<P>::finish(const State& x_final,
-                              const std::vector<reference::CvodeEvent>& events,
-                              const reference::CvodeStats& stats,
+                              const std::vector<solvers::CvodeEvent>& events,
+                              const solvers::CvodeStats& stats,
                               const std::string& controller_name) {
   const LoopSettings& ls = spec_.loop;
   Result res;

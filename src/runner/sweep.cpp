@@ -12,7 +12,7 @@
 
 #include "command.hpp"
 #include "divergence.hpp"
-#include "rtmanip/reference/solver_error.hpp"
+#include "rtmanip/solvers/solver_error.hpp"
 
 namespace rtmanip::cli {
 namespace {
@@ -299,7 +299,7 @@ SampleOutcome run_sample(const io::Scenario& sc, const std::vector<io::Override>
     flatten_metrics(r.report["metrics"], "", out.metrics);
   } catch (const io::ScenarioError& e) {
     out.error = e.what();
-  } catch (const reference::SolverError& e) {
+  } catch (const solvers::SolverError& e) {
     out.error = std::string("solver failed: ") + e.what();
   } catch (const DivergedError& e) {
     out.error = std::string(e.what()) + "; " + e.cause();

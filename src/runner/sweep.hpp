@@ -21,7 +21,7 @@
 #include <nlohmann/json.hpp>
 
 #include "registry.hpp"
-#include "rtmanip/reference/scenario.hpp"
+#include "rtmanip/io/scenario.hpp"
 
 namespace rtmanip::cli {
 

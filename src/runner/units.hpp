@@ -1,7 +1,7 @@
 #pragma once
 // The command line's shared helpers: units, fixed-size vector readers, JSON of Eigen
 // vectors and of step metrics. Every app file uses these, none has its own. Numbers as
-// text: io::format_number and io::format_fixed (rtmanip/reference/format.hpp).
+// text: io::format_number and io::format_fixed (rtmanip/io/format.hpp).
 #include <cmath>
 #include <cstdio>
 #include <numbers>
@@ -13,8 +13,8 @@
 
 #include "rtmanip/core/metrics.hpp"
 #include "rtmanip/core/types.hpp"
-#include "rtmanip/reference/format.hpp"
-#include "rtmanip/reference/scenario.hpp"
+#include "rtmanip/io/format.hpp"
+#include "rtmanip/io/scenario.hpp"
 
 namespace rtmanip::cli {
 

@@ -12,8 +12,8 @@
 #include "rtmanip/core/integrators.hpp"
 #include "rtmanip/core/simulate.hpp"
 #include "rtmanip/models/serial_arm_seeds.hpp"
-#include "rtmanip/reference/cvode.hpp"
-#include "rtmanip/reference/solver_error.hpp"
+#include "rtmanip/solvers/cvode.hpp"
+#include "rtmanip/solvers/solver_error.hpp"
 
 namespace rtmanip::test {
 
@@ -47,15 +47,15 @@ struct RunSummary {
 };
 
 /// CVODE's CV_TOO_MUCH_WORK: max_steps internal steps taken without reaching the next output
-/// time, which is how a run of a diverging loop ends (src/cvode.cpp names the flag first in
+/// time, which is how a run of a diverging loop ends (src/solvers/cvode.cpp names the flag first in
 /// where(): "CV_TOO_MUCH_WORK at t = ..."). The tests that count it as divergence rethrow
 /// every other SolverError, and let every other exception through, so those fail the test.
-inline bool is_cvode_too_much_work(const reference::SolverError& e) {
+inline bool is_cvode_too_much_work(const solvers::SolverError& e) {
   return e.solver() == "CVODE" && e.where().rfind("CV_TOO_MUCH_WORK", 0) == 0;
 }
 
-inline reference::CvodeOptions closed_loop_cvode(double rtol = 1e-10, double atol = 1e-12) {
-  reference::CvodeOptions o;
+inline solvers::CvodeOptions closed_loop_cvode(double rtol = 1e-10, double atol = 1e-12) {
+  solvers::CvodeOptions o;
   o.rtol = rtol;
   o.atol = atol;
   o.max_steps = 1000000;
@@ -70,7 +70,7 @@ inline reference::CvodeOptions closed_loop_cvode(double rtol = 1e-10, double ato
 template <class Loop, class Controller>
 RunSummary run_analog_loop(const ArmD& plant, const Controller& controller, const TrajD& traj,
                            const ArmD::State& x0, double duration, double record_dt,
-                           const reference::CvodeOptions& opts = closed_loop_cvode(),
+                           const solvers::CvodeOptions& opts = closed_loop_cvode(),
                            typename Loop::State* final_state = nullptr) {
   using Ref = TimeShiftedReference<TrajD>;
   RunSummary s;
@@ -85,7 +85,7 @@ RunSummary run_analog_loop(const ArmD& plant, const Controller& controller, cons
     const Loop loop(plant, controller, ref);
     ZeroCommand<double, 3, TrajD::Reference> none;
     RecordingSink<Loop, TrajD::Reference> sink(static_cast<std::size_t>(len / record_dt) + 2);
-    x = simulate(loop, none, ref, reference::CvodeAdvancer<Loop>(opts), record_dt, x,
+    x = simulate(loop, none, ref, solvers::CvodeAdvancer<Loop>(opts), record_dt, x,
                  sample_count(len, record_dt), sink);
     for (std::size_t k = (seg == 0 ? 0 : 1); k < sink.size(); ++k) {
       s.t.push_back(t0 + sink.t()[k]);
@@ -104,7 +104,7 @@ RunSummary run_analog_loop(const ArmD& plant, const Controller& controller, cons
 /// The paper's law applied continuously (AnalogFeedbackLoop).
 inline RunSummary run_analog(const ArmD& plant, const ControllerD& controller, const TrajD& traj,
                              const ArmD::State& x0, double duration, double record_dt,
-                             const reference::CvodeOptions& opts = closed_loop_cvode()) {
+                             const solvers::CvodeOptions& opts = closed_loop_cvode()) {
   return run_analog_loop<AnalogFeedbackLoop<ArmD, ControllerD, TimeShiftedReference<TrajD>>>(
       plant, controller, traj, x0, duration, record_dt, opts);
 }
@@ -142,10 +142,10 @@ WorstPerturbation<M> worst_perturbation_over_paper_move(const ModelD& truth, con
 /// The sampled controller at period h (ZOH), plant by CVODE.
 inline RunSummary run_sampled(const ArmD& plant, ControllerD& controller, const TrajD& traj,
                               const ArmD::State& x0, double duration, double h,
-                              const reference::CvodeOptions& opts = closed_loop_cvode()) {
+                              const solvers::CvodeOptions& opts = closed_loop_cvode()) {
   RecordingSink<ArmD, TrajD::Reference> sink(static_cast<std::size_t>(duration / h) + 2);
   controller.reset();
-  simulate(plant, controller, traj, reference::CvodeAdvancer<ArmD>(opts), h, x0,
+  simulate(plant, controller, traj, solvers::CvodeAdvancer<ArmD>(opts), h, x0,
            sample_count(duration, h), sink);
   RunSummary s;
   for (std::size_t k = 0; k < sink.size(); ++k) {

@@ -265,7 +265,7 @@ TEST(FeedbackLinearization, OverestimatedResistiveDropDestabilises) {
   ArmatureArmParams<double> p;
   const ArmD plant = seed001_plant(p);
   const TrajD traj = paper_trajectory();
-  reference::CvodeOptions o = closed_loop_cvode(1e-8, 1e-10);
+  solvers::CvodeOptions o = closed_loop_cvode(1e-8, 1e-10);
   o.max_steps = 20000;
   const auto diverges = [&](double delta, int sign) {
     const ParameterErrorSigns s{sign, sign, sign, sign, sign, sign, sign};
@@ -274,7 +274,7 @@ TEST(FeedbackLinearization, OverestimatedResistiveDropDestabilises) {
       const RunSummary run =
           run_analog(plant, ctrl, traj, holding_start(plant, traj), 1.0, 0.01, o);
       return !run.finite || run.max_abs_error.maxCoeff() > 1.0;
-    } catch (const reference::SolverError& ex) {
+    } catch (const solvers::SolverError& ex) {
       if (!is_cvode_too_much_work(ex)) throw;  // not divergence: the test fails
       return true;                             // CVODE ran out of steps on the exploding solution
     }
@@ -293,18 +293,18 @@ TEST(FeedbackLinearization, OnlyCvodesStepBoundCountsAsDivergence) {
   const ArmD plant = seed001_plant(p);
   const TrajD traj = paper_trajectory();
   const ControllerD ctrl(seed001_arm(p), Gains{}, 0.01);
-  const auto failure = [&](const reference::CvodeOptions& o) -> std::string {
+  const auto failure = [&](const solvers::CvodeOptions& o) -> std::string {
     try {
       (void)run_analog(plant, ctrl, traj, holding_start(plant, traj), 0.1, 0.01, o);
-    } catch (const reference::SolverError& e) {
+    } catch (const solvers::SolverError& e) {
       return is_cvode_too_much_work(e) ? "too much work" : e.what();
     }
     return "none";
   };
-  reference::CvodeOptions one_step = closed_loop_cvode(1e-8, 1e-10);
+  solvers::CvodeOptions one_step = closed_loop_cvode(1e-8, 1e-10);
   one_step.max_steps = 1;
   EXPECT_EQ(failure(one_step), "too much work");
-  reference::CvodeOptions bad = closed_loop_cvode(1e-8, 1e-10);
+  solvers::CvodeOptions bad = closed_loop_cvode(1e-8, 1e-10);
   bad.rtol = -1.0;
   EXPECT_NE(failure(bad).find("CVODE: invalid options"), std::string::npos) << failure(bad);
   EXPECT_EQ(failure(closed_loop_cvode(1e-8, 1e-10)), "none");

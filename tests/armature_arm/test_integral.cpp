@@ -320,7 +320,7 @@ TEST(IntegralCondition1, CertifiesOnlyStableLoopsAndFailsWhereTheSimulatedLoopGr
       std::printf("integral law, inductance error %.2f: max |e| %.3g rad, after 3 s %.3g rad\n",
                   delta, run.max_abs_error.maxCoeff(), run.max_error_after(3.0));
       return !run.finite || run.max_error_after(3.0) > run.max_abs_error.maxCoeff() * 0.99;
-    } catch (const reference::SolverError& ex) {
+    } catch (const solvers::SolverError& ex) {
       if (!is_cvode_too_much_work(ex)) throw;  // not divergence: the test fails
       std::printf("integral law, inductance error %.2f: %s\n", delta, ex.what());
       return true;

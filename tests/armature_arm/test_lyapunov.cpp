@@ -152,7 +152,7 @@ TEST(Condition1, FailsWhereTheSimulatedLoopGoesUnstable) {
                   run.max_abs_error.maxCoeff(), run.max_error_after(5.0));
       // Unstable: the error after the move is larger than during it.
       return !run.finite || run.max_error_after(5.0) > run.max_abs_error.maxCoeff() * 0.99;
-    } catch (const reference::SolverError& ex) {
+    } catch (const solvers::SolverError& ex) {
       if (!is_cvode_too_much_work(ex)) throw;  // not divergence: the test fails
       std::printf("inductance error %.3f: %s\n", delta, ex.what());
       return true;

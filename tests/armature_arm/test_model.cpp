@@ -17,7 +17,7 @@
 #include "alloc_counter.hpp"
 #include "rtmanip/models/armature_arm.hpp"
 #include "rtmanip/models/serial_arm_seeds.hpp"
-#include "rtmanip/reference/cvode.hpp"
+#include "rtmanip/solvers/cvode.hpp"
 
 namespace {
 using namespace rtmanip;
@@ -54,8 +54,8 @@ class Seed001ArmModel : public ::testing::Test {};
 using Seed001Models = ::testing::Types<General, ClosedForm>;
 TYPED_TEST_SUITE(Seed001ArmModel, Seed001Models);
 
-reference::CvodeOptions tight() {
-  reference::CvodeOptions o;
+solvers::CvodeOptions tight() {
+  solvers::CvodeOptions o;
   o.rtol = 1e-12;
   o.atol = 1e-12;
   o.max_steps = 1000000;
@@ -168,7 +168,7 @@ double relative_energy_drift(const A& arm, const State9& x0, double t_end, bool 
   };
   std::vector<double> times;
   for (int k = 0; k <= 200; ++k) times.push_back(t_end * k / 200.0);
-  const auto xs = reference::integrate_open_loop(arm, x0, A::Input::Zero(), times, tight());
+  const auto xs = solvers::integrate_open_loop(arm, x0, A::Input::Zero(), times, tight());
   const double e0 = energy(x0);
   double worst = 0.0, scale = std::abs(e0);
   for (const State9& x : xs) {
@@ -275,8 +275,8 @@ TEST(ArmatureArmModel, TwoStateFormsGiveTheSameTrajectory) {
   const Vec3 u = p.resistance.cwiseProduct(x0.segment<3>(6)) + Vec3(3.0, -2.0, 2.5);
   std::vector<double> times;
   for (int k = 0; k <= 100; ++k) times.push_back(0.5 * k / 100.0);
-  const auto xs = reference::integrate_open_loop(arm, x0, u, times, tight());
-  const auto zs = reference::integrate_open_loop(arm3, z0, u, times, tight());
+  const auto xs = solvers::integrate_open_loop(arm, x0, u, times, tight());
+  const auto zs = solvers::integrate_open_loop(arm3, z0, u, times, tight());
   double worst_q = 0.0, worst_qd = 0.0, travel = 0.0;
   for (std::size_t k = 0; k < xs.size(); ++k) {
     worst_q = std::max(worst_q, (xs[k].segment<3>(0) - zs[k].segment<3>(0)).cwiseAbs().maxCoeff());

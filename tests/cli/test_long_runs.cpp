@@ -22,8 +22,8 @@
 #include <thread>
 #include <vector>
 
-#include "rtmanip/reference/output.hpp"
-#include "rtmanip/reference/scenario.hpp"
+#include "rtmanip/io/output.hpp"
+#include "rtmanip/io/scenario.hpp"
 #include "runner/command.hpp"
 #include "slurp.hpp"
 #include "temp_dir.hpp"

@@ -21,8 +21,8 @@
 #include "cli_run.hpp"
 #include "temp_dir.hpp"
 #include "rtmanip/models/serial_arm_description.hpp"
-#include "rtmanip/reference/scenario.hpp"
-#include "rtmanip/reference/urdf.hpp"
+#include "rtmanip/io/scenario.hpp"
+#include "rtmanip/io/urdf.hpp"
 
 namespace {
 
@@ -327,10 +327,10 @@ TEST_F(SerialArmCli, DynamicsJsonAgreesWithTheLibrary) {
       rtmanip::io::load_scenario(config("serial_arm/ur5_pid_gravity.yaml"));
   const auto g0 = sc.model.numbers("gravity_m_s2", 3);
   const auto armature = sc.model.numbers("armature", 6);
-  rtmanip::reference::UrdfOptions opt;
+  rtmanip::io::UrdfOptions opt;
   opt.gravity = Eigen::Vector3d(g0[0], g0[1], g0[2]);
   rtmanip::SerialArmDescription desc =
-      rtmanip::reference::load_urdf(config("serial_arm/ur5.urdf"), opt);
+      rtmanip::io::load_urdf(config("serial_arm/ur5.urdf"), opt);
   for (std::size_t i = 0; i < 6; ++i) desc.joints[i].joint.armature = armature[i];
   EXPECT_GT(armature[0], 0.0);
   const auto arm = rtmanip::make_serial_arm_model<6>(desc);

@@ -10,7 +10,7 @@
 
 #include "rtmanip/models/dh_arm.hpp"
 #include "rtmanip/models/pendulum.hpp"
-#include "rtmanip/reference/output.hpp"
+#include "rtmanip/io/output.hpp"
 #include "runner/registry.hpp"
 #include "temp_dir.hpp"
 

@@ -12,7 +12,7 @@
 #include "runner/registry.hpp"
 #include "runner/units.hpp"
 #include "rtmanip/models/serial_arm_dh.hpp"
-#include "rtmanip/reference/format.hpp"
+#include "rtmanip/io/format.hpp"
 
 namespace rtmanip::cli {
 DhArmParams<3, double> read_dh_arm_params(const io::Params& m);  // src/entries/models/dh_arm.cpp

@@ -18,7 +18,7 @@
 #include "rtmanip/models/flexible_link.hpp"
 #include "rtmanip/models/pendulum.hpp"
 #include "rtmanip/models/tendon_master_slave.hpp"
-#include "rtmanip/reference/flexible_modes.hpp"
+#include "rtmanip/solvers/assumed_modes.hpp"
 
 namespace {
 
@@ -47,8 +47,8 @@ struct PendulumCase {
 struct FlexibleLinkCase {
   using P = FlexibleLink<2>;
   static P plant() {
-    FlexibleLinkParams<double> p = reference::paper_table1(1, 1);
-    return P(p, reference::flexible_link_modal_data<2>(p));
+    FlexibleLinkParams<double> p = solvers::paper_table1(1, 1);
+    return P(p, solvers::flexible_link_modal_data<2>(p));
   }
   static P::State state() {
     P::State x;

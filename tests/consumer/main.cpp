@@ -8,8 +8,9 @@
 #include <rtmanip/core/simulate.hpp>
 #include <rtmanip/models/pendulum.hpp>
 #include <rtmanip/c/rtmanip.h>
-#ifdef CONSUMER_USES_REFERENCE
-#include <rtmanip/reference/version.hpp>
+#ifdef CONSUMER_USES_IO_SOLVERS
+#include <rtmanip/io/version.hpp>
+#include <rtmanip/solvers/root_finding.hpp>
 #endif
 
 int main() {
@@ -32,8 +33,13 @@ int main() {
   const double err = std::abs(x(0) - lo);
   std::printf("consumer: theta(20 s) = %.9f rad, static balance %.9f rad, |diff| = %.2e\n", x(0),
               lo, err);
-#ifdef CONSUMER_USES_REFERENCE
-  std::printf("consumer: linked rtmanip::reference %s\n", rtmanip::reference::version());
+#ifdef CONSUMER_USES_IO_SOLVERS
+  // rtmanip::solvers (NLopt underneath): the static balance again, by its root finder.
+  const auto root = rtmanip::solvers::find_root(
+      [](double th) { return 20.0 * (0.5 - th) - 4.905 * std::sin(th); }, 0.0, 0.5);
+  std::printf("consumer: linked rtmanip::io %s; rtmanip::solvers root %.9f rad\n",
+              rtmanip::io::version(), root.x);
+  if (std::abs(root.x - lo) > 1e-9) return 1;
 #endif
   // The C API from the installed rtmanip::c: one proportional step, u = kp (b r - y).
   rtmanip_modified_pid_params cp;

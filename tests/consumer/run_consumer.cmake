@@ -11,7 +11,7 @@ function(run)
 endfunction()
 run(${CMAKE_COMMAND} --install ${RTMANIP_BINARY_DIR} --prefix ${WORK_DIR}/prefix)
 run(${CMAKE_COMMAND} -S ${CONSUMER_SOURCE_DIR} -B ${WORK_DIR}/build -G ${GENERATOR}
-    -DCMAKE_PREFIX_PATH=${WORK_DIR}/prefix -DUSE_REFERENCE=${BUILD_REFERENCE}
+    -DCMAKE_PREFIX_PATH=${WORK_DIR}/prefix -DUSE_IO_SOLVERS=${BUILD_IO_SOLVERS}
     -DCMAKE_BUILD_TYPE=Release
     # The same compiler and flags as the installed build (a sanitized build installs
     # sanitized libraries, which the consumer must link the same way).
@@ -20,3 +20,6 @@ run(${CMAKE_COMMAND} -S ${CONSUMER_SOURCE_DIR} -B ${WORK_DIR}/build -G ${GENERAT
     "-DCMAKE_EXE_LINKER_FLAGS=${CONSUMER_LINKER_FLAGS}")
 run(${CMAKE_COMMAND} --build ${WORK_DIR}/build)
 run(${WORK_DIR}/build/consumer)
+if(BUILD_IO_SOLVERS)
+  run(${WORK_DIR}/build/consumer_former_name)
+endif()

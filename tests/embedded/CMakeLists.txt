@@ -11,11 +11,11 @@ add_test(NAME embedded_cortex_m4
     -P ${CMAKE_CURRENT_SOURCE_DIR}/run_embedded.cmake)
 set_tests_properties(embedded_cortex_m4 PROPERTIES LABELS embedded TIMEOUT 900 COST 5000)
 
-# The paper scenarios in float and in double; the reference library recomputes the
+# The paper scenarios in float and in double; rtmanip::solvers recomputes the
 # literals of paper_data.hpp (modal data).
-if(TARGET rtmanip_reference)
+if(TARGET rtmanip_solvers)
   rtmanip_add_gtest(embedded_float_vs_double test_float_vs_double.cpp
-    LIBS rtmanip_reference LABELS embedded)
+    LIBS rtmanip_io rtmanip_solvers LABELS embedded)
 endif()
 
 # The C API from a C11 program.

@@ -40,7 +40,7 @@ template <class S>
   return p;
 }
 
-/// reference::flexible_link_modal_data<2>(reference::paper_table1(1, 1, Shortening::paper))
+/// solvers::flexible_link_modal_data<2>(solvers::paper_table1(1, 1, Shortening::paper))
 /// (default FlexibleModesOptions), the two assumed modes of the scenario.
 template <class S>
 [[nodiscard]] FlexibleLinkModalData<2, S> flexible_link_modal_data() noexcept {

@@ -58,7 +58,7 @@
 #include "paper_data.hpp"
 #include "rtmanip/analysis/master_slave_modes.hpp"
 #include "rtmanip/core/integrators.hpp"
-#include "rtmanip/reference/flexible_modes.hpp"
+#include "rtmanip/solvers/assumed_modes.hpp"
 
 namespace {
 
@@ -224,7 +224,7 @@ void expect_matrix_near(const A& a, const B& b, double rel, const char* what) {
 }
 
 TEST(PaperData, FlexibleLinkMatchesTheReferenceModes) {
-  const auto p = reference::paper_table1(1, 1, Shortening::paper);
+  const auto p = solvers::paper_table1(1, 1, Shortening::paper);
   const auto q = e::flexible_link_params<double>();
   EXPECT_EQ(p.rho, q.rho);
   EXPECT_EQ(p.E, q.E);
@@ -236,7 +236,7 @@ TEST(PaperData, FlexibleLinkMatchesTheReferenceModes) {
   EXPECT_EQ(p.end_inertia, q.end_inertia);
   EXPECT_EQ(p.g, q.g);
   EXPECT_EQ(p.shortening, q.shortening);
-  const auto d = reference::flexible_link_modal_data<2>(p);
+  const auto d = solvers::flexible_link_modal_data<2>(p);
   const auto l = e::flexible_link_modal_data<double>();
   // 17 printed digits round-trip; 1e-13 leaves room for a different libm in the recomputation.
   constexpr double rel = 1e-13;

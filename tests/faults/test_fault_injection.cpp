@@ -29,7 +29,7 @@
 #include "rtmanip/models/flexible_link.hpp"
 #include "rtmanip/models/pendulum.hpp"
 #include "rtmanip/models/tendon_master_slave.hpp"
-#include "rtmanip/reference/flexible_modes.hpp"
+#include "rtmanip/solvers/assumed_modes.hpp"
 #include "alloc_counter.hpp"
 
 namespace {
@@ -298,8 +298,8 @@ TEST(FaultInjection, PdOnPendulum) {
 TEST(FaultInjection, ModifiedPidOnFlexibleLink) {
   using P = FlexibleLink<2>;
   using C = ModifiedPid<double>;
-  const auto fp = reference::paper_table1(1, 1, Shortening::paper);
-  const P link(fp, reference::flexible_link_modal_data<2>(fp));
+  const auto fp = solvers::paper_table1(1, 1, Shortening::paper);
+  const P link(fp, solvers::flexible_link_modal_data<2>(fp));
   Rig<P, C, ConstRef1> rig{"modified_pid/flexible_link",
                            link,
                            nullptr,

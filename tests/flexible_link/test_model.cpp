@@ -11,16 +11,16 @@
 #include "rtmanip/core/integrators.hpp"
 #include "rtmanip/core/linear_control.hpp"
 #include "rtmanip/models/flexible_link.hpp"
-#include "rtmanip/reference/cvode.hpp"
-#include "rtmanip/reference/flexible_modes.hpp"
+#include "rtmanip/solvers/cvode.hpp"
+#include "rtmanip/solvers/assumed_modes.hpp"
 
 namespace {
 
 using rtmanip::FlexibleLink;
 using rtmanip::FlexibleLinkParams;
 using rtmanip::Shortening;
-using rtmanip::reference::flexible_link_modal_data;
-using rtmanip::reference::paper_table1;
+using rtmanip::solvers::flexible_link_modal_data;
+using rtmanip::solvers::paper_table1;
 constexpr double kPi = std::numbers::pi;
 
 template <int N>
@@ -86,12 +86,12 @@ double energy_drift_cvode(Shortening s, double theta0, double duration) {
   const auto x0 = swing_start<N>(theta0);
   std::vector<double> times;
   for (int k = 0; k <= 1000; ++k) times.push_back(duration * k / 1000.0);
-  rtmanip::reference::CvodeOptions opt;
+  rtmanip::solvers::CvodeOptions opt;
   opt.rtol = 1e-12;
   opt.atol = 1e-14;
   opt.max_steps = 1000000;
   const auto xs =
-      rtmanip::reference::integrate_open_loop(link, x0, FlexibleLink<N>::Input::Zero(), times, opt);
+      rtmanip::solvers::integrate_open_loop(link, x0, FlexibleLink<N>::Input::Zero(), times, opt);
   const double e0 = link.energy(x0);
   double drift = 0.0;
   for (const auto& x : xs) drift = std::max(drift, std::abs(link.energy(x) - e0));

@@ -6,13 +6,13 @@
 #include <numbers>
 #include <stdexcept>
 
-#include "rtmanip/reference/flexible_modes.hpp"
+#include "rtmanip/solvers/assumed_modes.hpp"
 
 namespace {
 
 using rtmanip::FlexibleLinkParams;
-using rtmanip::reference::flexible_modes;
-using rtmanip::reference::FlexibleModes;
+using rtmanip::solvers::flexible_modes;
+using rtmanip::solvers::FlexibleModes;
 constexpr double kPi = std::numbers::pi;
 
 FlexibleLinkParams<double> bare_link(double length) {
@@ -167,9 +167,9 @@ TEST(FlexibleModes, DeterminantVanishesAtRoots) {
   const FlexibleModes m = flexible_modes(p, 4);
   for (std::size_t k = 0; k < 4; ++k) {
     const double a = m.alpha[k];
-    const double d0 = rtmanip::reference::characteristic_determinant(p, a);
-    const double dl = rtmanip::reference::characteristic_determinant(p, a * (1 - 1e-3));
-    const double dr = rtmanip::reference::characteristic_determinant(p, a * (1 + 1e-3));
+    const double d0 = rtmanip::solvers::characteristic_determinant(p, a);
+    const double dl = rtmanip::solvers::characteristic_determinant(p, a * (1 - 1e-3));
+    const double dr = rtmanip::solvers::characteristic_determinant(p, a * (1 + 1e-3));
     EXPECT_LT(std::abs(d0), 1e-9 * std::max(std::abs(dl), std::abs(dr)));
     EXPECT_LT(dl * dr, 0.0);  // a sign change, not a tangency
   }
@@ -182,7 +182,7 @@ TEST(FlexibleModes, ShapesSatisfyTheBoundaryConditions) {
   const FlexibleModes m = flexible_modes(p, 4);
   const double l = p.length, ei = p.flexural_rigidity(), ra = p.mass_per_length();
   for (int k = 0; k < 4; ++k) {
-    using rtmanip::reference::mode_shape;
+    using rtmanip::solvers::mode_shape;
     const double a = m.alpha[static_cast<std::size_t>(k)];
     const double w2 = a * a * a * a * ei / ra;
     const double scale = std::abs(mode_shape(m, k, l, 0)) + 1.0;
@@ -248,8 +248,8 @@ TEST(FlexibleModes, ComparesWithThePrintedAlphaTable) {
   // it. With Table 1 read as documented the computed alpha are pinned (the roots are found
   // to ~1e-13, see TipMassRootsSatisfyTheClosedForm; 1e-6 is the precision the issue asks
   // for); the printed values are given beside them: alpha_1 = 1.855116 against 1.77699.
-  const FlexibleModes m = flexible_modes(rtmanip::reference::paper_table1(1, 1), 3);
-  const auto& t = rtmanip::reference::paper_mode_table();
+  const FlexibleModes m = flexible_modes(rtmanip::solvers::paper_table1(1, 1), 3);
+  const auto& t = rtmanip::solvers::paper_mode_table();
   const double computed[] = {1.855116000, 4.645822949, 7.776530812};  // 1/m, L = 1 m
   for (int k = 0; k < 3; ++k) {
     const auto i = static_cast<std::size_t>(k);

@@ -13,8 +13,8 @@
 #include "rtmanip/core/metrics.hpp"
 #include "rtmanip/core/simulate.hpp"
 #include "rtmanip/models/flexible_link.hpp"
-#include "rtmanip/reference/cvode.hpp"
-#include "rtmanip/reference/flexible_modes.hpp"
+#include "rtmanip/solvers/cvode.hpp"
+#include "rtmanip/solvers/assumed_modes.hpp"
 
 namespace {
 
@@ -58,8 +58,8 @@ Response run(const P& plant, const FlexibleLink<2>& kin, Advancer adv, double du
 }
 
 FlexibleLink<2> paper_link() {
-  const auto p = rtmanip::reference::paper_table1(1, 1, Shortening::paper);
-  return FlexibleLink<2>(p, rtmanip::reference::flexible_link_modal_data<2>(p));
+  const auto p = rtmanip::solvers::paper_table1(1, 1, Shortening::paper);
+  return FlexibleLink<2>(p, rtmanip::solvers::flexible_link_modal_data<2>(p));
 }
 
 // The computed step metrics, pinned. The tolerance comes from RK4's error at h = 1 ms,
@@ -137,10 +137,10 @@ TEST(FlexibleLinkPositionControl, Rk4AgreesWithCvode) {
   // agrees to 1e-6 rad (RK4's error at h = 1 ms for the 7 Hz second mode, ~(wh)^4).
   const FlexibleLink<2> link = paper_link();
   const Response a = run(link, link, rtmanip::FixedStep<rtmanip::Rk4>{1}, 3.0);
-  rtmanip::reference::CvodeOptions o;
+  rtmanip::solvers::CvodeOptions o;
   o.rtol = 1e-10;
   o.atol = 1e-12;
-  const Response b = run(link, link, rtmanip::reference::CvodeAdvancer<FlexibleLink<2>>(o), 3.0);
+  const Response b = run(link, link, rtmanip::solvers::CvodeAdvancer<FlexibleLink<2>>(o), 3.0);
   ASSERT_EQ(a.theta.size(), b.theta.size());
   double d = 0.0;
   for (std::size_t k = 0; k < a.theta.size(); ++k)
@@ -150,8 +150,8 @@ TEST(FlexibleLinkPositionControl, Rk4AgreesWithCvode) {
 
 template <int N>
 std::vector<rtmanip::Vector<double, 2>> swing_tip(double duration) {
-  const auto p = rtmanip::reference::paper_table1(1, 1, Shortening::paper);
-  const FlexibleLink<N> link(p, rtmanip::reference::flexible_link_modal_data<N>(p));
+  const auto p = rtmanip::solvers::paper_table1(1, 1, Shortening::paper);
+  const FlexibleLink<N> link(p, rtmanip::solvers::flexible_link_modal_data<N>(p));
   typename FlexibleLink<N>::State x = FlexibleLink<N>::State::Zero();
   x(0) = kPi / 6;
   std::vector<rtmanip::Vector<double, 2>> tip;

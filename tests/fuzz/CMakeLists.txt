@@ -1,7 +1,7 @@
 # Fuzzing of the scenario loader and the --set parser (libFuzzer, built with clang in a
 # separate tree). FUZZ_SECONDS bounds the run; CI uses the default.
 set(RTMANIP_FUZZ_SECONDS 60 CACHE STRING "Seconds the fuzz_scenario test fuzzes for")
-if(TARGET rtmanip_reference)
+if(TARGET rtmanip_solvers)
   add_test(NAME fuzz_scenario
     COMMAND ${CMAKE_COMMAND}
       -DRTMANIP_SOURCE_DIR=${PROJECT_SOURCE_DIR}

@@ -4,7 +4,7 @@
 // Scenario::finish() run on it, as `rtmanip <command> --check` does.
 //
 // What must hold for every input:
-//   - only io::ScenarioError (bad input, exit 2) or reference::SolverError (a solver that
+//   - only io::ScenarioError (bad input, exit 2) or solvers::SolverError (a solver that
 //     failed while preparing, exit 3) escapes; anything else reaches libFuzzer as a crash,
 //     as do sanitizer reports and hangs;
 //   - every error names its file first;
@@ -23,8 +23,8 @@
 
 #include <yaml-cpp/yaml.h>
 
-#include "rtmanip/reference/scenario.hpp"
-#include "rtmanip/reference/solver_error.hpp"
+#include "rtmanip/io/scenario.hpp"
+#include "rtmanip/solvers/solver_error.hpp"
 #include "runner/registry.hpp"
 
 namespace {
@@ -134,7 +134,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
         if (non_finite.count(k) != 0) __builtin_trap();  // a non-finite number passed
     } catch (const ScenarioError& e) {
       check_names_file(e);
-    } catch (const rtmanip::reference::SolverError&) {
+    } catch (const rtmanip::solvers::SolverError&) {
     }
   }
   return 0;

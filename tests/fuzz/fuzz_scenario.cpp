@@ -11,7 +11,7 @@
 #include <string_view>
 #include <vector>
 
-#include "rtmanip/reference/scenario.hpp"
+#include "rtmanip/io/scenario.hpp"
 
 namespace {
 

@@ -6,8 +6,8 @@
 #include <filesystem>
 #include <fstream>
 
-#include "rtmanip/reference/output.hpp"
-#include "rtmanip/reference/scenario.hpp"
+#include "rtmanip/io/output.hpp"
+#include "rtmanip/io/scenario.hpp"
 #include "temp_dir.hpp"
 
 namespace {

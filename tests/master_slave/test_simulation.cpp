@@ -12,7 +12,7 @@
 #include "rtmanip/models/tendon_master_slave.hpp"
 #include "rtmanip/core/integrators.hpp"
 #include "rtmanip/core/simulate.hpp"
-#include "rtmanip/reference/cvode.hpp"
+#include "rtmanip/solvers/cvode.hpp"
 
 namespace {
 using namespace rtmanip;
@@ -45,8 +45,8 @@ Plant contact_plant(double damping) {
   return Plant(p, op, WallParams<double>{true, 10 * kDeg, 20.0, 10.0});
 }
 
-reference::CvodeOptions tight() {
-  reference::CvodeOptions o;
+solvers::CvodeOptions tight() {
+  solvers::CvodeOptions o;
   o.rtol = 1e-10;
   o.atol = 1e-13;
   return o;
@@ -65,7 +65,7 @@ struct Trace {
 
 template <class Advancer>
 Trace run(const Plant& plant, const BilateralPdParams<double>& g, double h, double duration,
-          Advancer adv, std::vector<reference::CvodeEvent>* events = nullptr) {
+          Advancer adv, std::vector<solvers::CvodeEvent>* events = nullptr) {
   BilateralPd<double> pd(g, h);
   Trace tr;
   const long n = sample_count(duration, h);
@@ -77,7 +77,7 @@ Trace run(const Plant& plant, const BilateralPdParams<double>& g, double h, doub
       plant.consistent_state(0.0, Plant::State::Zero()));
   for (long k = 0; k < n; ++k) loop.step(tr);
   loop.sample(tr);
-  if constexpr (std::is_same_v<Advancer, reference::CvodeAdvancer<Plant>>) {
+  if constexpr (std::is_same_v<Advancer, solvers::CvodeAdvancer<Plant>>) {
     if (events != nullptr) *events = loop.advancer().events();
   }
   return tr;
@@ -90,11 +90,11 @@ TEST(Energy, ConservedWithoutControlCvode) {
   x0(6) = 0.3;
   std::vector<double> times;
   for (int k = 0; k <= 100; ++k) times.push_back(0.01 * k);
-  reference::CvodeOptions o;
-  o.method = reference::CvodeOptions::Method::adams;
+  solvers::CvodeOptions o;
+  o.method = solvers::CvodeOptions::Method::adams;
   o.rtol = 1e-12;
   o.atol = 1e-15;
-  const auto xs = reference::integrate_open_loop(plant, x0, Plant::Input::Zero(), times, o);
+  const auto xs = solvers::integrate_open_loop(plant, x0, Plant::Input::Zero(), times, o);
   const double e0 = plant.energy(x0);
   double worst = 0;
   for (const auto& x : xs) worst = std::max(worst, std::abs(plant.energy(x) - e0) / e0);
@@ -128,9 +128,9 @@ TEST(Simulation1, ResidualOscillationMeasuredFromTheSignal) {
 
 TEST(Contact, CvodeStopsAtTheContactEvent) {
   const Plant plant = contact_plant(0.0);
-  std::vector<reference::CvodeEvent> ev;
+  std::vector<solvers::CvodeEvent> ev;
   const Trace tr =
-      run(plant, paper_gains(), 1e-4, 0.6, reference::CvodeAdvancer<Plant>(tight()), &ev);
+      run(plant, paper_gains(), 1e-4, 0.6, solvers::CvodeAdvancer<Plant>(tight()), &ev);
   double t_contact = -1;
   for (const auto& e : ev)
     if (e.g_index == 0 && e.direction > 0) {
@@ -164,7 +164,7 @@ TEST(Contact, StaticRelationsHoldUnderCvodeWithLightTendonDamping) {
   // 0.01 N m s/rad of tendon damping (about 1.2 % on the 64 Hz master-link mode), chosen as
   // "light" before running; without it that mode decays as exp(-0.05 t) (next test).
   const Plant plant = contact_plant(0.01);
-  const Trace tr = run(plant, paper_gains(), 1e-4, 8.0, reference::CvodeAdvancer<Plant>(tight()));
+  const Trace tr = run(plant, paper_gains(), 1e-4, 8.0, solvers::CvodeAdvancer<Plant>(tight()));
   expect_static_relations(plant, tr, 1e-6);
 }
 
@@ -192,7 +192,7 @@ TEST(Contact, StaticRelationsHoldUndampedAfterLongSettlingRk4) {
 
 TEST(Contact, Rk4AgreesWithCvode) {
   const Plant plant = contact_plant(0.01);
-  const Trace cv = run(plant, paper_gains(), 1e-4, 2.0, reference::CvodeAdvancer<Plant>(tight()));
+  const Trace cv = run(plant, paper_gains(), 1e-4, 2.0, solvers::CvodeAdvancer<Plant>(tight()));
   auto max_diff = [&](int substeps) {
     const Trace rk = run(plant, paper_gains(), 1e-4, 2.0, FixedStep<Rk4>{substeps});
     double d = 0;

@@ -14,7 +14,7 @@
 #include "cli_run.hpp"
 
 #include "rtmanip/models/dh_arm.hpp"
-#include "rtmanip/reference/scenario.hpp"
+#include "rtmanip/io/scenario.hpp"
 
 namespace {
 using namespace rtmanip;

@@ -11,7 +11,7 @@
 
 #include "alloc_counter.hpp"
 #include "rtmanip/models/dh_arm.hpp"
-#include "rtmanip/reference/cvode.hpp"
+#include "rtmanip/solvers/cvode.hpp"
 
 namespace {
 using namespace rtmanip;
@@ -206,11 +206,11 @@ TEST(DhArmPaper, EnergyIsConservedUnforcedUnderCvode) {
   x0 << 0.3, -0.4, 1.2, 1.0, -2.0, 3.0;
   std::vector<double> times;
   for (int k = 0; k <= 200; ++k) times.push_back(0.01 * k);
-  reference::CvodeOptions opt;
+  solvers::CvodeOptions opt;
   opt.rtol = 1e-12;
   opt.atol = 1e-14;
   opt.max_steps = 1000000;
-  const auto xs = reference::integrate_open_loop(arm, x0, Arm3::Input::Zero(), times, opt);
+  const auto xs = solvers::integrate_open_loop(arm, x0, Arm3::Input::Zero(), times, opt);
   ASSERT_EQ(xs.size(), times.size());
   const double e0 = arm.energy(x0);
   double tmax = 0.0, drift = 0.0;

@@ -15,7 +15,7 @@
 #include "rtmanip/core/simulate.hpp"
 #include "rtmanip/models/flexible_link.hpp"
 #include "rtmanip/models/pendulum.hpp"
-#include "rtmanip/reference/flexible_modes.hpp"
+#include "rtmanip/solvers/assumed_modes.hpp"
 #include "rtmanip/rt/periodic_loop.hpp"
 #include "rtmanip/rt/runner.hpp"
 
@@ -109,8 +109,8 @@ TEST(RtEquivalence, PendulumPdOnAManualClockMatchesSimulateBitForBit) {
 }
 
 TEST(RtEquivalence, FlexibleLinkModifiedPidOnRtRunnersThreadMatchesSimulateBitForBit) {
-  const auto p = reference::paper_table1(1, 1, Shortening::paper);
-  const FlexibleLink<2> plant(p, reference::flexible_link_modal_data<2>(p));
+  const auto p = solvers::paper_table1(1, 1, Shortening::paper);
+  const FlexibleLink<2> plant(p, solvers::flexible_link_modal_data<2>(p));
   ModifiedPidParams<double> g;  // config/flexible_link/position_pid.yaml
   g.kp = 0.9960;
   g.ki = 2.0462;

@@ -11,7 +11,7 @@
 #include "rtmanip/models/serial_arm.hpp"
 #include "rtmanip/models/serial_arm_description.hpp"
 #include "rtmanip/models/serial_arm_dh.hpp"
-#include "rtmanip/reference/urdf.hpp"
+#include "rtmanip/io/urdf.hpp"
 
 namespace rtmanip::test {
 
@@ -125,10 +125,10 @@ inline SerialArmModel<7> panda_from_dh() {
       panda_dh_rows(), DhConvention::modified, Eigen::Vector3d(0, 0, -9.80665), panda_flange()));
 }
 inline SerialArmModel<6> ur5_from_urdf() {
-  return checked(make_serial_arm_model<6>(reference::load_urdf(arm_file("ur5.urdf"))));
+  return checked(make_serial_arm_model<6>(io::load_urdf(arm_file("ur5.urdf"))));
 }
 inline SerialArmModel<7> panda_from_urdf() {
-  return checked(make_serial_arm_model<7>(reference::load_urdf(arm_file("panda.urdf"))));
+  return checked(make_serial_arm_model<7>(io::load_urdf(arm_file("panda.urdf"))));
 }
 
 /// A test arm with every feature: revolute and prismatic joints about odd axes (not along

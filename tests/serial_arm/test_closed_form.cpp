@@ -91,7 +91,7 @@
 #include <string>
 
 #include "arms.hpp"
-#include "rtmanip/reference/format.hpp"
+#include "rtmanip/io/format.hpp"
 
 namespace {
 using namespace rtmanip;
@@ -415,10 +415,10 @@ std::string urdf_of(const TwistedArm& a) {
 }
 
 SerialArmModel<3> from_urdf(const TwistedArm& a) {
-  reference::UrdfOptions opt;
+  io::UrdfOptions opt;
   opt.tip_link = "tool";
   opt.gravity = a.gravity;
-  const SerialArmDescription desc = reference::parse_urdf(urdf_of(a), "twisted.urdf", opt);
+  const SerialArmDescription desc = io::parse_urdf(urdf_of(a), "twisted.urdf", opt);
   EXPECT_EQ(desc.dof(), 3);
   EXPECT_EQ(desc.tip_link, "tool");
   return checked(make_serial_arm_model<3>(desc));

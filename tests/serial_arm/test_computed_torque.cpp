@@ -55,7 +55,7 @@ TEST(ComputedTorque, OneStepMatchesTheHandComputation) {
 
 TEST(ComputedTorque, LawIsTheInverseDynamicsOfTheCommandedAcceleration) {
   // On the UR5: M (q_d'' + Kd e' + Kp e) + b = rnea(q, q', q_d'' + Kd e' + Kp e).
-  const auto arm = make_serial_arm_model<6>(reference::load_urdf(test::arm_file("ur5.urdf")));
+  const auto arm = make_serial_arm_model<6>(io::load_urdf(test::arm_file("ur5.urdf")));
   ASSERT_TRUE(arm.ok) << arm.error;
   const SerialArmPlant<6> plant(arm.model);
   ComputedTorqueGains<double, 6> g;
@@ -103,7 +103,7 @@ TEST(ComputedTorque, SaturatesAndHoldsOnBadInput) {
 }
 
 TEST(ComputedTorque, StepAllocatesNothingAndFloatCompiles) {
-  const auto arm = make_serial_arm_model<7>(reference::load_urdf(test::arm_file("panda.urdf")));
+  const auto arm = make_serial_arm_model<7>(io::load_urdf(test::arm_file("panda.urdf")));
   ASSERT_TRUE(arm.ok) << arm.error;
   const SerialArmPlant<7> plant(arm.model);
   ComputedTorqueGains<double, 7> g;
@@ -167,7 +167,7 @@ TEST(ComputedTorque, SampledTrackingConvergesToTheDesignAtFirstOrder) {
   // The zero-order hold makes the sampled loop deviate from the continuous design by O(h):
   // halving h halves the deviation, to within O(w h) (w h = 0.01 at h = 1 ms). RK4 with 4
   // substeps adds O(h^4) only.
-  const auto arm = make_serial_arm_model<6>(reference::load_urdf(test::arm_file("ur5.urdf")));
+  const auto arm = make_serial_arm_model<6>(io::load_urdf(test::arm_file("ur5.urdf")));
   ASSERT_TRUE(arm.ok) << arm.error;
   const SerialArmPlant<6> plant(arm.model);
   const double w = 10.0;
@@ -252,10 +252,10 @@ struct FrictionRuns {
 };
 
 FrictionRuns friction_runs(double h) {
-  reference::UrdfOptions uo;
+  io::UrdfOptions uo;
   uo.gravity.setZero();
   const auto loaded =
-      make_serial_arm_model<6>(reference::load_urdf(test::arm_file("ur5.urdf"), uo));
+      make_serial_arm_model<6>(io::load_urdf(test::arm_file("ur5.urdf"), uo));
   EXPECT_TRUE(loaded.ok) << loaded.error;
   const SerialArmModel<6> bare =
       loaded.model.with_armature(Vector<double, 6>(0.714, 0.714, 0.714, 0.153, 0.153, 0.153));

@@ -14,7 +14,7 @@
 #include "rtmanip/control/near_min_time.hpp"
 #include "rtmanip/core/integrators.hpp"
 #include "rtmanip/core/simulate.hpp"
-#include "rtmanip/reference/format.hpp"
+#include "rtmanip/io/format.hpp"
 
 namespace {
 using namespace rtmanip;
@@ -275,9 +275,9 @@ TEST(SerialArmDh, Seed003ArmThreeWaysAgree) {
   const auto from_dh =
       checked(make_serial_arm_model_from_dh<3, double>(rows, DhConvention::standard));
   // 2. A URDF of it (tip at the flange, the DH frame 3).
-  reference::UrdfOptions opt;
+  io::UrdfOptions opt;
   opt.tip_link = "tool";
-  const SerialArmDescription desc = reference::parse_urdf(urdf_of(p), "kahn_roth.urdf", opt);
+  const SerialArmDescription desc = io::parse_urdf(urdf_of(p), "kahn_roth.urdf", opt);
   ASSERT_EQ(desc.dof(), 3);
   EXPECT_EQ(desc.joint_names(), (std::vector<std::string>{"joint1", "joint2", "joint3"}));
   const auto from_urdf = checked(make_serial_arm_model<3>(desc));

@@ -17,7 +17,7 @@
 #include "rtmanip/core/simulate.hpp"
 #include "rtmanip/models/armature_arm.hpp"
 #include "rtmanip/models/serial_arm_seeds.hpp"
-#include "rtmanip/reference/cvode.hpp"
+#include "rtmanip/solvers/cvode.hpp"
 
 namespace {
 using namespace rtmanip;
@@ -206,13 +206,13 @@ Summary run_table1(const PlantT& plant, const ModelT& estimate, const typename P
   const Traj traj{Vec3(0.0, 1.0, 0.1), Vec3(1.2, -0.5, 1.6), 2.0};
   const Ctl ctl(estimate, FeedbackLinearizationGains<double, 3>{}, 0.01);
   const Loop loop(plant, ctl, traj);
-  reference::CvodeOptions o;
+  solvers::CvodeOptions o;
   o.rtol = 1e-10;
   o.atol = 1e-12;
   o.max_steps = 1000000;
   ZeroCommand<double, 3, Traj::Reference> none;
   RecordingSink<Loop, Traj::Reference> sink(202);
-  simulate(loop, none, traj, reference::CvodeAdvancer<Loop>(o), 0.01, x0, sample_count(2.0, 0.01),
+  simulate(loop, none, traj, solvers::CvodeAdvancer<Loop>(o), 0.01, x0, sample_count(2.0, 0.01),
            sink);
   Summary s;
   for (std::size_t k = 0; k < sink.size(); ++k) {

@@ -16,7 +16,7 @@
 #include "rtmanip/models/serial_arm.hpp"
 #include "rtmanip/models/serial_arm_drive.hpp"
 #include "rtmanip/models/serial_arm_seeds.hpp"
-#include "rtmanip/reference/cvode.hpp"
+#include "rtmanip/solvers/cvode.hpp"
 
 namespace {
 using namespace rtmanip;
@@ -175,7 +175,7 @@ double dist(const X& a, const X& b) {
 }
 
 // Observed orders from step halving against CVODE (Adams, rtol 1e-13, atol 1e-15: a global
-// error of 10..15 rtol, some 1.5e-12, tests/reference/test_cvode.cpp, at least 20 times below
+// error of 10..15 rtol, some 1.5e-12, tests/solvers/test_cvode.cpp, at least 20 times below
 // the smallest error used). The error of a method of order p is C h^p (1 + O(h)), so
 // log2(e(h) / e(h/2)) = p + O(h): each observed order is required within 0.3 of p (0.15 for
 // order 1), the steps chosen where that O(h) term is a few percent.
@@ -187,12 +187,12 @@ template <class Method, class P>
 std::vector<double> errors_against_cvode(const P& plant, const typename P::State& x0,
                                          const typename P::Input& u, double duration,
                                          const std::vector<double>& steps) {
-  reference::CvodeOptions o;
-  o.method = reference::CvodeOptions::Method::adams;
+  solvers::CvodeOptions o;
+  o.method = solvers::CvodeOptions::Method::adams;
   o.rtol = 1e-13;
   o.atol = 1e-15;
   o.max_steps = 1000000;
-  const auto ref = reference::integrate_open_loop(plant, x0, u, {0.0, duration}, o).back();
+  const auto ref = solvers::integrate_open_loop(plant, x0, u, {0.0, duration}, o).back();
   std::vector<double> e;
   for (double h : steps) e.push_back(dist(run<Method>(plant, x0, u, h, duration), ref));
   return e;

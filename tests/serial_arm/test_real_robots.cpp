@@ -1,6 +1,6 @@
 // The published URDFs of tests/data/real_robots/ (UR5, Panda with hand and fingers, Kinova
 // j2s6s200, xArm 7, Unitree Z1 with gripper, TIAGo Pro), loaded as shipped through
-// reference::load_urdf with the tip and the default locking, against Pinocchio 4.1's values
+// io::load_urdf with the tip and the default locking, against Pinocchio 4.1's values
 // of the same arms (tests/data/real_robots/reference.json, written by make_reference.py in
 // that folder from pin.buildModelFromUrdf + pin.buildReducedModel): the joint names and
 // order, the locked joints and their positions, the chain's moving mass, and at five states
@@ -26,7 +26,7 @@
 
 #include "rtmanip/models/serial_arm.hpp"
 #include "rtmanip/models/serial_arm_description.hpp"
-#include "rtmanip/reference/urdf.hpp"
+#include "rtmanip/io/urdf.hpp"
 
 namespace {
 using namespace rtmanip;
@@ -63,8 +63,8 @@ double rel(const Eigen::MatrixXd& got, const Eigen::MatrixXd& ref) {
   return (got - ref).cwiseAbs().maxCoeff() / ref.cwiseAbs().maxCoeff();
 }
 
-reference::UrdfOptions options_of(const json& arm) {
-  reference::UrdfOptions opt;
+io::UrdfOptions options_of(const json& arm) {
+  io::UrdfOptions opt;
   opt.tip_link = arm.at("tip").get<std::string>();
   return opt;
 }
@@ -73,12 +73,12 @@ reference::UrdfOptions options_of(const json& arm) {
 SerialArmDescription check_description(const std::string& name) {
   const json& arm = fixture().at("arms").at(name);
   const SerialArmDescription desc =
-      reference::load_urdf(kDir / arm.at("file").get<std::string>(), options_of(arm));
+      io::load_urdf(kDir / arm.at("file").get<std::string>(), options_of(arm));
   EXPECT_EQ(desc.joint_names(), arm.at("joint_names").get<std::vector<std::string>>());
   EXPECT_EQ(desc.tip_link, arm.at("tip").get<std::string>());
   // The fixture's gravity is the loader's default.
-  EXPECT_EQ(vec(arm.at("gravity")), Eigen::VectorXd(reference::UrdfOptions{}.gravity));
-  EXPECT_EQ(desc.gravity, reference::UrdfOptions{}.gravity);
+  EXPECT_EQ(vec(arm.at("gravity")), Eigen::VectorXd(io::UrdfOptions{}.gravity));
+  EXPECT_EQ(desc.gravity, io::UrdfOptions{}.gravity);
   const json& locked = arm.at("locked_joints");
   EXPECT_EQ(desc.locked_joints.size(), locked.size());
   for (std::size_t i = 0; i < std::min(locked.size(), desc.locked_joints.size()); ++i) {
@@ -153,9 +153,9 @@ TEST(RealRobots, PandaWithoutATipNamesCandidates) {
   // The fingers branch at panda_hand (line 223 of the file, by its text).
   const std::filesystem::path file = kDir / "panda/panda.urdf";
   try {
-    (void)reference::load_urdf(file);
+    (void)io::load_urdf(file);
     FAIL() << "the official Panda loaded without a tip";
-  } catch (const reference::UrdfError& e) {
+  } catch (const io::UrdfError& e) {
     EXPECT_EQ(e.file(), file.string());
     EXPECT_EQ(e.line(), 223);
     EXPECT_EQ(e.element(), "link 'panda_hand'");
@@ -174,9 +174,9 @@ TEST(RealRobots, PandaWithDropBeyondTipIsTheBareChain) {
   // The old behaviour: the hand's subtree holds the fingers' joints and is left out whole,
   // the hand (0.73 kg) and the fingers (2 x 0.015 kg, the file's masses) with it.
   const json& arm = fixture().at("arms").at("panda");
-  reference::UrdfOptions opt = options_of(arm);
+  io::UrdfOptions opt = options_of(arm);
   opt.drop_beyond_tip = true;
-  const SerialArmDescription d = reference::load_urdf(kDir / "panda/panda.urdf", opt);
+  const SerialArmDescription d = io::load_urdf(kDir / "panda/panda.urdf", opt);
   double mass = 0.0;
   for (const auto& j : d.joints) mass += j.joint.link.mass;
   EXPECT_NEAR(mass, arm.at("moving_mass").get<double>() - 0.76, 1e-13 * mass);

@@ -18,13 +18,13 @@
 
 #include "arms.hpp"
 #include "temp_dir.hpp"
-#include "rtmanip/reference/format.hpp"
+#include "rtmanip/io/format.hpp"
 
 namespace {
 using namespace rtmanip;
 using namespace rtmanip::test;
-using reference::UrdfError;
-using reference::UrdfOptions;
+using io::UrdfError;
+using io::UrdfOptions;
 
 double rel(const Eigen::MatrixXd& a, const Eigen::MatrixXd& b) {
   return (a - b).cwiseAbs().maxCoeff() / (1.0 + b.cwiseAbs().maxCoeff());
@@ -50,7 +50,7 @@ void expect_same_dynamics(const SerialArmModel<N>& a, const SerialArmModel<N>& b
 TEST(Urdf, ShippedUr5MatchesItsDhTable) {
   UrdfOptions opt;
   opt.tip_link = "tool0";
-  const SerialArmDescription desc = reference::load_urdf(arm_file("ur5.urdf"), opt);
+  const SerialArmDescription desc = io::load_urdf(arm_file("ur5.urdf"), opt);
   EXPECT_EQ(desc.name, "ur5");
   EXPECT_EQ(desc.base_link, "base_link");
   EXPECT_EQ(desc.tip_link, "tool0");
@@ -69,7 +69,7 @@ TEST(Urdf, ShippedUr5MatchesItsDhTable) {
 TEST(Urdf, ShippedPandaMatchesItsDhTable) {
   UrdfOptions opt;
   opt.tip_link = "panda_link8";
-  const SerialArmDescription desc = reference::load_urdf(arm_file("panda.urdf"), opt);
+  const SerialArmDescription desc = io::load_urdf(arm_file("panda.urdf"), opt);
   ASSERT_EQ(desc.dof(), 7);
   EXPECT_EQ(desc.joints[3].name, "panda_joint4");
   const SerialArmModel<7> urdf = checked(make_serial_arm_model<7>(desc));
@@ -79,7 +79,7 @@ TEST(Urdf, ShippedPandaMatchesItsDhTable) {
   EXPECT_EQ(urdf.position_lower(), dh.position_lower());
   EXPECT_EQ(urdf.position_upper(), dh.position_upper());
   // Without a tip the chain ends at the last moving link, panda_link7.
-  const SerialArmDescription plain = reference::load_urdf(arm_file("panda.urdf"));
+  const SerialArmDescription plain = io::load_urdf(arm_file("panda.urdf"));
   EXPECT_EQ(plain.tip_link, "panda_link7");
   EXPECT_LT((plain.tip.p).norm(), 1e-15);
 }
@@ -127,7 +127,7 @@ TEST(Urdf, FixedJointsMergeAndInertialRotationsAreHonoured) {
             link("d") + joint("j1", "revolute", "base", "a", "<axis xyz=\"0 1 0\"/>") +
             joint("fix_c", "fixed", "a", "c", "", "0.3 0 0.1", "0 0 1.5707963267948966") +
             joint("fix_d", "fixed", "c", "d", "", "0 0 0.2"));
-  const SerialArmDescription desc = reference::parse_urdf(xml, "merge.urdf");
+  const SerialArmDescription desc = io::parse_urdf(xml, "merge.urdf");
   ASSERT_EQ(desc.dof(), 1);
   const LinkInertia<double>& got = desc.joints[0].joint.link;
   // By hand: c's centre of mass in a's frame: Rz(90) (0.05, 0.02, 0) + (0.3, 0, 0.1)
@@ -155,7 +155,7 @@ TEST(Urdf, FixedJointsMergeAndInertialRotationsAreHonoured) {
   EXPECT_EQ(desc.tip_link, "a");
   UrdfOptions opt;
   opt.tip_link = "d";
-  const SerialArmDescription to_d = reference::parse_urdf(xml, "merge.urdf", opt);
+  const SerialArmDescription to_d = io::parse_urdf(xml, "merge.urdf", opt);
   EXPECT_EQ(to_d.tip_link, "d");
   EXPECT_LT((to_d.tip.p - Eigen::Vector3d(0.3, 0, 0.3)).norm(), 1e-15);
   EXPECT_NEAR(to_d.joints[0].joint.link.mass, m, 1e-15);
@@ -167,7 +167,7 @@ TEST(Urdf, FixedJointsBeforeTheFirstJointPlaceTheChain) {
       robot(link("world") + link("base", inertial(9.0)) + link("a", inertial(1.0)) +
             joint("mount", "fixed", "world", "base", "", "0 0 0.5", "0 0 0.3") +
             joint("j1", "continuous", "base", "a", "<axis xyz=\"1 0 0\"/>", "0.1 0 0"));
-  const SerialArmDescription desc = reference::parse_urdf(xml, "mount.urdf");
+  const SerialArmDescription desc = io::parse_urdf(xml, "mount.urdf");
   ASSERT_EQ(desc.dof(), 1);
   EXPECT_EQ(desc.base_link, "world");
   EXPECT_NEAR(desc.joints[0].joint.link.mass, 1.0, 1e-15);
@@ -189,7 +189,7 @@ TEST(Urdf, DynamicsLimitsAndPrismaticJoints) {
       joint("turn", "revolute", "a", "b", "<axis xyz=\"0 -1 0\"/><dynamics damping=\"0.5\"/>"));
   UrdfOptions opt;
   opt.coulomb_width = 0.02;
-  const SerialArmDescription desc = reference::parse_urdf(xml, "dyn.urdf", opt);
+  const SerialArmDescription desc = io::parse_urdf(xml, "dyn.urdf", opt);
   ASSERT_EQ(desc.dof(), 2);
   const auto& lift = desc.joints[0].joint;
   EXPECT_EQ(lift.type, JointType::prismatic);
@@ -264,7 +264,7 @@ TEST(Urdf, TipChoosesOneBranchAndTheOtherIsLocked) {
   const std::string xml = robot(two_links() + link("f", inertial(0.1)) +
                                 joint("finger", "prismatic", "a", "f", "<axis xyz=\"1 0 0\"/>"));
   try {
-    (void)reference::parse_urdf(xml, "tree.urdf");
+    (void)io::parse_urdf(xml, "tree.urdf");
     FAIL() << "a branching tree was accepted";
   } catch (const UrdfError& e) {
     EXPECT_EQ(e.file(), "tree.urdf");
@@ -280,7 +280,7 @@ TEST(Urdf, TipChoosesOneBranchAndTheOtherIsLocked) {
   }
   UrdfOptions opt;
   opt.tip_link = "b";
-  const SerialArmDescription to_b = reference::parse_urdf(xml, "tree.urdf", opt);
+  const SerialArmDescription to_b = io::parse_urdf(xml, "tree.urdf", opt);
   EXPECT_EQ(to_b.joint_names(), (std::vector<std::string>{"j1", "j2"}));
   // a (1 kg at its origin) carries the finger (0.1 kg at (0, 0, 0.1)): 1.1 kg at
   // (0, 0, 0.01/1.1).
@@ -294,7 +294,7 @@ TEST(Urdf, TipChoosesOneBranchAndTheOtherIsLocked) {
   EXPECT_EQ(to_b.merged_links, 1);
   // To f: j2 is locked and b (2 kg at (0, 0, 0.1)) merges into a.
   opt.tip_link = "f";
-  const SerialArmDescription to_f = reference::parse_urdf(xml, "tree.urdf", opt);
+  const SerialArmDescription to_f = io::parse_urdf(xml, "tree.urdf", opt);
   EXPECT_EQ(to_f.joint_names(), (std::vector<std::string>{"j1", "finger"}));
   EXPECT_NEAR(to_f.joints[0].joint.link.mass, 3.0, 1e-15);
   ASSERT_EQ(to_f.locked_joints.size(), 1u);
@@ -302,7 +302,7 @@ TEST(Urdf, TipChoosesOneBranchAndTheOtherIsLocked) {
   // drop_beyond_tip: the bare chain, the finger left out.
   opt.tip_link = "b";
   opt.drop_beyond_tip = true;
-  const SerialArmDescription bare = reference::parse_urdf(xml, "tree.urdf", opt);
+  const SerialArmDescription bare = io::parse_urdf(xml, "tree.urdf", opt);
   EXPECT_NEAR(bare.joints[0].joint.link.mass, 1.0, 1e-15);
   EXPECT_TRUE(bare.locked_joints.empty());
   EXPECT_EQ(bare.merged_links, 0);
@@ -343,7 +343,7 @@ TEST(Urdf, HandWithTwoFingersLockedAtGivenPositions) {
   UrdfOptions opt;
   opt.tip_link = "hand";  // where the fingers branch
   opt.locked_joints = {{"finger_l", 0.01}, {"finger_r", 0.03}};
-  const SerialArmDescription d = reference::parse_urdf(xml, "hand.urdf", opt);
+  const SerialArmDescription d = io::parse_urdf(xml, "hand.urdf", opt);
   ASSERT_EQ(d.dof(), 1);
   expect_inertia(d.joints[0].joint.link, hand_body(0.01, 0.03));
   EXPECT_EQ(d.tip_link, "hand");
@@ -356,17 +356,17 @@ TEST(Urdf, HandWithTwoFingersLockedAtGivenPositions) {
   EXPECT_EQ(d.merged_links, 3);  // hand, fl, fr
   // By default both are at 0 (inside [0, 0.04]).
   opt.locked_joints.clear();
-  const SerialArmDescription closed = reference::parse_urdf(xml, "hand.urdf", opt);
+  const SerialArmDescription closed = io::parse_urdf(xml, "hand.urdf", opt);
   expect_inertia(closed.joints[0].joint.link, hand_body(0.0, 0.0));
   // drop_beyond_tip with the tip at a: the hand's fixed subtree holds movable joints and is
   // left out whole (the old behaviour); with the tip at the hand, the hand is on the chain.
   opt.drop_beyond_tip = true;
   opt.tip_link = "a";
-  const SerialArmDescription bare_a = reference::parse_urdf(xml, "hand.urdf", opt);
+  const SerialArmDescription bare_a = io::parse_urdf(xml, "hand.urdf", opt);
   expect_inertia(bare_a.joints[0].joint.link, {1.0, Eigen::Vector3d::Zero(), kIa});
   EXPECT_EQ(bare_a.merged_links, 0);
   opt.tip_link = "hand";
-  const SerialArmDescription bare_hand = reference::parse_urdf(xml, "hand.urdf", opt);
+  const SerialArmDescription bare_hand = io::parse_urdf(xml, "hand.urdf", opt);
   expect_inertia(
       bare_hand.joints[0].joint.link,
       by_hand({{1.0, Eigen::Vector3d::Zero(), kIa}, {0.6, Eigen::Vector3d(0, 0, 0.23), kIhand}}));
@@ -381,14 +381,14 @@ TEST(Urdf, MimicFingerFollowsItsLeader) {
   UrdfOptions opt;
   opt.tip_link = "hand";
   opt.locked_joints = {{"finger_l", 0.015}};
-  const SerialArmDescription d = reference::parse_urdf(xml, "mimic.urdf", opt);
+  const SerialArmDescription d = io::parse_urdf(xml, "mimic.urdf", opt);
   expect_inertia(d.joints[0].joint.link, hand_body(0.015, 0.035));
   ASSERT_EQ(d.locked_joints.size(), 2u);
   EXPECT_EQ(d.locked_joints[1].name, "finger_r");
   EXPECT_NEAR(d.locked_joints[1].value, 0.035, 1e-17);
   EXPECT_EQ(d.locked_joints[1].leader, "finger_l");
   opt.locked_joints.clear();
-  const SerialArmDescription by_default = reference::parse_urdf(xml, "mimic.urdf", opt);
+  const SerialArmDescription by_default = io::parse_urdf(xml, "mimic.urdf", opt);
   expect_inertia(by_default.joints[0].joint.link, hand_body(0.0, 0.005));
 }
 
@@ -402,7 +402,7 @@ TEST(Urdf, BranchOffAChainLinkLocksAtItsLowerLimitWhereZeroIsOutside) {
             limited("side", "revolute", "a", "c", "0.2 0 0", "0 0 1", 0.3, 1.0));
   UrdfOptions opt;
   opt.tip_link = "b";
-  const SerialArmDescription d = reference::parse_urdf(xml, "side.urdf", opt);
+  const SerialArmDescription d = io::parse_urdf(xml, "side.urdf", opt);
   const double t = 0.3;
   Eigen::Matrix3d Rz;
   Rz << std::cos(t), -std::sin(t), 0, std::sin(t), std::cos(t), 0, 0, 0, 1;
@@ -419,7 +419,7 @@ TEST(Urdf, BranchOffAChainLinkLocksAtItsLowerLimitWhereZeroIsOutside) {
   const std::string below =
       robot(two_links() + link("c", inertial(0.5)) +
             limited("side", "revolute", "a", "c", "0.2 0 0", "0 0 1", -1.0, -0.4));
-  EXPECT_EQ(reference::parse_urdf(below, "side.urdf", opt).locked_joints[0].value, -1.0);
+  EXPECT_EQ(io::parse_urdf(below, "side.urdf", opt).locked_joints[0].value, -1.0);
 }
 
 TEST(Urdf, FloatingJointOffTheChainIsLockedAtIdentity) {
@@ -430,8 +430,8 @@ TEST(Urdf, FloatingJointOffTheChainIsLockedAtIdentity) {
   };
   UrdfOptions opt;
   opt.tip_link = "b";
-  const SerialArmDescription d = reference::parse_urdf(with("floating"), "float.urdf", opt);
-  const SerialArmDescription fixed = reference::parse_urdf(with("fixed"), "fixed.urdf", opt);
+  const SerialArmDescription d = io::parse_urdf(with("floating"), "float.urdf", opt);
+  const SerialArmDescription fixed = io::parse_urdf(with("fixed"), "fixed.urdf", opt);
   expect_inertia(d.joints[0].joint.link, fixed.joints[0].joint.link);
   EXPECT_NEAR(d.joints[0].joint.link.mass, 1.3, 1e-15);
   ASSERT_EQ(d.locked_joints.size(), 1u);
@@ -447,7 +447,7 @@ TEST(Urdf, JointsOfTheBaseAreLockedAndCarryNothing) {
             joint("wheel_joint", "continuous", "base", "wheel", "<axis xyz=\"0 1 0\"/>"));
   UrdfOptions opt;
   opt.tip_link = "b";
-  const SerialArmDescription d = reference::parse_urdf(xml, "wheel.urdf", opt);
+  const SerialArmDescription d = io::parse_urdf(xml, "wheel.urdf", opt);
   EXPECT_NEAR(d.joints[0].joint.link.mass + d.joints[1].joint.link.mass, 3.0, 1e-15);
   ASSERT_EQ(d.locked_joints.size(), 1u);
   EXPECT_EQ(d.locked_joints[0].name, "wheel_joint");
@@ -469,7 +469,7 @@ TEST(Urdf, FrameMarkersAndMassZeroTensorsAreTakenAsGiven) {
             joint("fix_rotor", "fixed", "a", "rotor", "", "0.5 0 0", "1.5707963267948966 0 0"));
   UrdfOptions opt;
   opt.tip_link = "marker";
-  const SerialArmDescription d = reference::parse_urdf(xml, "markers.urdf", opt);
+  const SerialArmDescription d = io::parse_urdf(xml, "markers.urdf", opt);
   const Eigen::Matrix3d rotor = Eigen::Vector3d(0.001, 0.003, 0.002).asDiagonal();
   expect_inertia(d.joints[0].joint.link,
                  {1.0, Eigen::Vector3d::Zero(), Eigen::Matrix3d(kIa + rotor)});
@@ -487,7 +487,7 @@ TEST(Urdf, PointMassesLoad) {
                                 link("p", inertial(0.2, "0 0.4 0", "0 0 0", zero)) +
                                 joint("j1", "revolute", "base", "a", "<axis xyz=\"0 0 1\"/>") +
                                 joint("fix", "fixed", "a", "p"));
-  const SerialArmDescription d = reference::parse_urdf(xml, "points.urdf");
+  const SerialArmDescription d = io::parse_urdf(xml, "points.urdf");
   const SerialArmModel<1> m = checked(make_serial_arm_model<1>(d));
   SerialArmData<1> data;
   EXPECT_NEAR(crba(m, data, Vector<double, 1>(0.7))(0, 0), 0.077, 1e-15);
@@ -499,7 +499,7 @@ TEST(Urdf, AMassLessMovingBodyLoadsAndTheModelCheckIsTheGuard) {
   const std::string two = robot(link("base") + link("a") + link("b", inertial(2.0)) +
                                 joint("j1", "revolute", "base", "a") +
                                 joint("j2", "revolute", "a", "b", "<axis xyz=\"0 1 0\"/>"));
-  const SerialArmDescription d = reference::parse_urdf(two, "massless.urdf");
+  const SerialArmDescription d = io::parse_urdf(two, "massless.urdf");
   EXPECT_EQ(d.joints[0].joint.link.mass, 0.0);
   const auto ok = make_serial_arm_model<2>(d);
   EXPECT_TRUE(ok.ok) << ok.error;
@@ -507,7 +507,7 @@ TEST(Urdf, AMassLessMovingBodyLoadsAndTheModelCheckIsTheGuard) {
   const std::string nothing =
       robot(link("base") + link("a", inertial(0.0, "0 0 0", "0 0 0", diag(0, 0, 0))) +
             joint("j1", "revolute", "base", "a"));
-  const auto refused = make_serial_arm_model<1>(reference::parse_urdf(nothing, "massless.urdf"));
+  const auto refused = make_serial_arm_model<1>(io::parse_urdf(nothing, "massless.urdf"));
   EXPECT_FALSE(refused.ok);
   EXPECT_NE(refused.error.find("the mass matrix is not positive definite at q = 0"),
             std::string::npos)
@@ -735,7 +735,7 @@ TEST_P(UrdfRefusal, NamesTheFileTheLineTheElementAndTheReason) {
   const Refusal& c = GetParam();
   testing::internal::CaptureStderr();
   try {
-    (void)reference::parse_urdf(c.xml, "bad.urdf", c.options);
+    (void)io::parse_urdf(c.xml, "bad.urdf", c.options);
     ADD_FAILURE() << "accepted; expected: " << c.element << ": " << c.reason;
   } catch (const UrdfError& e) {
     const int line = c.at.empty() ? 0 : line_of(c.xml, c.at);
@@ -761,7 +761,7 @@ TEST(Urdf, ModelChecksNameTheJoint) {
   std::string body = two_links();
   const std::string from = "effort=\"10\"";
   body.replace(body.rfind(from), from.size(), "effort=\"0\"");
-  const SerialArmDescription desc = reference::parse_urdf(robot(body), "zero_effort.urdf");
+  const SerialArmDescription desc = io::parse_urdf(robot(body), "zero_effort.urdf");
   const auto r = make_serial_arm_model<2>(desc);
   EXPECT_FALSE(r.ok);
   EXPECT_EQ(r.error, "test: joint 'j2': effort limit must be > 0");
@@ -773,16 +773,16 @@ TEST(Urdf, ModelChecksNameTheJoint) {
 
 TEST(Urdf, FilesAndDirectories) {
   try {
-    (void)reference::load_urdf("/nonexistent/arm.urdf");
+    (void)io::load_urdf("/nonexistent/arm.urdf");
     FAIL();
   } catch (const UrdfError& e) {
     EXPECT_EQ(e.file(), "/nonexistent/arm.urdf");
     EXPECT_NE(e.reason().find("cannot open"), std::string::npos);
   }
   const std::filesystem::path dir = std::filesystem::path(RTMANIP_SOURCE_DIR) / "config";
-  const SerialArmDescription a = reference::load_urdf(dir, "serial_arm/ur5.urdf", UrdfOptions{});
+  const SerialArmDescription a = io::load_urdf(dir, "serial_arm/ur5.urdf", UrdfOptions{});
   const SerialArmDescription b =
-      reference::load_urdf("/ignored", dir / "serial_arm/ur5.urdf", UrdfOptions{});
+      io::load_urdf("/ignored", dir / "serial_arm/ur5.urdf", UrdfOptions{});
   EXPECT_EQ(a.dof(), 6);
   EXPECT_EQ(b.dof(), 6);
   // A URDF error inside a file names the file.
@@ -792,7 +792,7 @@ TEST(Urdf, FilesAndDirectories) {
     out << robot(link("base") + link("a", inertial(-1.0)) + joint("j1", "revolute", "base", "a"));
   }
   try {
-    (void)reference::load_urdf(tmp);
+    (void)io::load_urdf(tmp);
     FAIL();
   } catch (const UrdfError& e) {
     // Line 4: the XML declaration, <robot>, base, then a.

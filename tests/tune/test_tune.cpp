@@ -29,7 +29,7 @@
 #include "cli_run.hpp"
 #include "slurp.hpp"
 #include "temp_dir.hpp"
-#include "rtmanip/reference/scenario.hpp"
+#include "rtmanip/io/scenario.hpp"
 
 namespace fs = std::filesystem;
 using nlohmann::json;

@@ -3,7 +3,7 @@
 // Euler-Bernoulli link of length l clamped to a hub of inertia J_h, an end mass Me with
 // rotary inertia Je at the tip, gravity g, hub torque Q. The elastic deflection is
 // w(x, t) = a^T phi(x) with N assumed modes phi_i, the comparison functions of a cantilever
-// with the end mass (eqs. 5-6, computed by rtmanip::reference::flexible_modes).
+// with the end mass (eqs. 5-6, computed by rtmanip::solvers::flexible_modes).
 //
 // Coordinates: theta is the hub angle from the downward vertical (theta = 0 hangs), x runs
 // along the undeformed link from the hub, w is the deflection perpendicular to it. A point
@@ -104,7 +104,7 @@ struct FlexibleLinkParams {
 };
 
 /// The modal integrals the model needs, computed once off the real-time path (by
-/// rtmanip::reference::flexible_link_modal_data) or loaded as plain numbers on a target.
+/// rtmanip::solvers::flexible_link_modal_data) or loaded as plain numbers on a target.
 /// Each phi_i is normalised as in the paper: C1 = 1.
 template <int N, class Scalar = double>
 struct FlexibleLinkModalData {

@@ -1,9 +1,9 @@
 #pragma once
 // Runtime description of a serial arm (std::vector based, with joint and link names and
-// optional drives), as a URDF loader (rtmanip/reference/urdf.hpp) or a scenario reader
+// optional drives), as a URDF loader (rtmanip/io/urdf.hpp) or a scenario reader
 // produces it, and its checked conversion to the fixed-N model:
 //
-//   SerialArmDescription desc = reference::load_urdf("config/serial_arm/ur5.urdf");
+//   SerialArmDescription desc = io::load_urdf("config/serial_arm/ur5.urdf");
 //   auto arm = make_serial_arm_model<6>(desc);          // arm.ok, arm.error, arm.model
 //   auto drives = make_serial_arm_drives<6>(desc);      // when every joint has a drive
 //

@@ -1,23 +1,8 @@
 #pragma once
-#include <stdexcept>
-#include <string>
+// Deprecated: the former name of <rtmanip/solvers/solver_error.hpp> (docs/design.md, "The compiled
+// libraries"). rtmanip::reference::X still names rtmanip::solvers::X.
+#include "rtmanip/solvers/solver_error.hpp"
 
 namespace rtmanip::reference {
-
-/// A numerical solver failed. what() reads "<solver>: <where>: <detail>", e.g.
-/// "CVODE: CV_TOO_MUCH_WORK at t = 1.234: ...", or "NLopt: root 3 on [a, b]: ...".
-class SolverError : public std::runtime_error {
- public:
-  SolverError(std::string solver, std::string where, const std::string& detail)
-      : std::runtime_error(solver + ": " + where + ": " + detail),
-        solver_(std::move(solver)),
-        where_(std::move(where)) {}
-  [[nodiscard]] const std::string& solver() const noexcept { return solver_; }
-  [[nodiscard]] const std::string& where() const noexcept { return where_; }
-
- private:
-  std::string solver_;
-  std::string where_;
-};
-
+using namespace rtmanip::solvers;
 }  // namespace rtmanip::reference

@@ -1,7 +1,8 @@
 #pragma once
-// rtmanip::reference: the compiled, non-real-time part of rtmanip (CVODE reference
-// integration, NLopt root finding, YAML scenarios, CSV/JSON output).
+// Deprecated: the former name of <rtmanip/io/version.hpp> (docs/design.md, "The compiled
+// libraries"). rtmanip::reference::X still names rtmanip::io::X.
+#include "rtmanip/io/version.hpp"
+
 namespace rtmanip::reference {
-/// The library version, "MAJOR.MINOR.PATCH".
-const char* version() noexcept;
+using namespace rtmanip::io;
 }  // namespace rtmanip::reference

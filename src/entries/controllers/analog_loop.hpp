@@ -61,8 +61,8 @@ Result run_analog(const RunSpec& spec, const P& plant, const C& controller,
 
   LoopState x = LoopState::Zero();
   x.template head<NX>() = rec.initial_state();  // an integral starts at 0
-  std::vector<reference::CvodeEvent> events;
-  reference::CvodeStats stats;
+  std::vector<solvers::CvodeEvent> events;
+  solvers::CvodeStats stats;
   long k_global = 0;
   for (std::size_t piece = 0; piece + 1 < cuts.size(); ++piece) {
     const long n = cuts[piece + 1] - cuts[piece];

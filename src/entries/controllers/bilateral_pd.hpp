@@ -5,7 +5,7 @@
 
 #include "rtmanip/analysis/master_slave_modes.hpp"
 #include "rtmanip/control/bilateral_pd.hpp"
-#include "rtmanip/reference/scenario.hpp"
+#include "rtmanip/io/scenario.hpp"
 
 namespace rtmanip::cli {
 

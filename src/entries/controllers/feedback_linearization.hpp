@@ -5,7 +5,7 @@
 #include "rtmanip/control/feedback_linearization_integral.hpp"
 #include "rtmanip/models/armature_arm.hpp"
 #include "rtmanip/models/serial_arm_drive.hpp"
-#include "rtmanip/reference/scenario.hpp"
+#include "rtmanip/io/scenario.hpp"
 
 namespace rtmanip::cli {
 

@@ -6,7 +6,7 @@
 #include <vector>
 
 #include "rtmanip/control/near_min_time.hpp"
-#include "rtmanip/reference/scenario.hpp"
+#include "rtmanip/io/scenario.hpp"
 
 namespace rtmanip::cli {
 

@@ -2,7 +2,7 @@
 // include/rtmanip/models/flexible_link.hpp), nonlinear or linearized (eq. 27), 1..4 modes.
 #include "entries/models/flexible_link.hpp"
 
-#include "rtmanip/reference/flexible_modes.hpp"
+#include "rtmanip/solvers/assumed_modes.hpp"
 #include "runner/registry.hpp"
 #include "runner/run.hpp"
 
@@ -40,7 +40,7 @@ namespace flexible_link_entry {
 template <int N>
 void build(const io::Scenario& sc, const FlexibleLinkParams<double>& p, PreparedModel& out) {
   const io::Params& m = sc.model;
-  const FlexibleLink<N> link(p, reference::flexible_link_modal_data<N>(p));
+  const FlexibleLink<N> link(p, solvers::flexible_link_modal_data<N>(p));
   if (const Validation v = link.validate(); !v.ok) m.fail("", v.message);
   const bool linearized =
       m.choice("plant", {"nonlinear", "linearized"}, "nonlinear") == "linearized";

@@ -1,6 +1,6 @@
 // Model entry `serial_arm`: any serial arm of 1..7 revolute or prismatic joints
 // (include/rtmanip/models/serial_arm*.hpp, docs/serial_arm.md), from a URDF file (urdf:,
-// relative to the scenario file, src/urdf.cpp; tip:, locked_joints:, drop_beyond_tip:) or a
+// relative to the scenario file, src/io/urdf.cpp; tip:, locked_joints:, drop_beyond_tip:) or a
 // DH table (dh: rows, dh_convention:).
 // Without drives: SerialArmPlant<N>, state [q, q'], joint torques (forces) in. With
 // drives: DrivenSerialArm<N>, state [q, q', i], armature voltages in. The joints are named
@@ -14,7 +14,7 @@
 
 #include "runner/run.hpp"
 #include "runner/units.hpp"
-#include "rtmanip/reference/urdf.hpp"
+#include "rtmanip/io/urdf.hpp"
 
 namespace rtmanip::cli {
 
@@ -74,7 +74,7 @@ SerialArmDescription read_dh(const io::Params& m) {
 }
 
 SerialArmDescription read_urdf(const io::Scenario& sc, const io::Params& m) {
-  reference::UrdfOptions opt;
+  io::UrdfOptions opt;
   opt.tip_link = m.text("tip", "");
   opt.gravity = read_vector<3>(m, "gravity_m_s2", Vector<double, 3>(0.0, 0.0, -9.80665));
   std::optional<io::Params> locked;
@@ -86,8 +86,8 @@ SerialArmDescription read_urdf(const io::Scenario& sc, const io::Params& m) {
   opt.drop_beyond_tip = m.boolean("drop_beyond_tip", false);
   const std::string file = m.text("urdf");
   try {
-    return reference::load_urdf(std::filesystem::path(sc.file).parent_path(), file, opt);
-  } catch (const reference::UrdfError& e) {
+    return io::load_urdf(std::filesystem::path(sc.file).parent_path(), file, opt);
+  } catch (const io::UrdfError& e) {
     // A refused option at its own key (the joint's entry of locked_joints), the file's
     // faults at urdf.
     if (e.option() == "tip_link") m.fail("tip", e.what());

@@ -10,8 +10,8 @@ endif()
 find_package(yaml-cpp CONFIG REQUIRED)
 add_executable(fuzz_scenario
   ${RTMANIP_SOURCE_DIR}/tests/fuzz/fuzz_scenario.cpp
-  ${RTMANIP_SOURCE_DIR}/src/scenario.cpp
-  ${RTMANIP_SOURCE_DIR}/src/format.cpp)
+  ${RTMANIP_SOURCE_DIR}/src/io/scenario.cpp
+  ${RTMANIP_SOURCE_DIR}/src/io/format.cpp)
 target_include_directories(fuzz_scenario PRIVATE ${RTMANIP_SOURCE_DIR}/include)
 target_compile_options(fuzz_scenario PRIVATE -g -O1 -fno-omit-frame-pointer
   -fsanitize=fuzzer,address,undefined -fno-sanitize-recover=all)

@@ -1,5 +1,5 @@
 // Mode shapes and modal integrals of the flexible one-link arm (seed paper 000, eqs. 1-6).
-#include "rtmanip/reference/flexible_modes.hpp"
+#include "rtmanip/solvers/assumed_modes.hpp"
 
 #include <Eigen/LU>
 #include <Eigen/SVD>
@@ -10,7 +10,7 @@
 #include <sstream>
 #include <stdexcept>
 
-namespace rtmanip::reference {
+namespace rtmanip::solvers {
 namespace {
 
 constexpr double kPi = std::numbers::pi;
@@ -290,4 +290,4 @@ const PaperModeTable& paper_mode_table() {
   return t;
 }
 
-}  // namespace rtmanip::reference
+}  // namespace rtmanip::solvers

@@ -1,11 +1,11 @@
-// CVODE (SUNDIALS 6.4) behind the pimpl of rtmanip/reference/cvode.hpp.
+// CVODE (SUNDIALS 6.4) behind the pimpl of rtmanip/solvers/cvode.hpp.
 //
 // Ownership: the SUNContext is created first and freed last; the integrator memory, the
 // dense linear solver, the dense matrix and the state vector are freed before it. CVODE's
 // own diagnostics go to an error handler that stores them (nothing is printed), and every
 // failing flag is turned into a SolverError naming the flag, the time and that message.
-#include "rtmanip/reference/cvode.hpp"
-#include "rtmanip/reference/format.hpp"
+#include "rtmanip/solvers/cvode.hpp"
+#include "rtmanip/io/format.hpp"
 
 #include <cvode/cvode.h>
 #include <nvector/nvector_serial.h>
@@ -21,7 +21,7 @@
 #include <utility>
 #include <vector>
 
-namespace rtmanip::reference {
+namespace rtmanip::solvers {
 namespace {
 
 std::string flag_name(int flag) {
@@ -328,4 +328,4 @@ double CvodeSolver::current_time() const noexcept { return impl_->t_current; }
 
 int CvodeSolver::size() const noexcept { return impl_->n; }
 
-}  // namespace rtmanip::reference
+}  // namespace rtmanip::solvers

@@ -1,10 +1,10 @@
-// 1-D root finding with NLopt (see rtmanip/reference/root_finding.hpp for the contract).
+// 1-D root finding with NLopt (see rtmanip/solvers/root_finding.hpp for the contract).
 //
 // NLopt minimises |f| on the bracket. A minimiser alone can stop at a local minimum of
 // |f| that is not a root, so every evaluation also maintains a sign-change bracket, and
 // the answer is accepted only when that bracket is tight around it.
-#include "rtmanip/reference/root_finding.hpp"
-#include "rtmanip/reference/format.hpp"
+#include "rtmanip/solvers/root_finding.hpp"
+#include "rtmanip/io/format.hpp"
 
 #include <nlopt.hpp>
 
@@ -17,7 +17,7 @@
 #include <string>
 #include <vector>
 
-namespace rtmanip::reference {
+namespace rtmanip::solvers {
 namespace {
 
 constexpr double kEps = std::numeric_limits<double>::epsilon();
@@ -275,4 +275,4 @@ std::vector<std::pair<double, double>> bracket_sign_changes(const std::function<
   return out;
 }
 
-}  // namespace rtmanip::reference
+}  // namespace rtmanip::solvers

@@ -9,13 +9,13 @@
 #include <stdexcept>
 #include <string>
 
-#include "rtmanip/reference/root_finding.hpp"
+#include "rtmanip/solvers/root_finding.hpp"
 
 namespace {
-using rtmanip::reference::bracket_sign_changes;
-using rtmanip::reference::find_root;
-using rtmanip::reference::RootOptions;
-using rtmanip::reference::SolverError;
+using rtmanip::solvers::bracket_sign_changes;
+using rtmanip::solvers::find_root;
+using rtmanip::solvers::RootOptions;
+using rtmanip::solvers::SolverError;
 
 // The default options ask for xtol_abs 1e-13, so 1e-12 leaves a factor 10 of margin; a
 // root found by a minimiser of |f| without the bracket check would typically be off by

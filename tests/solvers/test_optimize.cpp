@@ -9,15 +9,15 @@
 #include <string>
 #include <vector>
 
-#include "rtmanip/reference/optimize.hpp"
+#include "rtmanip/solvers/optimize.hpp"
 
 namespace {
-using rtmanip::reference::Evaluation;
-using rtmanip::reference::optimize;
-using rtmanip::reference::OptimizeOptions;
-using rtmanip::reference::OptimizeProblem;
-using rtmanip::reference::OptimizeStage;
-using rtmanip::reference::SolverError;
+using rtmanip::solvers::Evaluation;
+using rtmanip::solvers::optimize;
+using rtmanip::solvers::OptimizeOptions;
+using rtmanip::solvers::OptimizeProblem;
+using rtmanip::solvers::OptimizeStage;
+using rtmanip::solvers::SolverError;
 
 OptimizeStage stage(const std::string& alg, int evals, double xtol = 1e-10) {
   OptimizeStage s;
@@ -250,7 +250,7 @@ TEST(Optimize, ProgressSeesEveryEvaluationAndTheBudget) {
   OptimizeOptions o;
   o.stages = {stage("GN_DIRECT_L", 50), stage("LN_BOBYQA", 60)};
   int seen = 0, last = 0, budget = 0;
-  o.progress = [&](const rtmanip::reference::OptimizeProgress& pr) {
+  o.progress = [&](const rtmanip::solvers::OptimizeProgress& pr) {
     ++seen;
     last = pr.evaluations;
     budget = pr.budget;

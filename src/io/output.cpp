@@ -1,4 +1,4 @@
-#include "rtmanip/reference/output.hpp"
+#include "rtmanip/io/output.hpp"
 
 #include <fcntl.h>
 #include <unistd.h>

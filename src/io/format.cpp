@@ -1,4 +1,4 @@
-#include "rtmanip/reference/format.hpp"
+#include "rtmanip/io/format.hpp"
 
 #include <cmath>
 #include <cstdio>

@@ -14,14 +14,14 @@
 #include "rtmanip/core/integrators.hpp"
 #include "rtmanip/core/simulate.hpp"
 #include "rtmanip/models/pendulum.hpp"
-#include "rtmanip/reference/cvode.hpp"
+#include "rtmanip/solvers/cvode.hpp"
 
 namespace {
 using namespace rtmanip;
-using reference::CvodeAdvancer;
-using reference::CvodeOptions;
-using reference::CvodeSolver;
-using reference::SolverError;
+using solvers::CvodeAdvancer;
+using solvers::CvodeOptions;
+using solvers::CvodeSolver;
+using solvers::SolverError;
 using Method = CvodeOptions::Method;
 
 // CVODE controls the local error per step; the global error it leaves is larger. Measured
@@ -63,8 +63,8 @@ struct FallingBall : PlantTypes<double, 2, 1, 2> {
     return Vector<double, 1>(x(0));
   }
 };
-static_assert(reference::PlantWithEvents<FallingBall>);
-static_assert(!reference::PlantWithEvents<UnitOscillator>);
+static_assert(solvers::PlantWithEvents<FallingBall>);
+static_assert(!solvers::PlantWithEvents<UnitOscillator>);
 
 // x'' = -w^2 x + u with the events g0 = x (position zero) and g1 = x' (turning points).
 struct EventOscillator : PlantTypes<double, 2, 1, 2> {
@@ -107,7 +107,7 @@ double oscillator_error(Method m, double rtol) {
   o.method = m;
   o.rtol = rtol;
   o.atol = rtol / 100.0;
-  const auto xs = reference::integrate_open_loop(p, UnitOscillator::State(1.0, 0.0),
+  const auto xs = solvers::integrate_open_loop(p, UnitOscillator::State(1.0, 0.0),
                                                  UnitOscillator::Input::Zero(), times, o);
   EXPECT_EQ(xs.size(), times.size());
   double max_err = 0.0;
@@ -140,7 +140,7 @@ TEST_P(CvodeMethods, AgreesWithRk4OnUndampedPendulum) {
   const Pendulum<double>::Input u = Pendulum<double>::Input::Zero();
   std::vector<double> times;
   for (int k = 0; k <= 30; ++k) times.push_back(0.1 * k);
-  const auto xs = reference::integrate_open_loop(p, x0, u, times, tight(GetParam()));
+  const auto xs = solvers::integrate_open_loop(p, x0, u, times, tight(GetParam()));
 
   Pendulum<double>::State x = x0;
   const double h = 1e-4;

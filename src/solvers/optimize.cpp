@@ -1,10 +1,10 @@
-// Staged NLopt optimisation (see rtmanip/reference/optimize.hpp for the contract).
+// Staged NLopt optimisation (see rtmanip/solvers/optimize.hpp for the contract).
 //
 // The C API is used so that NLopt's result code is always at hand (the C++ wrapper turns
 // the failure codes into exceptions of different types). One Search object per call keeps
 // the evaluation cache, the records (best feasible, least infeasible) and the budget.
-#include "rtmanip/reference/optimize.hpp"
-#include "rtmanip/reference/format.hpp"
+#include "rtmanip/solvers/optimize.hpp"
+#include "rtmanip/io/format.hpp"
 
 #include <nlopt.h>
 
@@ -15,7 +15,7 @@
 #include <string>
 #include <vector>
 
-namespace rtmanip::reference {
+namespace rtmanip::solvers {
 namespace {
 
 constexpr double kInf = std::numeric_limits<double>::infinity();
@@ -502,4 +502,4 @@ OptimizeResult optimize(const OptimizeProblem& problem, const OptimizeOptions& o
   return res;
 }
 
-}  // namespace rtmanip::reference
+}  // namespace rtmanip::solvers

@@ -1,7 +1,7 @@
-// Serial arms from URDF (rtmanip/reference/urdf.hpp), on urdfdom; TinyXML, urdfdom's own XML
+// Serial arms from URDF (rtmanip/io/urdf.hpp), on urdfdom; TinyXML, urdfdom's own XML
 // parser, gives the line of a syntax error and of every <link> and <joint>.
-#include "rtmanip/reference/urdf.hpp"
-#include "rtmanip/reference/format.hpp"
+#include "rtmanip/io/urdf.hpp"
+#include "rtmanip/io/format.hpp"
 
 #include <console_bridge/console.h>
 #include <tinyxml.h>
@@ -23,7 +23,7 @@
 #include <utility>
 #include <vector>
 
-namespace rtmanip::reference {
+namespace rtmanip::io {
 
 namespace {
 
@@ -571,4 +571,4 @@ SerialArmDescription load_urdf(const std::filesystem::path& directory,
   return load_urdf(file.is_absolute() ? file : directory / file, options);
 }
 
-}  // namespace rtmanip::reference
+}  // namespace rtmanip::io

@@ -1,5 +1,5 @@
-#include "rtmanip/reference/scenario.hpp"
-#include "rtmanip/reference/format.hpp"
+#include "rtmanip/io/scenario.hpp"
+#include "rtmanip/io/format.hpp"
 
 #include <yaml-cpp/yaml.h>
 
