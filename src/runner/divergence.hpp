@@ -1,8 +1,8 @@
 #pragma once
-// A run whose state became non-finite stops at that sample (run.hpp) with a DivergedError:
-// the command line exits with 4 (apps/main.cpp), a sweep or tune records a failed sample,
-// the Python module raises rtmanip.DivergedError. Outputs are not committed, so nothing
-// partial is left behind.
+// A run whose state became non-finite stops at that sample (RunRecorder, recorder.hpp) with
+// a DivergedError: the command line exits with 4 (apps/main.cpp), a sweep or tune records a
+// failed sample, the Python module raises rtmanip.DivergedError. Outputs are not committed,
+// so nothing partial is left behind.
 #include <stdexcept>
 #include <string>
 

@@ -26,6 +26,7 @@
 
 #include "advance.hpp"
 #include "loop_control.hpp"
+#include "recorder.hpp"
 #include "registry.hpp"
 #include "rtmanip/core/adapters.hpp"
 #include "rtmanip/rt/hardware.hpp"
@@ -34,9 +35,6 @@
 #include "rtmanip/rt/udp.hpp"
 
 namespace rtmanip::cli {
-
-template <class P>
-class RunRecorder;  // run.hpp
 
 /// AnyAdvancer restricted to its fixed-step methods (loop_settings refuses cvode under
 /// rtmanip rt), which neither allocate nor throw: what SimulatedPlant needs.

@@ -314,7 +314,7 @@ std::unique_ptr<Job> prepare_closed_loop(const io::Scenario& sc, const Options& 
     }
   }
   // A decay beyond the integrator's stability bound (a maker's URDF damping on a light link
-  // under euler or heun): one line, not an error (the run stops if it diverges, run.hpp).
+  // under euler or heun): one line, not an error (the run stops if it diverges, recorder.hpp).
   if (opt.warnings) {
     std::visit(
         [&](const auto& p) {
