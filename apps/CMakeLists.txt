@@ -1,5 +1,6 @@
-# The rtmanip command line: main.cpp (CLI11) over the runner library and its entries
-# (cmake/RtmanipRunner.cmake, src/runner/, src/entries/).
+# The rtmanip command line over the runner library and its entries (cmake/RtmanipRunner.cmake,
+# src/runner/, src/entries/): main.cpp wires the options (CLI11), commands.cpp runs the
+# commands, format.cpp prints their text and JSON (it includes no runner header).
 set(RTMANIP_DEFAULT_SCENARIO "${PROJECT_SOURCE_DIR}/config/flexible_link/position_pid.yaml"
     CACHE FILEPATH "Scenario embedded in the binary and run by `rtmanip run` with no file")
 file(READ "${RTMANIP_DEFAULT_SCENARIO}" RTMANIP_DEFAULT_SCENARIO_TEXT)
@@ -7,7 +8,7 @@ file(RELATIVE_PATH RTMANIP_DEFAULT_SCENARIO_NAME "${PROJECT_SOURCE_DIR}" "${RTMA
 configure_file(default_scenario.hpp.in ${CMAKE_CURRENT_BINARY_DIR}/generated/default_scenario.hpp @ONLY)
 set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS "${RTMANIP_DEFAULT_SCENARIO}")
 
-add_executable(rtmanip main.cpp)
+add_executable(rtmanip main.cpp commands.cpp format.cpp)
 target_link_libraries(rtmanip PRIVATE rtmanip_entries CLI11::CLI11)
 target_include_directories(rtmanip PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/generated)
 target_compile_definitions(rtmanip PRIVATE

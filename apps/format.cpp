@@ -1,0 +1,150 @@
+// The text and JSON the command line prints (format.hpp).
+#include "format.hpp"
+
+#include <algorithm>
+
+namespace rtmanip::app {
+
+using nlohmann::json;
+
+void print_json(std::ostream& os, const json& value) { os << value.dump(2) << "\n"; }
+
+void print_check(std::ostream& os, const io::Scenario& sc, const std::string& what) {
+  os << sc.file << ": ok (" << what << ", model " << sc.model_type << ", controller "
+     << (sc.controller_type.empty() ? "none" : sc.controller_type) << ")\n";
+}
+
+void print_report(std::ostream& os, const io::Scenario& sc, const std::string& text,
+                  const json& metrics, const std::vector<std::filesystem::path>& written) {
+  os << "scenario " << sc.name << " (" << sc.file << ")\n";
+  if (!text.empty()) os << text;
+  for (auto it = metrics.begin(); it != metrics.end(); ++it) {
+    os << "  " << it.key() << " = " << it.value().dump() << "\n";
+  }
+  for (const auto& p : written) os << "wrote " << p.string() << "\n";
+}
+
+void print_sweep_progress(std::FILE* out, long done, long total, long failed, double eta) {
+  const int width = 30;
+  const int fill = static_cast<int>(width * done / std::max(1L, total));
+  std::fprintf(out, "\r  [%s%s] %ld / %ld samples, %ld failed, ETA %.0f s ",
+               std::string(static_cast<std::size_t>(fill), '#').c_str(),
+               std::string(static_cast<std::size_t>(width - fill), '.').c_str(), done, total,
+               failed, eta);
+  if (done == total) std::fputs("\r\033[K", out);
+  std::fflush(out);
+}
+
+void print_sweep_summary(std::ostream& os, const io::Scenario& sc, const SweepSummary& s,
+                         bool as_json) {
+  if (as_json) {
+    json axes_json = json::array();
+    for (const auto& x : s.axes) axes_json.push_back({{"option", x.option}, {"axis", x.text}});
+    print_json(os, json{{"command", "sweep"},
+                        {"scenario", sc.name},
+                        {"file", sc.file},
+                        {"axes", axes_json},
+                        {"samples", s.samples},
+                        {"failed", s.failed},
+                        {"jobs", s.jobs},
+                        {"seed", s.seed},
+                        {"seconds", s.seconds},
+                        {"columns", s.columns},
+                        {"outputs", json::array({s.out.string()})}});
+  } else {
+    os << "sweep " << sc.name << " (" << sc.file << "): " << s.samples << " samples on " << s.jobs
+       << " threads in " << s.seconds << " s, " << s.failed << " failed\n"
+       << "wrote " << s.out.string() << "\n";
+  }
+}
+
+void print_dynamics(std::ostream& os, const io::Scenario& sc, const std::string& model, json d,
+                    bool as_json) {
+  if (as_json) {
+    d["command"] = "dynamics";
+    d["scenario"] = sc.name;
+    d["file"] = sc.file;
+    d["model"] = model;
+    print_json(os, d);
+    return;
+  }
+  os << "scenario " << sc.name << " (" << sc.file << "): " << model << "\n";
+  for (const char* k : {"joint_names", "q", "qdot", "gravity_torque", "bias_torque",
+                        "free_acceleration", "locked_joints", "merged_links"})
+    if (d.contains(k)) os << "  " << k << " = " << d[k].dump() << "\n";
+  os << "  mass_matrix =\n";
+  for (const auto& row : d["mass_matrix"]) os << "    " << row.dump() << "\n";
+}
+
+namespace {
+
+json listing_json(const Listing& l) {
+  json models = json::array(), controllers = json::array(), pairs = json::array(),
+       experiments = json::array(), scenarios = json::array();
+  for (const auto& m : l.models)
+    models.push_back({{"type", m.type},
+                      {"summary", m.summary},
+                      {"dof", m.dof},
+                      {"inputs", m.inputs},
+                      {"outputs", m.outputs},
+                      {"offers", m.offers}});
+  for (const auto& c : l.controllers)
+    controllers.push_back({{"type", c.type}, {"summary", c.summary}, {"needs", c.needs}});
+  for (const auto& p : l.pairs) pairs.push_back({{"model", p.model}, {"controller", p.controller}});
+  for (const auto& e : l.experiments)
+    experiments.push_back(
+        {{"name", e.name}, {"command", e.command}, {"model", e.model}, {"summary", e.summary}});
+  for (const auto& s : l.scenarios) {
+    json e;
+    e["file"] = s.file;
+    if (s.error) {
+      e["error"] = *s.error;
+    } else {
+      e["name"] = s.name;
+      e["model"] = s.model;
+      e["controller"] = s.controller;
+      e["description"] = s.description;
+    }
+    scenarios.push_back(e);
+  }
+  return json{{"config_dir", l.config_dir.string()}, {"models", models},
+              {"controllers", controllers},          {"pairs", pairs},
+              {"experiments", experiments},          {"scenarios", scenarios}};
+}
+
+}  // namespace
+
+void print_listing(std::ostream& os, const Listing& l, bool as_json) {
+  if (as_json) {
+    print_json(os, listing_json(l));
+    return;
+  }
+  os << "models:\n";
+  for (const auto& m : l.models) {
+    os << "  " << m.type << ": " << m.summary << "\n    offers:";
+    for (const auto& o : m.offers) os << " " << o;
+    os << "\n";
+  }
+  os << "controllers:\n";
+  for (const auto& c : l.controllers) {
+    os << "  " << c.type << ": " << c.summary << "\n    needs:";
+    for (const auto& o : c.needs) os << " " << o;
+    os << "\n";
+  }
+  os << "compatible pairs (model / controller):\n";
+  for (const auto& p : l.pairs) os << "  " << p.model << " / " << p.controller << "\n";
+  os << "paper experiments:\n";
+  for (const auto& e : l.experiments)
+    os << "  " << e.command << " " << e.model << ": " << e.name << " - " << e.summary << "\n";
+  os << "scenarios in " << l.config_dir.string() << ":\n";
+  for (const auto& e : l.scenarios) {
+    os << "  " << e.file;
+    if (e.error) {
+      os << "  (invalid: " << *e.error << ")\n";
+    } else {
+      os << "  [" << e.model << " / " << e.controller << "]  " << e.description << "\n";
+    }
+  }
+}
+
+}  // namespace rtmanip::app
