@@ -3,6 +3,18 @@
 // (runner/command.hpp), swept as `rtmanip sweep` does (runner/sweep.hpp); a model is built
 // by its model entry; the PID controller is the header-only JointPid. The GIL is released
 // while C++ runs. Pure-Python API: python/rtmanip/__init__.py.
+//
+// One translation unit (the runner's headers are costly to parse; a second unit would parse
+// them again), in sections:
+//   Parse     Python's arguments as C++ values, checked (overrides, options, sizes, gains,
+//             sweep axes, loop settings);
+//   Compute   the C++ work: scenarios prepared and run, sweeps, models, controllers and the
+//             closed-loop simulations. A function that releases the GIL says so;
+//   Format    C++ results as Python values (reports, tables as numpy arrays, metric rows,
+//             axes, fault names);
+//   Errors    the module's exception types and the translation of C++ exceptions to them;
+//   Bindings  one bind_* function per area (runs, sweeps, scenario numbers, models,
+//             controllers, simulation), called in that order from NB_MODULE.
 #include <nanobind/eigen/dense.h>
 #include <nanobind/nanobind.h>
 #include <nanobind/ndarray.h>
@@ -14,6 +26,8 @@
 #include <nanobind/stl/tuple.h>
 #include <nanobind/stl/vector.h>
 
+#include <algorithm>
+#include <functional>
 #include <memory>
 #include <mutex>
 #include <optional>
@@ -42,10 +56,18 @@ namespace {
 using Overrides = std::vector<std::pair<std::string, std::string>>;
 using Vec = Eigen::VectorXd;
 using VecRef = Eigen::Ref<const Eigen::VectorXd>;
+/// A sweep axis as Python passes and takes it: (kind, key, a, b, n).
+using AxisTuple = std::tuple<std::string, std::string, double, double, long>;
+/// A sweep's progress callback: (samples done, samples failed); empty for None.
+using Progress = std::function<void(long, long)>;
 
-PyObject* scenario_error_type = nullptr;
-PyObject* solver_error_type = nullptr;
-PyObject* diverged_error_type = nullptr;
+template <int N>
+using Pid = JointPid<double, N>;
+/// The PID for 1 to 6 joints.
+using AnyPid = std::variant<Pid<1>, Pid<2>, Pid<3>, Pid<4>, Pid<5>, Pid<6>>;
+
+// ========================================================================================
+// Parse: Python's arguments as C++ values, checked.
 
 std::vector<io::Override> to_overrides(const Overrides& o) {
   std::vector<io::Override> out;
@@ -70,45 +92,135 @@ cli::Options options(const std::string& integrator) {
   return opt;
 }
 
-/// A JSON scalar as a Python object.
-nb::object scalar(const nlohmann::json& v) {
-  if (v.is_boolean()) return nb::bool_(v.get<bool>());
-  if (v.is_number_integer()) return nb::int_(v.get<long long>());
-  if (v.is_number_unsigned()) return nb::int_(static_cast<long long>(v.get<unsigned long long>()));
-  if (v.is_number()) return nb::float_(v.get<double>());
-  if (v.is_string()) return nb::str(v.get<std::string>().c_str());
-  return nb::none();
+/// A sweep's samples, each a list of overrides, as the sample plan (no axis values).
+std::vector<cli::SweepSample> sweep_plan(const std::vector<Overrides>& samples) {
+  std::vector<cli::SweepSample> plan;
+  for (const auto& s : samples) plan.push_back({to_overrides(s), {}});
+  return plan;
 }
 
-nb::list flat_row(const std::vector<std::pair<std::string, nlohmann::json>>& m) {
-  nb::list row;
-  for (const auto& [k, v] : m) row.append(nb::make_tuple(k, scalar(v)));
-  return row;
+cli::SweepAxis::Kind parse_axis_kind(const std::string& kind) {
+  return kind == "grid"       ? cli::SweepAxis::Kind::grid
+         : kind == "normal"   ? cli::SweepAxis::Kind::normal
+         : kind == "uniform"  ? cli::SweepAxis::Kind::uniform
+         : kind == "relative" ? cli::SweepAxis::Kind::relative
+                              : throw nb::value_error(("unknown axis kind " + kind).c_str());
 }
 
-/// An array (rows, cols) that owns `values` (row-major). A streamed table, which keeps its
-/// values column by column, is handed over as (columns, samples): Python takes each column
-/// as a contiguous view and copies nothing.
-nb::ndarray<nb::numpy, double, nb::ndim<2>> table_array(std::vector<double>&& values,
-                                                        std::size_t rows, std::size_t cols) {
-  auto* data = new std::vector<double>(std::move(values));
-  nb::capsule owner(data, [](void* p) noexcept { delete static_cast<std::vector<double>*>(p); });
-  return nb::ndarray<nb::numpy, double, nb::ndim<2>>(data->data(), {rows, cols}, owner);
-}
-
-/// A run in memory as Python takes it: (the --json report as text,
-/// [(file_name, columns, values (columns, rows), text)]).
-nb::tuple memory_run(cli::MemoryRun&& r) {
-  nb::list outputs;
-  for (auto& t : r.outputs) {
-    const std::size_t rows = static_cast<std::size_t>(t.rows), cols = t.columns.size();
-    outputs.append(nb::make_tuple(t.file_name, t.columns,
-                                  table_array(std::move(t.values), cols, rows), t.text));
+std::vector<cli::SweepAxis> parse_axes(const std::vector<AxisTuple>& axes) {
+  std::vector<cli::SweepAxis> ax;
+  for (const auto& [kind, key, a, b, n] : axes) {
+    cli::SweepAxis x;
+    x.key = key;
+    x.kind = parse_axis_kind(kind);
+    x.a = a;
+    x.b = b;
+    x.n = n;
+    ax.push_back(x);
   }
-  return nb::make_tuple(r.report.dump(), outputs);
+  return ax;
 }
 
-// ----------------------------------------------------------------------------------------
+/// A vector of exactly N values.
+template <int N>
+Vector<double, N> fixed(const VecRef& v, const char* what) {
+  if (v.size() != N)
+    throw nb::value_error((std::string(what) + ": expected " + std::to_string(N) + " values, got " +
+                           std::to_string(v.size()))
+                              .c_str());
+  return Vector<double, N>(v);
+}
+
+/// A PID parameter per joint: one value for all N joints, N values, or none (`fallback`).
+template <int N>
+Vector<double, N> per_joint(const std::vector<double>& v, const char* key, double fallback) {
+  Vector<double, N> out = Vector<double, N>::Constant(fallback);
+  if (v.size() == 1)
+    out.setConstant(v[0]);
+  else if (v.size() == static_cast<std::size_t>(N))
+    for (int i = 0; i < N; ++i) out(i) = v[static_cast<std::size_t>(i)];
+  else if (!v.empty())
+    throw nb::value_error(
+        (std::string(key) + ": expected 1 or " + std::to_string(N) + " values").c_str());
+  return out;
+}
+
+/// The PID's joint count: the length of its per-joint parameters (1 if all are scalars).
+std::size_t pid_joints(const std::vector<double>& kp, const std::vector<double>& ki,
+                       const std::vector<double>& kd, const std::vector<double>& u_max,
+                       const std::vector<double>& ff, const std::vector<double>& tt) {
+  std::size_t n = 1;
+  for (const auto* v : {&kp, &ki, &kd, &u_max, &ff, &tt})
+    if (v->size() > 1) {
+      if (n > 1 && v->size() != n) throw nb::value_error("per-joint gains of different lengths");
+      n = v->size();
+    }
+  return n;
+}
+
+PidAntiWindup parse_anti_windup(const std::string& anti_windup) {
+  return anti_windup == "none"          ? PidAntiWindup::none
+         : anti_windup == "conditional" ? PidAntiWindup::conditional
+         : anti_windup == "back_calculation"
+             ? PidAntiWindup::back_calculation
+             : throw nb::value_error("anti_windup: none, conditional or back_calculation");
+}
+
+/// The PID's gains for N joints (not yet validated).
+template <int N>
+PidGains<double, N> pid_gains(const std::vector<double>& kp, const std::vector<double>& ki,
+                              const std::vector<double>& kd, const std::vector<double>& u_max,
+                              const std::vector<double>& ff, PidAntiWindup aw,
+                              const std::vector<double>& tt) {
+  PidGains<double, N> g;
+  g.kp = per_joint<N>(kp, "kp", 0.0);
+  g.ki = per_joint<N>(ki, "ki", 0.0);
+  g.kd = per_joint<N>(kd, "kd", 0.0);
+  g.u_max = per_joint<N>(u_max, "u_max", 0.0);
+  g.feedforward = per_joint<N>(ff, "feedforward", 0.0);
+  g.tracking_time = per_joint<N>(tt, "tracking_time", 1.0);
+  g.anti_windup = aw;
+  return g;
+}
+
+/// simulate's loop settings, its arguments checked.
+cli::LoopSettings simulation_settings(double h, long n, const std::string& integrator,
+                                      int substeps) {
+  if (n < 0) throw nb::value_error("n must be >= 0");
+  cli::LoopSettings ls;
+  ls.integrator = integrator;
+  ls.substeps = substeps;
+  ls.sample_time = h;
+  ls.samples = n;
+  const auto& names = io::integrator_names();
+  if (std::find(names.begin(), names.end(), integrator) == names.end())
+    throw nb::value_error(("integrator: unknown '" + integrator + "'").c_str());
+  if (!valid_sample_time(h)) throw nb::value_error("h: must be finite and > 0");
+  if (substeps < 1) throw nb::value_error("substeps: must be >= 1");
+  return ls;
+}
+
+/// simulate's reference for a PID of m / 2 joints: one row [q_d, q_d'] or n + 1 of them.
+void check_pid_reference(const Eigen::MatrixXd& reference, int m, long n) {
+  if (reference.cols() != m || (reference.rows() != 1 && reference.rows() != n + 1))
+    throw nb::value_error(("reference: expected shape (" + std::to_string(m) + ",) or (n + 1, " +
+                           std::to_string(m) + ") for [q_d, q_d']")
+                              .c_str());
+}
+
+// ========================================================================================
+// Compute: scenarios and commands.
+
+/// `rtmanip <command>` of a scenario, in memory. The GIL is released while it runs.
+cli::MemoryRun run_scenario(const std::string& text, const std::string& file, const Overrides& o,
+                            const std::string& integrator, bool keep_outputs,
+                            const std::string& command) {
+  nb::gil_scoped_release release;
+  const cli::PreparedCommand p =
+      cli::prepare_command(command, load(text, file, o), options(integrator));
+  return cli::run_in_memory(p, keep_outputs);
+}
+
 // A scenario prepared once (parsed, checked, its model and controller built: what load()
 // does) and run at every Scenario.run without that work again. A job's execute() starts
 // from the prepared state each time (runner/registry.hpp), so every run gives the same
@@ -165,9 +277,68 @@ class PreparedScenario {
   std::shared_ptr<Slot> prepared_;
 };
 
+/// The scenario prepared for `rtmanip <command>`. The GIL is released while it runs.
+PreparedScenario prepare_scenario(const std::string& text, const std::string& file,
+                                  const Overrides& o, const std::string& integrator,
+                                  const std::string& command) {
+  nb::gil_scoped_release release;
+  return PreparedScenario(text, file, o, integrator, command);
+}
+
+/// `rtmanip run --check`: the scenario prepared, its Info. The GIL is released while it runs.
+PreparedScenario::Info check_scenario(const std::string& text, const std::string& file,
+                                      const Overrides& o, const std::string& integrator) {
+  nb::gil_scoped_release release;
+  return PreparedScenario(text, file, o, integrator, "run").info();
+}
+
+/// A prepared scenario run. The GIL is released while it runs.
+cli::MemoryRun run_prepared(const PreparedScenario& s, bool keep_outputs) {
+  nb::gil_scoped_release release;
+  return s.run(keep_outputs);
+}
+
 // ----------------------------------------------------------------------------------------
-// A scenario's controller, as its controller entry builds it for `rtmanip run` (Options::
-// hand_out), stepped from Python.
+// Compute: sweeps.
+
+/// One sweep sample as `rtmanip sweep` runs it. The GIL is released while it runs.
+cli::SampleOutcome run_one_sample(const std::string& text, const std::string& file,
+                                  const Overrides& o, const Overrides& sample,
+                                  const std::string& integrator) {
+  nb::gil_scoped_release release;
+  const io::Scenario sc = load(text, file, o);
+  return cli::run_sample(sc, to_overrides(sample), options(integrator));
+}
+
+/// Every sample on a thread pool of `jobs` threads, `progress` called (with the GIL) as they
+/// finish. The GIL is released while it runs.
+std::vector<cli::SampleOutcome> run_sweep_samples(const std::string& text, const std::string& file,
+                                                  const Overrides& o,
+                                                  const std::vector<Overrides>& samples,
+                                                  const std::string& integrator, int jobs,
+                                                  const Progress& progress) {
+  nb::gil_scoped_release release;
+  const io::Scenario sc = load(text, file, o);
+  const std::vector<cli::SweepSample> plan = sweep_plan(samples);
+  const auto report = [&progress](long done, long failed) {
+    if (!progress) return;
+    nb::gil_scoped_acquire acquire;
+    progress(done, failed);
+  };
+  return cli::run_sweep(sc, plan, options(integrator), std::max(1, jobs), report);
+}
+
+/// The sample values of `rtmanip sweep` for the axes and their nominal values.
+std::vector<cli::SweepSample> sweep_samples(const std::vector<cli::SweepAxis>& axes,
+                                            const std::vector<double>& nominal, long samples,
+                                            unsigned long long seed) {
+  if (nominal.size() != axes.size()) throw nb::value_error("one nominal value per axis");
+  return cli::make_samples(axes, nominal, samples, seed);
+}
+
+// ----------------------------------------------------------------------------------------
+// Compute: a scenario's controller, as its controller entry builds it for `rtmanip run`
+// (Options::hand_out), stepped from Python.
 
 struct PyController {
   std::shared_ptr<cli::ExternalController> c;
@@ -196,7 +367,9 @@ struct PyController {
   }
 };
 
+/// The scenario's controller, taken from its `run`. The GIL is released while it runs.
 PyController make_controller(const std::string& text, const std::string& file, const Overrides& o) {
+  nb::gil_scoped_release release;
   std::unique_ptr<cli::ExternalController> got;
   cli::Options opt;
   opt.hand_out = [&got](std::unique_ptr<cli::ExternalController> c) {
@@ -215,7 +388,7 @@ PyController make_controller(const std::string& text, const std::string& file, c
 }
 
 // ----------------------------------------------------------------------------------------
-// Models, as their model entries build them.
+// Compute: models, as their model entries build them.
 
 struct Model {
   std::shared_ptr<const cli::PreparedModel> m;
@@ -236,15 +409,6 @@ struct Model {
   }
 };
 
-template <int N>
-Vector<double, N> fixed(const VecRef& v, const char* what) {
-  if (v.size() != N)
-    throw nb::value_error((std::string(what) + ": expected " + std::to_string(N) + " values, got " +
-                           std::to_string(v.size()))
-                              .c_str());
-  return Vector<double, N>(v);
-}
-
 [[noreturn]] void lacks(const Model& m, const char* what) {
   throw nb::type_error(("model " + m.m->type + " has no " + what).c_str());
 }
@@ -256,20 +420,125 @@ Model make_model(const std::string& text, const std::string& file, const Overrid
   return Model{std::make_shared<const cli::PreparedModel>(e->prepare(sc, cli::Options{}))};
 }
 
+auto model_states(const Model& s) {
+  return s.visit([](const auto& p) { return std::decay_t<decltype(p)>::kStates; });
+}
+
+auto model_inputs(const Model& s) {
+  return s.visit([](const auto& p) { return std::decay_t<decltype(p)>::kInputs; });
+}
+
+auto model_outputs(const Model& s) {
+  return s.visit([](const auto& p) { return std::decay_t<decltype(p)>::kOutputs; });
+}
+
+Vec model_derivative(const Model& s, double t, const VecRef& x, const VecRef& u) {
+  return s.visit([&](const auto& p) -> Vec {
+    using P = std::decay_t<decltype(p)>;
+    return p.derivative(t, fixed<P::kStates>(x, "x"), fixed<P::kInputs>(u, "u"));
+  });
+}
+
+Vec model_output(const Model& s, double t, const VecRef& x) {
+  return s.visit([&](const auto& p) -> Vec {
+    using P = std::decay_t<decltype(p)>;
+    return p.output(t, fixed<P::kStates>(x, "x"));
+  });
+}
+
+Vec model_joint_state(const Model& s, const VecRef& x) {
+  return s.visit([&](const auto& p) -> Vec {
+    using P = std::decay_t<decltype(p)>;
+    if constexpr (JointStatePlant<P>)
+      return p.joint_state(fixed<P::kStates>(x, "x"));
+    else
+      lacks(s, "joint_state");
+  });
+}
+
+Vec model_gravity(const Model& s, const VecRef& q) {
+  return s.visit([&](const auto& p) -> Vec {
+    using P = std::decay_t<decltype(p)>;
+    if constexpr (GravityPlant<P>)
+      return p.gravity(fixed<P::kInputs>(q, "q"));
+    else
+      lacks(s, "gravity");
+  });
+}
+
+Eigen::MatrixXd model_mass_matrix(const Model& s, const VecRef& q) {
+  return s.visit([&](const auto& p) -> Eigen::MatrixXd {
+    using P = std::decay_t<decltype(p)>;
+    if constexpr (InverseDynamicsPlant<P>)
+      return p.mass_matrix(fixed<P::kInputs>(q, "q"));
+    else
+      lacks(s, "mass_matrix");
+  });
+}
+
+Vec model_bias(const Model& s, const VecRef& q, const VecRef& qd) {
+  return s.visit([&](const auto& p) -> Vec {
+    using P = std::decay_t<decltype(p)>;
+    if constexpr (InverseDynamicsPlant<P>)
+      return p.bias(fixed<P::kInputs>(q, "q"), fixed<P::kInputs>(qd, "qd"));
+    else
+      lacks(s, "bias");
+  });
+}
+
+Vec model_rnea(const Model& s, const VecRef& q, const VecRef& qd, const VecRef& qdd) {
+  return s.visit([&](const auto& p) -> Vec {
+    using P = std::decay_t<decltype(p)>;
+    if constexpr (InverseDynamicsPlant<P>) {
+      const auto qv = fixed<P::kInputs>(q, "q"), qdv = fixed<P::kInputs>(qd, "qd"),
+                 qddv = fixed<P::kInputs>(qdd, "qdd");
+      if constexpr (requires { p.inverse_dynamics(qv, qdv, qddv); })
+        return p.inverse_dynamics(qv, qdv, qddv);
+      else
+        return Vec(p.mass_matrix(qv) * qddv + p.bias(qv, qdv));
+    } else {
+      lacks(s, "rnea (inverse dynamics)");
+    }
+  });
+}
+
 // ----------------------------------------------------------------------------------------
-// The PID controller (include/rtmanip/control/pid.hpp) for 1 to 6 joints.
+// Compute: the PID controller (include/rtmanip/control/pid.hpp) for 1 to 6 joints.
 
 template <int N>
-using Pid = JointPid<double, N>;
+AnyPid build_pid(const std::vector<double>& kp, const std::vector<double>& ki,
+                 const std::vector<double>& kd, double h, const std::vector<double>& u_max,
+                 const std::vector<double>& ff, PidAntiWindup aw, const std::vector<double>& tt) {
+  const PidGains<double, N> g = pid_gains<N>(kp, ki, kd, u_max, ff, aw, tt);
+  if (const Validation v = g.validate(); !v.ok)
+    throw nb::value_error((std::string(v.key) + ": " + v.message).c_str());
+  if (!valid_sample_time(h)) throw nb::value_error("h: the sample time must be finite and > 0");
+  return AnyPid(std::in_place_type<Pid<N>>, g, h);
+}
+
+AnyPid make_pid(const std::vector<double>& kp, const std::vector<double>& ki,
+                const std::vector<double>& kd, double h, const std::vector<double>& u_max,
+                const std::vector<double>& ff, const std::string& anti_windup,
+                const std::vector<double>& tt) {
+  const std::size_t n = pid_joints(kp, ki, kd, u_max, ff, tt);
+  const PidAntiWindup aw = parse_anti_windup(anti_windup);
+  switch (n) {
+    case 1: return build_pid<1>(kp, ki, kd, h, u_max, ff, aw, tt);
+    case 2: return build_pid<2>(kp, ki, kd, h, u_max, ff, aw, tt);
+    case 3: return build_pid<3>(kp, ki, kd, h, u_max, ff, aw, tt);
+    case 4: return build_pid<4>(kp, ki, kd, h, u_max, ff, aw, tt);
+    case 5: return build_pid<5>(kp, ki, kd, h, u_max, ff, aw, tt);
+    case 6: return build_pid<6>(kp, ki, kd, h, u_max, ff, aw, tt);
+    default: throw nb::value_error("PID: 1 to 6 joints");
+  }
+}
 
 class PyPid {
  public:
-  using Any = std::variant<Pid<1>, Pid<2>, Pid<3>, Pid<4>, Pid<5>, Pid<6>>;
-
   PyPid(const std::vector<double>& kp, const std::vector<double>& ki, const std::vector<double>& kd,
         double h, const std::vector<double>& u_max, const std::vector<double>& feedforward,
         const std::string& anti_windup, const std::vector<double>& tracking_time)
-      : pid_(make(kp, ki, kd, h, u_max, feedforward, anti_windup, tracking_time)) {}
+      : pid_(make_pid(kp, ki, kd, h, u_max, feedforward, anti_windup, tracking_time)) {}
 
   [[nodiscard]] int joints() const {
     return std::visit([](const auto& c) { return static_cast<int>(c.last_command().size()); },
@@ -306,86 +575,15 @@ class PyPid {
   [[nodiscard]] double sample_time() const {
     return std::visit([](const auto& c) { return c.sample_time(); }, pid_);
   }
-  Any& any() { return pid_; }
+  AnyPid& any() { return pid_; }
 
  private:
-  template <int N>
-  static Vector<double, N> per_joint(const std::vector<double>& v, const char* key,
-                                     double fallback) {
-    Vector<double, N> out = Vector<double, N>::Constant(fallback);
-    if (v.size() == 1)
-      out.setConstant(v[0]);
-    else if (v.size() == static_cast<std::size_t>(N))
-      for (int i = 0; i < N; ++i) out(i) = v[static_cast<std::size_t>(i)];
-    else if (!v.empty())
-      throw nb::value_error(
-          (std::string(key) + ": expected 1 or " + std::to_string(N) + " values").c_str());
-    return out;
-  }
-  template <int N>
-  static Any build(const std::vector<double>& kp, const std::vector<double>& ki,
-                   const std::vector<double>& kd, double h, const std::vector<double>& u_max,
-                   const std::vector<double>& ff, PidAntiWindup aw, const std::vector<double>& tt) {
-    PidGains<double, N> g;
-    g.kp = per_joint<N>(kp, "kp", 0.0);
-    g.ki = per_joint<N>(ki, "ki", 0.0);
-    g.kd = per_joint<N>(kd, "kd", 0.0);
-    g.u_max = per_joint<N>(u_max, "u_max", 0.0);
-    g.feedforward = per_joint<N>(ff, "feedforward", 0.0);
-    g.tracking_time = per_joint<N>(tt, "tracking_time", 1.0);
-    g.anti_windup = aw;
-    if (const Validation v = g.validate(); !v.ok)
-      throw nb::value_error((std::string(v.key) + ": " + v.message).c_str());
-    if (!valid_sample_time(h)) throw nb::value_error("h: the sample time must be finite and > 0");
-    return Any(std::in_place_type<Pid<N>>, g, h);
-  }
-  static Any make(const std::vector<double>& kp, const std::vector<double>& ki,
-                  const std::vector<double>& kd, double h, const std::vector<double>& u_max,
-                  const std::vector<double>& ff, const std::string& anti_windup,
-                  const std::vector<double>& tt) {
-    std::size_t n = 1;
-    for (const auto* v : {&kp, &ki, &kd, &u_max, &ff, &tt})
-      if (v->size() > 1) {
-        if (n > 1 && v->size() != n) throw nb::value_error("per-joint gains of different lengths");
-        n = v->size();
-      }
-    const PidAntiWindup aw =
-        anti_windup == "none"          ? PidAntiWindup::none
-        : anti_windup == "conditional" ? PidAntiWindup::conditional
-        : anti_windup == "back_calculation"
-            ? PidAntiWindup::back_calculation
-            : throw nb::value_error("anti_windup: none, conditional or back_calculation");
-    switch (n) {
-      case 1: return build<1>(kp, ki, kd, h, u_max, ff, aw, tt);
-      case 2: return build<2>(kp, ki, kd, h, u_max, ff, aw, tt);
-      case 3: return build<3>(kp, ki, kd, h, u_max, ff, aw, tt);
-      case 4: return build<4>(kp, ki, kd, h, u_max, ff, aw, tt);
-      case 5: return build<5>(kp, ki, kd, h, u_max, ff, aw, tt);
-      case 6: return build<6>(kp, ki, kd, h, u_max, ff, aw, tt);
-      default: throw nb::value_error("PID: 1 to 6 joints");
-    }
-  }
-  Any pid_;
+  AnyPid pid_;
 };
 
-nb::list fault_names(Fault f) {
-  static const std::pair<Fault, const char*> names[] = {
-      {Fault::bad_sample_time, "bad_sample_time"},
-      {Fault::non_finite_input, "non_finite_input"},
-      {Fault::saturated, "saturated"},
-      {Fault::solver, "solver"},
-      {Fault::stale_measurement, "stale_measurement"},
-      {Fault::sample_time_jitter, "sample_time_jitter"},
-      {Fault::invalid_parameters, "invalid_parameters"}};
-  nb::list out;
-  for (const auto& [bit, name] : names)
-    if (has(f, bit)) out.append(name);
-  return out;
-}
-
 // ----------------------------------------------------------------------------------------
-// simulate(model, controller, reference, h, n): the C++ closed loop (core/simulate.hpp)
-// of a model entry's plant and a PID measuring the joint state [q, q'].
+// Compute: simulate(model, controller, reference, h, n), the C++ closed loop
+// (core/simulate.hpp) of a model entry's plant and a controller.
 
 struct SimOut {
   std::vector<double> t, x, u, r;
@@ -406,23 +604,6 @@ struct SimOut {
   }
 };
 
-/// simulate's loop settings, its arguments checked.
-cli::LoopSettings simulation_settings(double h, long n, const std::string& integrator,
-                                      int substeps) {
-  if (n < 0) throw nb::value_error("n must be >= 0");
-  cli::LoopSettings ls;
-  ls.integrator = integrator;
-  ls.substeps = substeps;
-  ls.sample_time = h;
-  ls.samples = n;
-  const auto& names = io::integrator_names();
-  if (std::find(names.begin(), names.end(), integrator) == names.end())
-    throw nb::value_error(("integrator: unknown '" + integrator + "'").c_str());
-  if (!valid_sample_time(h)) throw nb::value_error("h: must be finite and > 0");
-  if (substeps < 1) throw nb::value_error("substeps: must be >= 1");
-  return ls;
-}
-
 /// The initial state: the model's, or x0 given (the integrator checked against the plant).
 template <class P>
 typename P::State initial_state(const Model& model, const std::optional<Vec>& x0_in,
@@ -438,6 +619,8 @@ typename P::State initial_state(const Model& model, const std::optional<Vec>& x0
   return x0;
 }
 
+/// The loop of a model entry's plant and a PID measuring the joint state [q, q']. The GIL
+/// is released while the loop runs.
 SimOut simulate_pid(const Model& model, PyPid& pid, const Eigen::MatrixXd& reference, double h,
                     long n, const std::optional<Vec>& x0_in, const std::string& integrator,
                     int substeps) {
@@ -459,10 +642,7 @@ SimOut simulate_pid(const Model& model, PyPid& pid, const Eigen::MatrixXd& refer
                                         .c_str());
             } else {
               using Ref = typename C::Reference;
-              if (reference.cols() != M || (reference.rows() != 1 && reference.rows() != n + 1))
-                throw nb::value_error(("reference: expected shape (" + std::to_string(M) +
-                                       ",) or (n + 1, " + std::to_string(M) + ") for [q_d, q_d']")
-                                          .c_str());
+              check_pid_reference(reference, M, n);
               const typename P::State x0 = initial_state<P>(model, x0_in, integrator);
               out.allocate(n, P::kStates, NJ, M);
               const auto rows = static_cast<std::size_t>(n + 1);
@@ -497,13 +677,9 @@ SimOut simulate_pid(const Model& model, PyPid& pid, const Eigen::MatrixXd& refer
   return out;
 }
 
-// simulate(model, controller, ...) with a scenario's controller (Scenario.controller()):
-// the entry's measurement is taken of the model's state as the runner's closed loop takes
-// it (ExternalController::step_state), so the loop is `rtmanip run`'s for the same plant.
-SimOut simulate_controller(const Model& model, PyController& pc, const Eigen::MatrixXd& reference,
-                           double h, long n, const std::optional<Vec>& x0_in,
-                           const std::string& integrator, int substeps) {
-  const cli::LoopSettings ls = simulation_settings(h, n, integrator, substeps);
+/// simulate's reference for a scenario's controller of nj joints: nj to 4 nj columns (the
+/// value per joint, then its rate, acceleration and jerk), one row or n + 1.
+void check_controller_reference(const PyController& pc, const Eigen::MatrixXd& reference, long n) {
   const int nj = pc.c->inputs();
   const auto cols = static_cast<int>(reference.cols());
   if (cols == 0 || cols > 4 * nj || cols % nj != 0 ||
@@ -513,6 +689,19 @@ SimOut simulate_controller(const Model& model, PyController& pc, const Eigen::Ma
                            "): the value per joint, optionally followed by its rate, " +
                            "acceleration and jerk (up to " + std::to_string(4 * nj) + " columns)")
                               .c_str());
+}
+
+// simulate(model, controller, ...) with a scenario's controller (Scenario.controller()):
+// the entry's measurement is taken of the model's state as the runner's closed loop takes
+// it (ExternalController::step_state), so the loop is `rtmanip run`'s for the same plant.
+// The GIL is released while the loop runs.
+SimOut simulate_controller(const Model& model, PyController& pc, const Eigen::MatrixXd& reference,
+                           double h, long n, const std::optional<Vec>& x0_in,
+                           const std::string& integrator, int substeps) {
+  const cli::LoopSettings ls = simulation_settings(h, n, integrator, substeps);
+  check_controller_reference(pc, reference, n);
+  const int nj = pc.c->inputs();
+  const auto cols = static_cast<int>(reference.cols());
   SimOut out;
   model.visit([&](const auto& plant) {
     using P = std::decay_t<decltype(plant)>;
@@ -549,13 +738,134 @@ SimOut simulate_controller(const Model& model, PyController& pc, const Eigen::Ma
   return out;
 }
 
-}  // namespace
+// ========================================================================================
+// Format: C++ results as Python values.
 
-NB_MODULE(_core, m) {
-  m.doc() =
-      "rtmanip's C++ core: scenarios run as `rtmanip run` runs them, sweeps, models, controllers";
-  nb::set_leak_warnings(false);
+/// A JSON scalar as a Python object.
+nb::object scalar(const nlohmann::json& v) {
+  if (v.is_boolean()) return nb::bool_(v.get<bool>());
+  if (v.is_number_integer()) return nb::int_(v.get<long long>());
+  if (v.is_number_unsigned()) return nb::int_(static_cast<long long>(v.get<unsigned long long>()));
+  if (v.is_number()) return nb::float_(v.get<double>());
+  if (v.is_string()) return nb::str(v.get<std::string>().c_str());
+  return nb::none();
+}
 
+nb::list flat_row(const std::vector<std::pair<std::string, nlohmann::json>>& m) {
+  nb::list row;
+  for (const auto& [k, v] : m) row.append(nb::make_tuple(k, scalar(v)));
+  return row;
+}
+
+/// A sweep sample's outcome: ([(metric, value)], error).
+nb::tuple sample_row(const cli::SampleOutcome& out) {
+  return nb::make_tuple(flat_row(out.metrics), out.error);
+}
+
+/// A sweep's outcomes in sample order: [([(metric, value)], error)].
+nb::list sample_rows(const std::vector<cli::SampleOutcome>& outcomes) {
+  nb::list rows;
+  for (const auto& out : outcomes) rows.append(sample_row(out));
+  return rows;
+}
+
+/// An array (rows, cols) that owns `values` (row-major). A streamed table, which keeps its
+/// values column by column, is handed over as (columns, samples): Python takes each column
+/// as a contiguous view and copies nothing.
+nb::ndarray<nb::numpy, double, nb::ndim<2>> table_array(std::vector<double>&& values,
+                                                        std::size_t rows, std::size_t cols) {
+  auto* data = new std::vector<double>(std::move(values));
+  nb::capsule owner(data, [](void* p) noexcept { delete static_cast<std::vector<double>*>(p); });
+  return nb::ndarray<nb::numpy, double, nb::ndim<2>>(data->data(), {rows, cols}, owner);
+}
+
+/// A run in memory as Python takes it: (the --json report as text,
+/// [(file_name, columns, values (columns, rows), text)]).
+nb::tuple memory_run(cli::MemoryRun&& r) {
+  nb::list outputs;
+  for (auto& t : r.outputs) {
+    const std::size_t rows = static_cast<std::size_t>(t.rows), cols = t.columns.size();
+    outputs.append(nb::make_tuple(t.file_name, t.columns,
+                                  table_array(std::move(t.values), cols, rows), t.text));
+  }
+  return nb::make_tuple(r.report.dump(), outputs);
+}
+
+/// A simulation's samples as arrays (t, x, u, r, faults), one row per sample.
+nb::tuple sim_arrays(SimOut&& s) {
+  const auto rows = static_cast<std::size_t>(s.rows);
+  return nb::make_tuple(table_array(std::move(s.t), rows, 1),
+                        table_array(std::move(s.x), rows, static_cast<std::size_t>(s.nx)),
+                        table_array(std::move(s.u), rows, static_cast<std::size_t>(s.nu)),
+                        table_array(std::move(s.r), rows, static_cast<std::size_t>(s.nr)),
+                        table_array(std::move(s.faults), rows, 1));
+}
+
+const char* axis_kind_name(cli::SweepAxis::Kind kind) {
+  return kind == cli::SweepAxis::Kind::grid      ? "grid"
+         : kind == cli::SweepAxis::Kind::normal  ? "normal"
+         : kind == cli::SweepAxis::Kind::uniform ? "uniform"
+                                                 : "relative";
+}
+
+AxisTuple axis_tuple(const cli::SweepAxis& a) {
+  return std::make_tuple(std::string(axis_kind_name(a.kind)), a.key, a.a, a.b, a.n);
+}
+
+/// The samples' axis values: one list per sample.
+std::vector<std::vector<double>> sample_values(const std::vector<cli::SweepSample>& samples) {
+  std::vector<std::vector<double>> values;
+  for (const auto& s : samples) values.push_back(s.values);
+  return values;
+}
+
+nb::list fault_names(Fault f) {
+  static const std::pair<Fault, const char*> names[] = {
+      {Fault::bad_sample_time, "bad_sample_time"},
+      {Fault::non_finite_input, "non_finite_input"},
+      {Fault::saturated, "saturated"},
+      {Fault::solver, "solver"},
+      {Fault::stale_measurement, "stale_measurement"},
+      {Fault::sample_time_jitter, "sample_time_jitter"},
+      {Fault::invalid_parameters, "invalid_parameters"}};
+  nb::list out;
+  for (const auto& [bit, name] : names)
+    if (has(f, bit)) out.append(name);
+  return out;
+}
+
+// ========================================================================================
+// Errors: ScenarioError, SolverError and DivergedError, raised for their C++ exceptions
+// with the exceptions' details as attributes.
+
+PyObject* scenario_error_type = nullptr;
+PyObject* solver_error_type = nullptr;
+PyObject* diverged_error_type = nullptr;
+
+void translate_error(const std::exception_ptr& p, void*) {
+  try {
+    std::rethrow_exception(p);
+  } catch (const io::ScenarioError& e) {
+    nb::object inst = nb::handle(scenario_error_type)(e.what());
+    inst.attr("file") = e.file();
+    inst.attr("line") = e.line();
+    inst.attr("key") = e.key();
+    PyErr_SetObject(scenario_error_type, inst.ptr());
+  } catch (const solvers::SolverError& e) {
+    nb::object inst = nb::handle(solver_error_type)(e.what());
+    inst.attr("solver") = e.solver();
+    inst.attr("where") = e.where();
+    PyErr_SetObject(solver_error_type, inst.ptr());
+  } catch (const cli::DivergedError& e) {
+    nb::object inst = nb::handle(diverged_error_type)(std::string(e.what()) + "; " + e.cause());
+    inst.attr("time") = e.time();
+    inst.attr("state") = e.state();
+    inst.attr("cause") = e.cause();
+    PyErr_SetObject(diverged_error_type, inst.ptr());
+  }
+}
+
+void bind_errors(nb::module_& m) {
   scenario_error_type = PyErr_NewExceptionWithDoc(
       "rtmanip._core.ScenarioError",
       "A bad scenario or override: the message holds file:line: key as on the command line; "
@@ -573,29 +883,14 @@ NB_MODULE(_core, m) {
   m.attr("ScenarioError") = nb::handle(scenario_error_type);
   m.attr("SolverError") = nb::handle(solver_error_type);
   m.attr("DivergedError") = nb::handle(diverged_error_type);
-  nb::register_exception_translator([](const std::exception_ptr& p, void*) {
-    try {
-      std::rethrow_exception(p);
-    } catch (const io::ScenarioError& e) {
-      nb::object inst = nb::handle(scenario_error_type)(e.what());
-      inst.attr("file") = e.file();
-      inst.attr("line") = e.line();
-      inst.attr("key") = e.key();
-      PyErr_SetObject(scenario_error_type, inst.ptr());
-    } catch (const solvers::SolverError& e) {
-      nb::object inst = nb::handle(solver_error_type)(e.what());
-      inst.attr("solver") = e.solver();
-      inst.attr("where") = e.where();
-      PyErr_SetObject(solver_error_type, inst.ptr());
-    } catch (const cli::DivergedError& e) {
-      nb::object inst = nb::handle(diverged_error_type)(std::string(e.what()) + "; " + e.cause());
-      inst.attr("time") = e.time();
-      inst.attr("state") = e.state();
-      inst.attr("cause") = e.cause();
-      PyErr_SetObject(diverged_error_type, inst.ptr());
-    }
-  });
+  nb::register_exception_translator(&translate_error);
+}
 
+// ========================================================================================
+// Bindings.
+
+/// Prepared, prepare, check, run: scenarios run as `rtmanip <command>` runs them.
+void bind_runs(nb::module_& m) {
   nb::class_<PreparedScenario>(
       m, "Prepared",
       "A scenario prepared once for one command (`rtmanip <command> --check`'s "
@@ -607,68 +902,41 @@ NB_MODULE(_core, m) {
       .def(
           "run",
           [](const PreparedScenario& s, bool keep_outputs) {
-            cli::MemoryRun r;
-            {
-              nb::gil_scoped_release release;
-              r = s.run(keep_outputs);
-            }
-            return memory_run(std::move(r));
+            return memory_run(run_prepared(s, keep_outputs));
           },
           "keep_outputs"_a = true, "Runs it as `run` does: (the --json report as text, outputs).");
 
-  m.def(
-      "prepare",
-      [](const std::string& text, const std::string& file, const Overrides& o,
-         const std::string& integrator, const std::string& command) {
-        nb::gil_scoped_release release;
-        return PreparedScenario(text, file, o, integrator, command);
-      },
-      "text"_a, "file"_a, "overrides"_a, "integrator"_a = "", "command"_a = "run",
-      "Prepares the scenario for `rtmanip <command>` as `--check` does, to run it without "
-      "preparing it "
-      "again. Raises ScenarioError.");
+  m.def("prepare", &prepare_scenario, "text"_a, "file"_a, "overrides"_a, "integrator"_a = "",
+        "command"_a = "run",
+        "Prepares the scenario for `rtmanip <command>` as `--check` does, to run it without "
+        "preparing it "
+        "again. Raises ScenarioError.");
 
-  m.def(
-      "check",
-      [](const std::string& text, const std::string& file, const Overrides& o,
-         const std::string& integrator) {
-        nb::gil_scoped_release release;
-        return PreparedScenario(text, file, o, integrator, "run").info();
-      },
-      "text"_a, "file"_a, "overrides"_a, "integrator"_a = "",
-      "Prepares the scenario as `rtmanip run --check` does: (name, description, model, controller, "
-      "sample_time_s, duration_s, integrator). Raises ScenarioError.");
+  m.def("check", &check_scenario, "text"_a, "file"_a, "overrides"_a, "integrator"_a = "",
+        "Prepares the scenario as `rtmanip run --check` does: (name, description, model, "
+        "controller, "
+        "sample_time_s, duration_s, integrator). Raises ScenarioError.");
 
   m.def(
       "run",
       [](const std::string& text, const std::string& file, const Overrides& o,
          const std::string& integrator, bool keep_outputs, const std::string& command) {
-        cli::MemoryRun r;
-        {
-          nb::gil_scoped_release release;
-          const cli::PreparedCommand p =
-              cli::prepare_command(command, load(text, file, o), options(integrator));
-          r = cli::run_in_memory(p, keep_outputs);
-        }
-        return memory_run(std::move(r));
+        return memory_run(run_scenario(text, file, o, integrator, keep_outputs, command));
       },
       "text"_a, "file"_a, "overrides"_a, "integrator"_a = "", "keep_outputs"_a = true,
       "command"_a = "run",
       "Runs the scenario as `rtmanip <command>` does, in memory: (the --json report as text, "
       "[(file_name, columns, values (columns, rows): one row per column, text)]). Raises "
       "ScenarioError, SolverError.");
+}
 
+/// run_sample, sweep, make_samples, parse_axis: `rtmanip sweep`'s samples and runs.
+void bind_sweeps(nb::module_& m) {
   m.def(
       "run_sample",
       [](const std::string& text, const std::string& file, const Overrides& o,
          const Overrides& sample, const std::string& integrator) {
-        cli::SampleOutcome out;
-        {
-          nb::gil_scoped_release release;
-          const io::Scenario sc = load(text, file, o);
-          out = cli::run_sample(sc, to_overrides(sample), options(integrator));
-        }
-        return nb::make_tuple(flat_row(out.metrics), out.error);
+        return sample_row(run_one_sample(text, file, o, sample, integrator));
       },
       "text"_a, "file"_a, "overrides"_a, "sample"_a, "integrator"_a = "",
       "One sweep sample as `rtmanip sweep` runs it: ([(metric, value)], error). A failure is the "
@@ -678,24 +946,8 @@ NB_MODULE(_core, m) {
       "sweep",
       [](const std::string& text, const std::string& file, const Overrides& o,
          const std::vector<Overrides>& samples, const std::string& integrator, int jobs,
-         std::function<void(long, long)> progress) {
-        std::vector<cli::SampleOutcome> outcomes;
-        {
-          nb::gil_scoped_release release;
-          const io::Scenario sc = load(text, file, o);
-          std::vector<cli::SweepSample> plan;
-          for (const auto& s : samples) plan.push_back({to_overrides(s), {}});
-          const auto report = [&progress](long done, long failed) {
-            if (!progress) return;
-            nb::gil_scoped_acquire acquire;
-            progress(done, failed);
-          };
-          outcomes = cli::run_sweep(sc, plan, options(integrator), std::max(1, jobs), report);
-        }
-        nb::list rows;
-        for (const auto& out : outcomes)
-          rows.append(nb::make_tuple(flat_row(out.metrics), out.error));
-        return rows;
+         Progress progress) {
+        return sample_rows(run_sweep_samples(text, file, o, samples, integrator, jobs, progress));
       },
       "text"_a, "file"_a, "overrides"_a, "samples"_a, "integrator"_a = "", "jobs"_a = 1,
       "progress"_a = nb::none(),
@@ -704,28 +956,9 @@ NB_MODULE(_core, m) {
 
   m.def(
       "make_samples",
-      [](const std::vector<std::tuple<std::string, std::string, double, double, long>>& axes,
-         const std::vector<double>& nominal, long samples, unsigned long long seed) {
-        std::vector<cli::SweepAxis> ax;
-        for (const auto& [kind, key, a, b, n] : axes) {
-          cli::SweepAxis x;
-          x.key = key;
-          x.kind = kind == "grid"      ? cli::SweepAxis::Kind::grid
-                   : kind == "normal"  ? cli::SweepAxis::Kind::normal
-                   : kind == "uniform" ? cli::SweepAxis::Kind::uniform
-                   : kind == "relative"
-                       ? cli::SweepAxis::Kind::relative
-                       : throw nb::value_error(("unknown axis kind " + kind).c_str());
-          x.a = a;
-          x.b = b;
-          x.n = n;
-          ax.push_back(x);
-        }
-        if (nominal.size() != ax.size()) throw nb::value_error("one nominal value per axis");
-        std::vector<std::vector<double>> values;
-        for (const auto& s : cli::make_samples(ax, nominal, samples, seed))
-          values.push_back(s.values);
-        return values;
+      [](const std::vector<AxisTuple>& axes, const std::vector<double>& nominal, long samples,
+         unsigned long long seed) {
+        return sample_values(sweep_samples(parse_axes(axes), nominal, samples, seed));
       },
       "axes"_a, "nominal"_a, "samples"_a, "seed"_a,
       "The sample values of `rtmanip sweep` for axes (kind, key, a, b, n): one list per sample.");
@@ -733,16 +966,14 @@ NB_MODULE(_core, m) {
   m.def(
       "parse_axis",
       [](const std::string& option, const std::string& text) {
-        const cli::SweepAxis a = option == "grid" ? cli::parse_grid(text) : cli::parse_random(text);
-        const char* kind = a.kind == cli::SweepAxis::Kind::grid      ? "grid"
-                           : a.kind == cli::SweepAxis::Kind::normal  ? "normal"
-                           : a.kind == cli::SweepAxis::Kind::uniform ? "uniform"
-                                                                     : "relative";
-        return std::make_tuple(std::string(kind), a.key, a.a, a.b, a.n);
+        return axis_tuple(option == "grid" ? cli::parse_grid(text) : cli::parse_random(text));
       },
       "option"_a, "text"_a,
       "An axis as `rtmanip sweep --grid/--random` reads it: (kind, key, a, b, n).");
+}
 
+/// number_at, format_number: a scenario's numbers read and written as override text.
+void bind_scenario_numbers(nb::module_& m) {
   m.def(
       "number_at",
       [](const std::string& text, const std::string& file, const Overrides& o,
@@ -752,8 +983,10 @@ NB_MODULE(_core, m) {
 
   m.def("format_number", &io::override_number, "v"_a,
         "A number as override text (17 significant digits).");
+}
 
-  // ---- models ----
+/// Model, model: plants as their model entries build them.
+void bind_models(nb::module_& m) {
   nb::class_<Model>(m, "Model",
                     "A plant as its model entry builds it from a scenario's model: block.")
       .def_prop_ro("type", [](const Model& s) { return s.m->type; })
@@ -762,115 +995,24 @@ NB_MODULE(_core, m) {
       .def_prop_ro("state_columns", [](const Model& s) { return s.m->state_columns; })
       .def_prop_ro("input_columns", [](const Model& s) { return s.m->input_columns; })
       .def_prop_ro("joint_names", [](const Model& s) { return s.m->joint_names; })
-      .def_prop_ro(
-          "n_states",
-          [](const Model& s) {
-            return s.visit([](const auto& p) { return std::decay_t<decltype(p)>::kStates; });
-          })
-      .def_prop_ro(
-          "n_inputs",
-          [](const Model& s) {
-            return s.visit([](const auto& p) { return std::decay_t<decltype(p)>::kInputs; });
-          })
-      .def_prop_ro(
-          "n_outputs",
-          [](const Model& s) {
-            return s.visit([](const auto& p) { return std::decay_t<decltype(p)>::kOutputs; });
-          })
-      .def(
-          "derivative",
-          [](const Model& s, double t, const VecRef& x, const VecRef& u) {
-            return s.visit([&](const auto& p) -> Vec {
-              using P = std::decay_t<decltype(p)>;
-              return p.derivative(t, fixed<P::kStates>(x, "x"), fixed<P::kInputs>(u, "u"));
-            });
-          },
-          "t"_a, "x"_a, "u"_a, "dx/dt = f(t, x, u)")
-      .def(
-          "output",
-          [](const Model& s, double t, const VecRef& x) {
-            return s.visit([&](const auto& p) -> Vec {
-              using P = std::decay_t<decltype(p)>;
-              return p.output(t, fixed<P::kStates>(x, "x"));
-            });
-          },
-          "t"_a, "x"_a, "y = h(t, x)")
-      .def(
-          "joint_state",
-          [](const Model& s, const VecRef& x) {
-            return s.visit([&](const auto& p) -> Vec {
-              using P = std::decay_t<decltype(p)>;
-              if constexpr (JointStatePlant<P>)
-                return p.joint_state(fixed<P::kStates>(x, "x"));
-              else
-                lacks(s, "joint_state");
-            });
-          },
-          "x"_a, "[q, q'] of the actuated joints")
-      .def(
-          "gravity",
-          [](const Model& s, const VecRef& q) {
-            return s.visit([&](const auto& p) -> Vec {
-              using P = std::decay_t<decltype(p)>;
-              if constexpr (GravityPlant<P>)
-                return p.gravity(fixed<P::kInputs>(q, "q"));
-              else
-                lacks(s, "gravity");
-            });
-          },
-          "q"_a, "g(q): the input that holds the joints still at q")
-      .def(
-          "mass_matrix",
-          [](const Model& s, const VecRef& q) {
-            return s.visit([&](const auto& p) -> Eigen::MatrixXd {
-              using P = std::decay_t<decltype(p)>;
-              if constexpr (InverseDynamicsPlant<P>)
-                return p.mass_matrix(fixed<P::kInputs>(q, "q"));
-              else
-                lacks(s, "mass_matrix");
-            });
-          },
-          "q"_a, "M(q)")
-      .def(
-          "bias",
-          [](const Model& s, const VecRef& q, const VecRef& qd) {
-            return s.visit([&](const auto& p) -> Vec {
-              using P = std::decay_t<decltype(p)>;
-              if constexpr (InverseDynamicsPlant<P>)
-                return p.bias(fixed<P::kInputs>(q, "q"), fixed<P::kInputs>(qd, "qd"));
-              else
-                lacks(s, "bias");
-            });
-          },
-          "q"_a, "qd"_a, "C(q, q') q' + g(q)")
-      .def(
-          "rnea",
-          [](const Model& s, const VecRef& q, const VecRef& qd, const VecRef& qdd) {
-            return s.visit([&](const auto& p) -> Vec {
-              using P = std::decay_t<decltype(p)>;
-              if constexpr (InverseDynamicsPlant<P>) {
-                const auto qv = fixed<P::kInputs>(q, "q"), qdv = fixed<P::kInputs>(qd, "qd"),
-                           qddv = fixed<P::kInputs>(qdd, "qdd");
-                if constexpr (requires { p.inverse_dynamics(qv, qdv, qddv); })
-                  return p.inverse_dynamics(qv, qdv, qddv);
-                else
-                  return Vec(p.mass_matrix(qv) * qddv + p.bias(qv, qdv));
-              } else {
-                lacks(s, "rnea (inverse dynamics)");
-              }
-            });
-          },
-          "q"_a, "qd"_a, "qdd"_a,
-          "the joint inputs for the motion (q, q', q''): M(q) q'' + C(q, q') q' + g(q)");
+      .def_prop_ro("n_states", &model_states)
+      .def_prop_ro("n_inputs", &model_inputs)
+      .def_prop_ro("n_outputs", &model_outputs)
+      .def("derivative", &model_derivative, "t"_a, "x"_a, "u"_a, "dx/dt = f(t, x, u)")
+      .def("output", &model_output, "t"_a, "x"_a, "y = h(t, x)")
+      .def("joint_state", &model_joint_state, "x"_a, "[q, q'] of the actuated joints")
+      .def("gravity", &model_gravity, "q"_a, "g(q): the input that holds the joints still at q")
+      .def("mass_matrix", &model_mass_matrix, "q"_a, "M(q)")
+      .def("bias", &model_bias, "q"_a, "qd"_a, "C(q, q') q' + g(q)")
+      .def("rnea", &model_rnea, "q"_a, "qd"_a, "qdd"_a,
+           "the joint inputs for the motion (q, q', q''): M(q) q'' + C(q, q') q' + g(q)");
 
-  m.def(
-      "model",
-      [](const std::string& text, const std::string& file, const Overrides& o) {
-        return make_model(text, file, o);
-      },
-      "text"_a, "file"_a, "overrides"_a, "The model of a scenario, built by its model entry.");
+  m.def("model", &make_model, "text"_a, "file"_a, "overrides"_a,
+        "The model of a scenario, built by its model entry.");
+}
 
-  // ---- controllers ----
+/// PID, Controller, controller: the header-only PID and a scenario's controller.
+void bind_controllers(nb::module_& m) {
   nb::class_<PyPid>(
       m, "PID",
       "Per-joint PID (include/rtmanip/control/pid.hpp): u = Kp e + I + Kd (q_d' - q') + u_ff, "
@@ -912,42 +1054,46 @@ NB_MODULE(_core, m) {
           "faults", [](const PyController& c) { return fault_names(c.c->last_fault()); },
           "the faults the last step raised (names)");
 
-  m.def(
-      "controller",
-      [](const std::string& text, const std::string& file, const Overrides& o) {
-        nb::gil_scoped_release release;
-        return make_controller(text, file, o);
-      },
-      "text"_a, "file"_a, "overrides"_a,
-      "The scenario's controller, built by its controller entry for its model. Raises "
-      "ScenarioError.");
+  m.def("controller", &make_controller, "text"_a, "file"_a, "overrides"_a,
+        "The scenario's controller, built by its controller entry for its model. Raises "
+        "ScenarioError.");
+}
 
-  const auto sim_tuple = [](SimOut s) {
-    const auto rows = static_cast<std::size_t>(s.rows);
-    return nb::make_tuple(table_array(std::move(s.t), rows, 1),
-                          table_array(std::move(s.x), rows, static_cast<std::size_t>(s.nx)),
-                          table_array(std::move(s.u), rows, static_cast<std::size_t>(s.nu)),
-                          table_array(std::move(s.r), rows, static_cast<std::size_t>(s.nr)),
-                          table_array(std::move(s.faults), rows, 1));
-  };
+/// simulate: the C++ closed loop of a model and a PID or a scenario's controller.
+void bind_simulate(nb::module_& m) {
   m.def(
       "simulate",
-      [sim_tuple](const Model& model, PyPid& pid, const Eigen::MatrixXd& reference, double h,
-                  long n, std::optional<Vec> x0, const std::string& integrator, int substeps) {
-        return sim_tuple(simulate_pid(model, pid, reference, h, n, x0, integrator, substeps));
+      [](const Model& model, PyPid& pid, const Eigen::MatrixXd& reference, double h, long n,
+         std::optional<Vec> x0, const std::string& integrator, int substeps) {
+        return sim_arrays(simulate_pid(model, pid, reference, h, n, x0, integrator, substeps));
       },
       "model"_a, "controller"_a, "reference"_a, "h"_a, "n"_a, "x0"_a = nb::none(),
       "integrator"_a = "rk4", "substeps"_a = 1,
       "The C++ closed loop of the model and the PID: (t, x, u, r, faults) over n + 1 samples.");
   m.def(
       "simulate",
-      [sim_tuple](const Model& model, PyController& c, const Eigen::MatrixXd& reference, double h,
-                  long n, std::optional<Vec> x0, const std::string& integrator, int substeps) {
-        return sim_tuple(simulate_controller(model, c, reference, h, n, x0, integrator, substeps));
+      [](const Model& model, PyController& c, const Eigen::MatrixXd& reference, double h, long n,
+         std::optional<Vec> x0, const std::string& integrator, int substeps) {
+        return sim_arrays(simulate_controller(model, c, reference, h, n, x0, integrator, substeps));
       },
       "model"_a, "controller"_a, "reference"_a, "h"_a, "n"_a, "x0"_a = nb::none(),
       "integrator"_a = "rk4", "substeps"_a = 1,
       "The C++ closed loop of the model and a scenario's controller, its measurement taken of the "
       "model's "
       "state as `rtmanip run` takes it: (t, x, u, r, faults) over n + 1 samples.");
+}
+
+}  // namespace
+
+NB_MODULE(_core, m) {
+  m.doc() =
+      "rtmanip's C++ core: scenarios run as `rtmanip run` runs them, sweeps, models, controllers";
+  nb::set_leak_warnings(false);
+  bind_errors(m);
+  bind_runs(m);
+  bind_sweeps(m);
+  bind_scenario_numbers(m);
+  bind_models(m);
+  bind_controllers(m);
+  bind_simulate(m);
 }
