@@ -6,6 +6,8 @@
 //   - power balance: dE/dt along the flow is theta'^T (u - B theta'), the work of the motor
 //     torques less the motor damping (E = T + V of the header), at random states;
 //   - the equilibrium it reports is a rest state under its holding input;
+//   - the projections JointState and MotorState (core/adapters.hpp) read the links and the
+//     motors out of the state layout [q, theta, q', theta'];
 //   - with stiffer springs the links follow the rigid arm with the rotors on the joints
 //     (M + J): the gap at 0.5 s shrinks as the stiffness grows (singular perturbation:
 //     the elastic deflection is of order 1/k).
@@ -16,6 +18,7 @@
 #include <limits>
 #include <random>
 
+#include "rtmanip/core/adapters.hpp"
 #include "rtmanip/core/integrators.hpp"
 #include "rtmanip/models/elastic_joint_arm.hpp"
 #include "test_arm.hpp"
@@ -90,6 +93,18 @@ TEST(ElasticJointArm, TheMotorsWorkIsTheRateOfChangeOfItsEnergy) {
     const double power = thd.dot(u - p.motor_damping.cwiseProduct(thd));
     EXPECT_NEAR(rate, power, 1e-8 * (1.0 + std::abs(power) + std::abs(arm.energy(x))));
   }
+}
+
+TEST(ElasticJointArm, TheProjectionsReadTheLinksAndTheMotorsOfItsStateLayout) {
+  const Arm arm(params());
+  Arm::State x;
+  x << 1.0, 2.0, 3.0, 4.0, 5.0, 6.0, 7.0, 8.0;  // [q1 q2 theta1 theta2 q1' q2' theta1' theta2']
+  const Vector<double, 4> links(1.0, 2.0, 5.0, 6.0), motors_expected(3.0, 4.0, 7.0, 8.0);
+  EXPECT_EQ(JointState{}(arm, 0.0, x), links);
+  EXPECT_EQ(MotorState{}(arm, 0.0, x), motors_expected);
+  static_assert(MotorState::outputs<Arm> == 4);
+  const ProjectedPlant<Arm, MotorState> motors(arm, MotorState{});
+  EXPECT_EQ(motors.output(0.0, x), motors_expected);
 }
 
 TEST(ElasticJointArm, ItsEquilibriumIsARestState) {

@@ -1,5 +1,5 @@
 #pragma once
-// The paper scenarios of config/ as plain numbers, for targets without the reference library
+// The paper scenarios of config/ as plain numbers, for targets without rtmanip::solvers
 // (the Cortex-M4 build) and for the host float-vs-double test. Every literal was printed with
 // 17 significant digits from the double computation named next to it; the host test
 // embedded_float_vs_double (PaperData.*) recomputes each one and fails if they drift apart.

@@ -5,6 +5,8 @@
 //                                  state-output plant, a state-feedback law on a plant
 //                                  that measures less). Projections: FullState,
 //                                  JointState (the plant's actuated [q, q_dot]),
+//                                  MotorState (the motors' [theta, theta_dot] of a
+//                                  plant with elastic joints),
 //                                  SelectState<M> (any M state entries).
 //   PerJoint<C, N>                 N copies of a SISO controller C (one per joint, each with
 //                                  its own gains) acting as one N-joint controller on the
@@ -47,6 +49,17 @@ struct JointState {
   [[nodiscard]] Vector<typename P::Scalar, 2 * P::kInputs> operator()(
       const P& p, typename P::Scalar, const typename P::State& x) const noexcept {
     return p.joint_state(x);
+  }
+};
+
+/// y = [theta, theta_dot] of the motors of elastic joints (the plant's motor_state()).
+struct MotorState {
+  template <Plant P>
+  static constexpr int outputs = 2 * P::kInputs;
+  template <ElasticJointPlant P>
+  [[nodiscard]] Vector<typename P::Scalar, 2 * P::kInputs> operator()(
+      const P& p, typename P::Scalar, const typename P::State& x) const noexcept {
+    return p.motor_state(x);
   }
 };
 

@@ -5,7 +5,7 @@
 // reference r_k = r(t_k), asks the controller for u_k = step(y_k, r_k), records the
 // sample, then advances the plant from t_k to t_{k+1} holding u_k (zero-order hold).
 // The first controller update happens at t = t0. The advancer may be a fixed-step method
-// (FixedStep<Rk4>{substeps}) or the CVODE reference advancer from rtmanip::reference.
+// (FixedStep<Rk4>{substeps}) or the CVODE advancer of rtmanip::solvers.
 #include <cmath>
 #include <concepts>
 #include <cstddef>

@@ -1,6 +1,6 @@
 #pragma once
-// Serial arms from URDF files (urdfdom, linked privately by rtmanip::reference; no urdfdom
-// type appears here). docs/serial_arm.md#urdf has the rules with examples.
+// Serial arms from URDF files (urdfdom, linked privately by rtmanip::io; no urdfdom type
+// appears here). docs/serial_arm.md#urdf has the rules with examples.
 //
 // The chain runs from the URDF root to one tip: with UrdfOptions::tip_link empty, the tree
 // must not branch into more than one subtree with movable joints (else give the tip; the

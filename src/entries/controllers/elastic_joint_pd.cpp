@@ -15,17 +15,6 @@ namespace elastic_joint_pd_entry {
 
 using N = Needs<Capability::elastic_joints>;
 
-/// y = the motors' [theta, theta'] (the plant's motor_state()).
-struct MotorState {
-  template <Plant P>
-  static constexpr int outputs = 2 * P::kInputs;
-  template <ElasticJointPlant P>
-  [[nodiscard]] Vector<typename P::Scalar, 2 * P::kInputs> operator()(
-      const P& p, typename P::Scalar, const typename P::State& x) const noexcept {
-    return p.motor_state(x);
-  }
-};
-
 std::unique_ptr<Job> prepare_job(const RunSpec& spec) {
   const io::Params& c = spec.scenario.controller;
   return visit_plant<N>(spec, [&](const auto& plant) -> std::unique_ptr<Job> {
