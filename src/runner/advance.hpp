@@ -125,8 +125,7 @@ AnyAdvancer<P>::AnyAdvancer(const LoopSettings& s)
     : kind_(integrator_kind(s.integrator)), substeps_(s.substeps) {
   if (kind_ == IntegratorKind::semi_implicit_euler && !MechanicalPlant<P>)
     throw std::invalid_argument("integrator semi_implicit_euler needs a mechanical plant");
-  if (kind_ == IntegratorKind::cvode)
-    cvode_ = std::make_shared<solvers::CvodeAdvancer<P>>(s.cvode);
+  if (kind_ == IntegratorKind::cvode) cvode_ = std::make_shared<solvers::CvodeAdvancer<P>>(s.cvode);
 }
 
 template <Plant P>

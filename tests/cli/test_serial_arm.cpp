@@ -329,8 +329,7 @@ TEST_F(SerialArmCli, DynamicsJsonAgreesWithTheLibrary) {
   const auto armature = sc.model.numbers("armature", 6);
   rtmanip::io::UrdfOptions opt;
   opt.gravity = Eigen::Vector3d(g0[0], g0[1], g0[2]);
-  rtmanip::SerialArmDescription desc =
-      rtmanip::io::load_urdf(config("serial_arm/ur5.urdf"), opt);
+  rtmanip::SerialArmDescription desc = rtmanip::io::load_urdf(config("serial_arm/ur5.urdf"), opt);
   for (std::size_t i = 0; i < 6; ++i) desc.joints[i].joint.armature = armature[i];
   EXPECT_GT(armature[0], 0.0);
   const auto arm = rtmanip::make_serial_arm_model<6>(desc);

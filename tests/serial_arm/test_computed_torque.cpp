@@ -254,8 +254,7 @@ struct FrictionRuns {
 FrictionRuns friction_runs(double h) {
   io::UrdfOptions uo;
   uo.gravity.setZero();
-  const auto loaded =
-      make_serial_arm_model<6>(io::load_urdf(test::arm_file("ur5.urdf"), uo));
+  const auto loaded = make_serial_arm_model<6>(io::load_urdf(test::arm_file("ur5.urdf"), uo));
   EXPECT_TRUE(loaded.ok) << loaded.error;
   const SerialArmModel<6> bare =
       loaded.model.with_armature(Vector<double, 6>(0.714, 0.714, 0.714, 0.153, 0.153, 0.153));

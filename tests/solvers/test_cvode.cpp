@@ -108,7 +108,7 @@ double oscillator_error(Method m, double rtol) {
   o.rtol = rtol;
   o.atol = rtol / 100.0;
   const auto xs = solvers::integrate_open_loop(p, UnitOscillator::State(1.0, 0.0),
-                                                 UnitOscillator::Input::Zero(), times, o);
+                                               UnitOscillator::Input::Zero(), times, o);
   EXPECT_EQ(xs.size(), times.size());
   double max_err = 0.0;
   for (std::size_t k = 0; k < xs.size(); ++k) {
