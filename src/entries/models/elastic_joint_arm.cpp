@@ -60,11 +60,12 @@ PreparedModel prepare_model(const io::Scenario& sc, const Options&) {
   const Arm arm(p);
   const Vector<double, 2> q0 = pair(m, "initial_q", 0.0);
   const Vector<double, 2> qd0 = pair(m, "initial_qdot", 0.0);
-  // hold: the springs carry the links' weight (theta = q + K^-1 g(q)); equal: theta = q.
+  // hold: the springs carry the links' weight, theta = q + K^-1 g(q) (the arm's equilibrium
+  // at q0); equal: theta = q.
   const bool hold = m.choice("initial_motors", {"hold", "equal"}, "hold") == "hold";
   Arm::State x0 = Arm::State::Zero();
   x0.segment<2>(0) = q0;
-  x0.segment<2>(2) = hold ? Vector<double, 2>(q0 + arm.gravity(q0).cwiseQuotient(p.stiffness)) : q0;
+  x0.segment<2>(2) = hold ? Vector<double, 2>(arm.equilibrium(q0).x.segment<2>(2)) : q0;
   x0.segment<2>(4) = qd0;
   x0.segment<2>(6) = qd0;
   PreparedModel out;
