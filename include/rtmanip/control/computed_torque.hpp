@@ -128,12 +128,8 @@ class ComputedTorqueController
         u += model_.friction(ahead);
       }
     }
-    if (!u.allFinite()) {  // the model failed at this state: hold
-      this->fault_status().hold(Fault::non_finite_input);
-      return this->last_command();
-    }
-    clip_command(u, gains_.u_max, this->fault_status());
-    return u;
+    // The model failed at this state: hold.
+    return this->finite_and_limited(u, gains_.u_max, Fault::non_finite_input);
   }
 
   Gains gains_;

@@ -85,6 +85,19 @@ class DiscreteController {
   [[nodiscard]] FaultStatus& fault_status() noexcept { return faults_; }
   [[nodiscard]] bool configured() const noexcept { return configured_; }
 
+  /// The end of a law with command limits: a non-finite u holds the last command and
+  /// raises `fault` (Fault::solver for the law's own arithmetic, Fault::non_finite_input
+  /// where the model failed at the state); otherwise u is clipped to +-u_max (0: no limit,
+  /// Fault::saturated where it clips).
+  [[nodiscard]] Command finite_and_limited(Command u, const Command& u_max, Fault fault) noexcept {
+    if (!u.allFinite()) {
+      faults_.hold(fault);
+      return u_;
+    }
+    clip_command(u, u_max, faults_);
+    return u;
+  }
+
   /// The skeleton's part of reset() with the command set to u; the law's state is the
   /// caller's (for a law with a reset of its own, e.g. ModifiedPid::reset(u0)).
   void reset_to(const Command& u) noexcept {

@@ -81,12 +81,7 @@ class ElasticJointPd
     const Vec theta_d = q_d + g_d.cwiseQuotient(model_.joint_stiffness());
     Command u = gains_.kp.cwiseProduct(theta_d - y.template head<N>()) -
                 gains_.kd.cwiseProduct(y.template tail<N>()) + g_d;
-    if (!u.allFinite()) {
-      this->fault_status().hold(Fault::solver);
-      return this->last_command();
-    }
-    clip_command(u, gains_.u_max, this->fault_status());
-    return u;
+    return this->finite_and_limited(u, gains_.u_max, Fault::solver);
   }
 
   Gains gains_;
