@@ -4,7 +4,8 @@
 // of the same arms (tests/data/real_robots/reference.json, written by make_reference.py in
 // that folder from pin.buildModelFromUrdf + pin.buildReducedModel): the joint names and
 // order, the locked joints and their positions, the chain's moving mass, and at five states
-// per arm M, g, C qdot + g, RNEA, ABA, the tip pose and the tip Jacobian.
+// per arm M, g, C qdot + g, RNEA, ABA, the tip pose, the tip Jacobian and J' qdot (the tip's
+// classical acceleration at qddot = 0, getFrameClassicalAcceleration).
 //
 // Tolerance: 1e-10 of the largest entry of each quantity. Both sides evaluate the same
 // rigid-body model in double precision by different recursions (Pinocchio in joint frames,
@@ -26,6 +27,7 @@
 
 #include "rtmanip/models/serial_arm.hpp"
 #include "rtmanip/models/serial_arm_description.hpp"
+#include "rtmanip/models/serial_arm_kinematics.hpp"
 #include "rtmanip/io/urdf.hpp"
 
 namespace {
@@ -103,8 +105,10 @@ void check_dynamics(const std::string& name) {
   const SerialArmModel<N>& model = built.model;
   SerialArmData<N> data;
   using Vec = Vector<double, N>;
-  const char* names[] = {"M", "g", "nle", "rnea", "aba", "tip_R", "tip_p", "tip_jacobian"};
-  double worst[8] = {};
+  const char* names[] = {
+      "M", "g", "nle", "rnea", "aba", "tip_R", "tip_p", "tip_jacobian", "tip_bias_acceleration"};
+  constexpr int kCompared = 9;
+  double worst[kCompared] = {};
   for (const json& s : fixture().at("arms").at(name).at("states")) {
     const Vec q = vec(s.at("q")), qd = vec(s.at("qdot")), qdd = vec(s.at("qddot"));
     const Vec tau = vec(s.at("tau"));
@@ -115,21 +119,24 @@ void check_dynamics(const std::string& name) {
     const Vec fd = aba(model, data, q, qd, tau);
     forward_kinematics(model, data, q);
     const Matrix<double, 6, N> J = tip_jacobian(model, data);
-    const double d[8] = {rel(M, mat(s.at("M"))),
-                         rel(g, vec(s.at("g"))),
-                         rel(b, vec(s.at("nle"))),
-                         rel(id, vec(s.at("rnea"))),
-                         rel(fd, vec(s.at("aba"))),
-                         rel(data.tip_frame.R, mat(s.at("tip_R"))),
-                         rel(data.tip_frame.p, vec(s.at("tip_p"))),
-                         rel(J, mat(s.at("tip_jacobian")))};
-    for (int k = 0; k < 8; ++k) {
+    const Vector<double, 6> bias_acc =
+        frame_bias_acceleration(model, data, tip_frame(model, data), qd);
+    const double d[kCompared] = {rel(M, mat(s.at("M"))),
+                                 rel(g, vec(s.at("g"))),
+                                 rel(b, vec(s.at("nle"))),
+                                 rel(id, vec(s.at("rnea"))),
+                                 rel(fd, vec(s.at("aba"))),
+                                 rel(data.tip_frame.R, mat(s.at("tip_R"))),
+                                 rel(data.tip_frame.p, vec(s.at("tip_p"))),
+                                 rel(J, mat(s.at("tip_jacobian"))),
+                                 rel(bias_acc, vec(s.at("tip_bias_acceleration")))};
+    for (int k = 0; k < kCompared; ++k) {
       EXPECT_LT(d[k], kTolerance) << name << " " << names[k] << " at q = " << q.transpose();
       worst[k] = std::max(worst[k], d[k]);
     }
   }
   std::string line = name + ": largest relative difference from Pinocchio:";
-  for (int k = 0; k < 8; ++k) {
+  for (int k = 0; k < kCompared; ++k) {
     char buf[48];
     std::snprintf(buf, sizeof buf, " %s %.1e", names[k], worst[k]);
     line += buf;

@@ -22,12 +22,16 @@
 //                        command's units, its diagonal slope friction_slope(q_dot) and
 //                        has_friction() (friction compensation).
 //   EffortLimitedPlant   effort_limit() -> |u_i| limits declared by the model (0 = none).
+//   TaskSpacePlant       an InverseDynamicsPlant and GravityPlant with a task frame:
+//                        task_frame(q) -> its pose and Jacobian (TaskFrame, core/pose.hpp)
+//                        (Cartesian impedance).
 //   ElasticJointPlant    a GravityPlant whose joints are driven through springs:
 //                        motor_state(x) -> [theta, theta_dot] of the motors and
 //                        joint_stiffness() -> K (elastic-joint PD, Tomei).
 #include <concepts>
 
 #include "rtmanip/core/plant.hpp"
+#include "rtmanip/core/pose.hpp"
 #include "rtmanip/core/types.hpp"
 
 namespace rtmanip {
@@ -90,6 +94,12 @@ concept InverseDynamicsPlant = JointStatePlant<P> &&
     requires(const P& p, const JointVectorOf<P>& q) {
   { p.mass_matrix(q) } -> std::convertible_to<SquareMatrix<typename P::Scalar, P::kInputs>>;
   { p.bias(q, q) } -> std::convertible_to<JointVectorOf<P>>;
+};
+
+template <class P>
+concept TaskSpacePlant = InverseDynamicsPlant<P> && GravityPlant<P> &&
+    requires(const P& p, const JointVectorOf<P>& q) {
+  { p.task_frame(q) } -> std::convertible_to<TaskFrame<typename P::Scalar, P::kInputs>>;
 };
 
 template <class P>

@@ -61,67 +61,12 @@
 #include "rtmanip/core/dual.hpp"
 #include "rtmanip/core/linear_control.hpp"
 #include "rtmanip/core/plant.hpp"
+#include "rtmanip/core/pose.hpp"
 #include "rtmanip/core/types.hpp"
 
 namespace rtmanip {
 
 enum class JointType : std::uint8_t { revolute, prismatic };
-
-/// A rigid placement (rotation R, translation p): x_parent = R x_child + p.
-template <class S>
-struct Placement {
-  using Mat3 = SquareMatrix<S, 3>;
-  using Vec3 = Vector<S, 3>;
-  Mat3 R = Mat3::Identity();
-  Vec3 p = Vec3::Zero();
-
-  [[nodiscard]] static Placement identity() noexcept { return Placement{}; }
-  [[nodiscard]] Vec3 act(const Vec3& x) const noexcept { return R * x + p; }
-  [[nodiscard]] Placement operator*(const Placement& o) const noexcept {
-    return Placement{Mat3(R * o.R), Vec3(R * o.p + p)};
-  }
-  [[nodiscard]] Placement inverse() const noexcept {
-    return Placement{Mat3(R.transpose()), Vec3(-(R.transpose() * p))};
-  }
-  template <class T>
-  [[nodiscard]] Placement<T> cast() const noexcept {
-    return Placement<T>{R.template cast<T>(), p.template cast<T>()};
-  }
-};
-
-/// Rotations about the coordinate axes and from URDF roll-pitch-yaw angles,
-/// R = Rz(yaw) Ry(pitch) Rx(roll).
-template <class S>
-[[nodiscard]] SquareMatrix<S, 3> rotation_about_x(S angle) noexcept {
-  const S c = std::cos(angle), s = std::sin(angle);
-  SquareMatrix<S, 3> r;
-  r << S(1), S(0), S(0), S(0), c, -s, S(0), s, c;
-  return r;
-}
-template <class S>
-[[nodiscard]] SquareMatrix<S, 3> rotation_about_y(S angle) noexcept {
-  const S c = std::cos(angle), s = std::sin(angle);
-  SquareMatrix<S, 3> r;
-  r << c, S(0), s, S(0), S(1), S(0), -s, S(0), c;
-  return r;
-}
-template <class S>
-[[nodiscard]] SquareMatrix<S, 3> rotation_about_z(S angle) noexcept {
-  const S c = std::cos(angle), s = std::sin(angle);
-  SquareMatrix<S, 3> r;
-  r << c, -s, S(0), s, c, S(0), S(0), S(0), S(1);
-  return r;
-}
-template <class S>
-[[nodiscard]] SquareMatrix<S, 3> rotation_rpy(S roll, S pitch, S yaw) noexcept {
-  return rotation_about_z(yaw) * rotation_about_y(pitch) * rotation_about_x(roll);
-}
-/// The placement of a URDF <origin xyz rpy>.
-template <class S>
-[[nodiscard]] Placement<S> placement_xyz_rpy(const Vector<S, 3>& xyz,
-                                             const Vector<S, 3>& rpy) noexcept {
-  return Placement<S>{rotation_rpy(rpy(0), rpy(1), rpy(2)), xyz};
-}
 
 /// Mass (kg), centre of mass (link frame, m) and inertia tensor about the centre of mass
 /// in link-frame axes (kg m^2).
@@ -1540,6 +1485,12 @@ class SerialArmPlant : public PlantTypes<ScalarT, 2 * N, N, 2 * N> {
   [[nodiscard]] Joint bias(const Joint& q, const Joint& qd) const noexcept {
     Data d;
     return rtmanip::bias(model_, d, q, qd);
+  }
+  /// The tip frame at q: its pose and Jacobian (TaskSpacePlant, core/concepts.hpp).
+  [[nodiscard]] TaskFrame<Scalar, N> task_frame(const Joint& q) const noexcept {
+    Data d;
+    forward_kinematics(model_, d, q);
+    return TaskFrame<Scalar, N>{d.tip_frame, tip_jacobian(model_, d)};
   }
   [[nodiscard]] Joint friction(const Joint& qd) const noexcept {
     return joint_friction(model_, qd);

@@ -29,7 +29,9 @@ continuous joint's angle, which Pinocchio stores as (cos, sin)), and
   (nonLinearEffects), rnea(q, qdot, qddot), aba(q, qdot, tau) (no friction: Pinocchio's
   dynamics leave the URDF's <dynamics> out, as rtmanip's rnea/aba do), the tip frame's pose
   in the base (tip_R, tip_p), its Jacobian in LOCAL_WORLD_ALIGNED (rows [v; w] of the frame
-  origin), computeRNEADerivatives (dtau_dq, dtau_dv), computeABADerivatives (dqdd_dq,
+  origin), the tip's classical acceleration at qddot = 0 in LOCAL_WORLD_ALIGNED
+  (tip_bias_acceleration = J' qdot, [a; alpha], getFrameClassicalAcceleration),
+  computeRNEADerivatives (dtau_dq, dtau_dv), computeABADerivatives (dqdd_dq,
   dqdd_dv, Minv, made symmetric) and computeJointTorqueRegressor (Y: tau = Y theta, theta the
   bodies' dynamic parameters in chain order, each in Pinocchio's order, see
   "regressor_parameters").
@@ -176,6 +178,10 @@ def reference_of(name, file, tip, rng):
         pin.framesForwardKinematics(model, data, qp)
         pose = data.oMf[frame]
         J = pin.computeFrameJacobian(model, data, qp, frame, pin.LOCAL_WORLD_ALIGNED).copy()
+        # J' qdot: the tip's classical acceleration at qddot = 0 (origin, world axes).
+        pin.forwardKinematics(model, data, qp, qd, np.zeros(n))
+        bias = pin.getFrameClassicalAcceleration(model, data, frame, pin.LOCAL_WORLD_ALIGNED)
+        tip_bias = np.concatenate([bias.linear, bias.angular])
         dtau_dq, dtau_dv, _ = pin.computeRNEADerivatives(model, data, qp, qd, qdd)
         dtau_dq, dtau_dv = dtau_dq.copy(), dtau_dv.copy()
         dqdd_dq, dqdd_dv, minv = pin.computeABADerivatives(model, data, qp, qd, tau)
@@ -191,7 +197,8 @@ def reference_of(name, file, tip, rng):
             "q": vector(q), "qdot": vector(qd), "qddot": vector(qdd), "tau": vector(tau),
             "M": matrix(M), "g": vector(g), "nle": vector(nle), "rnea": vector(tau_id),
             "aba": vector(qdd_fd), "tip_R": matrix(pose.rotation), "tip_p": vector(pose.translation),
-            "tip_jacobian": matrix(J), "dtau_dq": matrix(dtau_dq), "dtau_dv": matrix(dtau_dv),
+            "tip_jacobian": matrix(J), "tip_bias_acceleration": vector(tip_bias),
+            "dtau_dq": matrix(dtau_dq), "dtau_dv": matrix(dtau_dv),
             "dqdd_dq": matrix(dqdd_dq), "dqdd_dv": matrix(dqdd_dv), "Minv": matrix(minv),
             "regressor": matrix(Y),
         })
