@@ -37,6 +37,7 @@
 #include <Eigen/Eigenvalues>
 
 #include "rtmanip/control/discrete_controller.hpp"
+#include "rtmanip/control/task_space.hpp"
 #include "rtmanip/core/cartesian_reference.hpp"
 #include "rtmanip/core/concepts.hpp"
 #include "rtmanip/core/fault.hpp"
@@ -48,13 +49,10 @@
 namespace rtmanip {
 
 template <class Scalar, int N>
-struct CartesianImpedanceGains {
+struct CartesianImpedanceGains : NullSpacePostureGains<Scalar, N> {
   Vector<Scalar, 6> stiffness = Vector<Scalar, 6>::Zero();  ///< K: N/m (3), N m/rad (3)
   Vector<Scalar, 6> damping = Vector<Scalar, 6>::Zero();    ///< D; all 0: from damping_ratio
   Scalar damping_ratio = Scalar(1);                         ///< zeta, when every damping entry is 0
-  Vector<Scalar, N> nullspace_stiffness = Vector<Scalar, N>::Zero();  ///< K_n (N m/rad)
-  Vector<Scalar, N> nullspace_damping = Vector<Scalar, N>::Zero();    ///< D_n (N m s/rad)
-  Vector<Scalar, N> posture = Vector<Scalar, N>::Zero();              ///< q_n
   bool coriolis = false;  ///< add C(q, q') q' (the model's bias less its gravity)
   Vector<Scalar, N> u_max = Vector<Scalar, N>::Zero();  ///< 0 = no limit on that joint
 
@@ -66,11 +64,7 @@ struct CartesianImpedanceGains {
         require(non_negative(stiffness), "stiffness", "must be finite and >= 0"),
         require(non_negative(damping), "damping", "must be finite and >= 0"),
         require(non_negative_finite(damping_ratio), "damping_ratio", "must be finite and >= 0"),
-        require(non_negative(nullspace_stiffness), "nullspace_stiffness",
-                "must be finite and >= 0"),
-        require(non_negative(nullspace_damping), "nullspace_damping", "must be finite and >= 0"),
-        require(posture.allFinite(), "posture", "must be finite"),
-        require(non_negative(u_max), "u_max", "must be finite and >= 0"));
+        this->validate_posture(), require(non_negative(u_max), "u_max", "must be finite and >= 0"));
   }
 };
 
@@ -116,12 +110,10 @@ requires TaskSpacePlant<Model> &&(Model::kInputs == N) class CartesianImpedance
  private:
   [[nodiscard]] Command do_step(const Measurement& y, const Reference& r, Scalar /*dt*/) noexcept {
     const Vec q = y.template head<N>(), qd = y.template tail<N>();
-    const Placement<Scalar> target{rotation_exp(Vector<Scalar, 3>(r.template segment<3>(3))),
-                                   r.template head<3>()};
-    const TaskFrame<Scalar, N> frame = model_.task_frame(q);
-    const Matrix<Scalar, 6, N>& J = frame.jacobian;
-    const Vec6 e = pose_error(frame.pose, target);
-    const Vec6 e_dot = r.template tail<6>() - J * qd;
+    const TaskError<Scalar, N> te = task_error(model_, q, qd, r);
+    const Matrix<Scalar, 6, N>& J = te.frame.jacobian;
+    const Vec6& e = te.e;
+    const Vec6& e_dot = te.e_dot;
 
     // The task inertia Lambda = (J M^-1 J^T)^-1, regularised near singularities.
     using Mat6 = SquareMatrix<Scalar, 6>;
@@ -163,10 +155,8 @@ requires TaskSpacePlant<Model> &&(Model::kInputs == N) class CartesianImpedance
     const Vec g = model_.gravity(q);
     u += g;
     if (gains_.coriolis) u += model_.bias(q, qd) - g;
-    // Null space: tau_0 - J^T Lambda (J M^-1 tau_0).
-    const Vec tau0 = gains_.nullspace_stiffness.cwiseProduct(gains_.posture - q) -
-                     gains_.nullspace_damping.cwiseProduct(qd);
-    u += tau0 - J.transpose() * l_ldlt.solve(Vec6(m_inv_jt.transpose() * tau0));
+    u += null_space_projection(J, m_inv_jt, gains_.posture_torque(q, qd),
+                               [&](const Vec6& v) { return Vec6(l_ldlt.solve(v)); });
     return this->finite_and_limited(u, gains_.u_max, Fault::solver);
   }
 

@@ -25,6 +25,11 @@
 //   TaskSpacePlant       an InverseDynamicsPlant and GravityPlant with a task frame:
 //                        task_frame(q) -> its pose and Jacobian (TaskFrame, core/pose.hpp)
 //                        (Cartesian impedance).
+//   TaskAccelerationPlant  a TaskSpacePlant with the task frame's J'(q, q') q':
+//                        task_bias_acceleration(q, q') (operational-space control).
+//   ContactPlant         a plant that can be placed among contact planes:
+//                        contact_summary(x) -> the contact force, penetration, energy
+//                        (models/contact.hpp; the serial arm's model.contact).
 //   ElasticJointPlant    a GravityPlant whose joints are driven through springs:
 //                        motor_state(x) -> [theta, theta_dot] of the motors and
 //                        joint_stiffness() -> K (elastic-joint PD, Tomei).
@@ -100,6 +105,17 @@ template <class P>
 concept TaskSpacePlant = InverseDynamicsPlant<P> && GravityPlant<P> &&
     requires(const P& p, const JointVectorOf<P>& q) {
   { p.task_frame(q) } -> std::convertible_to<TaskFrame<typename P::Scalar, P::kInputs>>;
+};
+
+template <class P>
+concept TaskAccelerationPlant = TaskSpacePlant<P> &&
+    requires(const P& p, const JointVectorOf<P>& q) {
+  { p.task_bias_acceleration(q, q) } -> std::convertible_to<Vector<typename P::Scalar, 6>>;
+};
+
+template <class P>
+concept ContactPlant = JointStatePlant<P> && requires(const P& p, const typename P::State& x) {
+  { p.contact_summary(x).normal_force } -> std::convertible_to<typename P::Scalar>;
 };
 
 template <class P>

@@ -63,6 +63,7 @@
 #include "rtmanip/core/plant.hpp"
 #include "rtmanip/core/pose.hpp"
 #include "rtmanip/core/types.hpp"
+#include "rtmanip/models/contact.hpp"
 
 namespace rtmanip {
 
@@ -1404,6 +1405,10 @@ template <int N, class S>
 
 // ---------------------------------------------------------------------------------------
 
+/// A frame fixed in a link (models/serial_arm_kinematics.hpp).
+template <class S>
+struct ArmFrame;
+
 /// The arm as a plant: state [q, q'] (rad or m, rad/s or m/s), input joint torques/forces
 /// tau, output the state. q'' = FD(q, q', tau - tau_f(q')) with the friction included.
 template <int N, class ScalarT = double>
@@ -1418,6 +1423,7 @@ class SerialArmPlant : public PlantTypes<ScalarT, 2 * N, N, 2 * N> {
   using Data = SerialArmData<N, ScalarT>;
   using Joint = Vector<Scalar, N>;
   using JointMatrix = SquareMatrix<Scalar, N>;
+  using Environment = ContactEnvironment<Scalar>;
   static constexpr int kDof = N;
 
   explicit SerialArmPlant(const Model& model) noexcept : model_(model) {}
@@ -1428,7 +1434,9 @@ class SerialArmPlant : public PlantTypes<ScalarT, 2 * N, N, 2 * N> {
     const Joint qd = x.template tail<N>();
     State dx;
     dx.template head<N>() = qd;
-    dx.template tail<N>() = aba(model_, d, q, qd, Joint(u - joint_friction(model_, qd)));
+    Joint tau = u - joint_friction(model_, qd);
+    if (!contact_.empty()) tau += contact_torque(q, qd);
+    dx.template tail<N>() = aba(model_, d, q, qd, tau);
     return dx;
   }
   [[nodiscard]] Output output(Scalar /*t*/, const State& x) const noexcept { return x; }
@@ -1486,11 +1494,75 @@ class SerialArmPlant : public PlantTypes<ScalarT, 2 * N, N, 2 * N> {
     Data d;
     return rtmanip::bias(model_, d, q, qd);
   }
-  /// The tip frame at q: its pose and Jacobian (TaskSpacePlant, core/concepts.hpp).
+  /// The task frame at q: its pose and Jacobian (TaskSpacePlant, core/concepts.hpp). The
+  /// tip, unless with_task_frame() chose another.
   [[nodiscard]] TaskFrame<Scalar, N> task_frame(const Joint& q) const noexcept {
     Data d;
     forward_kinematics(model_, d, q);
-    return TaskFrame<Scalar, N>{d.tip_frame, tip_jacobian(model_, d)};
+    if (task_link_ < 0) return TaskFrame<Scalar, N>{d.tip_frame, tip_jacobian(model_, d)};
+    const auto l = static_cast<std::size_t>(task_link_);
+    return TaskFrame<Scalar, N>{d.link_frames[l] * task_offset_,
+                                frame_jacobian(model_, d, task_link_, task_offset_.p)};
+  }
+  /// The same plant with its task frame fixed in link `link` (0-based, the body moved by
+  /// joint `link`) at `offset` in the link's frame; `link` < 0 or >= N: the tip.
+  [[nodiscard]] SerialArmPlant with_task_frame(
+      int link, const Placement<Scalar>& offset = Placement<Scalar>::identity()) const noexcept {
+    SerialArmPlant p = *this;
+    p.task_link_ = link >= 0 && link < N ? link : -1;
+    p.task_offset_ = offset;
+    return p;
+  }
+  /// The link of the task frame (-1: the tip).
+  [[nodiscard]] int task_link() const noexcept { return task_link_; }
+
+  // ---- contact (models/contact.hpp) -------------------------------------------------------
+  /// The same plant placed in `environment` (its normals normalised): derivative() adds
+  /// the joint torque of the contact forces, sum_i J_i^T f_i over the contact points.
+  [[nodiscard]] SerialArmPlant with_contact(const Environment& environment) const noexcept {
+    SerialArmPlant p = *this;
+    p.contact_ = environment.normalized();
+    return p;
+  }
+  [[nodiscard]] const Environment& contact() const noexcept { return contact_; }
+  /// sum_i J_v,i^T f_i: the joint torque of the contact forces at (q, q').
+  [[nodiscard]] Joint contact_torque(const Joint& q, const Joint& qd) const noexcept {
+    Joint tau = Joint::Zero();
+    visit_contacts(q, qd, [&](const Matrix<Scalar, 3, N>& jv, const ContactForce<Scalar>& f) {
+      tau.noalias() += jv.transpose() * f.force;
+    });
+    return tau;
+  }
+  /// The contact at state x: the total force on the arm (base frame), the largest
+  /// penetration, whether any point touches, the total normal force and the springs' energy.
+  [[nodiscard]] ContactSummary<Scalar> contact_summary(const State& x) const noexcept {
+    ContactSummary<Scalar> s;
+    const Joint q = x.template head<N>(), qd = x.template tail<N>();
+    visit_contacts(q, qd, [&](const Matrix<Scalar, 3, N>&, const ContactForce<Scalar>& f) {
+      s.force += f.force;
+      s.normal_force += f.normal_force;
+      s.penetration = std::max(s.penetration, f.penetration);
+      s.in_contact = s.in_contact || f.in_contact;
+    });
+    if (!contact_.empty()) {
+      Data d;
+      forward_kinematics(model_, d, q);
+      for (int i = 0; i < contact_.point_count; ++i)
+        for (int j = 0; j < contact_.plane_count; ++j)
+          s.energy += contact_energy(contact_.planes[static_cast<std::size_t>(j)],
+                                     contact_point_position(d, i));
+    }
+    return s;
+  }
+  /// J'(q, q') q' of the task frame: its acceleration [a; alpha] when q'' = 0, base
+  /// coordinates (TaskAccelerationPlant; frame_bias_acceleration, serial_arm_kinematics.hpp).
+  [[nodiscard]] Vector<Scalar, 6> task_bias_acceleration(const Joint& q,
+                                                         const Joint& qd) const noexcept {
+    Data d;
+    forward_kinematics(model_, d, q);
+    const ArmFrame<Scalar> f =
+        task_link_ < 0 ? tip_frame(model_, d) : ArmFrame<Scalar>{task_link_, task_offset_};
+    return frame_bias_acceleration(model_, d, f, qd);
   }
   [[nodiscard]] Joint friction(const Joint& qd) const noexcept {
     return joint_friction(model_, qd);
@@ -1508,7 +1580,11 @@ class SerialArmPlant : public PlantTypes<ScalarT, 2 * N, N, 2 * N> {
     const Joint qd = x.template tail<N>();
     State dx;
     dx.template head<N>() = qd;
-    dx.template tail<N>() = aba(model_, d, q, qd, u);
+    if (contact_.empty()) {
+      dx.template tail<N>() = aba(model_, d, q, qd, u);
+    } else {
+      dx.template tail<N>() = aba(model_, d, q, qd, Joint(u + contact_torque(q, qd)));
+    }
     return dx;
   }
   /// M(q) + diag(armature).
@@ -1548,10 +1624,44 @@ class SerialArmPlant : public PlantTypes<ScalarT, 2 * N, N, 2 * N> {
   [[nodiscard]] const Model& model() const noexcept { return model_; }
 
  private:
+  /// The i-th contact point in the base (data after forward_kinematics).
+  [[nodiscard]] Vector<Scalar, 3> contact_point_position(const Data& d, int i) const noexcept {
+    const ContactPoint<Scalar>& c = contact_.points[static_cast<std::size_t>(i)];
+    if (c.link < 0 || c.link >= N) return d.tip_frame.act(c.offset);
+    return d.link_frames[static_cast<std::size_t>(c.link)].act(c.offset);
+  }
+  /// f(J_v, force) for every point and plane (nothing without an environment).
+  template <class F>
+  void visit_contacts(const Joint& q, const Joint& qd, F&& f) const noexcept {
+    if (contact_.empty()) return;
+    Data d;
+    forward_kinematics(model_, d, q);
+    for (int i = 0; i < contact_.point_count; ++i) {
+      const ContactPoint<Scalar>& c = contact_.points[static_cast<std::size_t>(i)];
+      const int link = c.link < 0 || c.link >= N ? N - 1 : c.link;
+      const Vector<Scalar, 3> p = contact_point_position(d, i);
+      const auto l = static_cast<std::size_t>(link);
+      const Matrix<Scalar, 3, N> jv =
+          frame_jacobian(
+              model_, d, link,
+              Vector<Scalar, 3>(d.link_frames[l].R.transpose() * (p - d.link_frames[l].p)))
+              .template topRows<3>();
+      const Vector<Scalar, 3> v = jv * qd;
+      for (int j = 0; j < contact_.plane_count; ++j)
+        f(jv, contact_force(contact_.planes[static_cast<std::size_t>(j)], p, v,
+                            contact_.slip_velocity));
+    }
+  }
+
   Model model_;
+  int task_link_ = -1;  ///< -1: the tip
+  Placement<Scalar> task_offset_ = Placement<Scalar>::identity();
+  Environment contact_{};  ///< empty: no contact
 };
 
 }  // namespace rtmanip
 
 // The derivatives (rnea_derivatives, aba_derivatives) and SerialArmPlant::linearization.
 #include "rtmanip/models/serial_arm_derivatives.hpp"
+// Frame kinematics (ArmFrame, frame_bias_acceleration) and SerialArmPlant::task_bias_acceleration.
+#include "rtmanip/models/serial_arm_kinematics.hpp"

@@ -26,7 +26,7 @@
 namespace rtmanip {
 
 /// A frame fixed in link `link` (0-based), at `offset` in the link's frame.
-template <class S = double>
+template <class S>
 struct ArmFrame {
   int link = 0;
   Placement<S> offset = Placement<S>::identity();
