@@ -191,6 +191,25 @@ int dynamics(const CommonArgs& a) {
   return kOk;
 }
 
+int ik(const IkArgs& a) {
+  const io::Scenario sc = load(a.common, "");
+  (void)cli::prepare_closed_loop(sc, a.common.options);  // throws ScenarioError
+  sc.finish();
+  const cli::PreparedModel model = cli::build_model(sc, a.common.options);
+  cli::IkRequest req;
+  req.pose = a.pose;
+  req.frame = a.frame;
+  req.position_only = a.position_only;
+  req.max_iterations = a.max_iterations;
+  nlohmann::json r = cli::task_inverse_kinematics(sc, model, req);
+  print_ik(std::cout, sc, model.display, r, a.common.json);
+  if (r.at("converged").get<bool>()) return kOk;
+  std::cerr << "rtmanip: solver failed: inverse_kinematics (Levenberg-Marquardt): "
+            << r.at("status").get<std::string>() << " after " << r.at("iterations").get<int>()
+            << " iterations, residual " << r.at("residual").get<double>() << "\n";
+  return kSolverFailed;
+}
+
 int list_all(bool as_json) {
   Listing l;
   l.config_dir = config_dir();

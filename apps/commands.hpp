@@ -46,6 +46,20 @@ int sweep(const SweepArgs& s);
 /// dynamics at its initial state are printed.
 int dynamics(const CommonArgs& a);
 
+/// rtmanip ik: the scenario's arm; the pose, frame and options of the request.
+struct IkArgs {
+  CommonArgs common;
+  std::vector<double> pose;  ///< x, y, z, roll, pitch, yaw
+  std::string frame;
+  bool position_only = false;
+  int max_iterations = 100;
+};
+
+/// rtmanip ik: the whole scenario is checked as for run, then the joint angles that place
+/// the frame at the pose, from the initial joint positions, are printed; exit 3 when the
+/// solver does not converge (the closest pose found is printed all the same).
+int ik(const IkArgs& a);
+
 /// rtmanip list: the models, controllers, compatible pairs, paper experiments and the
 /// scenarios of the config directory.
 int list_all(bool as_json);

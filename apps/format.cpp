@@ -76,6 +76,26 @@ void print_dynamics(std::ostream& os, const io::Scenario& sc, const std::string&
   for (const auto& row : d["mass_matrix"]) os << "    " << row.dump() << "\n";
 }
 
+void print_ik(std::ostream& os, const io::Scenario& sc, const std::string& model, json r,
+              bool as_json) {
+  if (as_json) {
+    r["command"] = "ik";
+    r["scenario"] = sc.name;
+    r["file"] = sc.file;
+    r["model"] = model;
+    print_json(os, r);
+    return;
+  }
+  os << "scenario " << sc.name << " (" << sc.file << "): " << model << "\n";
+  os << "  frame " << r["frame"].get<std::string>() << " at pose " << r["pose"].dump()
+     << " (x, y, z m; roll, pitch, yaw rad)\n";
+  for (const char* k : {"joint_names", "q", "q0"}) os << "  " << k << " = " << r[k].dump() << "\n";
+  os << "  " << r["status"].get<std::string>() << " after " << r["iterations"].dump()
+     << " iterations: residual " << r["residual"].dump() << ", position error "
+     << r["position_error_m"].dump() << " m, rotation error " << r["rotation_error_rad"].dump()
+     << " rad" << (r["at_limit"].get<bool>() ? ", a joint on its limit" : "") << "\n";
+}
+
 namespace {
 
 json listing_json(const Listing& l) {

@@ -54,6 +54,10 @@ void print_sweep_summary(std::ostream& os, const io::Scenario& sc, const SweepSu
 void print_dynamics(std::ostream& os, const io::Scenario& sc, const std::string& model,
                     nlohmann::json d, bool as_json);
 
+/// rtmanip ik: the joint angles found, the residual and the iterations (text or JSON).
+void print_ik(std::ostream& os, const io::Scenario& sc, const std::string& model, nlohmann::json r,
+              bool as_json);
+
 /// What `rtmanip list` prints: the registries' entries and the scenarios of the config
 /// directory, as the commands gathered them.
 struct Listing {

@@ -10,6 +10,8 @@
 //   rtmanip sweep SCENARIO.yaml [--grid key=lo:hi:n]... [--random key=normal(mu,sigma)]...
 //                 [--samples N] [--seed S] [--jobs J] [--out results.csv] [--json] [--set ...]
 //   rtmanip dynamics SCENARIO.yaml [--json] [--set key.path=value]...
+//   rtmanip ik SCENARIO.yaml --pose x,y,z,roll,pitch,yaw [--frame LINK] [--position-only]
+//              [--max-iterations N] [--json] [--set key.path=value]...
 //   rtmanip list [--json]
 //
 // Exit codes: 0 success; 2 bad input (scenario or command line), with one message naming
@@ -148,6 +150,25 @@ int main(int argc, char** argv) {
   dyn->add_option("--set", dynamics_args.sets,
                   "override a scenario value: key.path=value (repeatable)");
 
+  IkArgs ik_args;
+  auto* ikc = app.add_subcommand(
+      "ik", "joint angles that place the tool (or a link) at a pose, from the initial joints");
+  ikc->add_option("scenario", ik_args.common.scenario,
+                  "scenario YAML file (path, or relative to the config directory)")
+      ->required();
+  ikc->add_option("--pose", ik_args.pose,
+                  "x,y,z (m),roll,pitch,yaw (rad; R = Rz(yaw) Ry(pitch) Rx(roll)), base frame")
+      ->required()
+      ->delimiter(',')
+      ->expected(6);
+  ikc->add_option("--frame", ik_args.frame, "the link to place (default: the tip)");
+  ikc->add_flag("--position-only", ik_args.position_only, "place the position only");
+  ikc->add_option("--max-iterations", ik_args.max_iterations, "iteration budget (default 100)")
+      ->check(CLI::PositiveNumber);
+  ikc->add_flag("--json", ik_args.common.json, "print one JSON object on stdout");
+  ikc->add_option("--set", ik_args.common.sets,
+                  "override a scenario value: key.path=value (repeatable)");
+
   auto* list =
       app.add_subcommand("list", "list the models, controllers, compatible pairs and scenarios");
   list->add_flag("--json", list_json, "print JSON");
@@ -176,6 +197,7 @@ int main(int argc, char** argv) {
     if (*tune) return execute("tune", tune_args, "");
     if (*sw) return sweep(sweep_args);
     if (*dyn) return dynamics(dynamics_args);
+    if (*ikc) return ik(ik_args);
   } catch (const io::ScenarioError& e) {
     std::cerr << "rtmanip: error: " << e.what() << "\n";
     return kBadInput;

@@ -69,6 +69,19 @@ class Scenario:
             report, outputs = _core.run(self.text, self.file, self.overrides, integrator, timeseries, command)
         return Result(json.loads(report), outputs)
 
+    def ik(self, pose, frame: str | None = None, position_only: bool = False,
+           max_iterations: int = 100) -> dict:
+        """The joint angles that place the tip (or the origin of the link ``frame``) at
+        ``pose`` = (x, y, z, roll, pitch, yaw) in the base frame (m, rad; URDF's
+        R = Rz(yaw) Ry(pitch) Rx(roll)), from the scenario's initial joints, as `rtmanip ik
+        --json` prints them: a dict with q, status, converged, residual, position_error_m,
+        rotation_error_rad, iterations. A pose the solver does not reach is returned with
+        converged False (the command line's exit 3) and the closest pose found. Raises
+        ScenarioError for a frame that is no link or a pose of other than six numbers."""
+        return json.loads(_core.ik(self.text, self.file, self.overrides,
+                                   [float(v) for v in pose], frame or "", position_only,
+                                   max_iterations))
+
     def model(self) -> "_core.Model":
         """The scenario's model, built by its model entry."""
         return _core.model(self.text, self.file, self.overrides)
@@ -143,6 +156,13 @@ def load(path, set=None, integrator: str | None = None) -> Scenario:
 def loads(text: str, set=None, name: str = "<string>", integrator: str | None = None) -> Scenario:
     """A scenario from YAML text; `name` is its file in messages."""
     return Scenario(text, name, _overrides(set), integrator)
+
+
+def ik(path, pose, frame: str | None = None, position_only: bool = False,
+       max_iterations: int = 100, set=None) -> dict:
+    """`rtmanip ik`: :meth:`Scenario.ik` of the scenario file ``path`` (or a Scenario)."""
+    sc = path if isinstance(path, Scenario) else load(path, set=set)
+    return sc.ik(pose, frame=frame, position_only=position_only, max_iterations=max_iterations)
 
 
 def model(type: str, **params) -> "_core.Model":

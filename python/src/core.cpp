@@ -928,6 +928,30 @@ void bind_runs(nb::module_& m) {
       "Runs the scenario as `rtmanip <command>` does, in memory: (the --json report as text, "
       "[(file_name, columns, values (columns, rows): one row per column, text)]). Raises "
       "ScenarioError, SolverError.");
+
+  m.def("ik", &scenario_ik, "text"_a, "file"_a, "overrides"_a, "pose"_a, "frame"_a = "",
+        "position_only"_a = false, "max_iterations"_a = 100,
+        "`rtmanip ik --json`'s object (as text) for the scenario's arm. Raises ScenarioError.");
+}
+
+/// ik: `rtmanip ik --json`'s object for the scenario's arm (the result whether or not it
+/// converged; the caller reads "converged").
+std::string scenario_ik(const std::string& text, const std::string& file, const Overrides& o,
+                        const std::vector<double>& pose, const std::string& frame,
+                        bool position_only, int max_iterations) {
+  const io::Scenario sc = load(text, file, o);
+  (void)cli::prepare_closed_loop(sc, cli::Options{});  // throws ScenarioError
+  sc.finish();
+  if (pose.size() != 6)
+    throw io::ScenarioError("pose", 0, "", "give six numbers: x, y, z (m), roll, pitch, yaw (rad)");
+  if (max_iterations < 1) throw io::ScenarioError("max_iterations", 0, "", "must be >= 1");
+  const cli::PreparedModel model = cli::build_model(sc, cli::Options{});
+  cli::IkRequest req;
+  req.pose = pose;
+  req.frame = frame;
+  req.position_only = position_only;
+  req.max_iterations = max_iterations;
+  return cli::task_inverse_kinematics(sc, model, req).dump();
 }
 
 /// run_sample, sweep, make_samples, parse_axis: `rtmanip sweep`'s samples and runs.

@@ -247,11 +247,13 @@ def test_feedback_linearization_controller_of_a_sampled_scenario():
     assert np.allclose(u, 1.6 * model.x0[6:9], rtol=1e-12, atol=1e-12)
 
 
-@pytest.mark.parametrize("file", ["pendulum/pd_step.yaml", "flexible_link/position_pid.yaml"])
+@pytest.mark.parametrize("file", ["pendulum/pd_step.yaml", "flexible_link/position_pid.yaml",
+                                  "serial_arm/panda_square_impedance.yaml"])
 def test_simulate_with_a_scenario_controller_is_the_run(file):
     # The scenario's own model and controller in simulate() give `rtmanip run`'s time series
     # to the last bit: the measurement (joint state for pd, the modified PID's for the
-    # flexible link) is taken of the model's state as the runner takes it.
+    # flexible link) is taken of the model's state as the runner takes it, and a task-space
+    # law's Cartesian path is evaluated at the sample time as the runner evaluates it.
     sc = rtmanip.load(CONFIG / file, set={"duration_s": 0.5})
     ts = sc.run().timeseries
     model, c = sc.model(), sc.controller()

@@ -84,3 +84,17 @@ def test_analyze_equals_the_cli(cli):
     got = rtmanip.load(path).run(command="analyze", timeseries=False)
     assert got.metrics == json.loads(out)["metrics"]
     assert got.report["command"] == "analyze"
+
+
+def test_ik_equals_the_cli(cli):
+    # rtmanip.ik is `rtmanip ik --json`: the same solve, so the same doubles, converged or not.
+    path = str(CONFIG / "serial_arm/panda_computed_torque.yaml")
+    for pose, extra in (([0.4, 0.1, 0.5, 3.14159, 0.0, 0.0], []),
+                        ([2.0, 0.0, 0.5, 0.0, 0.0, 0.0], ["--position-only"])):
+        code, out, err = cli("ik", path, "--pose", ",".join(repr(v) for v in pose), "--json", *extra)
+        want = json.loads(out)
+        got = rtmanip.ik(path, pose, position_only=bool(extra))
+        assert code == (0 if got["converged"] else 3), err
+        assert {k: v for k, v in want.items() if k not in ("command", "scenario", "file", "model")} == got
+    with pytest.raises(rtmanip.ScenarioError, match="no link 'hand'"):
+        rtmanip.ik(path, [0.4, 0.1, 0.5, 0, 0, 0], frame="hand")

@@ -24,7 +24,11 @@
     "a joint friction model beside its inverse dynamics")                                      \
   X(mechanical, MechanicalPlant, "mechanical", "a mechanical state [q, q_dot]")                \
   X(elastic_joints, ElasticJointPlant, "elastic_joints",                                       \
-    "elastic joints (motor state and joint stiffness)")
+    "elastic joints (motor state and joint stiffness)")                                        \
+  X(task_space, TaskSpacePlant, "task_space", "a task frame (its pose and Jacobian)")          \
+  X(task_acceleration, TaskAccelerationPlant, "task_acceleration",                             \
+    "a task frame's bias acceleration J' q'")                                                  \
+  X(contact, ContactPlant, "contact", "a contact environment (planes and contact points)")
 // clang-format on
 
 namespace rtmanip::cli {

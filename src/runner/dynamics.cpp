@@ -2,6 +2,7 @@
 #include <Eigen/Cholesky>
 
 #include "registry.hpp"
+#include "rigid_body.hpp"
 #include "rtmanip/core/concepts.hpp"
 #include "units.hpp"
 
@@ -11,16 +12,6 @@ namespace {
 
 template <class P>
 concept JointSpaceDynamics = InverseDynamicsPlant<P> && GravityPlant<P>;
-
-/// A voltage-driven serial arm answers with its rigid-body model (rotors included).
-template <class P>
-auto torque_level(const P& plant) {
-  if constexpr (requires { plant.drive_model().model(); }) {
-    return SerialArmPlant<P::kInputs>(plant.drive_model().model());
-  } else {
-    return plant;
-  }
-}
 
 template <class P>
 nlohmann::json dynamics_at(const P& plant, const Vector<double, P::kInputs>& q,
@@ -44,25 +35,14 @@ nlohmann::json dynamics_at(const P& plant, const Vector<double, P::kInputs>& q,
 }  // namespace
 
 nlohmann::json joint_space_dynamics(const io::Scenario& sc, const PreparedModel& model) {
-  nlohmann::json out = std::visit(
-      [&](const auto& p) -> nlohmann::json {
-        using P = std::decay_t<decltype(p)>;
-        if constexpr (std::is_same_v<P, std::monostate>) {
-          return nullptr;
+  nlohmann::json out =
+      at_initial_state(model, [](const auto& arm, const auto& q, const auto& qd) -> nlohmann::json {
+        if constexpr (JointSpaceDynamics<std::decay_t<decltype(arm)>>) {
+          return dynamics_at(arm, q, qd);
         } else {
-          const auto plant = torque_level(p);
-          using T = std::decay_t<decltype(plant)>;
-          if constexpr (JointSpaceDynamics<T>) {
-            const typename P::State x0 = model.x0;
-            const auto js = p.joint_state(x0);
-            return dynamics_at(plant, js.template head<P::kInputs>(),
-                               js.template tail<P::kInputs>());
-          } else {
-            return nullptr;
-          }
+          return nullptr;
         }
-      },
-      model.plant);
+      });
   if (out.is_null())
     sc.model.fail("type", "rtmanip dynamics needs a mass matrix, bias and gravity torque; " +
                               model.type + " offers none");

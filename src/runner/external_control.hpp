@@ -8,6 +8,7 @@
 // instead of simulating. step() is the LoopControl's step_measured(): noexcept and
 // allocation-free, the controller's own dt, NaN and stale-sample checks in force.
 #include <functional>
+#include <limits>
 #include <memory>
 #include <string>
 #include <utility>
@@ -65,7 +66,7 @@ class OwnedExternalController final : public ExternalController {
   [[nodiscard]] int inputs() const noexcept override { return NJ; }
   void step(const double* y, const double* r, double* u) noexcept override {
     Eigen::Map<Vector<double, NJ>> out(u);
-    out = control_.step_measured(y, reference_of(r));
+    out = control_.step_measured(std::numeric_limits<double>::quiet_NaN(), y, reference_of(r));
   }
   [[nodiscard]] int state_size() const noexcept override { return P::kStates; }
   void step_state(double t, const double* x, const double* r, double* u) noexcept override {

@@ -40,8 +40,11 @@ class LoopControl {
   /// measurement to x) and the scenario's reference value r.
   [[nodiscard]] virtual Input step(double t, const State& x, const Reference& r) noexcept = 0;
   /// The command from a measurement received from outside (rtmanip rt --udp): y holds
-  /// measurement_size() numbers in the layout of the entry's measurement.
-  [[nodiscard]] virtual Input step_measured(const double* y, const Reference& r) noexcept = 0;
+  /// measurement_size() numbers in the layout of the entry's measurement; t is the sample
+  /// time, NaN where the caller has none (ExternalController::step: the joint reference r
+  /// it gives is then the whole reference).
+  [[nodiscard]] virtual Input step_measured(double t, const double* y,
+                                            const Reference& r) noexcept = 0;
   [[nodiscard]] virtual int measurement_size() const noexcept = 0;
   virtual void reset() noexcept = 0;
   /// The faults the controller raised at its last step.
@@ -53,8 +56,10 @@ class LoopControl {
   virtual void finish(nlohmann::json& metrics, std::ostream& text) = 0;
 };
 
-/// A controller entry's controller C reading Measure, its reference mapped by ToReference,
-/// reported by CReport (run.hpp's NoControllerReport, or the entry's own).
+/// A controller entry's controller C reading Measure, its reference mapped by ToReference
+/// (from the joint reference value r, or from (t, r) where the entry's reference is a
+/// function of time of its own: a Cartesian path), reported by CReport (run.hpp's
+/// NoControllerReport, or the entry's own).
 template <class P, class C, class Measure, class ToReference, class CReport>
 class EntryControl final : public LoopControl<P> {
  public:
@@ -75,11 +80,12 @@ class EntryControl final : public LoopControl<P> {
         report_(report) {}
 
   [[nodiscard]] Input step(double t, const State& x, const Reference& r) noexcept override {
-    return c_.step(measure_(plant_, t, x), to_reference_(r));
+    return c_.step(measure_(plant_, t, x), reference(t, r));
   }
-  [[nodiscard]] Input step_measured(const double* y, const Reference& r) noexcept override {
+  [[nodiscard]] Input step_measured(double t, const double* y,
+                                    const Reference& r) noexcept override {
     const Measurement m = Eigen::Map<const Measurement>(y);
-    return c_.step(m, to_reference_(r));
+    return c_.step(m, reference(t, r));
   }
   [[nodiscard]] int measurement_size() const noexcept override {
     return Measure::template outputs<P>;
@@ -96,6 +102,14 @@ class EntryControl final : public LoopControl<P> {
   }
 
  private:
+  [[nodiscard]] decltype(auto) reference(double t, const Reference& r) noexcept {
+    if constexpr (std::is_invocable_v<ToReference&, double, const Reference&>) {
+      return to_reference_(t, r);
+    } else {
+      return to_reference_(r);
+    }
+  }
+
   const P& plant_;
   C& c_;
   Measure measure_;

@@ -65,23 +65,35 @@ class HardwareClock {
   double h_;
 };
 
-/// A LoopControl stepped on a measurement received from outside (UdpHardware<double, NY, NU>).
-template <class P, int NY>
+/// The time of the tick the loop is at, as its reference function last saw it.
+struct TickTime {
+  const double* t;
+  double operator()() const noexcept { return *t; }
+  void reset() noexcept {}
+};
+
+/// A LoopControl stepped on a measurement received from outside (UdpHardware<double, NY, NU>),
+/// the sample time of each step given by `Clock`.
+template <class P, int NY, class Clock>
 class MeasuredControl {
  public:
   using Reference = ReferenceValue<double, P::kInputs>;
   struct Faults {
     Fault last = Fault::none;
   };
-  explicit MeasuredControl(LoopControl<P>& c) noexcept : c_(c) {}
+  MeasuredControl(LoopControl<P>& c, Clock clock) noexcept : c_(c), clock_(std::move(clock)) {}
   [[nodiscard]] typename P::Input step(const Vector<double, NY>& y, const Reference& r) noexcept {
-    return c_.step_measured(y.data(), r);
+    return c_.step_measured(clock_(), y.data(), r);
   }
-  void reset() noexcept { c_.reset(); }
+  void reset() noexcept {
+    clock_.reset();
+    c_.reset();
+  }
   [[nodiscard]] Faults faults() const noexcept { return {c_.last_fault()}; }
 
  private:
   LoopControl<P>& c_;
+  Clock clock_;
 };
 
 inline rt::RtThreadOptions thread_options(const Options::Live& o) {
@@ -159,8 +171,14 @@ Result run_plant_udp_reading(const RunSpec& spec, LoopControl<P>& control, io::O
   Hw hw(uo);
   if (!hw.ok()) throw std::runtime_error("rtmanip rt --udp: " + hw.error());
   const ReferenceSignal<double, NU> signal = spec.reference.template as_signal<NU>();
-  auto ref_fn = [&signal](double t) { return signal.at(t); };
-  MeasuredControl<P, NY> ctl(control);
+  // The loop samples the reference at each tick's time just before it steps the
+  // controller: the controller's clock is that time.
+  double tick_time = 0.0;
+  auto ref_fn = [&signal, &tick_time](double t) {
+    tick_time = t;
+    return signal.at(t);
+  };
+  MeasuredControl<P, NY, TickTime> ctl(control, TickTime{&tick_time});
   ctl.reset();
   rt::PeriodicLoop loop(hw, ctl, ref_fn, ls.sample_time, loop_options(o));
   std::vector<std::string> cols{"k", "t_s"};

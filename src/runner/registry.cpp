@@ -1,5 +1,6 @@
 #include "registry.hpp"
 
+#include <algorithm>
 #include <filesystem>
 #include <fstream>
 #include <iostream>
@@ -153,6 +154,41 @@ void read_table_file(const io::Params& r, const std::string& path, std::size_t n
   }
 }
 
+/// A pose from xyz_m and rpy_rad (URDF's R = Rz(yaw) Ry(pitch) Rx(roll)).
+ReferenceBlock::CartesianPose read_pose(const io::Params& p) {
+  ReferenceBlock::CartesianPose pose;
+  const std::vector<double> xyz = p.numbers("xyz_m", 3);
+  pose.position = Eigen::Vector3d(xyz[0], xyz[1], xyz[2]);
+  if (p.has("rpy_rad")) {
+    const std::vector<double> rpy = p.numbers("rpy_rad", 3);
+    pose.rotation = rotation_rpy(rpy[0], rpy[1], rpy[2]);
+  }
+  return pose;
+}
+
+/// The Cartesian reference types: a path of via-poses (each a minimum-jerk line with
+/// slerp, core/cartesian_reference.hpp) or a pose held.
+void read_cartesian(const io::Params& r, bool path, ReferenceBlock::Cartesian& c) {
+  c.given = true;
+  c.path = path;
+  c.frame = r.text("frame", "");
+  if (!path) {
+    if (r.has("pose")) c.poses.push_back(read_pose(r.child("pose")));
+    return;
+  }
+  (void)r.choice("profile", {"minimum_jerk"}, "minimum_jerk");
+  c.at = r.non_negative("at_s", 0.0);
+  const std::vector<io::Params> waypoints = r.list("waypoints");
+  // CartesianPath<double, 16>: the start pose and 15 via-poses.
+  constexpr std::size_t kMaxWaypoints = 15;
+  if (waypoints.empty() || waypoints.size() > kMaxWaypoints)
+    r.fail("waypoints", "give 1 to " + std::to_string(kMaxWaypoints) + " via-poses");
+  for (const io::Params& w : waypoints) {
+    c.poses.push_back(read_pose(w));
+    c.poses.back().duration = w.positive("duration_s");
+  }
+}
+
 }  // namespace
 
 ReferenceBlock read_reference(const io::Scenario& sc, const std::vector<double>& q0) {
@@ -163,10 +199,13 @@ ReferenceBlock read_reference(const io::Scenario& sc, const std::vector<double>&
   const auto r = sc.root.optional_child("reference");
   if (!r) return b;
   b.given = true;
-  const std::string type = r->choice(
-      "type", {"constant", "step", "ramp", "minimum_jerk", "cycloid", "filtered_step", "table"},
-      "constant");
-  if (type == "constant") {
+  const std::string type = r->choice("type",
+                                     {"constant", "step", "ramp", "minimum_jerk", "cycloid",
+                                      "filtered_step", "table", "cartesian_path", "cartesian_hold"},
+                                     "constant");
+  if (type == "cartesian_path" || type == "cartesian_hold") {
+    read_cartesian(*r, type == "cartesian_path", b.cartesian);
+  } else if (type == "constant") {
     b.shape = ReferenceShape::constant;
     b.to = b.from = joint_values(*r, "value", n, q0);
   } else if (type == "table") {
@@ -294,6 +333,13 @@ std::unique_ptr<Job> prepare_closed_loop(const io::Scenario& sc, const Options& 
       },
       model.plant);
   RunSpec spec{sc, opt, model_ptr, loop_settings(sc, opt), read_reference(sc, q0)};
+  // A Cartesian reference is a task frame's: only a task-space law reads one.
+  if (spec.reference.cartesian.given &&
+      std::find(ce->needs.begin(), ce->needs.end(), Capability::task_space) == ce->needs.end())
+    sc.root.child("reference")
+        .fail("type", "a Cartesian reference needs a task-space controller (one that needs " +
+                          std::string(name(Capability::task_space)) + "); " + ctype +
+                          " tracks joint references");
   // Semi-implicit Euler needs a mechanical state [q, q_dot].
   if (spec.loop.integrator == "semi_implicit_euler") {
     const bool mech = std::visit(
@@ -331,6 +377,20 @@ std::unique_ptr<Job> prepare_closed_loop(const io::Scenario& sc, const Options& 
         model.plant);
   }
   return ce->prepare(spec);
+}
+
+int task_frame_link(const PreparedModel& model, const std::string& name) {
+  if (name.empty() || name == model.tip_link) return -1;
+  for (std::size_t k = 0; k < model.link_names.size(); ++k)
+    if (model.link_names[k] == name) return static_cast<int>(k);
+  return -2;
+}
+
+std::string task_frame_names(const PreparedModel& model) {
+  std::string known = model.tip_link + " (the tip)";
+  for (const std::string& l : model.link_names)
+    if (l != model.tip_link) known += ", " + l;
+  return known;
 }
 
 }  // namespace rtmanip::cli

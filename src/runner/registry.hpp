@@ -17,6 +17,7 @@
 #include <functional>
 #include <map>
 #include <memory>
+#include <optional>
 #include <set>
 #include <string>
 #include <type_traits>
@@ -27,6 +28,7 @@
 
 #include "capabilities.hpp"
 #include "plants.hpp"
+#include "rtmanip/core/pose.hpp"
 #include "rtmanip/core/reference.hpp"
 #include "rtmanip/solvers/cvode.hpp"
 #include "rtmanip/io/output.hpp"
@@ -156,6 +158,22 @@ struct ReferenceBlock {
   int order = 2;
   std::vector<double> table_time, table_values;
 
+  /// A Cartesian reference (type cartesian_path or cartesian_hold) of a task frame: the
+  /// joint part above then holds the initial joint positions. Resolved against the arm by
+  /// the task-space controller entries (src/entries/controllers/task_reference.hpp).
+  struct CartesianPose {
+    Eigen::Vector3d position = Eigen::Vector3d::Zero();
+    std::optional<Eigen::Matrix3d> rotation;  ///< absent: the orientation before it
+    double duration = 0.0;                    ///< path: the segment's (s)
+  };
+  struct Cartesian {
+    bool given = false;
+    bool path = false;                 ///< cartesian_path (else cartesian_hold)
+    std::string frame;                 ///< a link of the arm; empty: the tip
+    std::vector<CartesianPose> poses;  ///< path: the via-poses; hold: none (the start) or one
+    double at = 0.0;                   ///< path: the start of the first segment (s)
+  } cartesian;
+
   template <int N>
   [[nodiscard]] ReferenceSignal<double, N> as_signal() const {
     ReferenceSpec<double, N> s;
@@ -184,7 +202,11 @@ struct PreparedModel {
   std::vector<std::string> joint_names;    ///< the actuated joints (reference columns)
   std::vector<std::string> joint_units;    ///< "rad" or "m", per joint
   std::vector<std::string> input_columns;  ///< with units, e.g. "torque_Nm"
-  std::string input_kind = "torque";       ///< torque | voltage
+  /// The task frames a task-space reference may name (reference.frame): the link each
+  /// joint moves, in joint order, and the tip's link (models with a task frame only).
+  std::vector<std::string> link_names;
+  std::string tip_link;
+  std::string input_kind = "torque";  ///< torque | voltage
   std::any extra;  ///< model-specific data its report needs (src/entries/models/<type>.hpp)
   /// The model's report on every run (empty: it adds nothing).
   ModelReportFactory report;
@@ -278,6 +300,26 @@ PreparedModel build_model(const io::Scenario& scenario, const Options& options);
 /// joint-space dynamics. Torque-level terms for a voltage-driven arm (rotors included). On a
 /// serial_arm model also the build of its arm (models/serial_arm_build.hpp).
 nlohmann::json joint_space_dynamics(const io::Scenario& scenario, const PreparedModel& model);
+
+/// The link of the task frame `name` names: -1 for the tip (an empty name, or the tip's
+/// link), k for the origin of the link joint k moves, -2 where no link has that name.
+[[nodiscard]] int task_frame_link(const PreparedModel& model, const std::string& name);
+/// The names task_frame_link() accepts, for messages ("panda_link8 (the tip), panda_link1, ...").
+[[nodiscard]] std::string task_frame_names(const PreparedModel& model);
+
+/// rtmanip ik: the joint angles that place a task frame at a pose, from the scenario's
+/// initial joint positions (models/serial_arm_inverse_kinematics.hpp).
+struct IkRequest {
+  std::vector<double> pose;    ///< x, y, z (m), roll, pitch, yaw (rad, URDF's convention)
+  std::string frame;           ///< as reference.frame; empty: the tip
+  bool position_only = false;  ///< weights [1 1 1 0 0 0]
+  int max_iterations = 100;
+};
+/// The result as JSON: q, status, converged, residual, position_error_m,
+/// rotation_error_rad, iterations, at_limit. A frame that is no link fails at --frame.
+[[nodiscard]] nlohmann::json task_inverse_kinematics(const io::Scenario& scenario,
+                                                     const PreparedModel& model,
+                                                     const IkRequest& request);
 
 /// The closed-loop run of a scenario (model entry + controller entry, no experiment).
 std::unique_ptr<Job> prepare_closed_loop(const io::Scenario& scenario, const Options& options);

@@ -164,6 +164,56 @@ std::string unit(const SerialArmJointDescription& j, const char* revolute, const
   return j.joint.type == JointType::revolute ? revolute : prismatic;
 }
 
+/// model.contact: {planes: [{point_m, normal, stiffness_n_m, damping_n_s_m, friction,
+/// hunt_crossley}], points: [{link, offset_m}] (default: the tip), slip_velocity_m_s}.
+template <int N>
+ContactEnvironment<double> read_contact(const io::Scenario& sc, const SerialArmDescription& desc,
+                                        const SerialArmModel<N>&) {
+  ContactEnvironment<double> env;
+  const auto c = sc.model.optional_child("contact");
+  if (!c) return env;
+  const std::vector<io::Params> planes = c->list("planes");
+  if (planes.empty() || planes.size() > env.planes.size())
+    c->fail("planes", "give 1 to " + std::to_string(env.planes.size()) + " planes");
+  for (const io::Params& p : planes) {
+    ContactPlane<double>& plane = env.planes[static_cast<std::size_t>(env.plane_count++)];
+    const std::vector<double> point = p.numbers("point_m", 3), normal = p.numbers("normal", 3);
+    plane.point = Eigen::Vector3d(point[0], point[1], point[2]);
+    plane.normal = Eigen::Vector3d(normal[0], normal[1], normal[2]);
+    if (!(plane.normal.norm() > 1e-9)) p.fail("normal", "must be a non-zero vector");
+    plane.stiffness = p.positive("stiffness_n_m");
+    plane.damping = p.non_negative("damping_n_s_m", 0.0);
+    plane.friction = p.non_negative("friction", 0.0);
+    plane.hunt_crossley = p.boolean("hunt_crossley", false);
+  }
+  if (c->has("points")) {
+    const std::vector<io::Params> points = c->list("points");
+    if (points.empty() || points.size() > env.points.size())
+      c->fail("points", "give 1 to " + std::to_string(env.points.size()) + " points");
+    for (const io::Params& p : points) {
+      ContactPoint<double>& point = env.points[static_cast<std::size_t>(env.point_count++)];
+      const std::string link = p.text("link", desc.tip_link);
+      point.link = -2;
+      if (link == desc.tip_link) point.link = -1;
+      for (std::size_t k = 0; k < desc.joints.size() && point.link == -2; ++k)
+        if (desc.joints[k].link == link) point.link = static_cast<int>(k);
+      if (point.link == -2) {
+        std::string known = desc.tip_link + " (the tip)";
+        for (const auto& j : desc.joints)
+          if (j.link != desc.tip_link) known += ", " + j.link;
+        p.fail("link", "no link '" + link + "' of the arm (links: " + known + ")");
+      }
+      const std::vector<double> o = p.numbers("offset_m", {0.0, 0.0, 0.0}, 3);
+      point.offset = Eigen::Vector3d(o[0], o[1], o[2]);
+    }
+  } else {
+    env.point_count = 1;  // the tip
+  }
+  env.slip_velocity = c->positive("slip_velocity_m_s", 1e-3);
+  if (const Validation v = env.validate(); !v.ok) c->fail(v.key, v.message);
+  return env;
+}
+
 template <int N>
 void build(const io::Scenario& sc, const SerialArmDescription& desc, PreparedModel& out) {
   const io::Params& m = sc.model;
@@ -176,8 +226,10 @@ void build(const io::Scenario& sc, const SerialArmDescription& desc, PreparedMod
   using Vec = Vector<double, N>;
   const Vec q0 = read_vector<N>(m, "initial_q", Vec::Zero());
   const Vec qd0 = read_vector<N>(m, "initial_qdot", Vec::Zero());
+  out.tip_link = desc.tip_link;
   for (const auto& j : desc.joints) {
     const std::string u = unit(j, "rad", "m");
+    out.link_names.push_back(j.link);
     out.joint_names.push_back(j.name);
     out.joint_units.push_back(u);
     out.state_columns.push_back(j.name + "_" + u);
@@ -186,7 +238,8 @@ void build(const io::Scenario& sc, const SerialArmDescription& desc, PreparedMod
     out.state_columns.push_back(j.name + "_dot_" + unit(j, "rad_s", "m_s"));
   const bool driven = desc.joints.front().drive.has_value();
   if (!driven) {
-    const SerialArmPlant<N> plant(arm.model);
+    const SerialArmPlant<N> plant =
+        SerialArmPlant<N>(arm.model).with_contact(read_contact(sc, desc, arm.model));
     out.plant = plant;
     out.report = model_report<SerialArmPlant<N>, SerialArmReport<N>>();
     out.x0 = plant.make_state(q0, qd0);
@@ -194,6 +247,8 @@ void build(const io::Scenario& sc, const SerialArmDescription& desc, PreparedMod
       out.input_columns.push_back(j.name + "_tau_" + unit(j, "Nm", "N"));
     return;
   }
+  if (m.has("contact"))
+    m.fail("contact", "a contact environment is for torque-driven arms (without drives:)");
   if constexpr (VariantHas<DrivenSerialArm<N>, PlantVariant>::value) {
     const auto drives = make_serial_arm_drives<N>(desc);
     if (!drives.ok) m.fail("drives", drives.error);
