@@ -889,6 +889,26 @@ void bind_errors(nb::module_& m) {
 // ========================================================================================
 // Bindings.
 
+/// ik: `rtmanip ik --json`'s object for the scenario's arm (the result whether or not it
+/// converged; the caller reads "converged").
+std::string scenario_ik(const std::string& text, const std::string& file, const Overrides& o,
+                        const std::vector<double>& pose, const std::string& frame,
+                        bool position_only, int max_iterations) {
+  const io::Scenario sc = load(text, file, o);
+  (void)cli::prepare_closed_loop(sc, cli::Options{});  // throws ScenarioError
+  sc.finish();
+  if (pose.size() != 6)
+    throw io::ScenarioError("pose", 0, "", "give six numbers: x, y, z (m), roll, pitch, yaw (rad)");
+  if (max_iterations < 1) throw io::ScenarioError("max_iterations", 0, "", "must be >= 1");
+  const cli::PreparedModel model = cli::build_model(sc, cli::Options{});
+  cli::IkRequest req;
+  req.pose = pose;
+  req.frame = frame;
+  req.position_only = position_only;
+  req.max_iterations = max_iterations;
+  return cli::task_inverse_kinematics(sc, model, req).dump();
+}
+
 /// Prepared, prepare, check, run: scenarios run as `rtmanip <command>` runs them.
 void bind_runs(nb::module_& m) {
   nb::class_<PreparedScenario>(
@@ -932,26 +952,6 @@ void bind_runs(nb::module_& m) {
   m.def("ik", &scenario_ik, "text"_a, "file"_a, "overrides"_a, "pose"_a, "frame"_a = "",
         "position_only"_a = false, "max_iterations"_a = 100,
         "`rtmanip ik --json`'s object (as text) for the scenario's arm. Raises ScenarioError.");
-}
-
-/// ik: `rtmanip ik --json`'s object for the scenario's arm (the result whether or not it
-/// converged; the caller reads "converged").
-std::string scenario_ik(const std::string& text, const std::string& file, const Overrides& o,
-                        const std::vector<double>& pose, const std::string& frame,
-                        bool position_only, int max_iterations) {
-  const io::Scenario sc = load(text, file, o);
-  (void)cli::prepare_closed_loop(sc, cli::Options{});  // throws ScenarioError
-  sc.finish();
-  if (pose.size() != 6)
-    throw io::ScenarioError("pose", 0, "", "give six numbers: x, y, z (m), roll, pitch, yaw (rad)");
-  if (max_iterations < 1) throw io::ScenarioError("max_iterations", 0, "", "must be >= 1");
-  const cli::PreparedModel model = cli::build_model(sc, cli::Options{});
-  cli::IkRequest req;
-  req.pose = pose;
-  req.frame = frame;
-  req.position_only = position_only;
-  req.max_iterations = max_iterations;
-  return cli::task_inverse_kinematics(sc, model, req).dump();
 }
 
 /// run_sample, sweep, make_samples, parse_axis: `rtmanip sweep`'s samples and runs.
