@@ -31,6 +31,7 @@
 #include <Eigen/Cholesky>
 #include <Eigen/Core>
 #include <Eigen/Eigenvalues>
+#include <Eigen/Geometry>  // cross()
 
 #include "rtmanip/core/concepts.hpp"
 #include "rtmanip/core/dual.hpp"

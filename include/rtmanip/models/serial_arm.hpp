@@ -49,6 +49,7 @@
 // the factorisation; ABA's backward pass is N rank-1 updates of 6x6 articulated inertias with
 // no spatial transforms (base coordinates).
 #include <Eigen/Core>
+#include <Eigen/Geometry>  // cross()
 
 #include <algorithm>
 #include <array>

@@ -62,6 +62,7 @@
 // triangular inverse costs N^3/6 and the product N^3/3, less than a second recursion.
 // If M is not positive definite every result is NaN.
 #include <Eigen/Core>
+#include <Eigen/Geometry>  // cross()
 
 #include <cmath>
 #include <limits>
