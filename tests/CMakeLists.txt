@@ -19,12 +19,14 @@ set(RTMANIP_TEST_COMPILE_OPTIONS "" CACHE STRING "Extra compile options for the 
 # serial_arm_test_algorithms, serial_arm_test_drive and armature_arm_test_integral ran
 # 12-15 s, less than the -O1 compile they save; serial_arm_test_contact ran 197 s and
 # serial_arm_test_operational_space 28 s at -O0, the closed loops with the law evaluated at
-# every RK4 stage).
+# every RK4 stage; serial_arm_test_force_control 187 s and serial_arm_test_ur5_analytic_ik
+# 30 s at -O0).
 set(RTMANIP_TESTS_KEEP_OPTIMIZED
   armature_arm_test_controller armature_arm_test_lyapunov embedded_float_vs_double
   faults_test_fault_injection flexible_link_test_model flexible_link_test_position_control
   master_slave_test_simulation serial_arm_test_computed_torque serial_arm_test_dh
-  serial_arm_test_contact serial_arm_test_operational_space)
+  serial_arm_test_contact serial_arm_test_operational_space serial_arm_test_force_control
+  serial_arm_test_ur5_analytic_ik)
 
 # rtmanip_add_gtest(<name> <sources...> [LIBS <libs...>] [LABELS <labels...>])
 function(rtmanip_add_gtest name)

@@ -14,6 +14,9 @@
 //   - Bad input: a frame that is no link, a Cartesian reference under a joint-space law, a
 //     via-pose without a duration, the law on a model without a task frame: exit 2 at the
 //     key, and no outputs.
+//   - Force control (the force entry): the Panda presses 10 N on a table (the switch where
+//     it first presses 1 N, the ramp, no steady error, friction mu f_n sliding); refused
+//     without a contact environment or a plane to press on, and at its bad keys.
 #include <gtest/gtest.h>
 
 #include <Eigen/Geometry>
@@ -65,6 +68,23 @@ Series read_series(const fs::path& csv) {
       s.col[names.at(k)].push_back(std::stod(cell));
   }
   return s;
+}
+
+/// The samples k in [k0, k1) where the tool slides along +y faster than 2 cm/s (20 slip
+/// velocities): there friction opposes it with mu f_n |v_t| / sqrt(|v_t|^2 + v_s^2), within
+/// 0.2 % of mu = 0.3 (checked), and `also(k)` checks what the caller adds. Returns their count.
+template <class F>
+int samples_sliding_against_friction(const Series& s, std::size_t k0, std::size_t k1, F also) {
+  int sliding = 0;
+  for (std::size_t k = k0; k < k1; ++k) {
+    const double vy = (s["task_y_m"][k + 1] - s["task_y_m"][k - 1]) / 0.002;
+    if (vy < 0.02) continue;
+    ++sliding;
+    const double ft = std::hypot(s["contact_fx_n"][k], s["contact_fy_n"][k]);
+    EXPECT_NEAR(ft / s["contact_normal_force_n"][k], 0.3, 0.3 * 2e-3) << "t = " << s["t_s"][k];
+    also(k);
+  }
+  return sliding;
 }
 
 json panda_state() {
@@ -253,15 +273,9 @@ TEST_F(TaskSpaceCli, ThePandaPressesWithTheSeriesSpringsForceAndSlidesAgainstFri
   // Sliding (2.2 to 4.2 s along +y): where the tool moves faster than 2 cm/s (20 slip
   // velocities), friction opposes it with mu f_n |v_t| / sqrt(|v_t|^2 + v_s^2), within 0.2 %
   // of mu = 0.3 there.
-  int sliding = 0;
-  for (std::size_t k = row(2.3); k < row(4.1); ++k) {
-    const double vy = (s["task_y_m"][k + 1] - s["task_y_m"][k - 1]) / 0.002;
-    if (vy < 0.02) continue;
-    ++sliding;
-    const double ft = std::hypot(s["contact_fx_n"][k], s["contact_fy_n"][k]);
-    EXPECT_NEAR(ft / s["contact_normal_force_n"][k], 0.3, 0.3 * 2e-3) << "t = " << s["t_s"][k];
+  const int sliding = samples_sliding_against_friction(s, row(2.3), row(4.1), [&](std::size_t k) {
     EXPECT_LT(s["contact_fy_n"][k], 0.0);
-  }
+  });
   EXPECT_GT(sliding, 1000);
   EXPECT_GT(m.at("time_in_contact_s").get<double>(), 4.0);
   EXPECT_GE(m.at("max_contact_force_n").get<double>(), expect);
@@ -409,6 +423,100 @@ TEST_F(TaskSpaceCli, BadInputIsRefusedAtItsKey) {
           "model: {type: pendulum, mass: 1.0, length: 0.5}\n"
           "controller: {type: cartesian_impedance, stiffness: [1, 1, 1, 1, 1, 1]}\n");
   expect_refused(pendulum, "controller.type", "needs a task frame");
+}
+
+// ---- force -------------------------------------------------------------------------------
+
+TEST_F(TaskSpaceCli, ThePandaPressesTenNewtonsUnderForceControlAndSlidesAgainstFriction) {
+  const std::string sc =
+      std::string(RTMANIP_SOURCE_DIR) + "/config/serial_arm/panda_press_force.yaml";
+  const CliRun r = run_cli("run '" + sc + "' --json --out out", dir_);
+  ASSERT_EQ(r.code, 0) << r.err;
+  const json m = json::parse(r.out).at("metrics");
+  const Series s = read_series(dir_ / "out" / "panda_press_force_timeseries.csv");
+  auto row = [&](double t) { return static_cast<std::size_t>(std::lround(t / 0.001)); };
+  // Above the table under impedance; the switch where the tool first presses with 1 N.
+  EXPECT_EQ(s["in_contact"][0], 0.0);
+  EXPECT_EQ(s["force_control"][0], 0.0);
+  const double at = m.at("force_control_at_s").get<double>();
+  ASSERT_GT(at, 1.2);
+  const std::size_t k0 = row(at);
+  EXPECT_EQ(s["force_control"][k0], 1.0);
+  EXPECT_EQ(s["force_control"][k0 - 1], 0.0);
+  EXPECT_LT(s["force_applied_n"][k0 - 1], 1.0);
+  EXPECT_GE(s["force_applied_n"][k0], 1.0);
+  // The sensor's force along -z is the table's normal force (one point, one plane).
+  for (const double t : {2.0, 3.0, 4.0, 6.0})
+    EXPECT_NEAR(s["force_applied_n"][row(t)], s["contact_fz_n"][row(t)],
+                1e-9 * s["contact_fz_n"][row(t)]);
+  // The ramp: f_r from the law's command along -z at the switch to 10 N over 0.3 s, then
+  // 10 N.
+  const double from = s["force_ref_n"][k0];
+  EXPECT_NEAR(s["force_ref_n"][k0 + 150], from + (10.0 - from) * 0.5, 1e-9);
+  EXPECT_EQ(s["force_ref_n"][k0 + 310], 10.0);
+  // At rest pressing (the end of the hold, 3.2 s) and at the end: 10 N, not the springs in
+  // series' 9.90 N of panda_press_impedance.yaml (the decay is exp(-k_i t), k_i = 20/s).
+  // At the end the tool still creeps along y (the regularised friction, below), which
+  // stirs the force at the 1e-5 N level.
+  EXPECT_NEAR(s["contact_normal_force_n"][row(3.19)], 10.0, 1e-3);
+  EXPECT_NEAR(s["contact_normal_force_n"].back(), 10.0, 1e-4);
+  EXPECT_LT(m.at("final_force_error_n").get<double>(), 1e-4);
+  // Sliding 10 cm along +y (3.2 to 5.2 s): friction drags at mu f_n where the tool moves
+  // faster than 2 cm/s, and the force stays near its reference.
+  const int sliding = samples_sliding_against_friction(s, row(3.3), row(5.1), [&](std::size_t k) {
+    EXPECT_NEAR(s["contact_normal_force_n"][k], 10.0, 0.5) << "t = " << s["t_s"][k];
+  });
+  EXPECT_GT(sliding, 1000);
+  // At rest friction holds at most mu f_n against the impedance's K_y = 2000 N/m: the tool
+  // ends within 3 N / 2000 N/m = 1.5 mm behind its target, and not past it.
+  EXPECT_LT(s["task_y_m"].back(), 0.10);
+  EXPECT_GT(s["task_y_m"].back(), 0.10 - 0.3 * 10.0 / 2000.0);
+  EXPECT_GT(m.at("time_in_contact_s").get<double>(), 3.0);
+  EXPECT_LT(m.at("force_error_rms_n").get<double>(), m.at("max_force_error_n").get<double>());
+}
+
+TEST_F(TaskSpaceCli, ForceControlIsRefusedWithoutSomethingToPressOn) {
+  const std::string table =
+      "  contact:\n    planes: [{point_m: [0, 0, 0.3], normal: [0, 0, 1], "
+      "stiffness_n_m: 1e4}]\n";
+  auto scenario = [&](const std::string& contact, const std::string& gains) {
+    std::string t = panda("", 0.01);
+    t.replace(t.find("  tip: panda_link8\n"), std::string("  tip: panda_link8\n").size(),
+              "  tip: panda_link8\n" + contact);
+    t.replace(t.find("  type: cartesian_impedance\n"),
+              std::string("  type: cartesian_impedance\n").size(), "  type: force\n" + gains);
+    return t;
+  };
+  expect_refused(run(scenario("", "  force_n: 5\n")), "controller.type",
+                 "needs a contact environment");
+  expect_refused(run(scenario(table, "  force_n: 5\n  force_direction: [1, 0, 0]\n")),
+                 "controller.force_direction", "no contact plane can push back");
+  expect_refused(run(scenario(table, "  force_n: 5\n  force_direction: [0, 0, 0]\n")),
+                 "controller.force_direction", "non-zero");
+  expect_refused(run(scenario(table, "")), "controller.force_n", "missing required key");
+  expect_refused(run(scenario(table, "  force_n: 5\n  contact_force_n: 0\n")),
+                 "controller.contact_force_n", "> 0");
+  expect_refused(run(scenario(table, "  force_n: 5\n  force_frame: world\n")),
+                 "controller.force_frame", "base");
+  EXPECT_FALSE(has_outputs());
+  // A direction in the tool's axes is checked at the start pose (Pinocchio's tip rotation
+  // R_0 of the fixture): R_0^T (0, 0, -1) presses down on the table, R_0^T (1, 0, 0) along it.
+  const json R0 = panda_state().at("tip_R");
+  auto tool_axes = [&](double x, double y, double z) {
+    std::ostringstream o;
+    o.precision(17);
+    o << "  force_direction: [";
+    for (std::size_t i = 0; i < 3; ++i)
+      o << (i ? ", " : "")
+        << R0[0][i].get<double>() * x + R0[1][i].get<double>() * y + R0[2][i].get<double>() * z;
+    o << "]\n";
+    return o.str();
+  };
+  expect_refused(run(scenario(table, "  force_n: 5\n  force_frame: tool\n" + tool_axes(1, 0, 0))),
+                 "controller.force_direction", "no contact plane can push back");
+  const CliRun ok =
+      run(scenario(table, "  force_n: 5\n  force_frame: tool\n" + tool_axes(0, 0, -1)));
+  EXPECT_EQ(ok.code, 0) << ok.err;
 }
 
 }  // namespace

@@ -11,11 +11,14 @@
 
 #include "alloc_counter.hpp"
 #include "rtmanip/control/bilateral_pd.hpp"
+#include "rtmanip/control/cartesian_impedance.hpp"
 #include "rtmanip/control/elastic_joint_pd.hpp"
 #include "rtmanip/control/feedback_linearization.hpp"
 #include "rtmanip/control/feedback_linearization_integral.hpp"
+#include "rtmanip/control/hybrid_force_motion.hpp"
 #include "rtmanip/control/modified_pid.hpp"
 #include "rtmanip/control/near_min_time.hpp"
+#include "rtmanip/control/operational_space.hpp"
 #include "rtmanip/control/pd.hpp"
 #include "rtmanip/control/pid.hpp"
 #include "rtmanip/core/adapters.hpp"
@@ -23,6 +26,7 @@
 #include "rtmanip/models/dh_arm.hpp"
 #include "rtmanip/models/elastic_joint_arm.hpp"
 #include "rtmanip/models/pendulum.hpp"
+#include "rtmanip/models/serial_arm_dh.hpp"
 
 namespace {
 
@@ -266,6 +270,95 @@ struct NearMinTimePendulumCase {
   }
 };
 
+/// A three-joint spatial arm (standard DH) for the task-space laws, in S.
+template <class S>
+SerialArmPlant<3, S> task_arm() {
+  std::array<DhRow<S>, 3> rows{};
+  const S a[3] = {S(0), S(0.4), S(0.35)}, alpha[3] = {S(1.5707963267948966), S(0), S(0)};
+  for (std::size_t i = 0; i < 3; ++i) {
+    rows[i].a = a[i];
+    rows[i].alpha = alpha[i];
+    rows[i].d = i == 0 ? S(0.3) : S(0);
+    rows[i].link = LinkInertia<S>{S(2), Vector<S, 3>(S(-0.1), S(0), S(0)),
+                                  SquareMatrix<S, 3>::Identity() * S(0.02)};
+    rows[i].limits = JointLimits<S>{S(100), S(10), S(-6.3), S(6.3)};
+  }
+  return SerialArmPlant<3, S>(
+      make_serial_arm_model_from_dh<3, S>(rows, DhConvention::standard).model);
+}
+
+template <class S>
+Vector<S, 6> task_measurement() {
+  Vector<S, 6> y;
+  y << S(0.2), S(0.5), S(-0.8), S(0.1), S(-0.1), S(0.05);
+  return y;
+}
+
+/// A target 2 cm and a little rotation away from the arm's pose at the measurement.
+template <class S>
+CartesianSample<S> task_target() {
+  CartesianSample<S> t = cartesian_hold(
+      task_arm<S>().task_frame(Vector<S, 3>(task_measurement<S>().template head<3>())).pose);
+  t.pose.p += Vector<S, 3>(S(0.02), S(-0.01), S(0.015));
+  return t;
+}
+
+template <class S>
+struct CartesianImpedanceCase {
+  using C = CartesianImpedance<S, 3, SerialArmPlant<3, S>>;
+  static C make() {
+    CartesianImpedanceGains<S, 3> g;
+    g.stiffness << S(800), S(800), S(800), S(20), S(20), S(20);
+    g.nullspace_damping.setConstant(S(0.5));
+    g.u_max.setConstant(S(60));
+    return C(g, S(1e-3), task_arm<S>());
+  }
+  static Stream<C> stream() {
+    return {task_measurement<S>(), cartesian_impedance_reference(task_target<S>())};
+  }
+};
+
+template <class S>
+struct OperationalSpaceCase {
+  using C = OperationalSpace<S, 3, SerialArmPlant<3, S>>;
+  static C make() {
+    OperationalSpaceGains<S, 3> g;
+    g.kp.setConstant(S(400));
+    g.kd.setConstant(S(40));
+    g.u_max.setConstant(S(60));
+    return C(g, S(1e-3), task_arm<S>());
+  }
+  static Stream<C> stream() {
+    return {task_measurement<S>(), operational_space_reference(task_target<S>())};
+  }
+};
+
+/// The tool pressing about its switching force (1 N along -z in the base): the stream
+/// crosses it, so reset() must also undo the latched switch and the integral.
+template <class S>
+struct HybridForceMotionCase {
+  using C = HybridForceMotion<S, 3, SerialArmPlant<3, S>>;
+  static C make() {
+    HybridForceMotionGains<S, 3> g;
+    g.stiffness << S(800), S(800), S(800), S(20), S(20), S(20);
+    g.force_kp = S(0.2);
+    g.force_ki = S(10);
+    g.contact_force = S(1);
+    g.force_ramp_time = S(0.05);
+    g.u_max.setConstant(S(60));
+    return C(g, S(1e-3), task_arm<S>());
+  }
+  static Stream<C> stream() {
+    const SerialArmPlant<3, S> arm = task_arm<S>();
+    const Vector<S, 6> x = task_measurement<S>();
+    const SquareMatrix<S, 3> R = arm.task_frame(Vector<S, 3>(x.template head<3>())).pose.R;
+    typename C::Measurement y;
+    // The environment pushes back up with 1 N (in the sensor's axes).
+    y << x, R.transpose() * Vector<S, 3>(S(0), S(0), S(1)), Vector<S, 3>::Zero();
+    return {y, hybrid_force_motion_reference(task_target<S>(), S(5))};
+  }
+};
+
 template <class Case>
 class ControllerConformance : public ::testing::Test {};
 
@@ -277,7 +370,9 @@ using Cases = ::testing::Types<
     IntegralFeedbackLinearizationCase<double>, IntegralFeedbackLinearizationCase<float>,
     NearMinTimeArmCase<double>, NearMinTimeArmCase<float>, NearMinTimePlanArmCase<double>,
     NearMinTimePlanArmCase<float>, NearMinTimePendulumCase<double>, NearMinTimePendulumCase<float>,
-    ElasticJointPdCase<double>, ElasticJointPdCase<float>>;
+    ElasticJointPdCase<double>, ElasticJointPdCase<float>, CartesianImpedanceCase<double>,
+    CartesianImpedanceCase<float>, OperationalSpaceCase<double>, OperationalSpaceCase<float>,
+    HybridForceMotionCase<double>, HybridForceMotionCase<float>>;
 TYPED_TEST_SUITE(ControllerConformance, Cases);
 
 template <class V>

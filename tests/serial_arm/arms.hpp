@@ -2,12 +2,14 @@
 // Test data of the serial-arm tests: the published DH tables of the shipped arms
 // (config/serial_arm/ur5.urdf, panda.urdf; sources in the files' comments), written
 // independently of the URDFs so that DH and URDF can be compared, and helpers.
+#include <algorithm>
 #include <array>
 #include <cmath>
 #include <numbers>
 #include <random>
 #include <string>
 
+#include "rtmanip/models/contact.hpp"
 #include "rtmanip/models/serial_arm.hpp"
 #include "rtmanip/models/serial_arm_description.hpp"
 #include "rtmanip/models/serial_arm_dh.hpp"
@@ -169,5 +171,29 @@ struct Random {
     return v;
   }
 };
+
+/// A joint vector drawn within the model's limits less `margin` and within +-range.
+template <int N>
+Vector<double, N> random_within(const SerialArmModel<N>& m, std::mt19937& gen, double margin,
+                                double range) {
+  Vector<double, N> q;
+  for (int j = 0; j < N; ++j) {
+    const double lo = std::max(m.position_lower()(j) + margin, -range);
+    const double hi = std::min(m.position_upper()(j) - margin, range);
+    q(j) = std::uniform_real_distribution<double>(lo, hi)(gen);
+  }
+  return q;
+}
+
+/// A horizontal plane at height z (normal +z): stiffness k, damping d, friction mu.
+inline ContactPlane<double> table(double k, double d, double mu, double z = 0.0) {
+  ContactPlane<double> p;
+  p.point = Eigen::Vector3d(0, 0, z);
+  p.normal = Eigen::Vector3d::UnitZ();
+  p.stiffness = k;
+  p.damping = d;
+  p.friction = mu;
+  return p;
+}
 
 }  // namespace rtmanip::test

@@ -27,15 +27,6 @@ namespace {
 using namespace rtmanip;
 using namespace rtmanip::test;
 
-ContactPlane<double> table(double k, double d, double mu, double z = 0.0) {
-  ContactPlane<double> p;
-  p.point = Eigen::Vector3d(0, 0, z);
-  p.normal = Eigen::Vector3d::UnitZ();
-  p.stiffness = k;
-  p.damping = d;
-  p.friction = mu;
-  return p;
-}
 
 TEST(ContactForce, SpringDamperFrictionByHand) {
   const ContactPlane<double> p = table(1e4, 50.0, 0.4);

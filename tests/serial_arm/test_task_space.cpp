@@ -221,17 +221,6 @@ TEST(FrameBiasAcceleration, IsThePlanarArmsCentripetalAccelerationInClosedForm) 
 // Inverse kinematics
 
 /// A random q within the model's limits, `margin` inside them (and within +-range).
-template <int N>
-Vector<double, N> random_within(const SerialArmModel<N>& m, std::mt19937& gen, double margin,
-                                double range) {
-  Vector<double, N> q;
-  for (int j = 0; j < N; ++j) {
-    const double lo = std::max(m.position_lower()(j) + margin, -range);
-    const double hi = std::min(m.position_upper()(j) - margin, range);
-    q(j) = std::uniform_real_distribution<double>(lo, hi)(gen);
-  }
-  return q;
-}
 
 template <int N>
 void expect_reaches_its_own_poses(const SerialArmModel<N>& model, const Vec6& weights,

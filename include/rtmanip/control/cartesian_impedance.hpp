@@ -77,6 +77,84 @@ template <class S>
   return r;
 }
 
+/// What one step of the impedance law computes before its torque: the task frame and its
+/// errors, M^-1 J^T, the task inertia's factorisation (regularised where singular), the
+/// damping used and the wrench F = K e + D e'. Shared with the laws built on it
+/// (hybrid_force_motion.hpp), which change the wrench before impedance_torque().
+template <class S, int N>
+struct ImpedanceTerms {
+  TaskError<S, N> task;
+  Matrix<S, N, 6> m_inv_jt;
+  Eigen::LDLT<SquareMatrix<S, 6>> lambda_inv;  ///< of J M^-1 J^T (+ mu I where singular)
+  bool singular = false;
+  SquareMatrix<S, 6> damping;
+  Vector<S, 6> wrench;  ///< F = K e + D e'
+};
+
+template <class S, int N, TaskSpacePlant Model>
+[[nodiscard]] ImpedanceTerms<S, N> impedance_terms(const Model& model,
+                                                   const CartesianImpedanceGains<S, N>& gains,
+                                                   const Vector<S, N>& q, const Vector<S, N>& qd,
+                                                   const Vector<S, 12>& r) noexcept {
+  using Mat6 = SquareMatrix<S, 6>;
+  using Vec6 = Vector<S, 6>;
+  ImpedanceTerms<S, N> t{task_error(model, q, qd, r), {}, {}, false, {}, {}};
+  const Matrix<S, 6, N>& J = t.task.frame.jacobian;
+
+  // The task inertia Lambda = (J M^-1 J^T)^-1, regularised near singularities.
+  const Eigen::LDLT<SquareMatrix<S, N>> m_ldlt(model.mass_matrix(q));
+  t.m_inv_jt = m_ldlt.solve(J.transpose());
+  Mat6 lambda_inv = J * t.m_inv_jt;
+  t.lambda_inv.compute(lambda_inv);
+  const Vec6 pivots = t.lambda_inv.vectorD();
+  t.singular = !(pivots.minCoeff() > S(1e-10) * pivots.cwiseAbs().maxCoeff());
+  if (t.singular) {
+    lambda_inv.diagonal().array() += S(1e-9) * (S(1) + lambda_inv.trace() / S(6));
+    t.lambda_inv.compute(lambda_inv);
+  }
+
+  if ((gains.damping.array() > S(0)).any()) {
+    t.damping = gains.damping.asDiagonal();
+  } else {
+    // D = 2 zeta Lambda^(1/2) (Lambda^(-1/2) K Lambda^(-1/2))^(1/2) Lambda^(1/2).
+    Mat6 lambda = t.lambda_inv.solve(Mat6::Identity());
+    lambda = S(0.5) * (lambda + lambda.transpose()).eval();
+    const Eigen::SelfAdjointEigenSolver<Mat6> es(lambda);
+    const Vec6 ev = es.eigenvalues().cwiseMax(S(0));
+    const Mat6 root =
+        es.eigenvectors() * ev.cwiseSqrt().asDiagonal() * es.eigenvectors().transpose();
+    const Vec6 inv_sqrt = ev.unaryExpr([](S v) { return v > S(0) ? S(1) / std::sqrt(v) : S(0); });
+    const Mat6 inv_root = es.eigenvectors() * inv_sqrt.asDiagonal() * es.eigenvectors().transpose();
+    Mat6 c = inv_root * gains.stiffness.asDiagonal() * inv_root;
+    c = S(0.5) * (c + c.transpose()).eval();
+    const Eigen::SelfAdjointEigenSolver<Mat6> ec(c);
+    const Mat6 c_root = ec.eigenvectors() *
+                        ec.eigenvalues().cwiseMax(S(0)).cwiseSqrt().asDiagonal() *
+                        ec.eigenvectors().transpose();
+    t.damping = S(2) * gains.damping_ratio * root * c_root * root;
+  }
+  t.wrench = gains.stiffness.cwiseProduct(t.task.e) + t.damping * t.task.e_dot;
+  return t;
+}
+
+/// tau = J^T F + g(q) [+ C(q, q') q'] + N^T tau_0 for a wrench F at the task frame.
+template <class S, int N, TaskSpacePlant Model>
+[[nodiscard]] Vector<S, N> impedance_torque(const Model& model,
+                                            const CartesianImpedanceGains<S, N>& gains,
+                                            const ImpedanceTerms<S, N>& t, const Vector<S, 6>& F,
+                                            const Vector<S, N>& q,
+                                            const Vector<S, N>& qd) noexcept {
+  using Vec6 = Vector<S, 6>;
+  const Matrix<S, 6, N>& J = t.task.frame.jacobian;
+  Vector<S, N> u = J.transpose() * F;
+  const Vector<S, N> g = model.gravity(q);
+  u += g;
+  if (gains.coriolis) u += model.bias(q, qd) - g;
+  u += null_space_projection(J, t.m_inv_jt, gains.posture_torque(q, qd),
+                             [&](const Vec6& v) { return Vec6(t.lambda_inv.solve(v)); });
+  return u;
+}
+
 template <class ScalarT, int N, class Model>
 requires TaskSpacePlant<Model> &&(Model::kInputs == N) class CartesianImpedance
     : public DiscreteController<CartesianImpedance<ScalarT, N, Model>, ScalarT, 2 * N, 12, N> {
@@ -110,54 +188,11 @@ requires TaskSpacePlant<Model> &&(Model::kInputs == N) class CartesianImpedance
  private:
   [[nodiscard]] Command do_step(const Measurement& y, const Reference& r, Scalar /*dt*/) noexcept {
     const Vec q = y.template head<N>(), qd = y.template tail<N>();
-    const TaskError<Scalar, N> te = task_error(model_, q, qd, r);
-    const Matrix<Scalar, 6, N>& J = te.frame.jacobian;
-    const Vec6& e = te.e;
-    const Vec6& e_dot = te.e_dot;
-
-    // The task inertia Lambda = (J M^-1 J^T)^-1, regularised near singularities.
-    using Mat6 = SquareMatrix<Scalar, 6>;
-    const Eigen::LDLT<SquareMatrix<Scalar, N>> m_ldlt(model_.mass_matrix(q));
-    const Matrix<Scalar, N, 6> m_inv_jt = m_ldlt.solve(J.transpose());
-    Mat6 lambda_inv = J * m_inv_jt;
-    Eigen::LDLT<Mat6> l_ldlt(lambda_inv);
-    const Vec6 pivots = l_ldlt.vectorD();
-    singular_ = !(pivots.minCoeff() > Scalar(1e-10) * pivots.cwiseAbs().maxCoeff());
-    if (singular_) {
-      lambda_inv.diagonal().array() += Scalar(1e-9) * (Scalar(1) + lambda_inv.trace() / Scalar(6));
-      l_ldlt.compute(lambda_inv);
-    }
-
-    if ((gains_.damping.array() > Scalar(0)).any()) {
-      damping_used_ = gains_.damping.asDiagonal();
-    } else {
-      // D = 2 zeta Lambda^(1/2) (Lambda^(-1/2) K Lambda^(-1/2))^(1/2) Lambda^(1/2).
-      Mat6 lambda = l_ldlt.solve(Mat6::Identity());
-      lambda = Scalar(0.5) * (lambda + lambda.transpose()).eval();
-      const Eigen::SelfAdjointEigenSolver<Mat6> es(lambda);
-      const Vec6 ev = es.eigenvalues().cwiseMax(Scalar(0));
-      const Mat6 root =
-          es.eigenvectors() * ev.cwiseSqrt().asDiagonal() * es.eigenvectors().transpose();
-      const Vec6 inv_sqrt = ev.unaryExpr(
-          [](Scalar v) { return v > Scalar(0) ? Scalar(1) / std::sqrt(v) : Scalar(0); });
-      const Mat6 inv_root =
-          es.eigenvectors() * inv_sqrt.asDiagonal() * es.eigenvectors().transpose();
-      Mat6 c = inv_root * gains_.stiffness.asDiagonal() * inv_root;
-      c = Scalar(0.5) * (c + c.transpose()).eval();
-      const Eigen::SelfAdjointEigenSolver<Mat6> ec(c);
-      const Mat6 c_root = ec.eigenvectors() *
-                          ec.eigenvalues().cwiseMax(Scalar(0)).cwiseSqrt().asDiagonal() *
-                          ec.eigenvectors().transpose();
-      damping_used_ = Scalar(2) * gains_.damping_ratio * root * c_root * root;
-    }
-    const Vec6 F = gains_.stiffness.cwiseProduct(e) + damping_used_ * e_dot;
-    Command u = J.transpose() * F;
-    const Vec g = model_.gravity(q);
-    u += g;
-    if (gains_.coriolis) u += model_.bias(q, qd) - g;
-    u += null_space_projection(J, m_inv_jt, gains_.posture_torque(q, qd),
-                               [&](const Vec6& v) { return Vec6(l_ldlt.solve(v)); });
-    return this->finite_and_limited(u, gains_.u_max, Fault::solver);
+    const ImpedanceTerms<Scalar, N> t = impedance_terms(model_, gains_, q, qd, r);
+    singular_ = t.singular;
+    damping_used_ = t.damping;
+    return this->finite_and_limited(impedance_torque(model_, gains_, t, t.wrench, q, qd),
+                                    gains_.u_max, Fault::solver);
   }
 
   Gains gains_;

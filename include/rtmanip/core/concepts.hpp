@@ -29,7 +29,9 @@
 //                        task_bias_acceleration(q, q') (operational-space control).
 //   ContactPlant         a plant that can be placed among contact planes:
 //                        contact_summary(x) -> the contact force, penetration, energy
-//                        (models/contact.hpp; the serial arm's model.contact).
+//                        (models/contact.hpp; the serial arm's model.contact), and
+//                        sensed_wrench(x) -> a force-torque sensor's wrench at the task
+//                        frame (force control).
 //   ElasticJointPlant    a GravityPlant whose joints are driven through springs:
 //                        motor_state(x) -> [theta, theta_dot] of the motors and
 //                        joint_stiffness() -> K (elastic-joint PD, Tomei).
@@ -116,6 +118,7 @@ concept TaskAccelerationPlant = TaskSpacePlant<P> &&
 template <class P>
 concept ContactPlant = JointStatePlant<P> && requires(const P& p, const typename P::State& x) {
   { p.contact_summary(x).normal_force } -> std::convertible_to<typename P::Scalar>;
+  { p.sensed_wrench(x) } -> std::convertible_to<Vector<typename P::Scalar, 6>>;
 };
 
 template <class P>

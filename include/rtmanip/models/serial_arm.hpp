@@ -1555,6 +1555,35 @@ class SerialArmPlant : public PlantTypes<ScalarT, 2 * N, N, 2 * N> {
     }
     return s;
   }
+  /// What a force-torque sensor at the task frame measures: the wrench [f; m] the contacts
+  /// exert on the links from the task frame's link to the tip (the bodies the sensor
+  /// carries), the moment about the task frame's origin, both in the task frame's axes.
+  /// Zero without an environment.
+  [[nodiscard]] Vector<Scalar, 6> sensed_wrench(const State& x) const noexcept {
+    Vector<Scalar, 6> w = Vector<Scalar, 6>::Zero();
+    if (contact_.empty()) return w;
+    const Joint q = x.template head<N>(), qd = x.template tail<N>();
+    Data d;
+    forward_kinematics(model_, d, q);
+    const int sensor_link = task_link_ < 0 || task_link_ >= N ? N - 1 : task_link_;
+    const Placement<Scalar> sensor =
+        task_link_ < 0 ? d.tip_frame
+                       : d.link_frames[static_cast<std::size_t>(task_link_)] * task_offset_;
+    int i = 0;
+    visit_contacts(q, qd, [&](const Matrix<Scalar, 3, N>&, const ContactForce<Scalar>& f) {
+      // visit_contacts calls once per (point, plane), points outermost.
+      const int point = i++ / contact_.plane_count;
+      const ContactPoint<Scalar>& c = contact_.points[static_cast<std::size_t>(point)];
+      const int link = c.link < 0 || c.link >= N ? N - 1 : c.link;
+      if (link < sensor_link) return;
+      const Vector<Scalar, 3> r = contact_point_position(d, point) - sensor.p;
+      w.template head<3>() += f.force;
+      w.template tail<3>() += r.cross(f.force);
+    });
+    w.template head<3>() = sensor.R.transpose() * Vector<Scalar, 3>(w.template head<3>());
+    w.template tail<3>() = sensor.R.transpose() * Vector<Scalar, 3>(w.template tail<3>());
+    return w;
+  }
   /// J'(q, q') q' of the task frame: its acceleration [a; alpha] when q'' = 0, base
   /// coordinates (TaskAccelerationPlant; frame_bias_acceleration, serial_arm_kinematics.hpp).
   [[nodiscard]] Vector<Scalar, 6> task_bias_acceleration(const Joint& q,

@@ -7,7 +7,6 @@
 // critical damping from damping_ratio and the task inertia), the null-space stiffness,
 // damping and posture (per joint; the posture defaults to the initial q), coriolis, u_max.
 #include "entries/controllers/task_reference.hpp"
-#include "rtmanip/control/cartesian_impedance.hpp"
 
 namespace rtmanip::cli {
 // Named, not anonymous, so that the command line builds as one unit per group
@@ -16,11 +15,6 @@ namespace cartesian_impedance_entry {
 
 using N = Needs<Capability::task_space>;
 
-Vector<double, 6> six(const io::Params& c, std::string_view key, double fallback) {
-  const std::vector<double> v = c.numbers(key, std::vector<double>(6, fallback), 6);
-  return Eigen::Map<const Vector<double, 6>>(v.data());
-}
-
 std::unique_ptr<Job> prepare_job(const RunSpec& spec) {
   const io::Params& c = spec.scenario.controller;
   return visit_plant<N>(spec, [&](const auto& model_plant) -> std::unique_ptr<Job> {
@@ -28,12 +22,7 @@ std::unique_ptr<Job> prepare_job(const RunSpec& spec) {
     constexpr int NJ = P::kInputs;
     const P plant = with_named_task_frame(spec, model_plant);
     CartesianImpedanceGains<double, NJ> g;
-    g.stiffness = six(c, "stiffness", 0.0);
-    g.damping = six(c, "damping", 0.0);
-    g.damping_ratio = c.non_negative("damping_ratio", 1.0);
-    read_posture<NJ>(c, initial_joints(spec, plant), g);
-    g.coriolis = c.boolean("coriolis", false);
-    g.u_max = per_joint<NJ>(c, "u_max", 0.0);
+    read_impedance_gains<NJ>(c, initial_joints(spec, plant), g);
     if (const Validation v = g.validate(); !v.ok) c.fail(v.key, v.message);
     CartesianImpedance<double, NJ, P> ctl(g, spec.loop.sample_time, plant);
     ctl.set_sample_checks(read_sample_checks(c));

@@ -16,12 +16,6 @@ namespace operational_space_entry {
 
 using N = Needs<Capability::task_space, Capability::task_acceleration>;
 
-/// Six task-axis values (a number broadcasts).
-Vector<double, 6> per_axis(const io::Params& c, std::string_view key) {
-  const std::vector<double> v = read_per_joint(c, key, 6, 0.0);
-  return Eigen::Map<const Vector<double, 6>>(v.data());
-}
-
 std::unique_ptr<Job> prepare_job(const RunSpec& spec) {
   const io::Params& c = spec.scenario.controller;
   return visit_plant<N>(spec, [&](const auto& model_plant) -> std::unique_ptr<Job> {
@@ -29,8 +23,8 @@ std::unique_ptr<Job> prepare_job(const RunSpec& spec) {
     constexpr int NJ = P::kInputs;
     const P plant = with_named_task_frame(spec, model_plant);
     OperationalSpaceGains<double, NJ> g;
-    g.kp = per_axis(c, "kp");
-    g.kd = per_axis(c, "kd");
+    g.kp = per_task_axis(c, "kp");
+    g.kd = per_task_axis(c, "kd");
     read_posture<NJ>(c, initial_joints(spec, plant), g);
     g.singular_threshold = c.positive("singular_threshold", 0.01);
     g.u_max = per_joint<NJ>(c, "u_max", 0.0);

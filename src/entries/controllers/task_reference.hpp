@@ -1,8 +1,8 @@
 #pragma once
-// Shared by the task-space controller entries (cartesian_impedance, operational_space): the task frame a
-// scenario names (reference.frame), the Cartesian target the law tracks, and the report
-// every task-space run adds (the frame's pose and its target per sample; the pose-error
-// metrics).
+// Shared by the task-space controller entries (cartesian_impedance, operational_space,
+// force): the task frame a scenario names (reference.frame), the Cartesian target the law
+// tracks, the gain keys they share, and the report every task-space run adds (the frame's
+// pose and its target per sample; the pose-error metrics).
 //
 // The target at sample time t:
 //   - a Cartesian reference (reference.type cartesian_path or cartesian_hold): the path of
@@ -22,6 +22,7 @@
 #include "entries/controllers/common.hpp"
 #include "rtmanip/core/cartesian_reference.hpp"
 #include "rtmanip/core/pose.hpp"
+#include "rtmanip/control/cartesian_impedance.hpp"
 #include "rtmanip/control/task_space.hpp"
 
 namespace rtmanip::cli {
@@ -111,6 +112,26 @@ void read_posture(const io::Params& c, const Vector<double, NJ>& q0,
   g.posture = c.has("posture") ? per_joint<NJ>(c, "posture", 0.0) : q0;
 }
 
+/// Six task-axis values [x y z; rx ry rz] (a number broadcasts; absent: 0).
+inline Vector<double, 6> per_task_axis(const io::Params& c, std::string_view key) {
+  const std::vector<double> v = read_per_joint(c, key, 6, 0.0);
+  return Eigen::Map<const Vector<double, 6>>(v.data());
+}
+
+/// The keys of Cartesian impedance's gains (CartesianImpedanceGains): stiffness, damping
+/// (6 each; damping all 0: from damping_ratio), damping_ratio, the null-space posture
+/// (read_posture), coriolis and u_max (per joint). Not validated here.
+template <int NJ>
+void read_impedance_gains(const io::Params& c, const Vector<double, NJ>& q0,
+                          CartesianImpedanceGains<double, NJ>& g) {
+  g.stiffness = per_task_axis(c, "stiffness");
+  g.damping = per_task_axis(c, "damping");
+  g.damping_ratio = c.non_negative("damping_ratio", 1.0);
+  read_posture<NJ>(c, q0, g);
+  g.coriolis = c.boolean("coriolis", false);
+  g.u_max = per_joint<NJ>(c, "u_max", 0.0);
+}
+
 /// The reference map of a task-space law: the target at t, packed by `Pack` into the
 /// law's reference vector (cartesian_impedance_reference, operational_space_reference).
 template <class P, class Pack>
@@ -127,16 +148,19 @@ class TaskReport;
 
 /// The job of a task-space law `ctl` (built on `plant`, the model's plant with the named
 /// task frame) over the model's plant: its target from the reference, packed by `pack`,
-/// and the task report.
-template <class P, class C, class Pack>
+/// the measurement `measure` (the joint state by default) and the report Report<P>,
+/// constructed from (spec, target) (the task report by default).
+template <template <class> class Report = TaskReport, class P, class C, class Pack,
+          class Measure = JointState>
 std::unique_ptr<Job> task_space_job(const RunSpec& spec, const P& model_plant, const P& plant,
-                                    C ctl, Pack pack) {
+                                    C ctl, Pack pack, Measure measure = {}) {
   const TaskTarget<P> target(spec, plant, initial_joints(spec, plant));
   PackedTarget<P, Pack> to_reference{target, pack};
-  TaskReport<P> report(spec, target);
-  return make_job([spec, model_plant, ctl, to_reference, report](io::OutputSet& out) mutable {
-    return run_closed_loop(spec, model_plant, ctl, JointState{}, to_reference, out, report);
-  });
+  Report<P> report(spec, target);
+  return make_job(
+      [spec, model_plant, ctl, to_reference, report, measure](io::OutputSet& out) mutable {
+        return run_closed_loop(spec, model_plant, ctl, measure, to_reference, out, report);
+      });
 }
 
 /// The columns and metrics of a task-space run: the frame's position and its target's

@@ -295,6 +295,7 @@ const char* const kExample = R"yaml(model:
     - {a_m: 0.25, alpha_rad: 0, mass_kg: 1.5, com_m: [-0.12, 0, 0],
        inertia_kg_m2: [0.005, 0.01, 0.01, 0, 0, 0], effort_limit: 200}
   initial_q: [0.1, 0.2]
+  contact: {planes: [{point_m: [0, 0, -1.0], normal: [0, 0, 1], stiffness_n_m: 10000}]}
 reference: {type: cycloid, to: [0.3, 0.5], duration_s: 0.1}
 )yaml";
 
