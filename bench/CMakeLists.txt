@@ -44,6 +44,19 @@ if(TARGET rtmanip_solvers)
   rtmanip_set_warnings(bench_peers_rtmanip)
 endif()
 
+# Inverse kinematics against KDL's ChainIkSolverPos_LMA (bench/peers/run.sh), where Debian's
+# liborocos-kdl-dev is installed (it is not part of the test toolchain).
+find_package(orocos_kdl CONFIG QUIET)
+if(TARGET rtmanip_solvers AND orocos_kdl_FOUND)
+  add_executable(kdl_ik ${CMAKE_CURRENT_SOURCE_DIR}/peers/kdl_ik.cpp)
+  target_include_directories(kdl_ik SYSTEM PRIVATE ${orocos_kdl_INCLUDE_DIRS})
+  target_link_libraries(kdl_ik PRIVATE rtmanip_core rtmanip_io ${orocos_kdl_LIBRARIES})
+  target_compile_definitions(kdl_ik PRIVATE RTMANIP_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+  rtmanip_set_warnings(kdl_ik)
+else()
+  message(STATUS "rtmanip: kdl_ik (the KDL peer) left out: it needs liborocos-kdl-dev")
+endif()
+
 # The periodic real-time loop on this host (bench/rt_latency.sh): latency and step-time
 # percentiles at 1 ms, with and without SCHED_FIFO, idle and under load.
 if(TARGET rtmanip_rt AND TARGET rtmanip_solvers)

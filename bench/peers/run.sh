@@ -9,7 +9,8 @@
 # It builds the bench_peers_rtmanip target, creates a virtual environment in
 # <build-dir>/peers-venv on first use (pip install numpy scipy control pin), compiles
 # bench/peers/pinocchio_cpp.cpp against the headers of the pin package, and runs
-# bench/peers/peers.py, then bench/peers/mujoco_closed_loop.py where the venv has the module and mujoco.
+# bench/peers/peers.py, then bench/peers/kdl_ik.cpp's program where KDL is installed and
+# bench/peers/mujoco_closed_loop.py where the venv has the module and mujoco.
 set -eu
 here=$(CDPATH= cd -- "$(dirname -- "$0")" && pwd)
 build=${1:-build/release}
@@ -47,6 +48,15 @@ fi
 
 "$venv/bin/python" "$here/peers.py" --rtmanip "$build/bench/bench_peers_rtmanip" \
   --pinocchio-cpp "$exe" --out "$out" --repetitions "${REPETITIONS:-5}"
+
+# Inverse kinematics against KDL (bench/README.md): the kdl_ik target exists where CMake found
+# Debian's liborocos-kdl-dev.
+if cmake --build "$build" --target kdl_ik > /dev/null 2>&1; then
+  "$build/bench/kdl_ik" --repetitions "${REPETITIONS:-5}" > "$out/kdl_ik.json"
+  cat "$out/kdl_ik.json"
+else
+  echo "run.sh: the KDL comparison needs liborocos-kdl-dev (apt-get install liborocos-kdl-dev, then reconfigure $build): not run" >&2
+fi
 
 # The closed loop against MuJoCo (section e of bench/README.md) needs the Release Python
 # module and mujoco in the same venv: `$venv/bin/pip install ./python mujoco` once.
