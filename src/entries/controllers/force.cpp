@@ -122,8 +122,8 @@ std::unique_ptr<Job> prepare_job(const RunSpec& spec) {
     const auto& env = plant.contact();
     if (env.empty())
       c.fail("type",
-             "force control needs a contact environment: give model.contact with "
-             "planes and points");
+             "force control needs a contact environment: give model.contact with a plane "
+             "to press on");
     const Eigen::Vector3d n0 =
         g.force_in_tool_frame ? Eigen::Vector3d(plant.task_frame(q0).pose.R * g.force_direction)
                               : g.force_direction;
