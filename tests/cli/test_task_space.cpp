@@ -273,9 +273,8 @@ TEST_F(TaskSpaceCli, ThePandaPressesWithTheSeriesSpringsForceAndSlidesAgainstFri
   // Sliding (2.2 to 4.2 s along +y): where the tool moves faster than 2 cm/s (20 slip
   // velocities), friction opposes it with mu f_n |v_t| / sqrt(|v_t|^2 + v_s^2), within 0.2 %
   // of mu = 0.3 there.
-  const int sliding = samples_sliding_against_friction(s, row(2.3), row(4.1), [&](std::size_t k) {
-    EXPECT_LT(s["contact_fy_n"][k], 0.0);
-  });
+  const int sliding = samples_sliding_against_friction(
+      s, row(2.3), row(4.1), [&](std::size_t k) { EXPECT_LT(s["contact_fy_n"][k], 0.0); });
   EXPECT_GT(sliding, 1000);
   EXPECT_GT(m.at("time_in_contact_s").get<double>(), 4.0);
   EXPECT_GE(m.at("max_contact_force_n").get<double>(), expect);

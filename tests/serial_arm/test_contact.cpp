@@ -27,7 +27,6 @@ namespace {
 using namespace rtmanip;
 using namespace rtmanip::test;
 
-
 TEST(ContactForce, SpringDamperFrictionByHand) {
   const ContactPlane<double> p = table(1e4, 50.0, 0.4);
   // 1 mm deep, moving 0.1 m/s along x and 0.01 m/s down.

@@ -26,7 +26,6 @@ namespace {
 using namespace rtmanip;
 using namespace rtmanip::test;
 
-
 /// The UR5 with its tool 1 mm into a table at the tool's own height (no friction unless given).
 struct Ur5Pressed {
   SerialArmPlant<6> free{ur5_from_urdf()};

@@ -30,7 +30,6 @@ using Vec3 = Eigen::Vector3d;
 using Mat3 = Eigen::Matrix3d;
 constexpr double kPi = std::numbers::pi;
 
-
 /// Returns how many of 20 own poses SLSQP reached; checks each reached one independently.
 template <int N>
 int round_trips(const SerialArmModel<N>& model, bool compare_with_lm, const char* what) {
