@@ -44,8 +44,9 @@ if(TARGET rtmanip_solvers)
   rtmanip_set_warnings(bench_peers_rtmanip)
 endif()
 
-# Inverse kinematics against KDL's ChainIkSolverPos_LMA (bench/peers/run.sh), where Debian's
-# liborocos-kdl-dev is installed (it is not part of the test toolchain).
+# Inverse kinematics against KDL's ChainIkSolverPos_LMA, and the task-space laws against the
+# same laws on KDL's solvers (bench/peers/run.sh), where Debian's liborocos-kdl-dev is
+# installed (it is not part of the test toolchain).
 find_package(orocos_kdl CONFIG QUIET)
 if(TARGET rtmanip_solvers AND orocos_kdl_FOUND)
   add_executable(kdl_ik ${CMAKE_CURRENT_SOURCE_DIR}/peers/kdl_ik.cpp)
@@ -53,8 +54,15 @@ if(TARGET rtmanip_solvers AND orocos_kdl_FOUND)
   target_link_libraries(kdl_ik PRIVATE rtmanip_core rtmanip_io ${orocos_kdl_LIBRARIES})
   target_compile_definitions(kdl_ik PRIVATE RTMANIP_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
   rtmanip_set_warnings(kdl_ik)
+  # The task-space laws (Cartesian impedance, operational space) against the same laws
+  # computed with KDL's solvers, and the Panda's closed-loop sample in contact.
+  add_executable(kdl_task_space ${CMAKE_CURRENT_SOURCE_DIR}/peers/kdl_task_space.cpp)
+  target_include_directories(kdl_task_space SYSTEM PRIVATE ${orocos_kdl_INCLUDE_DIRS})
+  target_link_libraries(kdl_task_space PRIVATE rtmanip_core rtmanip_io ${orocos_kdl_LIBRARIES})
+  target_compile_definitions(kdl_task_space PRIVATE RTMANIP_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+  rtmanip_set_warnings(kdl_task_space)
 else()
-  message(STATUS "rtmanip: kdl_ik (the KDL peer) left out: it needs liborocos-kdl-dev")
+  message(STATUS "rtmanip: kdl_ik and kdl_task_space (the KDL peers) left out: they need liborocos-kdl-dev")
 endif()
 
 # The periodic real-time loop on this host (bench/rt_latency.sh): latency and step-time

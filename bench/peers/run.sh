@@ -9,8 +9,9 @@
 # It builds the bench_peers_rtmanip target, creates a virtual environment in
 # <build-dir>/peers-venv on first use (pip install numpy scipy control pin), compiles
 # bench/peers/pinocchio_cpp.cpp against the headers of the pin package, and runs
-# bench/peers/peers.py, then bench/peers/kdl_ik.cpp's program where KDL is installed and
-# bench/peers/mujoco_closed_loop.py where the venv has the module and mujoco.
+# bench/peers/peers.py, then bench/peers/kdl_ik.cpp's and bench/peers/kdl_task_space.cpp's
+# programs where KDL is installed and bench/peers/mujoco_closed_loop.py where the venv has
+# the module and mujoco.
 set -eu
 here=$(CDPATH= cd -- "$(dirname -- "$0")" && pwd)
 build=${1:-build/release}
@@ -54,6 +55,11 @@ fi
 if cmake --build "$build" --target kdl_ik > /dev/null 2>&1; then
   "$build/bench/kdl_ik" --repetitions "${REPETITIONS:-5}" > "$out/kdl_ik.json"
   cat "$out/kdl_ik.json"
+  # The task-space laws against the same laws on KDL's solvers, and the Panda's closed-loop
+  # sample in contact (rtmanip only).
+  cmake --build "$build" --target kdl_task_space > /dev/null
+  "$build/bench/kdl_task_space" --repetitions "${REPETITIONS:-5}" > "$out/kdl_task_space.json"
+  cat "$out/kdl_task_space.json"
 else
   echo "run.sh: the KDL comparison needs liborocos-kdl-dev (apt-get install liborocos-kdl-dev, then reconfigure $build): not run" >&2
 fi
