@@ -424,6 +424,73 @@ TEST_F(TaskSpaceCli, BadInputIsRefusedAtItsKey) {
   expect_refused(pendulum, "controller.type", "needs a task frame");
 }
 
+// ---- resolved_rate ------------------------------------------------------------------------
+
+/// The Panda under resolved-rate control and its joint servo (PD, gravity compensation by
+/// default) in place of the impedance law of panda(), with `keys` added to its block. The
+/// servo's gains put a double pole of each joint at -20 rad/s for its diagonal inertia at
+/// the start, Pinocchio's M_ii of the fixture: Kp = M_ii w^2, Kd = 2 M_ii w.
+std::string resolved_rate(std::string scenario, const std::string& keys) {
+  const json M = panda_state().at("M");
+  std::ostringstream kp, kd;
+  kp.precision(17);
+  kd.precision(17);
+  for (std::size_t i = 0; i < 7; ++i) {
+    const double m = M[i][i].get<double>(), w = 20.0;
+    kp << (i ? ", " : "") << m * w * w;
+    kd << (i ? ", " : "") << 2.0 * m * w;
+  }
+  const std::string law =
+      "  type: cartesian_impedance\n  stiffness: [2000, 2000, 2000, 100, 100, 100]\n"
+      "  nullspace_damping: 2.0\n";
+  scenario.replace(
+      scenario.find(law), law.size(),
+      "  type: resolved_rate\n  kp: [" + kp.str() + "]\n  kd: [" + kd.str() + "]\n" + keys);
+  return scenario;
+}
+
+TEST_F(TaskSpaceCli, ResolvedRateAndItsServoReachAHeldPoseAndDrawTheSquare) {
+  // A held pose 3 cm away: the commanded pose error decays as exp(-10 t) (e' = -K e), and
+  // the servo's PD with the model's own gravity has no steady error, its joints' modes
+  // about -20 rad/s, so in 3 s the tool is on the target to round-off (e^-30 of 4 cm).
+  const json tip = panda_state().at("tip_p");
+  std::ostringstream ref;
+  ref.precision(17);
+  ref << "reference:\n  type: cartesian_hold\n  pose: {xyz_m: [" << tip[0].get<double>() + 0.03
+      << ", " << tip[1].get<double>() << ", " << tip[2].get<double>() - 0.03 << "]}\n";
+  const CliRun r = run(resolved_rate(panda(ref.str(), 3.0), "  gain: 10.0\n"));
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_NEAR(series()["task_position_error_m"].front(), 0.03 * std::sqrt(2.0), 1e-12);
+  const json m = json::parse(r.out).at("metrics");
+  EXPECT_LT(m.at("final_position_error_m").get<double>(), 1e-9) << m.dump();
+  EXPECT_LT(m.at("final_orientation_error_rad").get<double>(), 1e-9) << m.dump();
+  EXPECT_EQ(m.at("singular_samples").get<long>(), 0);
+  // The shipped square: the tool ends at rest on its last corner (1.25 s after the path,
+  // exp(-20 x 1.25) of the lag left), the torques within the effort limits.
+  const std::string sc =
+      (fs::path(RTMANIP_SOURCE_DIR) / "config/serial_arm/panda_square_resolved_rate.yaml").string();
+  const CliRun square = run_cli("run '" + sc + "' --json --out out", dir_);
+  ASSERT_EQ(square.code, 0) << square.err;
+  const json ms = json::parse(square.out).at("metrics");
+  EXPECT_LT(ms.at("final_position_error_m").get<double>(), 1e-6) << ms.dump();
+  EXPECT_LE(ms.at("max_abs_command").get<double>(), 87.0);
+  EXPECT_EQ(ms.at("singular_samples").get<long>(), 0);
+}
+
+TEST_F(TaskSpaceCli, ResolvedRateIsRefusedAtItsBadKeys) {
+  const std::string hold = "reference: {type: cartesian_hold}\n";
+  expect_refused(run(resolved_rate(panda(hold, 0.01), "")), "controller.gain", "is required");
+  expect_refused(run(resolved_rate(panda(hold, 0.01), "  gain: 2000\n")), "controller.gain",
+                 "must be < 2");
+  expect_refused(run(resolved_rate(panda(hold, 0.01), "  gain: 10\n  dls_damping: -1\n")),
+                 "controller.dls_damping", ">= 0");
+  expect_refused(run(resolved_rate(panda(hold, 0.01), "  gain: 10\n  velocity_limit: -1\n")),
+                 "controller.velocity_limit", ">= 0");
+  expect_refused(run(resolved_rate(panda(hold, 0.01), "  gain: 10\n  ki: -1\n")), "controller.ki",
+                 ">= 0");
+  EXPECT_FALSE(has_outputs());
+}
+
 // ---- force -------------------------------------------------------------------------------
 
 TEST_F(TaskSpaceCli, ThePandaPressesTenNewtonsUnderForceControlAndSlidesAgainstFriction) {

@@ -12,6 +12,7 @@
 #include "alloc_counter.hpp"
 #include "rtmanip/control/bilateral_pd.hpp"
 #include "rtmanip/control/cartesian_impedance.hpp"
+#include "rtmanip/control/cascade.hpp"
 #include "rtmanip/control/elastic_joint_pd.hpp"
 #include "rtmanip/control/feedback_linearization.hpp"
 #include "rtmanip/control/feedback_linearization_integral.hpp"
@@ -21,6 +22,7 @@
 #include "rtmanip/control/operational_space.hpp"
 #include "rtmanip/control/pd.hpp"
 #include "rtmanip/control/pid.hpp"
+#include "rtmanip/control/resolved_rate.hpp"
 #include "rtmanip/core/adapters.hpp"
 #include "rtmanip/models/armature_arm.hpp"
 #include "rtmanip/models/dh_arm.hpp"
@@ -359,6 +361,46 @@ struct HybridForceMotionCase {
   }
 };
 
+/// Resolved-rate control alone (its command [q_c; q_c'] integrates) and in series with a
+/// joint PID with gravity compensation (the servo's integral and the law's q_c must both
+/// be undone by reset()).
+template <class S>
+ResolvedRateGains<S, 3> resolved_rate_gains() {
+  ResolvedRateGains<S, 3> g;
+  g.gain.setConstant(S(20));
+  g.nullspace_gain.setConstant(S(1));
+  g.velocity_limit.setConstant(S(2));
+  return g;
+}
+
+template <class S>
+struct ResolvedRateCase {
+  using C = ResolvedRate<S, 3, SerialArmPlant<3, S>>;
+  static C make() { return C(resolved_rate_gains<S>(), S(1e-3), task_arm<S>()); }
+  static Stream<C> stream() {
+    return {task_measurement<S>(), cartesian_impedance_reference(task_target<S>())};
+  }
+};
+
+template <class S>
+struct ResolvedRateCascadeCase {
+  using Arm = SerialArmPlant<3, S>;
+  using Servo = JointPid<S, 3, GravityCompensation<Arm>>;
+  using C = Cascade<ResolvedRate<S, 3, Arm>, Servo>;
+  static C make() {
+    PidGains<S, 3> g;
+    g.kp.setConstant(S(100));
+    g.ki.setConstant(S(20));
+    g.kd.setConstant(S(10));
+    g.u_max.setConstant(S(60));
+    return C(ResolvedRate<S, 3, Arm>(resolved_rate_gains<S>(), S(1e-3), task_arm<S>()),
+             Servo(g, S(1e-3), GravityCompensation<Arm>{task_arm<S>(), false}));
+  }
+  static Stream<C> stream() {
+    return {task_measurement<S>(), cartesian_impedance_reference(task_target<S>())};
+  }
+};
+
 template <class Case>
 class ControllerConformance : public ::testing::Test {};
 
@@ -372,7 +414,8 @@ using Cases = ::testing::Types<
     NearMinTimePlanArmCase<float>, NearMinTimePendulumCase<double>, NearMinTimePendulumCase<float>,
     ElasticJointPdCase<double>, ElasticJointPdCase<float>, CartesianImpedanceCase<double>,
     CartesianImpedanceCase<float>, OperationalSpaceCase<double>, OperationalSpaceCase<float>,
-    HybridForceMotionCase<double>, HybridForceMotionCase<float>>;
+    HybridForceMotionCase<double>, HybridForceMotionCase<float>, ResolvedRateCase<double>,
+    ResolvedRateCase<float>, ResolvedRateCascadeCase<double>, ResolvedRateCascadeCase<float>>;
 TYPED_TEST_SUITE(ControllerConformance, Cases);
 
 template <class V>
