@@ -201,12 +201,15 @@ int ik(const IkArgs& a) {
   req.frame = a.frame;
   req.position_only = a.position_only;
   req.max_iterations = a.max_iterations;
+  req.solver = a.solver;
   nlohmann::json r = cli::task_inverse_kinematics(sc, model, req);
   print_ik(std::cout, sc, model.display, r, a.common.json);
   if (r.at("converged").get<bool>()) return kOk;
-  std::cerr << "rtmanip: solver failed: inverse_kinematics (Levenberg-Marquardt): "
-            << r.at("status").get<std::string>() << " after " << r.at("iterations").get<int>()
-            << " iterations, residual " << r.at("residual").get<double>() << "\n";
+  std::cerr << "rtmanip: solver failed: inverse_kinematics ("
+            << (a.solver == "slsqp" ? "SLSQP, NLopt" : "Levenberg-Marquardt")
+            << "): " << r.at("status").get<std::string>() << " after "
+            << r.at("iterations").get<int>() << " iterations, residual "
+            << r.at("residual").get<double>() << "\n";
   return kSolverFailed;
 }
 

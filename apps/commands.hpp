@@ -53,6 +53,7 @@ struct IkArgs {
   std::string frame;
   bool position_only = false;
   int max_iterations = 100;
+  std::string solver = "lm";  ///< lm (Levenberg-Marquardt) | slsqp (NLopt)
 };
 
 /// rtmanip ik: the whole scenario is checked as for run, then the joint angles that place

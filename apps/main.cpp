@@ -163,8 +163,12 @@ int main(int argc, char** argv) {
       ->expected(6);
   ikc->add_option("--frame", ik_args.frame, "the link to place (default: the tip)");
   ikc->add_flag("--position-only", ik_args.position_only, "place the position only");
-  ikc->add_option("--max-iterations", ik_args.max_iterations, "iteration budget (default 100)")
+  ikc->add_option("--max-iterations", ik_args.max_iterations,
+                  "iteration budget (default 100; slsqp: evaluations)")
       ->check(CLI::PositiveNumber);
+  ikc->add_option("--solver", ik_args.solver,
+                  "lm (Levenberg-Marquardt, the default) or slsqp (NLopt, the limits as bounds)")
+      ->check(CLI::IsMember({"lm", "slsqp"}));
   ikc->add_flag("--json", ik_args.common.json, "print one JSON object on stdout");
   ikc->add_option("--set", ik_args.common.sets,
                   "override a scenario value: key.path=value (repeatable)");

@@ -5,9 +5,10 @@
 #                         sanitizers, Arm cross toolchain, plotting and the layout check
 #                         (clang-format 14) (README command 2),
 #                         and the Python environment .venv (nanobind, scikit-build-core,
-#                         numpy, pandas, pytest, dask[distributed]) from the package index
-#   scripts/deps.sh examples   the same, and matplotlib and python-control in .venv for
-#                         examples/ and bench/peers
+#                         numpy, pandas, pytest, dask[distributed], matplotlib with Pillow
+#                         for drawing the arm) from the package index
+#   scripts/deps.sh examples   the same, and python-control in .venv for examples/ and
+#                         bench/peers
 set -euo pipefail
 CLI_PKGS=(cmake ninja-build g++ clang-14 libomp-14-dev libeigen3-dev libsundials-dev libnlopt-dev libnlopt-cxx-dev
           libyaml-cpp-dev libcli11-dev nlohmann-json3-dev liburdfdom-dev)
@@ -33,11 +34,11 @@ if [ "${1:-all}" = "cli" ]; then exit 0; fi
 
 # The Python side (python/, docs/python.md): a virtual environment in the repository with
 # the build and test packages from the package index; Debian's packages stay for C++.
-PY_PKGS=(nanobind scikit-build-core numpy pandas pytest "dask[distributed]")
-PY_IMPORTS="nanobind, scikit_build_core, numpy, pandas, pytest, distributed"
+PY_PKGS=(nanobind scikit-build-core numpy pandas pytest "dask[distributed]" matplotlib)
+PY_IMPORTS="nanobind, scikit_build_core, numpy, pandas, pytest, distributed, matplotlib, PIL"
 if [ "${1:-all}" = "examples" ]; then
-  PY_PKGS+=(matplotlib control)
-  PY_IMPORTS="$PY_IMPORTS, matplotlib, control"
+  PY_PKGS+=(control)
+  PY_IMPORTS="$PY_IMPORTS, control"
 fi
 VENV="$(cd "$(dirname "$0")/.." && pwd)/.venv"
 if [ ! -x "$VENV/bin/python" ]; then

@@ -11,6 +11,7 @@ The metrics are those of ``rtmanip run --json`` bit for bit: both come from the 
 prepare/run/report steps (src/runner/command.hpp). The GIL is released while C++ runs.
 """
 from ._core import DivergedError, ScenarioError, SolverError
+from ._animate import animate
 from ._scenario import Result, Scenario, ik, load, loads, model, simulate
 from ._sweep import grid, normal, random, relative, sweep, uniform
 from . import controllers

@@ -67,20 +67,23 @@ class Scenario:
             report, outputs = self._prepared.run(timeseries)
         else:
             report, outputs = _core.run(self.text, self.file, self.overrides, integrator, timeseries, command)
-        return Result(json.loads(report), outputs)
+        return Result(json.loads(report), outputs, self)
 
     def ik(self, pose, frame: str | None = None, position_only: bool = False,
-           max_iterations: int = 100) -> dict:
+           max_iterations: int = 100, solver: str = "lm") -> dict:
         """The joint angles that place the tip (or the origin of the link ``frame``) at
         ``pose`` = (x, y, z, roll, pitch, yaw) in the base frame (m, rad; URDF's
         R = Rz(yaw) Ry(pitch) Rx(roll)), from the scenario's initial joints, as `rtmanip ik
         --json` prints them: a dict with q, status, converged, residual, position_error_m,
         rotation_error_rad, iterations. A pose the solver does not reach is returned with
-        converged False (the command line's exit 3) and the closest pose found. Raises
-        ScenarioError for a frame that is no link or a pose of other than six numbers."""
+        converged False (the command line's exit 3) and the closest pose found.
+        ``solver`` is "lm" (Levenberg-Marquardt, the real-time solver) or "slsqp" (NLopt's
+        SLSQP with the joint limits as bounds; ``max_iterations`` is then its budget of
+        evaluations). Raises ScenarioError for a frame that is no link, a pose of other than
+        six numbers or another solver."""
         return json.loads(_core.ik(self.text, self.file, self.overrides,
                                    [float(v) for v in pose], frame or "", position_only,
-                                   max_iterations))
+                                   max_iterations, solver))
 
     def model(self) -> "_core.Model":
         """The scenario's model, built by its model entry."""
@@ -111,8 +114,9 @@ class Result:
     """One run: ``report`` is the object `rtmanip run --json` prints (``outputs`` empty),
     ``metrics`` its metrics, ``timeseries`` the CSV's columns as float64 arrays."""
 
-    def __init__(self, report: dict, outputs):
+    def __init__(self, report: dict, outputs, scenario: "Scenario | None" = None):
         self.report = report
+        self.scenario = scenario
         self.metrics: dict = report["metrics"]
         self.tables: dict[str, dict[str, np.ndarray]] = {}
         self.files: dict[str, str] = {}
@@ -124,6 +128,14 @@ class Result:
                 self.files[file_name] = text
         name = f"{report['scenario']}_timeseries.csv"
         self.timeseries: dict[str, np.ndarray] = self.tables.get(name, {})
+
+    def animate(self, path, **options) -> dict:
+        """The arm drawn moving along this run (:func:`rtmanip.animate`): ``path`` a .gif, or
+        a .png whose stem names the frames. Needs matplotlib."""
+        if self.scenario is None or not self.timeseries:
+            raise ValueError("animate needs a run of a scenario with its time series")
+        from ._animate import animate
+        return animate(self.scenario, self, path, **options)
 
     def to_pandas(self, table: str | None = None):
         """The time series (or another table the run streamed) as a pandas DataFrame."""
@@ -159,10 +171,11 @@ def loads(text: str, set=None, name: str = "<string>", integrator: str | None = 
 
 
 def ik(path, pose, frame: str | None = None, position_only: bool = False,
-       max_iterations: int = 100, set=None) -> dict:
+       max_iterations: int = 100, set=None, solver: str = "lm") -> dict:
     """`rtmanip ik`: :meth:`Scenario.ik` of the scenario file ``path`` (or a Scenario)."""
     sc = path if isinstance(path, Scenario) else load(path, set=set)
-    return sc.ik(pose, frame=frame, position_only=position_only, max_iterations=max_iterations)
+    return sc.ik(pose, frame=frame, position_only=position_only, max_iterations=max_iterations,
+                 solver=solver)
 
 
 def model(type: str, **params) -> "_core.Model":

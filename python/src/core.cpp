@@ -42,6 +42,7 @@
 #include "rtmanip/io/scenario.hpp"
 #include "rtmanip/solvers/solver_error.hpp"
 #include "runner/advance.hpp"
+#include "runner/arm_figure.hpp"
 #include "runner/command.hpp"
 #include "runner/external_control.hpp"
 #include "runner/run.hpp"
@@ -893,7 +894,7 @@ void bind_errors(nb::module_& m) {
 /// converged; the caller reads "converged").
 std::string scenario_ik(const std::string& text, const std::string& file, const Overrides& o,
                         const std::vector<double>& pose, const std::string& frame,
-                        bool position_only, int max_iterations) {
+                        bool position_only, int max_iterations, const std::string& solver) {
   const io::Scenario sc = load(text, file, o);
   (void)cli::prepare_closed_loop(sc, cli::Options{});  // throws ScenarioError
   sc.finish();
@@ -906,7 +907,26 @@ std::string scenario_ik(const std::string& text, const std::string& file, const 
   req.frame = frame;
   req.position_only = position_only;
   req.max_iterations = max_iterations;
+  req.solver = solver;
   return cli::task_inverse_kinematics(sc, model, req).dump();
+}
+
+/// arm_figure: the stick figure of the scenario's arm (runner/arm_figure.hpp) at the joint
+/// vectors q (row after row): (point names, x y z per row and point, [(plane point, normal)]).
+std::tuple<std::vector<std::string>, std::vector<double>,
+           std::vector<std::pair<std::vector<double>, std::vector<double>>>>
+scenario_arm_figure(const std::string& text, const std::string& file, const Overrides& o,
+                    const std::vector<double>& q) {
+  const io::Scenario sc = load(text, file, o);
+  (void)cli::prepare_closed_loop(sc, cli::Options{});  // throws ScenarioError
+  sc.finish();
+  const cli::PreparedModel model = cli::build_model(sc, cli::Options{});
+  cli::ArmFigure fig = cli::arm_figure(sc, model, q);
+  std::vector<std::pair<std::vector<double>, std::vector<double>>> planes;
+  for (const auto& pl : fig.planes)
+    planes.emplace_back(std::vector<double>(pl.point.begin(), pl.point.end()),
+                        std::vector<double>(pl.normal.begin(), pl.normal.end()));
+  return {std::move(fig.points), std::move(fig.xyz), std::move(planes)};
 }
 
 /// Prepared, prepare, check, run: scenarios run as `rtmanip <command>` runs them.
@@ -950,8 +970,13 @@ void bind_runs(nb::module_& m) {
       "ScenarioError, SolverError.");
 
   m.def("ik", &scenario_ik, "text"_a, "file"_a, "overrides"_a, "pose"_a, "frame"_a = "",
-        "position_only"_a = false, "max_iterations"_a = 100,
+        "position_only"_a = false, "max_iterations"_a = 100, "solver"_a = "lm",
         "`rtmanip ik --json`'s object (as text) for the scenario's arm. Raises ScenarioError.");
+
+  m.def("arm_figure", &scenario_arm_figure, "text"_a, "file"_a, "overrides"_a, "q"_a,
+        "The scenario's arm as a stick figure at the joint vectors q (row after row): (point "
+        "names: base, the link of each joint, tip; x y z of each point per row, base frame, m; "
+        "the contact planes as (point, normal)). Raises ScenarioError.");
 }
 
 /// run_sample, sweep, make_samples, parse_axis: `rtmanip sweep`'s samples and runs.

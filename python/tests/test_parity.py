@@ -89,12 +89,17 @@ def test_analyze_equals_the_cli(cli):
 def test_ik_equals_the_cli(cli):
     # rtmanip.ik is `rtmanip ik --json`: the same solve, so the same doubles, converged or not.
     path = str(CONFIG / "serial_arm/panda_computed_torque.yaml")
-    for pose, extra in (([0.4, 0.1, 0.5, 3.14159, 0.0, 0.0], []),
-                        ([2.0, 0.0, 0.5, 0.0, 0.0, 0.0], ["--position-only"])):
-        code, out, err = cli("ik", path, "--pose", ",".join(repr(v) for v in pose), "--json", *extra)
+    for pose, extra, solver in (([0.4, 0.1, 0.5, 3.14159, 0.0, 0.0], [], "lm"),
+                                ([2.0, 0.0, 0.5, 0.0, 0.0, 0.0], ["--position-only"], "lm"),
+                                ([0.4, 0.1, 0.5, 3.14159, 0.0, 0.0], [], "slsqp")):
+        code, out, err = cli("ik", path, "--pose", ",".join(repr(v) for v in pose), "--json",
+                             "--solver", solver, *extra)
         want = json.loads(out)
-        got = rtmanip.ik(path, pose, position_only=bool(extra))
+        got = rtmanip.ik(path, pose, position_only=bool(extra), solver=solver)
         assert code == (0 if got["converged"] else 3), err
+        assert got["solver"] == solver
         assert {k: v for k, v in want.items() if k not in ("command", "scenario", "file", "model")} == got
     with pytest.raises(rtmanip.ScenarioError, match="no link 'hand'"):
         rtmanip.ik(path, [0.4, 0.1, 0.5, 0, 0, 0], frame="hand")
+    with pytest.raises(rtmanip.ScenarioError, match="lm or slsqp"):
+        rtmanip.ik(path, [0.4, 0.1, 0.5, 0, 0, 0], solver="newton")

@@ -1,9 +1,11 @@
 // rtmanip ik: the joint angles that place a task frame of the scenario's arm at a pose,
-// by the bounded Levenberg-Marquardt of models/serial_arm_inverse_kinematics.hpp, from the
-// initial joint positions, within the joint limits.
+// by the bounded Levenberg-Marquardt of models/serial_arm_inverse_kinematics.hpp (lm, the
+// default) or NLopt's SLSQP with the joint limits as bounds (slsqp,
+// solvers/inverse_kinematics.hpp), from the initial joint positions, within the limits.
 #include "registry.hpp"
 #include "rigid_body.hpp"
 #include "rtmanip/models/serial_arm_inverse_kinematics.hpp"
+#include "rtmanip/solvers/inverse_kinematics.hpp"
 #include "units.hpp"
 
 namespace rtmanip::cli {
@@ -33,7 +35,8 @@ nlohmann::json solve(const SerialArmPlant<N>& arm, const Vector<double, N>& q0, 
   opt.max_iterations = req.max_iterations;
   SerialArmData<N, double> data;
   const InverseKinematicsResult<N, double> r =
-      inverse_kinematics(arm.model(), data, target, q0, opt);
+      req.solver == "slsqp" ? solvers::inverse_kinematics_slsqp<N>(arm.model(), target, q0, opt)
+                            : inverse_kinematics(arm.model(), data, target, q0, opt);
   return {{"q", to_json(r.q)},
           {"q0", to_json(q0)},
           {"status", status_name(r.status)},
@@ -43,13 +46,16 @@ nlohmann::json solve(const SerialArmPlant<N>& arm, const Vector<double, N>& q0, 
           {"rotation_error_rad", r.rotation_error},
           {"iterations", r.iterations},
           {"max_iterations", req.max_iterations},
-          {"at_limit", r.at_limit}};
+          {"at_limit", r.at_limit},
+          {"solver", req.solver}};
 }
 
 }  // namespace inverse_kinematics_command
 
 nlohmann::json task_inverse_kinematics(const io::Scenario& sc, const PreparedModel& model,
                                        const IkRequest& req) {
+  if (req.solver != "lm" && req.solver != "slsqp")
+    throw io::ScenarioError("--solver", 0, "", "must be lm or slsqp, not '" + req.solver + "'");
   const int link = task_frame_link(model, req.frame);
   if (link == -2)
     throw io::ScenarioError("--frame", 0, "",

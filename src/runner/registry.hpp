@@ -308,15 +308,18 @@ nlohmann::json joint_space_dynamics(const io::Scenario& scenario, const Prepared
 [[nodiscard]] std::string task_frame_names(const PreparedModel& model);
 
 /// rtmanip ik: the joint angles that place a task frame at a pose, from the scenario's
-/// initial joint positions (models/serial_arm_inverse_kinematics.hpp).
+/// initial joint positions, by the Levenberg-Marquardt of
+/// models/serial_arm_inverse_kinematics.hpp or NLopt's SLSQP (solvers/inverse_kinematics.hpp).
 struct IkRequest {
   std::vector<double> pose;    ///< x, y, z (m), roll, pitch, yaw (rad, URDF's convention)
   std::string frame;           ///< as reference.frame; empty: the tip
   bool position_only = false;  ///< weights [1 1 1 0 0 0]
-  int max_iterations = 100;
+  int max_iterations = 100;    ///< LM: iterations; SLSQP: evaluations of the error and gradient
+  std::string solver = "lm";   ///< lm | slsqp
 };
 /// The result as JSON: q, status, converged, residual, position_error_m,
-/// rotation_error_rad, iterations, at_limit. A frame that is no link fails at --frame.
+/// rotation_error_rad, iterations, at_limit, solver. A frame that is no link fails at
+/// --frame, a solver other than lm or slsqp at --solver.
 [[nodiscard]] nlohmann::json task_inverse_kinematics(const io::Scenario& scenario,
                                                      const PreparedModel& model,
                                                      const IkRequest& request);

@@ -342,15 +342,24 @@ TEST_F(TaskSpaceCli, IkFromANearbySeedFindsPinocchiosJointAnglesOfTheUr5) {
       "name: ur5_ik\nsample_time_s: 0.001\nduration_s: 0.01\nmodel:\n  type: serial_arm\n  urdf: " +
           (kData / "ur5/ur5_robot.urdf").string() + "\n  tip: tool0\n  initial_q: " + seed.dump() +
           "\ncontroller: {type: none}\n");
-  const CliRun r =
-      run_cli("ik '" + sc.string() + "' --pose " + pose_option(state) + " --json", dir_);
-  ASSERT_EQ(r.code, 0) << r.err << r.out;
-  const json j = json::parse(r.out);
-  EXPECT_EQ(j.at("status"), "converged");
-  EXPECT_LT(j.at("residual").get<double>(), 1e-10);
-  for (std::size_t i = 0; i < 6; ++i)
-    EXPECT_NEAR(j.at("q")[i].get<double>(), state.at("q")[i].get<double>(), 1e-8) << i;
-  EXPECT_LE(j.at("iterations").get<int>(), 100);
+  // Both solvers: the Levenberg-Marquardt (the default) and SLSQP with the limits as bounds.
+  for (const std::string solver : {"", " --solver lm", " --solver slsqp"}) {
+    const CliRun r =
+        run_cli("ik '" + sc.string() + "' --pose " + pose_option(state) + " --json" + solver, dir_);
+    ASSERT_EQ(r.code, 0) << solver << r.err << r.out;
+    const json j = json::parse(r.out);
+    EXPECT_EQ(j.at("solver"), solver.find("slsqp") != std::string::npos ? "slsqp" : "lm");
+    EXPECT_EQ(j.at("status"), "converged");
+    EXPECT_LT(j.at("residual").get<double>(), 1e-10);
+    for (std::size_t i = 0; i < 6; ++i)
+      EXPECT_NEAR(j.at("q")[i].get<double>(), state.at("q")[i].get<double>(), 1e-8)
+          << solver << " " << i;
+    EXPECT_LE(j.at("iterations").get<int>(), 100);
+  }
+  const CliRun bad =
+      run_cli("ik '" + sc.string() + "' --pose " + pose_option(state) + " --solver newton", dir_);
+  EXPECT_EQ(bad.code, 2) << bad.err;
+  EXPECT_NE(bad.err.find("--solver"), std::string::npos) << bad.err;
 }
 
 TEST_F(TaskSpaceCli, IkOfAnUnreachablePoseExitsThreeWithTheClosestPose) {
