@@ -4,8 +4,10 @@
 // of the same arms (tests/data/real_robots/reference.json, written by make_reference.py in
 // that folder from pin.buildModelFromUrdf + pin.buildReducedModel): the joint names and
 // order, the locked joints and their positions, the chain's moving mass, and at five states
-// per arm M, g, C qdot + g, RNEA, ABA, the tip pose, the tip Jacobian and J' qdot (the tip's
-// classical acceleration at qddot = 0, getFrameClassicalAcceleration).
+// per arm M, g, C qdot + g, RNEA, ABA, the tip pose, the tip Jacobian, J' qdot (the tip's
+// classical acceleration at qddot = 0, getFrameClassicalAcceleration) and the links' columns
+// of the joint torque regressor (computeJointTorqueRegressor: ten per link, in the link's
+// joint frame about its origin, models/serial_arm_regressor.hpp).
 //
 // Tolerance: 1e-10 of the largest entry of each quantity. Both sides evaluate the same
 // rigid-body model in double precision by different recursions (Pinocchio in joint frames,
@@ -28,6 +30,7 @@
 #include "rtmanip/models/serial_arm.hpp"
 #include "rtmanip/models/serial_arm_description.hpp"
 #include "rtmanip/models/serial_arm_kinematics.hpp"
+#include "rtmanip/models/serial_arm_regressor.hpp"
 #include "rtmanip/io/urdf.hpp"
 
 namespace {
@@ -105,9 +108,17 @@ void check_dynamics(const std::string& name) {
   const SerialArmModel<N>& model = built.model;
   SerialArmData<N> data;
   using Vec = Vector<double, N>;
-  const char* names[] = {
-      "M", "g", "nle", "rnea", "aba", "tip_R", "tip_p", "tip_jacobian", "tip_bias_acceleration"};
-  constexpr int kCompared = 9;
+  const char* names[] = {"M",
+                         "g",
+                         "nle",
+                         "rnea",
+                         "aba",
+                         "tip_R",
+                         "tip_p",
+                         "tip_jacobian",
+                         "tip_bias_acceleration",
+                         "regressor"};
+  constexpr int kCompared = 10;
   double worst[kCompared] = {};
   for (const json& s : fixture().at("arms").at(name).at("states")) {
     const Vec q = vec(s.at("q")), qd = vec(s.at("qdot")), qdd = vec(s.at("qddot"));
@@ -121,6 +132,9 @@ void check_dynamics(const std::string& name) {
     const Matrix<double, 6, N> J = tip_jacobian(model, data);
     const Vector<double, 6> bias_acc =
         frame_bias_acceleration(model, data, tip_frame(model, data), qd);
+    // The links' columns of the torque regressor (Pinocchio's has no armature or friction).
+    const Eigen::MatrixXd Y =
+        joint_torque_regressor(model, data, q, qd, qdd).template leftCols<10 * N>();
     const double d[kCompared] = {rel(M, mat(s.at("M"))),
                                  rel(g, vec(s.at("g"))),
                                  rel(b, vec(s.at("nle"))),
@@ -129,7 +143,8 @@ void check_dynamics(const std::string& name) {
                                  rel(data.tip_frame.R, mat(s.at("tip_R"))),
                                  rel(data.tip_frame.p, vec(s.at("tip_p"))),
                                  rel(J, mat(s.at("tip_jacobian"))),
-                                 rel(bias_acc, vec(s.at("tip_bias_acceleration")))};
+                                 rel(bias_acc, vec(s.at("tip_bias_acceleration"))),
+                                 rel(Y, mat(s.at("regressor")))};
     for (int k = 0; k < kCompared; ++k) {
       EXPECT_LT(d[k], kTolerance) << name << " " << names[k] << " at q = " << q.transpose();
       worst[k] = std::max(worst[k], d[k]);

@@ -1,0 +1,130 @@
+#pragma once
+// The serial arm's joint torques are linear in its inertial and joint parameters:
+//     tau = rnea(q, q', q'') + tau_f(q') = Y(q, q', q'') pi,
+// the basis of identification (Atkeson, An and Hollerbach, IJRR 5(3), 1986; Pinocchio's
+// computeJointTorqueRegressor). Header-only, noexcept, allocation-free, any scalar.
+//
+//   kRegressorColumns<N>                       13 N
+//   joint_torque_regressor(model, data, q, qd, qdd)   Y, N x 13 N
+//   standard_parameters(model)                 pi of the model, 13 N
+//   kLinkParameterNames                        the ten per-link names, in column order
+//
+// Columns: first ten per link, in chain order, in the frame of the link the joint moves
+// (its URDF frame, the joint on its origin) with the inertia about that frame's origin:
+//     m, m c_x, m c_y, m c_z, I_xx, I_xy, I_yy, I_xz, I_yz, I_zz
+// (Pinocchio's Inertia::toDynamicParameters order), then per joint its armature (the column
+// q''_i), its viscous friction (q'_i) and its Coulomb friction (tanh(q'_i / w_i), with the
+// model's smoothing width w_i, which is not a parameter): columns 10 N + i, 11 N + i and
+// 12 N + i. Gravity is the model's (it enters the links' accelerations, as in rnea()).
+//
+// Each link's wrench is linear in its ten parameters. With the link's velocity [v; w] and
+// its (spatial) acceleration [a; dw] in the link's axes, gravity included as the base's
+// acceleration -g, the wrench f = I a + v x* I v of the spatial inertia (m, h = m c, I_o)
+// is
+//     force  = m (a + w x v) + ([dw]x + [w]x [w]x) h
+//     moment = -[a + w x v]x h + L(dw) I + [w]x L(w) I,      L(x) I = I_o x,
+// and joint i carries the wrenches of the links from i to the tip, moved to its origin: the
+// columns of link j for joint i <= j are joint i's axis component of link j's block of
+// wrenches moved from body j to body i.
+#include <array>
+#include <cmath>
+
+#include "rtmanip/models/serial_arm.hpp"
+
+namespace rtmanip {
+
+template <int N>
+inline constexpr int kRegressorColumns = 13 * N;
+
+/// The names of a link's ten columns, in order (the link's frame, about its origin).
+inline constexpr std::array<const char*, 10> kLinkParameterNames = {
+    "m", "m c_x", "m c_y", "m c_z", "I_xx", "I_xy", "I_yy", "I_xz", "I_yz", "I_zz"};
+
+/// pi of the model: its links' parameters in the columns' order (each in its link's frame,
+/// the inertia about the link's origin), then the armature, viscous and Coulomb friction.
+template <int N, class S>
+[[nodiscard]] Vector<S, kRegressorColumns<N>> standard_parameters(
+    const SerialArmModel<N, S>& model) noexcept {
+  // From the model's internal form (body axes, the joint along z): x_link = A x_body with
+  // A = link_in_body^T, so h_link = A h and I_link = A I_o A^T.
+  const auto& t = model.tree();
+  Vector<S, kRegressorColumns<N>> pi;
+  for (int j = 0; j < N; ++j) {
+    const auto uj = static_cast<std::size_t>(j);
+    const SquareMatrix<S, 3> A = t.link_in_body[uj].transpose();
+    const Vector<S, 3> h = A * t.h[uj];
+    const SquareMatrix<S, 3> I = A * t.Io[uj] * A.transpose();
+    pi.template segment<10>(10 * j) << t.mass[uj], h(0), h(1), h(2), I(0, 0), I(0, 1), I(1, 1),
+        I(0, 2), I(1, 2), I(2, 2);
+  }
+  pi.template segment<N>(10 * N) = model.armature();
+  pi.template segment<N>(11 * N) = model.viscous_friction();
+  pi.template segment<N>(12 * N) = model.coulomb_friction();
+  return pi;
+}
+
+namespace detail {
+
+/// L(x) with L(x) [I_xx, I_xy, I_yy, I_xz, I_yz, I_zz] = I x (I symmetric).
+template <class S>
+[[nodiscard]] Matrix<S, 3, 6> inertia_product_map(const Vector<S, 3>& x) noexcept {
+  Matrix<S, 3, 6> L;
+  L << x(0), x(1), S(0), x(2), S(0), S(0),  //
+      S(0), x(0), x(1), S(0), x(2), S(0),   //
+      S(0), S(0), S(0), x(0), x(1), x(2);
+  return L;
+}
+
+}  // namespace detail
+
+/// Y(q, q', q'') with Y pi = rnea(q, q', q'') + joint_friction(q') for every pi (the header
+/// comment). `data` is the model's workspace (overwritten: its joint transforms and the
+/// links' velocities and accelerations at this state).
+template <int N, class S>
+[[nodiscard]] Matrix<S, N, kRegressorColumns<N>> joint_torque_regressor(
+    const SerialArmModel<N, S>& model, SerialArmData<N, S>& data, const JointVector<N, S>& q,
+    const JointVector<N, S>& qd, const JointVector<N, S>& qdd) noexcept {
+  using Vec3 = Vector<S, 3>;
+  using Block = Matrix<S, 3, 10>;
+  const auto& t = model.tree();
+  detail::joint_transforms(t, data, q);
+  detail::rnea_pass<true, true, true>(t, data, qd, qdd);
+  Matrix<S, N, kRegressorColumns<N>> Y = Matrix<S, N, kRegressorColumns<N>>::Zero();
+  for (int j = 0; j < N; ++j) {
+    const auto uj = static_cast<std::size_t>(j);
+    // The link's frame: x_link = A x_body, A = link_in_body^T.
+    const SquareMatrix<S, 3> A = t.link_in_body[uj].transpose();
+    const Vec3 w = A * data.w[uj], v = A * data.v[uj];
+    const Vec3 dw = A * data.dw[uj], a = A * data.dv[uj];
+    const Vec3 a_c = a + w.cross(v);
+    const SquareMatrix<S, 3> Kw = skew(w), Kdw = skew(dw);
+    Block F = Block::Zero(), M = Block::Zero();
+    F.col(0) = a_c;
+    F.template middleCols<3>(1) = Kdw + Kw * Kw;
+    M.template middleCols<3>(1) = -skew(a_c);
+    M.template rightCols<6>() =
+        detail::inertia_product_map(dw) + Kw * detail::inertia_product_map(w);
+    // Back to body j's axes, then down the chain to the base, each joint taking its share.
+    F = t.link_in_body[uj] * F;
+    M = t.link_in_body[uj] * M;
+    for (int i = j; i >= 0; --i) {
+      const auto ui = static_cast<std::size_t>(i);
+      Y.template block<1, 10>(i, 10 * j) = t.type[ui] == JointType::revolute ? M.row(2) : F.row(2);
+      if (i == 0) break;
+      for (int c = 0; c < 10; ++c) {
+        const Vec3 fp = detail::to_parent(t, data, ui, Vec3(F.col(c)));
+        M.col(c) = detail::to_parent(t, data, ui, Vec3(M.col(c))) + data.p[ui].cross(fp);
+        F.col(c) = fp;
+      }
+    }
+  }
+  using std::tanh;
+  for (int i = 0; i < N; ++i) {
+    Y(i, 10 * N + i) = qdd(i);
+    Y(i, 11 * N + i) = qd(i);
+    Y(i, 12 * N + i) = tanh(qd(i) / t.coulomb_width(i));
+  }
+  return Y;
+}
+
+}  // namespace rtmanip
