@@ -14,9 +14,9 @@
 //             at every 0.1 s.
 //   serial_arms  the six- and seven-joint arms of config/serial_arm/ (ur5.urdf, panda.urdf)
 //             through rtmanip's URDF reader: RNEA, CRBA, ABA (and CRBA + Cholesky, gravity,
-//             the Coriolis matrix, kinematics + the last link's Jacobian, rnea_derivatives and
-//             aba_derivatives) per call, and their values at fixed-seed random points for the
-//             cross-check.
+//             the Coriolis matrix, kinematics + the last link's Jacobian, rnea_derivatives,
+//             aba_derivatives and joint_torque_regressor) per call, and their values at
+//             fixed-seed random points for the cross-check.
 // Usage: bench_peers_rtmanip [--repetitions N]
 #include <time.h>
 
@@ -39,6 +39,7 @@
 #include "rtmanip/models/serial_arm_derivatives.hpp"
 #include "rtmanip/models/serial_arm_description.hpp"
 #include "rtmanip/models/serial_arm_dh.hpp"
+#include "rtmanip/models/serial_arm_regressor.hpp"
 #include "rtmanip/io/urdf.hpp"
 #include "rtmanip/solvers/cvode.hpp"
 
@@ -303,8 +304,8 @@ std::string arm_section(const Arm& arm) {
 /// The arm of config/serial_arm/<file> (loaded by rtmanip's URDF reader; peers.py builds
 /// Pinocchio's model from the same file): values at fixed-seed random points and per-call
 /// CPU times (min_batch_seconds_per_call) of RNEA, CRBA, ABA (forward_dynamics), CRBA +
-/// Cholesky, gravity, the Coriolis matrix and the Jacobian, timed at the first check point
-/// (as pinocchio_cpp does).
+/// Cholesky, gravity, the Coriolis matrix, the Jacobian and the joint torque regressor (all
+/// 13 N columns), timed at the first check point (as pinocchio_cpp does).
 /// The Jacobian of the last link frame's origin (kinematics included), as Pinocchio's
 /// computeJointJacobians + getJointJacobian(LOCAL_WORLD_ALIGNED) of the last joint.
 template <int N>
@@ -350,6 +351,7 @@ std::string serial_arm_section(const std::string& file) {
          ", \"forward_dynamics_crba\": " + vec(forward_dynamics_crba(model, d, q, qd, u)) +
          ", \"coriolis_matrix\": " + mat(coriolis_matrix(model, d, q, qd)) +
          ", \"last_link_jacobian\": " + mat(last_link_jacobian(model, d, q)) +
+         ", \"joint_torque_regressor\": " + mat(joint_torque_regressor(model, d, q, qd, qdd)) +
          derivative_values(model, q, qd, qdd, u) + "}";
   }
   V q = qs[0];
@@ -383,11 +385,15 @@ std::string serial_arm_section(const std::string& file) {
     q(0) += 1e-9;
     sink += last_link_jacobian(model, d, q)(0, 0);
   });
+  const double t_reg = min_batch_seconds_per_call([&] {
+    q(0) += 1e-9;
+    sink += joint_torque_regressor(model, d, q, qd, qdd)(0, 0);
+  });
   s += "],\n    \"time_s\": {\"rnea\": " + num(t_rnea) + ", \"mass_matrix\": " + num(t_crba) +
        ", \"coriolis_matrix\": " + num(t_cor) + ", \"last_link_jacobian\": " + num(t_jac) +
        ", \"forward_dynamics\": " + num(t_aba) + ", \"forward_dynamics_crba\": " + num(t_fd_crba) +
-       ", \"gravity\": " + num(t_grav) + derivative_times(model, qs[0], qd, qdd, u, sink) +
-       "}, \"sink\": " + num(sink) + "}";
+       ", \"gravity\": " + num(t_grav) + ", \"joint_torque_regressor\": " + num(t_reg) +
+       derivative_times(model, qs[0], qd, qdd, u, sink) + "}, \"sink\": " + num(sink) + "}";
   return s;
 }
 

@@ -26,10 +26,13 @@ and this script does the same work with the same numbers:
   d. the six- and seven-joint arms of config/serial_arm/ (ur5.urdf, panda.urdf): rtmanip
      reads them with its URDF loader, Pinocchio with pinocchio.buildModelFromUrdf (the model
      is then passed joint by joint to bench/peers/pinocchio_cpp.cpp); the mass matrix, RNEA,
-     gravity, forward dynamics, Coriolis matrix, last-link Jacobian and (C++) the RNEA and ABA
+     gravity, forward dynamics, Coriolis matrix, last-link Jacobian, joint torque regressor
+     (rtmanip's first 10 N columns, the links' parameters, against computeJointTorqueRegressor;
+     its armature and friction columns have no counterpart) and (C++) the RNEA and ABA
      derivatives (dtau/dq, dtau/dv, dqdd/dq, dqdd/dv, M^-1) must agree to 1e-10 (relative to
      the largest entry) before rnea, crba, aba, gravity, computeCoriolisMatrix, the Jacobian,
-     computeRNEADerivatives and computeABADerivatives are timed in C++ (crba and aba in both of Pinocchio's conventions,
+     computeRNEADerivatives, computeABADerivatives and computeJointTorqueRegressor are timed
+     in C++ (crba and aba in both of Pinocchio's conventions,
      LOCAL and WORLD; the faster is compared). These times are the smallest per call over 400
      batches of 500 calls in each program (the least disturbed batch), not the best of the
      repetitions.
@@ -355,6 +358,21 @@ def rel_diff(a, b):
     return float(np.max(np.abs(a - b)) / (1.0 + np.max(np.abs(b))))
 
 
+def link_regressor(c, dof):
+    """The link columns (the first 10 N) of rtmanip's joint torque regressor at check c: the
+    columns of Pinocchio's computeJointTorqueRegressor, which has no armature or friction."""
+    return np.asarray(c["joint_torque_regressor"], dtype=float)[:, :10 * dof]
+
+
+def regressor_diff(c, dof, peer):
+    peer = np.asarray(peer, dtype=float)
+    ours = link_regressor(c, dof)
+    if peer.shape != ours.shape:
+        raise RuntimeError(f"joint torque regressor: Pinocchio's is {peer.shape}, rtmanip's link "
+                           f"columns {ours.shape}")
+    return rel_diff(ours, peer)
+
+
 def pin_serial_model(arm):
     import pinocchio as pin
 
@@ -399,7 +417,8 @@ def serial_arms(arms, pinocchio_cpp):
     for name, arm in arms.items():
         model, data = pin_serial_model(arm)
         worst = {"mass_matrix": 0.0, "rnea": 0.0, "gravity": 0.0, "forward_dynamics": 0.0,
-                 "forward_dynamics_crba": 0.0, "coriolis_matrix": 0.0, "last_link_jacobian": 0.0}
+                 "forward_dynamics_crba": 0.0, "coriolis_matrix": 0.0, "last_link_jacobian": 0.0,
+                 "joint_torque_regressor": 0.0}
         for c in arm["checks"]:
             q, qd, qdd, u = (np.array(c[key]) for key in ("q", "qd", "qdd", "u"))
             acc = pin.aba(model, data, q, qd, u)
@@ -417,6 +436,8 @@ def serial_arms(arms, pinocchio_cpp):
             jac = pin.getJointJacobian(model, data, model.njoints - 1, pin.ReferenceFrame.LOCAL_WORLD_ALIGNED)
             worst["last_link_jacobian"] = max(worst["last_link_jacobian"],
                                               rel_diff(c["last_link_jacobian"], jac))
+            worst["joint_torque_regressor"] = max(worst["joint_torque_regressor"], regressor_diff(
+                c, arm["dof"], pin.computeJointTorqueRegressor(model, data, q, qd, qdd)))
         print(f"{name} ({arm['dof']} joints): Pinocchio (Python, from the same URDF) vs rtmanip, "
               "max difference relative to the largest entry: " +
               ", ".join(f"{k} {v:.1e}" for k, v in worst.items()))
@@ -439,6 +460,9 @@ def serial_arms(arms, pinocchio_cpp):
                              ("last_link_jacobian", "last_link_jacobian")) + tuple(
                                  (k, k) for k in DERIVATIVE_KEYS):
                 cworst[key] = max(rel_diff(c[ref], p_[key]) for p_, c in zip(res["checks"], arm["checks"]))
+            cworst["joint_torque_regressor"] = max(
+                regressor_diff(c, arm["dof"], p_["joint_torque_regressor"])
+                for p_, c in zip(res["checks"], arm["checks"]))
             print(f"{name}: Pinocchio C++ vs rtmanip (relative): " +
                   ", ".join(f"{k} {v:.1e}" for k, v in cworst.items()))
             if any(v > TOL_SERIAL for v in cworst.values()):
@@ -534,6 +558,10 @@ def markdown(res):
                 lines.append(f"| {label} | ABA derivatives | {fmt_time(p_['aba_derivatives'])} | | "
                              f"{fmt_time(r_['aba_derivatives'])} | "
                              f"{p_['aba_derivatives'] / r_['aba_derivatives']:.2f}x |")
+                lines.append(f"| {label} | joint torque regressor (rtmanip: all 13 N columns) | "
+                             f"{fmt_time(p_['joint_torque_regressor'])} | | "
+                             f"{fmt_time(r_['joint_torque_regressor'])} | "
+                             f"{p_['joint_torque_regressor'] / r_['joint_torque_regressor']:.2f}x |")
                 lines.append(f"| {label} | rtmanip CRBA + Cholesky forward dynamics | | | "
                              f"{fmt_time(r_['forward_dynamics_crba'])} | "
                              f"{p_['forward_dynamics'] / r_['forward_dynamics_crba']:.2f}x |")

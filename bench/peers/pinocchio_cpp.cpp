@@ -19,9 +19,10 @@
 // mass_matrix and forward_dynamics times being the faster of the two, and also gravity,
 // computeCoriolisMatrix and the last joint's Jacobian (computeJointJacobians +
 // getJointJacobian, LOCAL_WORLD_ALIGNED), computeRNEADerivatives and computeABADerivatives
-// (values: dtau/dq, dtau/dv, dqdd/dq, dqdd/dv, M^-1), each the smallest time per call over
-// 400 batches of 500 calls. The DH input (the 3-link arm) also gives the two derivative
-// algorithms' values and times by the same rule.
+// (values: dtau/dq, dtau/dv, dqdd/dq, dqdd/dv, M^-1) and computeJointTorqueRegressor (value:
+// the N x 10N regressor, each joint's body parameters in toDynamicParameters order), each the
+// smallest time per call over 400 batches of 500 calls. The DH input (the 3-link arm) also
+// gives the two derivative algorithms' values and times by the same rule.
 #include <time.h>
 
 #include <algorithm>
@@ -35,6 +36,7 @@
 #include <pinocchio/algorithm/aba.hpp>
 #include <pinocchio/algorithm/crba.hpp>
 #include <pinocchio/algorithm/jacobian.hpp>
+#include <pinocchio/algorithm/regressor.hpp>
 #include <pinocchio/algorithm/rnea-derivatives.hpp>
 #include <pinocchio/algorithm/rnea.hpp>
 #include <pinocchio/multibody.hpp>
@@ -219,11 +221,13 @@ int run_model_input() {
     Eigen::MatrixXd jac = Eigen::MatrixXd::Zero(6, n);
     pinocchio::getJointJacobian(model, data, static_cast<pinocchio::JointIndex>(n),
                                 pinocchio::LOCAL_WORLD_ALIGNED, jac);
+    const Eigen::MatrixXd reg = pinocchio::computeJointTorqueRegressor(model, data, q, qd, qdd);
     out += std::string(c ? ", " : "") + "{\"mass_matrix\": " + json(m) +
            ", \"mass_matrix_world\": " + json(mw) + ", \"rnea\": " + json(tau) +
            ", \"gravity\": " + json(grav) + ", \"forward_dynamics\": " + json(acc) +
            ", \"forward_dynamics_world\": " + json(acc_world) +
            ", \"coriolis_matrix\": " + json(cor) + ", \"last_link_jacobian\": " + json(jac) +
+           ", \"joint_torque_regressor\": " + json(reg) +
            derivative_values(model, data, q, qd, qdd, u) + "}";
   }
   if (checks < 1) {
@@ -268,8 +272,12 @@ int run_model_input() {
                                 pinocchio::LOCAL_WORLD_ALIGNED, jac);
     sink += jac(0, 0);
   });
+  const double t_reg = min_batch_seconds_per_call([&] {
+    q(0) += 1e-9;
+    sink += pinocchio::computeJointTorqueRegressor(model, data, q, qd0, qdd0)(0, 0);
+  });
   out += "], \"time_s\": {\"rnea\": " + num(t_rnea) + ", \"coriolis_matrix\": " + num(t_cor) +
-         ", \"last_link_jacobian\": " + num(t_jac) +
+         ", \"last_link_jacobian\": " + num(t_jac) + ", \"joint_torque_regressor\": " + num(t_reg) +
          ", \"mass_matrix\": " + num(std::min(t_crba_local, t_crba_world)) +
          ", \"mass_matrix_local\": " + num(t_crba_local) +
          ", \"mass_matrix_world\": " + num(t_crba_world) +
