@@ -75,6 +75,24 @@ template <class S>
   return L;
 }
 
+/// R_i X for the columns of a block X (to_parent, column by column, in one pass).
+template <int K, int N, class S>
+[[nodiscard]] Matrix<S, 3, K> block_to_parent(const SerialArmTree<N, S>& t,
+                                              const SerialArmData<N, S>& d, std::size_t i,
+                                              const Matrix<S, 3, K>& x) noexcept {
+  if (t.permuted[i]) {
+    const S c = d.cq[i], s = d.sq[i];
+    const auto& P = t.perm[i];
+    const auto& g = t.sign[i];
+    Matrix<S, 3, K> y;
+    y.row(P[0]) = g(0) * (c * x.row(0) - s * x.row(1));
+    y.row(P[1]) = g(1) * (s * x.row(0) + c * x.row(1));
+    y.row(P[2]) = g(2) * x.row(2);
+    return y;
+  }
+  return d.R[i] * x;
+}
+
 }  // namespace detail
 
 /// Y(q, q', q'') with Y pi = rnea(q, q', q'') + joint_friction(q') for every pi (the header
@@ -111,11 +129,12 @@ template <int N, class S>
       const auto ui = static_cast<std::size_t>(i);
       Y.template block<1, 10>(i, 10 * j) = t.type[ui] == JointType::revolute ? M.row(2) : F.row(2);
       if (i == 0) break;
-      for (int c = 0; c < 10; ++c) {
-        const Vec3 fp = detail::to_parent(t, data, ui, Vec3(F.col(c)));
-        M.col(c) = detail::to_parent(t, data, ui, Vec3(M.col(c))) + data.p[ui].cross(fp);
-        F.col(c) = fp;
-      }
+      // The inertia's six columns exert no force: only their moments turn.
+      const Matrix<S, 3, 4> Fp =
+          detail::block_to_parent(t, data, ui, Matrix<S, 3, 4>(F.template leftCols<4>()));
+      M = detail::block_to_parent(t, data, ui, M);
+      M.template leftCols<4>() += skew(data.p[ui]) * Fp;
+      F.template leftCols<4>() = Fp;
     }
   }
   using std::tanh;
