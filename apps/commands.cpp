@@ -20,6 +20,7 @@
 #include "rtmanip/io/output.hpp"
 #include "rtmanip/io/scenario.hpp"
 #include "runner/command.hpp"
+#include "runner/identify.hpp"
 #include "runner/sweep.hpp"
 
 namespace rtmanip::app {
@@ -43,6 +44,15 @@ std::string resolve_scenario(const std::string& file) {
   const fs::path in_config = config_dir() / file;
   if (fs::exists(in_config, ec)) return in_config.string();
   return file;  // load_scenario reports it missing
+}
+
+/// --out made ready for outputs, or refused at the option (exit 2).
+void prepare_out(const fs::path& directory) {
+  try {
+    io::prepare_output_directory(directory);
+  } catch (const std::invalid_argument& e) {
+    throw io::ScenarioError("--out", 0, "", e.what());
+  }
 }
 
 io::Scenario load(const CommonArgs& a, const std::string& fallback_file) {
@@ -104,11 +114,7 @@ int execute(const std::string& command, const CommonArgs& a, const std::string& 
     print_check(std::cout, sc, command);
     return kOk;
   }
-  try {
-    io::prepare_output_directory(a.out);
-  } catch (const std::invalid_argument& e) {
-    throw io::ScenarioError("--out", 0, "", e.what());
-  }
+  prepare_out(a.out);
   io::OutputSet files(a.out);
   cli::Result result = prepared.job->execute(files);
   const auto written = files.commit();
@@ -137,11 +143,7 @@ int sweep(const SweepArgs& s) {
   if (fs::is_directory(out, ec))
     throw io::ScenarioError("--out", 0, "",
                             "'" + out.string() + "' is a directory; give the CSV file");
-  try {
-    io::prepare_output_directory(out.has_parent_path() ? out.parent_path() : fs::path("."));
-  } catch (const std::invalid_argument& e) {
-    throw io::ScenarioError("--out", 0, "", e.what());
-  }
+  prepare_out(out.has_parent_path() ? out.parent_path() : fs::path("."));
   const int jobs =
       s.jobs > 0 ? s.jobs : std::max(1, static_cast<int>(std::thread::hardware_concurrency()));
   if (a.check) {
@@ -211,6 +213,29 @@ int ik(const IkArgs& a) {
             << r.at("iterations").get<int>() << " iterations, residual "
             << r.at("residual").get<double>() << "\n";
   return kSolverFailed;
+}
+
+int identify(const IdentifyArgs& a) {
+  const io::Scenario sc = load(a.common, "");
+  (void)cli::prepare_closed_loop(sc, a.common.options);  // throws ScenarioError
+  sc.finish();
+  const cli::PreparedModel model = cli::build_model(sc, a.common.options);
+  if (!a.common.out.empty()) prepare_out(a.common.out);
+  cli::IdentifyRequest req;
+  req.data = a.data;
+  req.cutoff_hz = a.cutoff_hz;
+  req.weighted = !a.ordinary;
+  req.margin = a.margin;
+  const cli::IdentifyReport r = cli::identify_arm(sc, model, req);
+  std::string written;
+  if (!a.common.out.empty()) {
+    const std::filesystem::path file =
+        std::filesystem::path(a.common.out) / "identified_parameters.csv";
+    io::write_file_atomic(file, cli::identified_parameters_csv(r));
+    written = file.string();
+  }
+  print_identify(std::cout, sc, model.display, r, written, a.common.json);
+  return kOk;
 }
 
 int list_all(bool as_json) {

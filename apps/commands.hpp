@@ -61,6 +61,19 @@ struct IkArgs {
 /// solver does not converge (the closest pose found is printed all the same).
 int ik(const IkArgs& a);
 
+/// rtmanip identify: the scenario's arm, the record and the estimator's options.
+struct IdentifyArgs {
+  CommonArgs common;  ///< common.out: the directory of identified_parameters.csv ("": none)
+  std::string data;
+  double cutoff_hz = 10.0;
+  bool ordinary = false;  ///< ordinary least squares (else weighted per joint)
+  int margin = -1;
+};
+
+/// rtmanip identify: the whole scenario is checked as for run, then its arm's base
+/// parameters are estimated from the record and printed (and written to --out).
+int identify(const IdentifyArgs& a);
+
 /// rtmanip list: the models, controllers, compatible pairs, paper experiments and the
 /// scenarios of the config directory.
 int list_all(bool as_json);

@@ -2,6 +2,10 @@
 #include "format.hpp"
 
 #include <algorithm>
+#include <iomanip>
+
+#include "rtmanip/io/format.hpp"
+#include "runner/identify.hpp"
 
 namespace rtmanip::app {
 
@@ -94,6 +98,61 @@ void print_ik(std::ostream& os, const io::Scenario& sc, const std::string& model
      << " iterations: residual " << r["residual"].dump() << ", position error "
      << r["position_error_m"].dump() << " m, rotation error " << r["rotation_error_rad"].dump()
      << " rad" << (r["at_limit"].get<bool>() ? ", a joint on its limit" : "") << "\n";
+}
+
+void print_identify(std::ostream& os, const io::Scenario& sc, const std::string& model,
+                    const cli::IdentifyReport& r, const std::string& written, bool as_json) {
+  if (as_json) {
+    json params = json::array();
+    for (std::size_t k = 0; k < r.names.size(); ++k)
+      params.push_back({{"name", r.names[k]},
+                        {"model", r.model_value[k]},
+                        {"estimate", r.estimate[k]},
+                        {"std_dev", r.std_dev[k]}});
+    print_json(os, {{"command", "identify"},
+                    {"scenario", sc.name},
+                    {"file", sc.file},
+                    {"model", model},
+                    {"data", r.data},
+                    {"joint_names", r.joints},
+                    {"samples", r.samples},
+                    {"samples_used", r.samples_used},
+                    {"sample_time_s", r.sample_time},
+                    {"cutoff_hz", r.cutoff_hz},
+                    {"weighted", r.weighted},
+                    {"velocity_recorded", r.velocity_recorded},
+                    {"standard_parameters", r.standard_parameters},
+                    {"base_parameters", r.names.size()},
+                    {"joint_sigma", r.joint_sigma},
+                    {"residual_rms", r.residual_rms},
+                    {"condition", r.condition},
+                    {"seconds", r.seconds},
+                    {"parameters", params},
+                    {"written", written}});
+    return;
+  }
+  os << "scenario " << sc.name << " (" << sc.file << "): " << model << "\n";
+  os << "  record " << r.data << ": " << r.samples << " samples at "
+     << io::format_number(r.sample_time) << " s, " << r.samples_used << " used; "
+     << (r.velocity_recorded ? "q' recorded" : "q' from q") << ", low-pass "
+     << (r.cutoff_hz > 0 ? io::format_number(r.cutoff_hz) + " Hz (zero phase)" : "none") << "\n";
+  os << "  " << (r.weighted ? "weighted" : "ordinary") << " least squares: " << r.names.size()
+     << " base parameters of " << r.standard_parameters << ", condition "
+     << io::format_number(r.condition, 4) << ", residual rms "
+     << io::format_number(r.residual_rms, 4) << " (per joint";
+  for (double s : r.joint_sigma) os << " " << io::format_number(s, 3);
+  os << "), " << io::format_number(r.seconds, 3) << " s\n";
+  std::size_t width = 4;
+  for (const auto& n : r.names) width = std::max(width, n.size());
+  os << "  " << std::left << std::setw(static_cast<int>(width)) << "name" << std::right
+     << std::setw(16) << "model" << std::setw(16) << "estimate" << std::setw(14) << "std dev"
+     << "\n";
+  for (std::size_t k = 0; k < r.names.size(); ++k)
+    os << "  " << std::left << std::setw(static_cast<int>(width)) << r.names[k] << std::right
+       << std::setw(16) << io::format_number(r.model_value[k], 8) << std::setw(16)
+       << io::format_number(r.estimate[k], 8) << std::setw(14) << io::format_number(r.std_dev[k], 3)
+       << "\n";
+  if (!written.empty()) os << "  wrote " << written << "\n";
 }
 
 namespace {

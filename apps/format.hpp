@@ -13,6 +13,10 @@
 
 #include "rtmanip/io/scenario.hpp"
 
+namespace rtmanip::cli {
+struct IdentifyReport;
+}
+
 namespace rtmanip::app {
 
 /// A JSON value as --json prints it: indented by two, then a newline.
@@ -57,6 +61,11 @@ void print_dynamics(std::ostream& os, const io::Scenario& sc, const std::string&
 /// rtmanip ik: the joint angles found, the residual and the iterations (text or JSON).
 void print_ik(std::ostream& os, const io::Scenario& sc, const std::string& model, nlohmann::json r,
               bool as_json);
+
+/// rtmanip identify: the record, the fit and the base parameters beside the scenario model's
+/// values (text or JSON); `written` is the parameter table's path ("": none written).
+void print_identify(std::ostream& os, const io::Scenario& sc, const std::string& model,
+                    const cli::IdentifyReport& r, const std::string& written, bool as_json);
 
 /// What `rtmanip list` prints: the registries' entries and the scenarios of the config
 /// directory, as the commands gathered them.

@@ -173,6 +173,31 @@ int main(int argc, char** argv) {
   ikc->add_option("--set", ik_args.common.sets,
                   "override a scenario value: key.path=value (repeatable)");
 
+  IdentifyArgs id_args;
+  id_args.common.out = "";
+  auto* idc = app.add_subcommand(
+      "identify", "the arm's base parameters from a recorded run (least squares on the regressor)");
+  idc->add_option("scenario", id_args.common.scenario,
+                  "scenario YAML file of the arm (path, or relative to the config directory)")
+      ->required();
+  idc->add_option("--data", id_args.data,
+                  "the record: a run's timeseries CSV, or any CSV with t_s and the run's q and "
+                  "tau columns (q' used where present)")
+      ->required();
+  idc->add_option("--cutoff-hz", id_args.cutoff_hz,
+                  "zero-phase low-pass of the record before differentiating (default 10; 0: none)")
+      ->check(CLI::NonNegativeNumber);
+  idc->add_flag("--ordinary", id_args.ordinary,
+                "ordinary least squares (default: weighted by each joint's residual)");
+  idc->add_option("--margin", id_args.margin,
+                  "samples dropped at each end (default: fs / (2 cutoff), 1 without a filter)")
+      ->check(CLI::NonNegativeNumber);
+  idc->add_option("--out", id_args.common.out,
+                  "directory for identified_parameters.csv (default: none written)");
+  idc->add_flag("--json", id_args.common.json, "print one JSON object on stdout");
+  idc->add_option("--set", id_args.common.sets,
+                  "override a scenario value: key.path=value (repeatable)");
+
   auto* list =
       app.add_subcommand("list", "list the models, controllers, compatible pairs and scenarios");
   list->add_flag("--json", list_json, "print JSON");
@@ -202,6 +227,7 @@ int main(int argc, char** argv) {
     if (*sw) return sweep(sweep_args);
     if (*dyn) return dynamics(dynamics_args);
     if (*ikc) return ik(ik_args);
+    if (*idc) return identify(id_args);
   } catch (const io::ScenarioError& e) {
     std::cerr << "rtmanip: error: " << e.what() << "\n";
     return kBadInput;

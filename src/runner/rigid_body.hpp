@@ -45,4 +45,26 @@ nlohmann::json at_initial_state(const PreparedModel& model, F&& f) {
       model.plant);
 }
 
+/// f(plant, arm) with the model's plant and the torque-level serial arm behind it
+/// (torque_level); false, without calling f, where the plant is no serial arm.
+template <class F>
+bool with_serial_arm(const PreparedModel& model, F&& f) {
+  return std::visit(
+      [&](const auto& p) -> bool {
+        using P = std::decay_t<decltype(p)>;
+        if constexpr (std::is_same_v<P, std::monostate> || !JointStatePlant<P>) {
+          return false;
+        } else {
+          using A = std::decay_t<decltype(torque_level(p))>;
+          if constexpr (!std::is_same_v<A, SerialArmPlant<A::kInputs>>) {
+            return false;
+          } else {
+            f(p, torque_level(p));
+            return true;
+          }
+        }
+      },
+      model.plant);
+}
+
 }  // namespace rtmanip::cli

@@ -37,6 +37,9 @@ BaseParameterSet base_parameters_of(const Eigen::MatrixXd& W, double tolerance) 
     if (W.col(c).cwiseAbs().maxCoeff() <= 1e-14 * scale) continue;  // never excited: beta = 0
     out.map.col(c) = base.solve(W.col(c));
   }
+  // beta's entries are lengths and their products (m, m^2: l1, l1^2 of the planar arm's
+  // ZZ1 + m2 l1^2); one below 1e-10 is the round-off of a zero.
+  out.map = out.map.unaryExpr([](double v) { return std::abs(v) < 1e-10 ? 0.0 : v; });
   return out;
 }
 

@@ -133,6 +133,29 @@ inline SerialArmModel<7> panda_from_urdf() {
   return checked(make_serial_arm_model<7>(io::load_urdf(arm_file("panda.urdf"))));
 }
 
+inline constexpr double kPlanarL1 = 0.7;
+
+/// A planar two-link arm: two revolute joints about z, link 2's joint kPlanarL1 along link
+/// 1's x; gravity (0, -g, 0) in its plane of motion (or none).
+inline SerialArmModel<2> planar_two_link(double g, double armature, double friction) {
+  SerialArmSpec<2> s;
+  for (int i = 0; i < 2; ++i) {
+    auto& j = s.joints[static_cast<std::size_t>(i)];
+    j.axis = Eigen::Vector3d::UnitZ();
+    j.placement = Placement<double>::identity();
+    j.link.mass = 1.5 + i;
+    j.link.com = Eigen::Vector3d(0.3 - 0.1 * i, 0.04, 0.02);
+    j.link.inertia = Eigen::Vector3d(0.02, 0.03, 0.04 + 0.01 * i).asDiagonal();
+    j.link.inertia(0, 1) = j.link.inertia(1, 0) = 0.002;
+    j.armature = armature;
+    j.friction.viscous = friction;
+    j.friction.coulomb = friction;
+  }
+  s.joints[1].placement.p = Eigen::Vector3d(kPlanarL1, 0.0, 0.0);
+  s.gravity = Eigen::Vector3d(0.0, -g, 0.0);
+  return SerialArmModel<2>(s);
+}
+
 /// A test arm with every feature: revolute and prismatic joints about odd axes (not along
 /// z), rotated placements, full inertia tensors, armature and friction.
 inline SerialArmModel<5> mixed_arm() {

@@ -29,28 +29,6 @@ namespace {
 using namespace rtmanip;
 using namespace rtmanip::test;
 
-constexpr double kL1 = 0.7;
-
-/// A planar two-link arm, gravity (0, -g, 0) in its plane of motion (or none).
-SerialArmModel<2> planar(double g, double armature, double friction) {
-  SerialArmSpec<2> s;
-  for (int i = 0; i < 2; ++i) {
-    auto& j = s.joints[static_cast<std::size_t>(i)];
-    j.axis = Eigen::Vector3d::UnitZ();
-    j.placement = Placement<double>::identity();
-    j.link.mass = 1.5 + i;
-    j.link.com = Eigen::Vector3d(0.3 - 0.1 * i, 0.04, 0.02);
-    j.link.inertia = Eigen::Vector3d(0.02, 0.03, 0.04 + 0.01 * i).asDiagonal();
-    j.link.inertia(0, 1) = j.link.inertia(1, 0) = 0.002;
-    j.armature = armature;
-    j.friction.viscous = friction;
-    j.friction.coulomb = friction;
-  }
-  s.joints[1].placement.p = Eigen::Vector3d(kL1, 0.0, 0.0);
-  s.gravity = Eigen::Vector3d(0.0, -g, 0.0);
-  return SerialArmModel<2>(s);
-}
-
 template <int N>
 Eigen::MatrixXd stacked(const SerialArmModel<N>& model, int samples, unsigned seed) {
   std::mt19937 gen(seed);
@@ -79,14 +57,14 @@ constexpr int armature(int j) { return 20 + j; }
 
 TEST(BaseParameters, ThePlanarArmsRigidSetIsTheClosedForm) {
   for (const double g : {9.81, 0.0}) {
-    const Eigen::MatrixXd W = stacked(planar(g, 0.0, 0.0), 60, 3).leftCols(20);
+    const Eigen::MatrixXd W = stacked(planar_two_link(g, 0.0, 0.0), 60, 3).leftCols(20);
     const solvers::BaseParameterSet b = solvers::base_parameters_of(W);
     EXPECT_EQ(b.rank, g > 0 ? 6 : 4) << "g = " << g;
     // Torque-free changes by the derivation: K maps them to zero.
     Eigen::VectorXd d = Eigen::VectorXd::Zero(20);
     d(m(1)) = 1.0;
-    d(zz(0)) = -kL1 * kL1;
-    d(mx(0)) = -kL1;
+    d(zz(0)) = -kPlanarL1 * kPlanarL1;
+    d(mx(0)) = -kPlanarL1;
     EXPECT_LT((b.map * d).norm(), 1e-9 * b.map.norm()) << g;
     for (const int c : {mz(0), mz(1), ixx(0), ixx(1), ixx(1) + 1, ixx(1) + 2}) {
       EXPECT_LT(b.map.col(c).norm(), 1e-9 * b.map.norm()) << "column " << c << " g = " << g;
@@ -103,7 +81,7 @@ TEST(BaseParameters, ThePlanarArmsRigidSetIsTheClosedForm) {
 }
 
 TEST(BaseParameters, TheJointColumnsAddArmatureTwoAndTheFriction) {
-  const SerialArmModel<2> arm = planar(9.81, 0.01, 0.2);
+  const SerialArmModel<2> arm = planar_two_link(9.81, 0.01, 0.2);
   const Eigen::MatrixXd W = stacked(arm, 60, 4);
   const solvers::BaseParameterSet b = solvers::base_parameters_of(W);
   EXPECT_EQ(b.rank, 11);

@@ -10,7 +10,8 @@
 // number of pivots above `tolerance` times the largest. The r pivoted columns, in the
 // standard order, are the base columns; every other column of W is a combination of them,
 // W_d = W_b beta (a least-squares solve, exact up to round-off where W_d lies in their span,
-// beta = 0 for a column that is zero at every state). The base parameters are then
+// beta = 0 for a column that is zero at every state, and an entry below 1e-10, a round-off
+// of a zero, set to 0). The base parameters are then
 //     pi_b = K pi,   K = [I beta] (in the standard columns' order),
 // and Y pi = Y_b pi_b at every state. A state is q within the joint limits (+-pi where a
 // joint has none), q' and q'' uniform in +-velocity_range and +-acceleration_range.

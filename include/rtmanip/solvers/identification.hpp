@@ -1,0 +1,115 @@
+#pragma once
+// Identification of a serial arm's base parameters from a recorded run: the joint angles and
+// torques sampled on a uniform grid, the velocities and accelerations estimated (or taken
+// where recorded), the regressor stacked and reduced to the base set, and the base
+// parameters estimated by (weighted) least squares with their standard deviations. Compiled
+// in src/solvers/identification.cpp (it allocates: design time).
+//
+// The steps (Gautier and Poignet, "Extended Kalman filtering and weighted least squares
+// dynamic identification of robot", Control Engineering Practice 9, 2001; Swevers et al.,
+// IEEE T-RA 13(5), 1997):
+//   1. Filter. With cutoff_hz > 0 every recorded signal (q, and q', q'', tau where given) is
+//      low-passed by a second-order Butterworth filter (bilinear, prewarped to cutoff_hz) run
+//      forward and then backward: zero phase, magnitude 1 / (1 + (tan(pi f h) / tan(pi fc h))^4)
+//      of the sample time h and fc = cutoff_hz (-6 dB at the cutoff). Each end is extended by its odd reflection over 3 fs / cutoff_hz
+//      samples and each pass starts in the steady state of its first value, so the ends
+//      carry no step.
+//      tau goes through the same filter as q ("parallel filtering"), so both see the same
+//      attenuation. cutoff_hz = 0 filters nothing.
+//   2. Differentiate. Where q' is not recorded it is the central difference of the filtered
+//      q, q'_k = (q_k+1 - q_k-1) / 2h; where q'' is not, it is the central difference of the
+//      filtered recorded q', or else q''_k = (q_k+1 - 2 q_k + q_k-1) / h^2 (errors, relative
+//      to the derivative, (w h)^2 / 6 and (w h)^2 / 12 for a sinusoid of frequency w).
+//   3. Drop `margin` samples at each end (by default fs / (2 cutoff_hz), and 1 without a
+//      filter, where the central differences have no neighbour).
+//   4. Stack the base regressor Y_b (the base set of the model's regressor,
+//      solvers/base_parameters.hpp) at the samples kept, rows sample by sample, and solve
+//      Y_b pi_b = tau by least squares (Householder QR, with column pivoting to check the
+//      rank first: fewer than the base set's rank excited is refused, naming both).
+//   5. Weight. With weighted = true each joint's rows are divided by its residual's standard
+//      deviation sigma_j, sigma_j^2 = |rho_j|^2 / (r_j - b) (r_j rows of joint j, b base
+//      parameters), and the problem is solved again. When a joint's residual is zero to
+//      round-off (noise-free data) the fit is exact and is not reweighted.
+//   6. The covariance of the estimate is sigma^2 (W^T W)^-1 with sigma^2 = |rho|^2 / (m - b)
+//      of the (weighted) rows W and residual rho, m rows; its diagonal's square roots are the
+//      standard deviations (from the QR's R: no normal equations are formed).
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "rtmanip/solvers/base_parameters.hpp"
+
+namespace rtmanip::solvers {
+
+/// Refused identification input (the record, or what it excites). what() gives the reason;
+/// `sample` is the 0-based sample the reason is at, or -1.
+class IdentificationError : public std::invalid_argument {
+ public:
+  explicit IdentificationError(const std::string& reason, long sample = -1)
+      : std::invalid_argument(reason), sample_(sample) {}
+  [[nodiscard]] long sample() const noexcept { return sample_; }
+
+ private:
+  long sample_;
+};
+
+/// A recorded run: samples x joints. qd and qdd are empty where not recorded.
+struct JointRecord {
+  Eigen::VectorXd t;  ///< s, strictly increasing, uniform
+  Eigen::MatrixXd q, qd, qdd, tau;
+};
+
+struct IdentificationOptions {
+  double cutoff_hz = 10.0;  ///< the zero-phase low-pass (0: none)
+  bool weighted = true;     ///< per-joint weighted least squares (else ordinary)
+  int margin = -1;          ///< samples dropped at each end (-1: see step 3)
+  BaseParameterOptions base;
+};
+
+/// A (weighted) least-squares fit of W theta = y, rows joint by joint in each sample.
+struct LeastSquaresFit {
+  Eigen::VectorXd estimate;     ///< theta
+  Eigen::VectorXd std_dev;      ///< of theta (step 6)
+  Eigen::VectorXd joint_sigma;  ///< sigma_j of the unweighted residual, per joint
+  double residual_rms = 0.0;    ///< of the unweighted residual tau - W theta
+  long rows = 0;
+  /// The condition number of the (weighted) stacked regressor (its singular values' ratio).
+  double condition = 0.0;
+};
+
+/// Solves W theta = y (steps 4 to 6), W's rows ordered sample by sample over `joints`
+/// joints. Throws IdentificationError when W's rank is below its column count.
+[[nodiscard]] LeastSquaresFit least_squares(const Eigen::MatrixXd& W, const Eigen::VectorXd& y,
+                                            int joints, bool weighted);
+
+/// Step 1: each column of x through the zero-phase low-pass.
+[[nodiscard]] Eigen::MatrixXd zero_phase_lowpass(const Eigen::MatrixXd& x, double sample_time,
+                                                 double cutoff_hz);
+
+/// Step 2: the first (order 1) or second (order 2) central difference of each column; at the
+/// two ends the one-sided second-order formulas.
+[[nodiscard]] Eigen::MatrixXd central_difference(const Eigen::MatrixXd& x, double sample_time,
+                                                 int order);
+
+struct Identification {
+  BaseParameterSet base;           ///< of the model's regressor
+  std::vector<std::string> names;  ///< each base parameter's standard column's name
+  Eigen::VectorXd model_value;     ///< K pi of the model given (its URDF's values)
+  LeastSquaresFit fit;             ///< the base parameters identified
+  double sample_time = 0.0;
+  long samples_used = 0;
+};
+
+/// The base parameters of `model`'s structure (its joints, placements, gravity, friction
+/// smoothing; its own parameters only as model_value) identified from `record`. Throws
+/// IdentificationError on a record it cannot use: a size that does not match the joints,
+/// non-finite values, a time that is not strictly increasing or not uniform (to 1e-6 of the
+/// step), too few samples, or a rank below the base set's. Instantiated for N = 1 to 8.
+template <int N>
+[[nodiscard]] Identification identify(const SerialArmModel<N, double>& model,
+                                      const JointRecord& record,
+                                      const IdentificationOptions& options = {});
+
+}  // namespace rtmanip::solvers

@@ -1,0 +1,48 @@
+#pragma once
+// rtmanip identify and Python's rtmanip.identify: the base parameters of the scenario's
+// serial arm estimated from a recorded run (rtmanip/solvers/identification.hpp), read from
+// a CSV with a column per joint for q and tau (and q' where recorded): the columns a run
+// writes, <joint>_<unit>, <joint>_dot_<unit>_s and the model's input columns, with the
+// time in t_s.
+#include <string>
+#include <vector>
+
+#include "registry.hpp"
+
+namespace rtmanip::cli {
+
+struct IdentifyRequest {
+  std::string data;         ///< the CSV (a path as given)
+  double cutoff_hz = 10.0;  ///< the zero-phase low-pass (0: none)
+  bool weighted = true;     ///< weighted least squares (else ordinary)
+  int margin = -1;          ///< samples dropped at each end (-1: the default)
+};
+
+struct IdentifyReport {
+  std::string data;
+  std::vector<std::string> joints;
+  long samples = 0, samples_used = 0;
+  double sample_time = 0.0, cutoff_hz = 0.0;
+  bool weighted = true;
+  bool velocity_recorded = false;
+  int standard_parameters = 0;  ///< the regressor's columns
+  /// One row per base parameter: its standard column's name, the scenario model's value
+  /// (K pi), the estimate and its standard deviation.
+  std::vector<std::string> names;
+  std::vector<double> model_value, estimate, std_dev;
+  std::vector<double> joint_sigma;  ///< the residual's standard deviation per joint
+  double residual_rms = 0.0, condition = 0.0;
+  double seconds = 0.0;  ///< the estimation's wall time (filter to fit)
+};
+
+/// The scenario's arm identified from the request's record. Refuses (io::ScenarioError,
+/// exit 2) a model that is no torque-level serial arm, an unreadable CSV, a missing column
+/// (at the header's line), a time that is not increasing or uniform (at its line), and a
+/// record that excites fewer parameters than the base set (with the rank).
+[[nodiscard]] IdentifyReport identify_arm(const io::Scenario& scenario, const PreparedModel& model,
+                                          const IdentifyRequest& request);
+
+/// The report's parameter table: name,model,estimate,std_dev, one row per base parameter.
+[[nodiscard]] std::string identified_parameters_csv(const IdentifyReport& report);
+
+}  // namespace rtmanip::cli

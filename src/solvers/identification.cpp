@@ -1,0 +1,254 @@
+// Identification of a serial arm's base parameters from a recorded run
+// (include/rtmanip/solvers/identification.hpp).
+#include "rtmanip/solvers/identification.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <numbers>
+
+#include <Eigen/QR>
+#include <Eigen/SVD>
+
+namespace rtmanip::solvers {
+
+namespace {
+
+/// The second-order Butterworth low-pass, bilinear with the cutoff prewarped, in the
+/// transposed direct form II.
+struct Biquad {
+  double b0, b1, b2, a1, a2;
+  Biquad(double sample_time, double cutoff_hz) {
+    const double k = std::tan(std::numbers::pi * cutoff_hz * sample_time);
+    const double norm = 1.0 / (1.0 + std::numbers::sqrt2 * k + k * k);
+    b0 = k * k * norm;
+    b1 = 2.0 * b0;
+    b2 = b0;
+    a1 = 2.0 * (k * k - 1.0) * norm;
+    a2 = (1.0 - std::numbers::sqrt2 * k + k * k) * norm;
+  }
+  /// x filtered in place, from the steady state of its first value.
+  void run(Eigen::Ref<Eigen::VectorXd> x) const {
+    const double x0 = x(0);
+    double z2 = (b2 - a2) * x0;
+    double z1 = (b1 - a1) * x0 + z2;
+    for (Eigen::Index k = 0; k < x.size(); ++k) {
+      const double in = x(k);
+      const double out = b0 * in + z1;
+      z1 = b1 * in - a1 * out + z2;
+      z2 = b2 * in - a2 * out;
+      x(k) = out;
+    }
+  }
+};
+
+std::string joint_text(int j) { return "joint " + std::to_string(j + 1); }
+
+}  // namespace
+
+Eigen::MatrixXd zero_phase_lowpass(const Eigen::MatrixXd& x, double sample_time, double cutoff_hz) {
+  const Eigen::Index n = x.rows();
+  if (n < 2 || !(cutoff_hz > 0.0)) return x;
+  if (!(cutoff_hz < 0.5 / sample_time))
+    throw IdentificationError("the low-pass cutoff " + std::to_string(cutoff_hz) +
+                              " Hz is not below the Nyquist frequency " +
+                              std::to_string(0.5 / sample_time) + " Hz");
+  const Biquad f(sample_time, cutoff_hz);
+  const auto pad = static_cast<Eigen::Index>(
+      std::min<double>(static_cast<double>(n - 1), std::ceil(3.0 / (sample_time * cutoff_hz))));
+  Eigen::MatrixXd out(n, x.cols());
+  Eigen::VectorXd e(n + 2 * pad);
+  for (Eigen::Index c = 0; c < x.cols(); ++c) {
+    const auto col = x.col(c);
+    for (Eigen::Index k = 0; k < pad; ++k) {
+      e(k) = 2.0 * col(0) - col(pad - k);
+      e(n + pad + k) = 2.0 * col(n - 1) - col(n - 2 - k);
+    }
+    e.segment(pad, n) = col;
+    f.run(e);
+    e.reverseInPlace();
+    f.run(e);
+    e.reverseInPlace();
+    out.col(c) = e.segment(pad, n);
+  }
+  return out;
+}
+
+Eigen::MatrixXd central_difference(const Eigen::MatrixXd& x, double h, int order) {
+  const Eigen::Index n = x.rows();
+  if (n < order + 2)
+    throw IdentificationError("a derivative of order " + std::to_string(order) + " needs " +
+                              std::to_string(order + 2) + " samples; the record has " +
+                              std::to_string(n));
+  Eigen::MatrixXd d(n, x.cols());
+  if (order == 1) {
+    d.row(0) = (-3.0 * x.row(0) + 4.0 * x.row(1) - x.row(2)) / (2.0 * h);
+    d.middleRows(1, n - 2) = (x.bottomRows(n - 2) - x.topRows(n - 2)) / (2.0 * h);
+    d.row(n - 1) = (3.0 * x.row(n - 1) - 4.0 * x.row(n - 2) + x.row(n - 3)) / (2.0 * h);
+  } else {
+    const double h2 = h * h;
+    d.row(0) = (2.0 * x.row(0) - 5.0 * x.row(1) + 4.0 * x.row(2) - x.row(3)) / h2;
+    d.middleRows(1, n - 2) =
+        (x.bottomRows(n - 2) - 2.0 * x.middleRows(1, n - 2) + x.topRows(n - 2)) / h2;
+    d.row(n - 1) =
+        (2.0 * x.row(n - 1) - 5.0 * x.row(n - 2) + 4.0 * x.row(n - 3) - x.row(n - 4)) / h2;
+  }
+  return d;
+}
+
+LeastSquaresFit least_squares(const Eigen::MatrixXd& W, const Eigen::VectorXd& y, int joints,
+                              bool weighted) {
+  const Eigen::Index m = W.rows(), b = W.cols();
+  if (m <= b)
+    throw IdentificationError("the record gives " + std::to_string(m) + " equations for " +
+                              std::to_string(b) + " base parameters; more samples are needed");
+  LeastSquaresFit fit;
+  fit.rows = m;
+  const auto solve = [&](const Eigen::MatrixXd& A, const Eigen::VectorXd& rhs) {
+    Eigen::ColPivHouseholderQR<Eigen::MatrixXd> qr(A);
+    qr.setThreshold(1e-10);
+    if (qr.rank() < b)
+      throw IdentificationError("the record excites rank " + std::to_string(qr.rank()) +
+                                " of the " + std::to_string(b) +
+                                " base parameters; a longer or richer motion is needed");
+    fit.estimate = qr.solve(rhs);
+    const Eigen::MatrixXd R = qr.matrixR().topLeftCorner(b, b).triangularView<Eigen::Upper>();
+    const Eigen::MatrixXd Rinv =
+        R.triangularView<Eigen::Upper>().solve(Eigen::MatrixXd::Identity(b, b));
+    const Eigen::VectorXd rho = rhs - A * fit.estimate;
+    const double sigma2 = rho.squaredNorm() / static_cast<double>(m - b);
+    const Eigen::VectorXd var_z = Rinv.rowwise().squaredNorm() * sigma2;
+    fit.std_dev.resize(b);
+    const Eigen::VectorXi perm = qr.colsPermutation().indices();
+    for (Eigen::Index k = 0; k < b; ++k) fit.std_dev(perm(k)) = std::sqrt(var_z(k));
+    const Eigen::VectorXd s = Eigen::JacobiSVD<Eigen::MatrixXd>(R).singularValues();
+    fit.condition = s(0) / s(b - 1);
+  };
+  const auto joint_sigmas = [&](const Eigen::VectorXd& rho) {
+    Eigen::VectorXd sig(joints);
+    for (int j = 0; j < joints; ++j) {
+      double sum = 0.0;
+      long r = 0;
+      for (Eigen::Index i = j; i < m; i += joints, ++r) sum += rho(i) * rho(i);
+      sig(j) = std::sqrt(sum / static_cast<double>(std::max<long>(r - b, 1)));
+    }
+    return sig;
+  };
+  solve(W, y);
+  Eigen::VectorXd rho = y - W * fit.estimate;
+  fit.joint_sigma = joint_sigmas(rho);
+  if (weighted) {
+    // Not reweighted where a joint's residual is zero to round-off: the fit is exact there.
+    bool exact = false;
+    for (int j = 0; j < joints; ++j) {
+      double scale = 0.0;
+      for (Eigen::Index i = j; i < m; i += joints) scale = std::max(scale, std::abs(y(i)));
+      if (fit.joint_sigma(j) <= 1e-12 * std::max(scale, 1e-300)) exact = true;
+    }
+    if (!exact) {
+      Eigen::MatrixXd Ww = W;
+      Eigen::VectorXd yw = y;
+      for (Eigen::Index i = 0; i < m; ++i) {
+        const double w = 1.0 / fit.joint_sigma(static_cast<int>(i % joints));
+        Ww.row(i) *= w;
+        yw(i) *= w;
+      }
+      solve(Ww, yw);
+      rho = y - W * fit.estimate;
+    }
+  }
+  fit.residual_rms = std::sqrt(rho.squaredNorm() / static_cast<double>(m));
+  return fit;
+}
+
+template <int N>
+Identification identify(const SerialArmModel<N, double>& model, const JointRecord& rec,
+                        const IdentificationOptions& o) {
+  const Eigen::Index n = rec.t.size();
+  const auto check_shape = [&](const Eigen::MatrixXd& x, const char* what, bool optional) {
+    if (optional && x.size() == 0) return;
+    if (x.rows() != n || x.cols() != N)
+      throw IdentificationError(std::string(what) + " has " + std::to_string(x.rows()) + " x " +
+                                std::to_string(x.cols()) + " values; " + std::to_string(n) +
+                                " samples x " + std::to_string(N) + " joints expected");
+    for (Eigen::Index k = 0; k < n; ++k)
+      for (int j = 0; j < N; ++j)
+        if (!std::isfinite(x(k, j)))
+          throw IdentificationError(std::string(what) + " of " + joint_text(j) + " is not finite",
+                                    static_cast<long>(k));
+  };
+  check_shape(rec.q, "q", false);
+  check_shape(rec.tau, "tau", false);
+  check_shape(rec.qd, "q'", true);
+  check_shape(rec.qdd, "q''", true);
+  if (n < 4)
+    throw IdentificationError("the record has " + std::to_string(n) +
+                              " samples; identification needs many more");
+  for (Eigen::Index k = 0; k < n; ++k)
+    if (!std::isfinite(rec.t(k)) || (k > 0 && !(rec.t(k) > rec.t(k - 1))))
+      throw IdentificationError("the time is not strictly increasing", static_cast<long>(k));
+  const double h = (rec.t(n - 1) - rec.t(0)) / static_cast<double>(n - 1);
+  for (Eigen::Index k = 1; k < n; ++k)
+    if (std::abs(rec.t(k) - rec.t(k - 1) - h) > 1e-3 * h)
+      throw IdentificationError("the time is not uniform: step " +
+                                    std::to_string(rec.t(k) - rec.t(k - 1)) + " s against " +
+                                    std::to_string(h) + " s on average",
+                                static_cast<long>(k));
+
+  const auto filtered = [&](const Eigen::MatrixXd& x) {
+    return zero_phase_lowpass(x, h, o.cutoff_hz);
+  };
+  const Eigen::MatrixXd q = filtered(rec.q);
+  const Eigen::MatrixXd tau = filtered(rec.tau);
+  const Eigen::MatrixXd qd = rec.qd.size() ? filtered(rec.qd) : central_difference(q, h, 1);
+  const Eigen::MatrixXd qdd = rec.qdd.size()  ? filtered(rec.qdd)
+                              : rec.qd.size() ? central_difference(qd, h, 1)
+                                              : central_difference(q, h, 2);
+  const long margin =
+      o.margin >= 0
+          ? o.margin
+          : (o.cutoff_hz > 0.0 ? static_cast<long>(std::ceil(0.5 / (h * o.cutoff_hz))) : 1L);
+  const long first = margin, last = static_cast<long>(n) - margin;  // [first, last)
+
+  Identification id;
+  id.sample_time = h;
+  id.base = base_parameters(model, o.base);
+  const std::vector<std::string> all = standard_parameter_names(N);
+  for (int c : id.base.columns) id.names.push_back(all[static_cast<std::size_t>(c)]);
+  id.model_value = id.base.map * standard_parameters(model);
+  id.samples_used = std::max(0L, last - first);
+  const auto b = static_cast<Eigen::Index>(id.base.rank);
+  if (id.samples_used * N <= b)
+    throw IdentificationError(
+        "the record keeps " + std::to_string(id.samples_used) + " samples after dropping " +
+        std::to_string(margin) + " at each end: " + std::to_string(id.samples_used * N) +
+        " equations for " + std::to_string(b) + " base parameters; more samples are needed");
+  Eigen::MatrixXd W(id.samples_used * N, b);
+  Eigen::VectorXd y(id.samples_used * N);
+  SerialArmData<N, double> data;
+  for (long k = first; k < last; ++k) {
+    const Eigen::Index row = (k - first) * N;
+    const Matrix<double, N, kRegressorColumns<N>> Y = joint_torque_regressor(
+        model, data, Vector<double, N>(q.row(k).transpose()),
+        Vector<double, N>(qd.row(k).transpose()), Vector<double, N>(qdd.row(k).transpose()));
+    for (Eigen::Index c = 0; c < b; ++c)
+      W.block<N, 1>(row, c) = Y.col(id.base.columns[static_cast<std::size_t>(c)]);
+    y.segment<N>(row) = tau.row(k).transpose();
+  }
+  id.fit = least_squares(W, y, N, o.weighted);
+  return id;
+}
+
+#define RTMANIP_IDENTIFY(N)                                                                 \
+  template Identification identify<N>(const SerialArmModel<N, double>&, const JointRecord&, \
+                                      const IdentificationOptions&);
+RTMANIP_IDENTIFY(1)
+RTMANIP_IDENTIFY(2)
+RTMANIP_IDENTIFY(3)
+RTMANIP_IDENTIFY(4)
+RTMANIP_IDENTIFY(5)
+RTMANIP_IDENTIFY(6)
+RTMANIP_IDENTIFY(7)
+RTMANIP_IDENTIFY(8)
+#undef RTMANIP_IDENTIFY
+
+}  // namespace rtmanip::solvers

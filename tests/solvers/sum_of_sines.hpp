@@ -1,0 +1,58 @@
+#pragma once
+// A recorded run for the identification tests: a sum of five harmonics of 0.1 Hz per joint
+// about the middle of its limits (random coefficients of a fixed seed), with its exact
+// derivatives, and the torques rnea + joint friction of the arm.
+#include <cmath>
+#include <numbers>
+#include <random>
+
+#include "rtmanip/models/serial_arm.hpp"
+#include "rtmanip/solvers/identification.hpp"
+
+namespace rtmanip::test {
+
+template <int N>
+solvers::JointRecord sum_of_sines(const SerialArmModel<N>& model, double duration_s, double h,
+                                  double amplitude) {
+  std::mt19937 gen(7);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  const double wf = 2.0 * std::numbers::pi * 0.1;
+  Eigen::MatrixXd a(N, 5), b(N, 5);
+  Vector<double, N> q0;
+  for (int j = 0; j < N; ++j) {
+    const double lo = std::isfinite(model.position_lower()(j)) ? model.position_lower()(j) : -1;
+    const double hi = std::isfinite(model.position_upper()(j)) ? model.position_upper()(j) : 1;
+    q0(j) = 0.5 * (lo + hi);
+    for (int l = 0; l < 5; ++l) {
+      a(j, l) = amplitude * u(gen) / (l + 1);
+      b(j, l) = amplitude * u(gen) / (l + 1);
+    }
+  }
+  const int n = static_cast<int>(std::lround(duration_s / h)) + 1;
+  solvers::JointRecord r;
+  r.t.resize(n);
+  r.q.resize(n, N);
+  r.qd.resize(n, N);
+  r.qdd.resize(n, N);
+  r.tau.resize(n, N);
+  SerialArmData<N> data;
+  for (int k = 0; k < n; ++k) {
+    const double t = h * k;
+    r.t(k) = t;
+    Vector<double, N> q = q0, qd = Vector<double, N>::Zero(), qdd = Vector<double, N>::Zero();
+    for (int j = 0; j < N; ++j)
+      for (int l = 0; l < 5; ++l) {
+        const double w = wf * (l + 1), s = std::sin(w * t), c = std::cos(w * t);
+        q(j) += a(j, l) * s + b(j, l) * c;
+        qd(j) += w * (a(j, l) * c - b(j, l) * s);
+        qdd(j) -= w * w * (a(j, l) * s + b(j, l) * c);
+      }
+    r.q.row(k) = q.transpose();
+    r.qd.row(k) = qd.transpose();
+    r.qdd.row(k) = qdd.transpose();
+    r.tau.row(k) = (rnea(model, data, q, qd, qdd) + joint_friction(model, qd)).transpose();
+  }
+  return r;
+}
+
+}  // namespace rtmanip::test
