@@ -186,7 +186,7 @@ int sweep(const SweepArgs& s) {
 int dynamics(const CommonArgs& a) {
   const io::Scenario sc = load(a, "");
   (void)cli::prepare_closed_loop(sc, a.options);  // throws ScenarioError
-  sc.finish();
+  cli::finish_scenario(sc, nullptr);
   const cli::PreparedModel model = cli::build_model(sc, a.options);
   nlohmann::json d = cli::joint_space_dynamics(sc, model);
   print_dynamics(std::cout, sc, model.display, std::move(d), a.json);
@@ -196,7 +196,7 @@ int dynamics(const CommonArgs& a) {
 int ik(const IkArgs& a) {
   const io::Scenario sc = load(a.common, "");
   (void)cli::prepare_closed_loop(sc, a.common.options);  // throws ScenarioError
-  sc.finish();
+  cli::finish_scenario(sc, nullptr);
   const cli::PreparedModel model = cli::build_model(sc, a.common.options);
   cli::IkRequest req;
   req.pose = a.pose;
@@ -218,13 +218,14 @@ int ik(const IkArgs& a) {
 int identify(const IdentifyArgs& a) {
   const io::Scenario sc = load(a.common, "");
   (void)cli::prepare_closed_loop(sc, a.common.options);  // throws ScenarioError
-  sc.finish();
+  cli::finish_scenario(sc, nullptr);
   const cli::PreparedModel model = cli::build_model(sc, a.common.options);
   if (!a.common.out.empty()) prepare_out(a.common.out);
   cli::IdentifyRequest req;
   req.data = a.data;
   req.cutoff_hz = a.cutoff_hz;
   req.weighted = !a.ordinary;
+  req.torque_held = a.held;
   req.margin = a.margin;
   const cli::IdentifyReport r = cli::identify_arm(sc, model, req);
   std::string written;

@@ -67,6 +67,7 @@ struct IdentifyArgs {
   std::string data;
   double cutoff_hz = 10.0;
   bool ordinary = false;  ///< ordinary least squares (else weighted per joint)
+  bool held = false;      ///< the torque is a command held over each sample
   int margin = -1;
 };
 

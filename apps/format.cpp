@@ -103,38 +103,17 @@ void print_ik(std::ostream& os, const io::Scenario& sc, const std::string& model
 void print_identify(std::ostream& os, const io::Scenario& sc, const std::string& model,
                     const cli::IdentifyReport& r, const std::string& written, bool as_json) {
   if (as_json) {
-    json params = json::array();
-    for (std::size_t k = 0; k < r.names.size(); ++k)
-      params.push_back({{"name", r.names[k]},
-                        {"model", r.model_value[k]},
-                        {"estimate", r.estimate[k]},
-                        {"std_dev", r.std_dev[k]}});
-    print_json(os, {{"command", "identify"},
-                    {"scenario", sc.name},
-                    {"file", sc.file},
-                    {"model", model},
-                    {"data", r.data},
-                    {"joint_names", r.joints},
-                    {"samples", r.samples},
-                    {"samples_used", r.samples_used},
-                    {"sample_time_s", r.sample_time},
-                    {"cutoff_hz", r.cutoff_hz},
-                    {"weighted", r.weighted},
-                    {"velocity_recorded", r.velocity_recorded},
-                    {"standard_parameters", r.standard_parameters},
-                    {"base_parameters", r.names.size()},
-                    {"joint_sigma", r.joint_sigma},
-                    {"residual_rms", r.residual_rms},
-                    {"condition", r.condition},
-                    {"seconds", r.seconds},
-                    {"parameters", params},
-                    {"written", written}});
+    json j = {{"command", "identify"}, {"scenario", sc.name}, {"file", sc.file}, {"model", model}};
+    j.update(cli::identify_json(r));
+    j["written"] = written;
+    print_json(os, j);
     return;
   }
   os << "scenario " << sc.name << " (" << sc.file << "): " << model << "\n";
   os << "  record " << r.data << ": " << r.samples << " samples at "
      << io::format_number(r.sample_time) << " s, " << r.samples_used << " used; "
-     << (r.velocity_recorded ? "q' recorded" : "q' from q") << ", low-pass "
+     << (r.velocity_recorded ? "q' recorded" : "q' from q")
+     << (r.torque_held ? ", torque held over each sample" : "") << ", low-pass "
      << (r.cutoff_hz > 0 ? io::format_number(r.cutoff_hz) + " Hz (zero phase)" : "none") << "\n";
   os << "  " << (r.weighted ? "weighted" : "ordinary") << " least squares: " << r.names.size()
      << " base parameters of " << r.standard_parameters << ", condition "

@@ -121,6 +121,10 @@ int main(int argc, char** argv) {
   auto* tune =
       app.add_subcommand("tune", "tune the values named in the scenario's tune: block (NLopt)");
   add_common(tune, tune_args, true);
+  CommonArgs excite_args;
+  auto* excite = app.add_subcommand(
+      "excite", "design the excitation trajectory of the scenario's excitation: block (NLopt)");
+  add_common(excite, excite_args, true);
 
   SweepArgs sweep_args;
   auto* sw = app.add_subcommand("sweep",
@@ -189,6 +193,9 @@ int main(int argc, char** argv) {
       ->check(CLI::NonNegativeNumber);
   idc->add_flag("--ordinary", id_args.ordinary,
                 "ordinary least squares (default: weighted by each joint's residual)");
+  idc->add_flag("--held", id_args.held,
+                "the torque is a command held over each sample, as in a run's CSV (default: a "
+                "measured torque)");
   idc->add_option("--margin", id_args.margin,
                   "samples dropped at each end (default: fs / (2 cutoff), 1 without a filter)")
       ->check(CLI::NonNegativeNumber);
@@ -224,6 +231,7 @@ int main(int argc, char** argv) {
     if (*analyze) return execute("analyze", analyze_args, "");
     if (*rt) return execute("rt", rt_args, "");
     if (*tune) return execute("tune", tune_args, "");
+    if (*excite) return execute("excite", excite_args, "");
     if (*sw) return sweep(sweep_args);
     if (*dyn) return dynamics(dynamics_args);
     if (*ikc) return ik(ik_args);

@@ -12,11 +12,11 @@ prepare/run/report steps (src/runner/command.hpp). The GIL is released while C++
 """
 from ._core import DivergedError, ScenarioError, SolverError
 from ._animate import animate
-from ._scenario import Result, Scenario, ik, load, loads, model, simulate
+from ._scenario import Result, Scenario, identify, ik, load, loads, model, simulate
 from ._sweep import grid, normal, random, relative, sweep, uniform
 from . import controllers
 
 __all__ = [
     "ScenarioError", "SolverError", "DivergedError", "Scenario", "Result", "load", "loads",
-    "ik", "model", "simulate", "sweep", "grid", "random", "normal", "uniform", "relative", "controllers",
+    "ik", "identify", "model", "simulate", "sweep", "grid", "random", "normal", "uniform", "relative", "controllers",
 ]

@@ -85,6 +85,25 @@ class Scenario:
                                    [float(v) for v in pose], frame or "", position_only,
                                    max_iterations, solver))
 
+    def identify(self, data, cutoff_hz: float = 10.0, weighted: bool = True,
+                 margin: int = -1, held: bool = False):
+        """`rtmanip identify --json`: the scenario's arm's base parameters estimated from the
+        record ``data`` (a CSV path: a run's timeseries, or any CSV with its t_s, q and tau
+        columns; docs/identification.md). Returns a pandas DataFrame indexed by the base
+        parameters' names with columns model (the scenario model's value), estimate and
+        std_dev; ``attrs`` holds the rest of the report (samples, condition, joint_sigma,
+        residual_rms, ...). ``held``: the torque is a command held over each sample, as in
+        a run's CSV (else a measured torque). Raises ScenarioError for a bad record, naming
+        its line."""
+        import pandas as pd
+        r = json.loads(_core.identify(self.text, self.file, self.overrides, os.fspath(data),
+                                      float(cutoff_hz), bool(weighted), int(margin),
+                                      bool(held)))
+        params = r.pop("parameters")
+        df = pd.DataFrame(params).set_index("name")
+        df.attrs.update(r)
+        return df
+
     def model(self) -> "_core.Model":
         """The scenario's model, built by its model entry."""
         return _core.model(self.text, self.file, self.overrides)
@@ -176,6 +195,14 @@ def ik(path, pose, frame: str | None = None, position_only: bool = False,
     sc = path if isinstance(path, Scenario) else load(path, set=set)
     return sc.ik(pose, frame=frame, position_only=position_only, max_iterations=max_iterations,
                  solver=solver)
+
+
+def identify(path, data, cutoff_hz: float = 10.0, weighted: bool = True, margin: int = -1,
+             held: bool = False, set=None):
+    """`rtmanip identify`: :meth:`Scenario.identify` of the scenario file ``path`` (or a
+    Scenario)."""
+    sc = path if isinstance(path, Scenario) else load(path, set=set)
+    return sc.identify(data, cutoff_hz=cutoff_hz, weighted=weighted, margin=margin, held=held)
 
 
 def model(type: str, **params) -> "_core.Model":

@@ -43,6 +43,7 @@
 #include "rtmanip/solvers/solver_error.hpp"
 #include "runner/advance.hpp"
 #include "runner/arm_figure.hpp"
+#include "runner/identify.hpp"
 #include "runner/command.hpp"
 #include "runner/external_control.hpp"
 #include "runner/run.hpp"
@@ -897,7 +898,7 @@ std::string scenario_ik(const std::string& text, const std::string& file, const 
                         bool position_only, int max_iterations, const std::string& solver) {
   const io::Scenario sc = load(text, file, o);
   (void)cli::prepare_closed_loop(sc, cli::Options{});  // throws ScenarioError
-  sc.finish();
+  cli::finish_scenario(sc, nullptr);
   if (pose.size() != 6)
     throw io::ScenarioError("pose", 0, "", "give six numbers: x, y, z (m), roll, pitch, yaw (rad)");
   if (max_iterations < 1) throw io::ScenarioError("max_iterations", 0, "", "must be >= 1");
@@ -911,6 +912,25 @@ std::string scenario_ik(const std::string& text, const std::string& file, const 
   return cli::task_inverse_kinematics(sc, model, req).dump();
 }
 
+/// identify: `rtmanip identify --json`'s object (runner/identify.hpp) for the scenario's
+/// arm and the record `data` (a CSV path).
+std::string scenario_identify(const std::string& text, const std::string& file, const Overrides& o,
+                              const std::string& data, double cutoff_hz, bool weighted, int margin,
+                              bool held) {
+  const io::Scenario sc = load(text, file, o);
+  (void)cli::prepare_closed_loop(sc, cli::Options{});  // throws ScenarioError
+  cli::finish_scenario(sc, nullptr);
+  if (!(cutoff_hz >= 0.0)) throw io::ScenarioError("cutoff_hz", 0, "", "must be >= 0");
+  const cli::PreparedModel model = cli::build_model(sc, cli::Options{});
+  cli::IdentifyRequest req;
+  req.data = data;
+  req.cutoff_hz = cutoff_hz;
+  req.weighted = weighted;
+  req.margin = margin;
+  req.torque_held = held;
+  return cli::identify_json(cli::identify_arm(sc, model, req)).dump();
+}
+
 /// arm_figure: the stick figure of the scenario's arm (runner/arm_figure.hpp) at the joint
 /// vectors q (row after row): (point names, x y z per row and point, [(plane point, normal)]).
 std::tuple<std::vector<std::string>, std::vector<double>,
@@ -919,7 +939,7 @@ scenario_arm_figure(const std::string& text, const std::string& file, const Over
                     const std::vector<double>& q) {
   const io::Scenario sc = load(text, file, o);
   (void)cli::prepare_closed_loop(sc, cli::Options{});  // throws ScenarioError
-  sc.finish();
+  cli::finish_scenario(sc, nullptr);
   const cli::PreparedModel model = cli::build_model(sc, cli::Options{});
   cli::ArmFigure fig = cli::arm_figure(sc, model, q);
   std::vector<std::pair<std::vector<double>, std::vector<double>>> planes;
@@ -973,6 +993,9 @@ void bind_runs(nb::module_& m) {
         "position_only"_a = false, "max_iterations"_a = 100, "solver"_a = "lm",
         "`rtmanip ik --json`'s object (as text) for the scenario's arm. Raises ScenarioError.");
 
+  m.def("identify", &scenario_identify, "text"_a, "file"_a, "overrides"_a, "data"_a,
+        "cutoff_hz"_a = 10.0, "weighted"_a = true, "margin"_a = -1, "held"_a = false,
+        "rtmanip identify --json's object for the scenario's arm and a recorded CSV");
   m.def("arm_figure", &scenario_arm_figure, "text"_a, "file"_a, "overrides"_a, "q"_a,
         "The scenario's arm as a stick figure at the joint vectors q (row after row): (point "
         "names: base, the link of each joint, tip; x y z of each point per row, base frame, m; "

@@ -10,12 +10,16 @@ PreparedCommand prepare_command(const std::string& command, const io::Scenario& 
   p.job = own != nullptr    ? own->prepare(p.scenario, p.options)
           : command == "rt" ? prepare_closed_loop(p.scenario, p.options)
                             : prepare(command, p.scenario, p.options);
+  finish_scenario(p.scenario, own);
+  return p;
+}
+
+void finish_scenario(const io::Scenario& sc, const CommandEntry* own) {
   // The blocks of other commands (a tune: block under run) are checked, then unused.
   for (const CommandEntry* c : commands())
-    if (c != own && !c->block.empty() && p.scenario.root.has(c->block) && c->check_block)
-      c->check_block(p.scenario);
-  p.scenario.finish();  // rejects keys nobody read
-  return p;
+    if (c != own && !c->block.empty() && sc.root.has(c->block) && c->check_block)
+      c->check_block(sc);
+  sc.finish();  // rejects keys nobody read
 }
 
 nlohmann::json report_json(const PreparedCommand& p, const Result& result,

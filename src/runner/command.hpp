@@ -31,6 +31,12 @@ struct PreparedCommand {
 [[nodiscard]] PreparedCommand prepare_command(const std::string& command,
                                               const io::Scenario& scenario, const Options& options);
 
+/// The blocks of the commands other than `own` (a tune: or excitation: block) read and
+/// checked, then Scenario::finish() (unread keys refused): the end of every prepare phase,
+/// prepare_command's and that of the commands that read the model alone (dynamics, ik,
+/// identify; own: nullptr). Throws io::ScenarioError (exit 2).
+void finish_scenario(const io::Scenario& scenario, const CommandEntry* own);
+
 /// The JSON object `rtmanip <command> --json` prints for a result and the files written.
 [[nodiscard]] nlohmann::json report_json(const PreparedCommand& prepared, const Result& result,
                                          const std::vector<std::filesystem::path>& written);

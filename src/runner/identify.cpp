@@ -84,6 +84,7 @@ IdentifyReport identify_arm(const io::Scenario& sc, const PreparedModel& model,
   solvers::IdentificationOptions opt;
   opt.cutoff_hz = req.cutoff_hz;
   opt.weighted = req.weighted;
+  opt.torque_held = req.torque_held;
   opt.margin = req.margin;
   IdentifyReport rep;
   rep.data = req.data;
@@ -91,6 +92,7 @@ IdentifyReport identify_arm(const io::Scenario& sc, const PreparedModel& model,
   rep.samples = static_cast<long>(rows);
   rep.cutoff_hz = req.cutoff_hz;
   rep.weighted = req.weighted;
+  rep.torque_held = req.torque_held;
   rep.velocity_recorded = velocity;
   (void)with_serial_arm(model, [&](const auto&, const auto& arm) {
     const auto start = std::chrono::steady_clock::now();
@@ -118,6 +120,31 @@ IdentifyReport identify_arm(const io::Scenario& sc, const PreparedModel& model,
     rep.condition = id.fit.condition;
   });
   return rep;
+}
+
+nlohmann::json identify_json(const IdentifyReport& r) {
+  nlohmann::json params = nlohmann::json::array();
+  for (std::size_t k = 0; k < r.names.size(); ++k)
+    params.push_back({{"name", r.names[k]},
+                      {"model", r.model_value[k]},
+                      {"estimate", r.estimate[k]},
+                      {"std_dev", r.std_dev[k]}});
+  return {{"data", r.data},
+          {"joint_names", r.joints},
+          {"samples", r.samples},
+          {"samples_used", r.samples_used},
+          {"sample_time_s", r.sample_time},
+          {"cutoff_hz", r.cutoff_hz},
+          {"weighted", r.weighted},
+          {"torque_held", r.torque_held},
+          {"velocity_recorded", r.velocity_recorded},
+          {"standard_parameters", r.standard_parameters},
+          {"base_parameters", r.names.size()},
+          {"joint_sigma", r.joint_sigma},
+          {"residual_rms", r.residual_rms},
+          {"condition", r.condition},
+          {"seconds", r.seconds},
+          {"parameters", params}};
 }
 
 std::string identified_parameters_csv(const IdentifyReport& r) {

@@ -12,10 +12,11 @@
 namespace rtmanip::cli {
 
 struct IdentifyRequest {
-  std::string data;         ///< the CSV (a path as given)
-  double cutoff_hz = 10.0;  ///< the zero-phase low-pass (0: none)
-  bool weighted = true;     ///< weighted least squares (else ordinary)
-  int margin = -1;          ///< samples dropped at each end (-1: the default)
+  std::string data;          ///< the CSV (a path as given)
+  double cutoff_hz = 10.0;   ///< the zero-phase low-pass (0: none)
+  bool weighted = true;      ///< weighted least squares (else ordinary)
+  bool torque_held = false;  ///< tau is a command held over each sample (a run's CSV)
+  int margin = -1;           ///< samples dropped at each end (-1: the default)
 };
 
 struct IdentifyReport {
@@ -24,6 +25,7 @@ struct IdentifyReport {
   long samples = 0, samples_used = 0;
   double sample_time = 0.0, cutoff_hz = 0.0;
   bool weighted = true;
+  bool torque_held = false;
   bool velocity_recorded = false;
   int standard_parameters = 0;  ///< the regressor's columns
   /// One row per base parameter: its standard column's name, the scenario model's value
@@ -41,6 +43,12 @@ struct IdentifyReport {
 /// record that excites fewer parameters than the base set (with the rank).
 [[nodiscard]] IdentifyReport identify_arm(const io::Scenario& scenario, const PreparedModel& model,
                                           const IdentifyRequest& request);
+
+/// The report as `rtmanip identify --json` prints it (without the command's own keys):
+/// data, joint_names, samples, samples_used, sample_time_s, cutoff_hz, weighted,
+/// velocity_recorded, standard_parameters, base_parameters, joint_sigma, residual_rms,
+/// condition, seconds, and parameters [{name, model, estimate, std_dev}].
+[[nodiscard]] nlohmann::json identify_json(const IdentifyReport& report);
 
 /// The report's parameter table: name,model,estimate,std_dev, one row per base parameter.
 [[nodiscard]] std::string identified_parameters_csv(const IdentifyReport& report);

@@ -199,15 +199,31 @@ ReferenceBlock read_reference(const io::Scenario& sc, const std::vector<double>&
   const auto r = sc.root.optional_child("reference");
   if (!r) return b;
   b.given = true;
-  const std::string type = r->choice("type",
-                                     {"constant", "step", "ramp", "minimum_jerk", "cycloid",
-                                      "filtered_step", "table", "cartesian_path", "cartesian_hold"},
-                                     "constant");
+  const std::string type =
+      r->choice("type",
+                {"constant", "step", "ramp", "minimum_jerk", "cycloid", "filtered_step", "table",
+                 "fourier", "cartesian_path", "cartesian_hold"},
+                "constant");
   if (type == "cartesian_path" || type == "cartesian_hold") {
     read_cartesian(*r, type == "cartesian_path", b.cartesian);
   } else if (type == "constant") {
     b.shape = ReferenceShape::constant;
     b.to = b.from = joint_values(*r, "value", n, q0);
+  } else if (type == "fourier") {
+    b.shape = ReferenceShape::fourier;
+    b.from = joint_values(*r, "from", n, q0);
+    b.to = b.from;
+    b.at = r->number("at_s", 0.0);
+    b.base_frequency_hz = r->positive("base_frequency_hz");
+    const long harmonics = r->integer("harmonics");
+    if (harmonics < 1) r->fail("harmonics", "must be >= 1");
+    b.harmonics = static_cast<int>(harmonics);
+    const long periods = r->integer("periods", 1);
+    if (periods < 1) r->fail("periods", "must be >= 1");
+    b.periods = static_cast<int>(periods);
+    const std::size_t size = n * static_cast<std::size_t>(harmonics);
+    b.fourier_a = r->numbers("a", size);
+    b.fourier_b = r->numbers("b", size);
   } else if (type == "table") {
     b.shape = ReferenceShape::table;
     const bool has_file = r->has("file"), has_rows = r->has("rows");

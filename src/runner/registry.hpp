@@ -157,6 +157,9 @@ struct ReferenceBlock {
   double at = 0.0, duration = 1.0, bandwidth_hz = 1.0;
   int order = 2;
   std::vector<double> table_time, table_values;
+  double base_frequency_hz = 0.1;            ///< fourier
+  int harmonics = 0, periods = 1;            ///< fourier
+  std::vector<double> fourier_a, fourier_b;  ///< fourier: harmonics per joint, row-major
 
   /// A Cartesian reference (type cartesian_path or cartesian_hold) of a task frame: the
   /// joint part above then holds the initial joint positions. Resolved against the arm by
@@ -188,6 +191,11 @@ struct ReferenceBlock {
     s.order = order;
     s.table_time = table_time;
     s.table_values = table_values;
+    s.base_frequency_hz = base_frequency_hz;
+    s.harmonics = harmonics;
+    s.periods = periods;
+    s.fourier_a = fourier_a;
+    s.fourier_b = fourier_b;
     return ReferenceSignal<double, N>(s);
   }
 };

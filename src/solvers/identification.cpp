@@ -198,7 +198,10 @@ Identification identify(const SerialArmModel<N, double>& model, const JointRecor
     return zero_phase_lowpass(x, h, o.cutoff_hz);
   };
   const Eigen::MatrixXd q = filtered(rec.q);
-  const Eigen::MatrixXd tau = filtered(rec.tau);
+  Eigen::MatrixXd held = rec.tau;
+  if (o.torque_held)
+    held.bottomRows(n - 1) = 0.5 * (rec.tau.topRows(n - 1) + rec.tau.bottomRows(n - 1));
+  const Eigen::MatrixXd tau = filtered(held);
   const Eigen::MatrixXd qd = rec.qd.size() ? filtered(rec.qd) : central_difference(q, h, 1);
   const Eigen::MatrixXd qdd = rec.qdd.size()  ? filtered(rec.qdd)
                               : rec.qd.size() ? central_difference(qd, h, 1)

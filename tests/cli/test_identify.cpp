@@ -16,6 +16,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
@@ -39,6 +40,10 @@ std::vector<std::string> columns() {
   for (const char* suffix : {"_rad", "_dot_rad_s", "_tau_Nm"})
     for (int j = 1; j <= 7; ++j) c.push_back("panda_joint" + std::to_string(j) + suffix);
   return c;
+}
+
+std::string config_file(const std::string& name) {
+  return std::string(RTMANIP_SOURCE_DIR) + "/config/" + name;
 }
 
 class IdentifyCli : public rtmanip::test::TempDirTest<> {
@@ -147,6 +152,75 @@ TEST_F(IdentifyCli, RefusesBadRecordsAtTheirLine) {
   refused("record.csv",
           "model.type: identification needs a serial arm (serial_arm); pendulum is none",
           std::string(RTMANIP_SOURCE_DIR) + "/config/pendulum/pd_step.yaml");
+}
+
+/// |estimate - model| / |model| (2-norms) of an identify --json report.
+double relative_error(const json& j) {
+  double err2 = 0, norm2 = 0;
+  for (const json& p : j.at("parameters")) {
+    const double m = p.at("model").get<double>(), e = p.at("estimate").get<double>();
+    err2 += (e - m) * (e - m);
+    norm2 += m * m;
+  }
+  return std::sqrt(err2 / norm2);
+}
+
+// The whole path: rtmanip excite designs the shipped Panda excitation (a small budget here),
+// rtmanip run tracks it under computed torque, rtmanip identify reads the run's CSV. The
+// run's torque is a command held over each sample: compared as it is with the central
+// differences it is half a sample late, a bias first order in h; --held compares the mean of
+// the two commands around each sample, which leaves second-order errors (ratio about
+// 1 / (w h) = 300 at 0.5 Hz and 1 ms): held must be at least 30 times closer, and within the
+// first-order bound of the first test.
+TEST_F(IdentifyCli, ExciteRunIdentifyOnThePanda) {
+  const std::string scenario = config_file("serial_arm/panda_excitation.yaml");
+  const auto ex = run_cli("excite " + scenario +
+                              " --out ex --json --set excitation.max_evaluations=150"
+                              " --set excitation.starts=10",
+                          dir_);
+  ASSERT_EQ(ex.code, 0) << ex.err;
+  const json e = json::parse(ex.out).at("excitation");
+  EXPECT_LE(e.at("condition").get<double>(), e.at("initial_condition").get<double>());
+  for (int i = 0; i < 7; ++i) {
+    EXPECT_LE(e.at("velocity_peak")[i].get<double>(), e.at("velocity_limit")[i].get<double>());
+    EXPECT_LE(e.at("acceleration_peak")[i].get<double>(),
+              e.at("acceleration_limit")[i].get<double>());
+    EXPECT_GE(e.at("position_min")[i].get<double>(), e.at("lower")[i].get<double>());
+    EXPECT_LE(e.at("position_max")[i].get<double>(), e.at("upper")[i].get<double>());
+  }
+  ASSERT_TRUE(fs::exists(dir_ / "ex" / "panda_excitation_excitation.yaml"));
+  const auto run = run_cli("run ex/panda_excitation_excitation.yaml --out run", dir_);
+  ASSERT_EQ(run.code, 0) << run.err;
+  const std::string csv = "run/panda_excitation_excitation_timeseries.csv";
+  const auto held = run_cli("identify " + scenario + " --data " + csv + " --held --json", dir_);
+  const auto plain = run_cli("identify " + scenario + " --data " + csv + " --json", dir_);
+  ASSERT_EQ(held.code, 0) << held.err;
+  ASSERT_EQ(plain.code, 0) << plain.err;
+  const json jh = json::parse(held.out), jp = json::parse(plain.out);
+  EXPECT_EQ(jh.at("samples").get<long>(), 20001);
+  const double eh = relative_error(jh), ep = relative_error(jp);
+  const double bound = 2.0 * jh.at("condition").get<double>() * (6.2e-6 + 1.6e-6);
+  std::printf(
+      "excitation condition %.4g; relative error held %.3g (bound %.3g), as recorded %.3g\n",
+      e.at("condition").get<double>(), eh, bound, ep);
+  EXPECT_LT(eh, bound);
+  EXPECT_LT(30.0 * eh, ep);
+}
+
+TEST_F(IdentifyCli, ExciteRefusesWhatItCannotMeet) {
+  const std::string scenario = config_file("serial_arm/panda_excitation.yaml");
+  const auto negative =
+      run_cli("excite " + scenario + " --out ex --set excitation.acceleration_limit=-1", dir_);
+  EXPECT_EQ(negative.code, 2);
+  EXPECT_NE(negative.err.find("excitation.acceleration_limit"), std::string::npos) << negative.err;
+  // The ready pose moved to 0 for joint 4, outside its limits [-3.0718, -0.0698].
+  const auto outside = run_cli(
+      "excite " + scenario + " --out ex --set model.initial_q=[0,-0.785,0,0,0,1.571,0.785]", dir_);
+  EXPECT_EQ(outside.code, 2);
+  EXPECT_NE(outside.err.find("initial_q: the excitation starts here: joint 4 at 0 is not inside"),
+            std::string::npos)
+      << outside.err;
+  EXPECT_FALSE(fs::exists(dir_ / "ex" / "panda_excitation_excitation.yaml"));
 }
 
 }  // namespace

@@ -11,6 +11,31 @@
 
 namespace rtmanip::test {
 
+/// The record of n samples h apart along a trajectory: `at(t, q, qd, qdd)` fills the
+/// positions and their exact derivatives at t; the torques are rnea + joint friction.
+template <int N, class Trajectory>
+solvers::JointRecord record_along(const SerialArmModel<N>& model, int n, double h,
+                                  Trajectory&& at) {
+  solvers::JointRecord r;
+  r.t.resize(n);
+  r.q.resize(n, N);
+  r.qd.resize(n, N);
+  r.qdd.resize(n, N);
+  r.tau.resize(n, N);
+  SerialArmData<N> data;
+  Vector<double, N> q, qd, qdd;
+  for (int k = 0; k < n; ++k) {
+    const double t = h * k;
+    at(t, q, qd, qdd);
+    r.t(k) = t;
+    r.q.row(k) = q.transpose();
+    r.qd.row(k) = qd.transpose();
+    r.qdd.row(k) = qdd.transpose();
+    r.tau.row(k) = (rnea(model, data, q, qd, qdd) + joint_friction(model, qd)).transpose();
+  }
+  return r;
+}
+
 template <int N>
 solvers::JointRecord sum_of_sines(const SerialArmModel<N>& model, double duration_s, double h,
                                   double amplitude) {
@@ -29,30 +54,20 @@ solvers::JointRecord sum_of_sines(const SerialArmModel<N>& model, double duratio
     }
   }
   const int n = static_cast<int>(std::lround(duration_s / h)) + 1;
-  solvers::JointRecord r;
-  r.t.resize(n);
-  r.q.resize(n, N);
-  r.qd.resize(n, N);
-  r.qdd.resize(n, N);
-  r.tau.resize(n, N);
-  SerialArmData<N> data;
-  for (int k = 0; k < n; ++k) {
-    const double t = h * k;
-    r.t(k) = t;
-    Vector<double, N> q = q0, qd = Vector<double, N>::Zero(), qdd = Vector<double, N>::Zero();
-    for (int j = 0; j < N; ++j)
-      for (int l = 0; l < 5; ++l) {
-        const double w = wf * (l + 1), s = std::sin(w * t), c = std::cos(w * t);
-        q(j) += a(j, l) * s + b(j, l) * c;
-        qd(j) += w * (a(j, l) * c - b(j, l) * s);
-        qdd(j) -= w * w * (a(j, l) * s + b(j, l) * c);
-      }
-    r.q.row(k) = q.transpose();
-    r.qd.row(k) = qd.transpose();
-    r.qdd.row(k) = qdd.transpose();
-    r.tau.row(k) = (rnea(model, data, q, qd, qdd) + joint_friction(model, qd)).transpose();
-  }
-  return r;
+  return record_along(
+      model, n, h,
+      [&](double t, Vector<double, N>& q, Vector<double, N>& qd, Vector<double, N>& qdd) {
+        q = q0;
+        qd.setZero();
+        qdd.setZero();
+        for (int j = 0; j < N; ++j)
+          for (int l = 0; l < 5; ++l) {
+            const double w = wf * (l + 1), s = std::sin(w * t), c = std::cos(w * t);
+            q(j) += a(j, l) * s + b(j, l) * c;
+            qd(j) += w * (a(j, l) * c - b(j, l) * s);
+            qdd(j) -= w * w * (a(j, l) * s + b(j, l) * c);
+          }
+      });
 }
 
 }  // namespace rtmanip::test

@@ -17,6 +17,13 @@
 //                  w = 2 pi bandwidth_hz (seed 002's operator motion)
 //   table          linear interpolation of (time, values) rows, held outside the table
 //                  (rate = slope of the segment, higher derivatives zero)
+//   fourier        a finite Fourier series per output over `periods` periods of the base
+//                  frequency wf = 2 pi base_frequency_hz (Swevers et al., IEEE T-RA 13(5),
+//                  1997), from `from` at s = 0:
+//                    r_i = from_i + sum_l a_il / (wf l) sin(wf l s) - b_il / (wf l) (cos(wf l s) - 1),
+//                    r_i' = sum_l a_il cos(wf l s) + b_il sin(wf l s)
+//                  (l = 1..harmonics; a and b in rate units), held at `from` outside. It
+//                  starts and ends at rest where sum_l a_il = 0 and sum_l l b_il = 0.
 // The profiles hold `from` for s <= 0 and `to` for s > duration (at s = duration the formula
 // gives the left limit), so their derivatives jump at the ends: breakpoints() returns those
 // instants, where a variable-step integrator should be restarted.
@@ -43,6 +50,7 @@ enum class ReferenceShape : std::uint8_t {
   cycloid,
   filtered_step,
   table,
+  fourier,
 };
 
 [[nodiscard]] constexpr const char* to_string(ReferenceShape s) noexcept {
@@ -54,6 +62,7 @@ enum class ReferenceShape : std::uint8_t {
     case ReferenceShape::cycloid: return "cycloid";
     case ReferenceShape::filtered_step: return "filtered_step";
     case ReferenceShape::table: return "table";
+    case ReferenceShape::fourier: return "fourier";
   }
   return "?";
 }
@@ -98,12 +107,17 @@ struct ReferenceSpec {
   ReferenceShape shape = ReferenceShape::constant;
   Vec from = Vec::Zero();
   Vec to = Vec::Zero();
-  Scalar at = Scalar(0);                 ///< s: step instant, start of a profile or filter
-  Scalar duration = Scalar(1);           ///< s: ramp, minimum_jerk, cycloid
-  Scalar bandwidth_hz = Scalar(1);       ///< filtered_step
-  int order = 2;                         ///< filtered_step: 1 or 2
-  std::span<const Scalar> table_time;    ///< table: strictly increasing times (s)
-  std::span<const Scalar> table_values;  ///< table: N values per row, row-major
+  Scalar at = Scalar(0);                   ///< s: step instant, start of a profile or filter
+  Scalar duration = Scalar(1);             ///< s: ramp, minimum_jerk, cycloid
+  Scalar bandwidth_hz = Scalar(1);         ///< filtered_step
+  int order = 2;                           ///< filtered_step: 1 or 2
+  std::span<const Scalar> table_time;      ///< table: strictly increasing times (s)
+  std::span<const Scalar> table_values;    ///< table: N values per row, row-major
+  Scalar base_frequency_hz = Scalar(0.1);  ///< fourier
+  int harmonics = 0;                       ///< fourier: l = 1..harmonics
+  int periods = 1;                         ///< fourier
+  std::span<const Scalar> fourier_a;       ///< fourier: harmonics values per output, row-major
+  std::span<const Scalar> fourier_b;       ///< fourier: the same layout
 
   [[nodiscard]] Validation validate() const noexcept {
     if (!from.allFinite()) return Validation::failure("from", "must be finite");
@@ -131,6 +145,22 @@ struct ReferenceSpec {
         }
         for (Scalar v : table_values)
           if (!std::isfinite(v)) return Validation::failure("table", "values must be finite");
+        return {};
+      }
+      case ReferenceShape::fourier: {
+        if (!positive_finite(base_frequency_hz))
+          return Validation::failure("base_frequency_hz", "must be > 0");
+        if (periods < 1) return Validation::failure("periods", "must be >= 1");
+        if (harmonics < 1) return Validation::failure("a", "needs at least one harmonic");
+        const auto size = static_cast<std::size_t>(harmonics) * static_cast<std::size_t>(N);
+        if (fourier_a.size() != size)
+          return Validation::failure("a", "needs one row of harmonics per output");
+        if (fourier_b.size() != size)
+          return Validation::failure("b", "needs one row of harmonics per output");
+        for (std::size_t k = 0; k < size; ++k) {
+          if (!std::isfinite(fourier_a[k])) return Validation::failure("a", "must be finite");
+          if (!std::isfinite(fourier_b[k])) return Validation::failure("b", "must be finite");
+        }
         return {};
       }
       default: return {};
@@ -165,6 +195,7 @@ class ReferenceSignal {
   /// The value at the end of the signal (t -> infinity).
   [[nodiscard]] Vec final_value() const noexcept {
     if (s_.shape == ReferenceShape::table) return row(s_.table_time.size() - 1);
+    if (s_.shape == ReferenceShape::fourier) return s_.from;
     return s_.to;
   }
   /// The value at t -> -infinity (before anything starts).
@@ -186,8 +217,17 @@ class ReferenceSignal {
         out[0] = s_.at;
         out[1] = s_.at + s_.duration;
         return 2;
+      case ReferenceShape::fourier:
+        out[0] = s_.at;
+        out[1] = s_.at + fourier_duration();
+        return 2;
       default: return 0;
     }
+  }
+
+  /// fourier: the length of the series, periods / base_frequency_hz (s).
+  [[nodiscard]] Scalar fourier_duration() const noexcept {
+    return static_cast<Scalar>(s_.periods) / s_.base_frequency_hz;
   }
 
   /// Value and derivatives at t.
@@ -244,6 +284,25 @@ class ReferenceSignal {
         const Scalar f = (t - t0) / (t1 - t0);
         r.value = v0 + f * (v1 - v0);
         r.rate = (v1 - v0) / (t1 - t0);
+        return r;
+      }
+      case ReferenceShape::fourier: {
+        const Scalar s = t - s_.at;
+        r.value = s_.from;
+        if (!(s > Scalar(0)) || s > fourier_duration()) return r;
+        const Scalar wf = Scalar(2) * std::numbers::pi_v<Scalar> * s_.base_frequency_hz;
+        const auto L = static_cast<std::size_t>(s_.harmonics);
+        for (int i = 0; i < N; ++i)
+          for (std::size_t l = 0; l < L; ++l) {
+            const std::size_t k = static_cast<std::size_t>(i) * L + l;
+            const Scalar w = wf * static_cast<Scalar>(l + 1);
+            const Scalar a = s_.fourier_a[k], b = s_.fourier_b[k];
+            const Scalar sn = std::sin(w * s), c = std::cos(w * s);
+            r.value(i) += (a * sn - b * (c - Scalar(1))) / w;
+            r.rate(i) += a * c + b * sn;
+            r.acceleration(i) += w * (b * c - a * sn);
+            r.jerk(i) -= w * w * (a * c + b * sn);
+          }
         return r;
       }
     }

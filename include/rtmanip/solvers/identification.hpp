@@ -8,6 +8,13 @@
 // The steps (Gautier and Poignet, "Extended Kalman filtering and weighted least squares
 // dynamic identification of robot", Control Engineering Practice 9, 2001; Swevers et al.,
 // IEEE T-RA 13(5), 1997):
+//   0. A held torque. With torque_held the record's torque is a command held over each
+//      sample (zero-order hold: a run's CSV), so the motion between samples k - 1 and k + 1,
+//      whose rates the central differences at k average, is driven by the commands k - 1
+//      and k: the torque at sample k is taken as their mean (k >= 1). Without it the record
+//      is a measured torque, sampled with q. (A held command compared with central
+//      differences as it is is half a sample late: on the Panda that reads as viscous
+//      friction of 0.5 ms times dg/dq, 0.02 N m s on joint 2.)
 //   1. Filter. With cutoff_hz > 0 every recorded signal (q, and q', q'', tau where given) is
 //      low-passed by a second-order Butterworth filter (bilinear, prewarped to cutoff_hz) run
 //      forward and then backward: zero phase, magnitude 1 / (1 + (tan(pi f h) / tan(pi fc h))^4)
@@ -62,9 +69,10 @@ struct JointRecord {
 };
 
 struct IdentificationOptions {
-  double cutoff_hz = 10.0;  ///< the zero-phase low-pass (0: none)
-  bool weighted = true;     ///< per-joint weighted least squares (else ordinary)
-  int margin = -1;          ///< samples dropped at each end (-1: see step 3)
+  double cutoff_hz = 10.0;   ///< the zero-phase low-pass (0: none)
+  bool weighted = true;      ///< per-joint weighted least squares (else ordinary)
+  bool torque_held = false;  ///< tau is a command held over each sample (step 0)
+  int margin = -1;           ///< samples dropped at each end (-1: see step 3)
   BaseParameterOptions base;
 };
 

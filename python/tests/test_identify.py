@@ -1,0 +1,60 @@
+"""Identification from Python (rtmanip.identify, docs/identification.md): on a record of the
+Panda tracking an excitation that `rtmanip excite` designed (a small budget here), the
+DataFrame holds the command line's `rtmanip identify --json` numbers for the same CSV, one
+row per base parameter, and the estimate is the scenario model's base parameters within the
+first-order bound the C++ test states (2 kappa (6.2e-6 + 1.6e-6) of the reported condition
+kappa: the filter's loss and the central differences' error at the series' 0.5 Hz); a CSV
+without a joint's column raises ScenarioError naming it."""
+from __future__ import annotations
+
+import json
+
+import numpy as np
+import pytest
+
+import rtmanip
+from conftest import CONFIG
+
+
+def write_csv(path, columns: dict) -> None:
+    names = list(columns)
+    data = np.column_stack([np.asarray(columns[n], dtype=float) for n in names])
+    np.savetxt(path, data, delimiter=",", header=",".join(names), comments="", fmt="%.17g")
+
+
+def test_identify_gives_the_command_lines_numbers(cli, tmp_path):
+    scenario = str(CONFIG / "serial_arm/panda_excitation.yaml")
+    code, _, err = cli("excite", scenario, "--out", str(tmp_path / "ex"),
+                       "--set", "excitation.max_evaluations=40", "--set", "excitation.starts=5")
+    assert code == 0, err
+    designed = tmp_path / "ex" / "panda_excitation_excitation.yaml"
+    res = rtmanip.load(str(designed), set={"duration_s": 10.0}).run()  # one period
+    record = tmp_path / "record.csv"
+    write_csv(record, res.timeseries)
+
+    df = rtmanip.identify(scenario, record, held=True)
+    code, out, err = cli("identify", scenario, "--data", str(record), "--held", "--json")
+    assert code == 0, err
+    j = json.loads(out)
+    assert list(df.index) == [p["name"] for p in j["parameters"]]
+    assert len(df) == j["base_parameters"] == 62
+    for col in ("model", "estimate", "std_dev"):
+        np.testing.assert_allclose(df[col].to_numpy(), [p[col] for p in j["parameters"]],
+                                   rtol=1e-14, atol=0)
+    assert df.attrs["samples"] == 10001 and df.attrs["torque_held"] is True
+    assert df.attrs["condition"] == pytest.approx(j["condition"], rel=1e-14)
+
+    err = np.linalg.norm(df["estimate"] - df["model"]) / np.linalg.norm(df["model"])
+    assert err < 2.0 * df.attrs["condition"] * (6.2e-6 + 1.6e-6)
+
+
+def test_a_record_without_a_joints_column_is_refused(tmp_path):
+    scenario = str(CONFIG / "serial_arm/panda_excitation.yaml")
+    cols = {"t_s": np.arange(100) * 1e-3}
+    for j in range(1, 8):
+        cols[f"panda_joint{j}_rad"] = np.zeros(100)
+    for j in range(1, 7):  # joint 7's torque is missing
+        cols[f"panda_joint{j}_tau_Nm"] = np.zeros(100)
+    write_csv(tmp_path / "r.csv", cols)
+    with pytest.raises(rtmanip.ScenarioError, match="r.csv:1: panda_joint7_tau_Nm: no such column"):
+        rtmanip.identify(scenario, tmp_path / "r.csv")
