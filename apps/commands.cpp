@@ -227,13 +227,20 @@ int identify(const IdentifyArgs& a) {
   req.weighted = !a.ordinary;
   req.torque_held = a.held;
   req.margin = a.margin;
+  req.consistent = a.consistent;
   const cli::IdentifyReport r = cli::identify_arm(sc, model, req);
-  std::string written;
+  std::vector<std::string> written;
   if (!a.common.out.empty()) {
     const std::filesystem::path file =
         std::filesystem::path(a.common.out) / "identified_parameters.csv";
     io::write_file_atomic(file, cli::identified_parameters_csv(r));
-    written = file.string();
+    written.push_back(file.string());
+    if (r.consistent) {
+      const std::filesystem::path standard =
+          std::filesystem::path(a.common.out) / "consistent_standard_parameters.csv";
+      io::write_file_atomic(standard, cli::consistent_standard_parameters_csv(r));
+      written.push_back(standard.string());
+    }
   }
   print_identify(std::cout, sc, model.display, r, written, a.common.json);
   return kOk;

@@ -69,6 +69,7 @@ struct IdentifyArgs {
   bool ordinary = false;  ///< ordinary least squares (else weighted per joint)
   bool held = false;      ///< the torque is a command held over each sample
   int margin = -1;
+  bool consistent = false;  ///< also the physically consistent parameters
 };
 
 /// rtmanip identify: the whole scenario is checked as for run, then its arm's base

@@ -101,7 +101,8 @@ void print_ik(std::ostream& os, const io::Scenario& sc, const std::string& model
 }
 
 void print_identify(std::ostream& os, const io::Scenario& sc, const std::string& model,
-                    const cli::IdentifyReport& r, const std::string& written, bool as_json) {
+                    const cli::IdentifyReport& r, const std::vector<std::string>& written,
+                    bool as_json) {
   if (as_json) {
     json j = {{"command", "identify"}, {"scenario", sc.name}, {"file", sc.file}, {"model", model}};
     j.update(cli::identify_json(r));
@@ -125,13 +126,28 @@ void print_identify(std::ostream& os, const io::Scenario& sc, const std::string&
   for (const auto& n : r.names) width = std::max(width, n.size());
   os << "  " << std::left << std::setw(static_cast<int>(width)) << "name" << std::right
      << std::setw(16) << "model" << std::setw(16) << "estimate" << std::setw(14) << "std dev"
-     << "\n";
-  for (std::size_t k = 0; k < r.names.size(); ++k)
+     << (r.consistent ? "      consistent" : "") << "\n";
+  for (std::size_t k = 0; k < r.names.size(); ++k) {
     os << "  " << std::left << std::setw(static_cast<int>(width)) << r.names[k] << std::right
        << std::setw(16) << io::format_number(r.model_value[k], 8) << std::setw(16)
-       << io::format_number(r.estimate[k], 8) << std::setw(14) << io::format_number(r.std_dev[k], 3)
-       << "\n";
-  if (!written.empty()) os << "  wrote " << written << "\n";
+       << io::format_number(r.estimate[k], 8) << std::setw(14)
+       << io::format_number(r.std_dev[k], 3);
+    if (r.consistent) os << std::setw(16) << io::format_number(r.consistent->base[k], 8);
+    os << "\n";
+  }
+  if (r.consistent) {
+    const cli::ConsistentReport& c = *r.consistent;
+    os << "  physically consistent: "
+       << (c.moved
+               ? "moved " + io::format_number(c.distance_sigma, 3) +
+                     " standard deviations (largest " + io::format_number(c.largest_move_sigma, 3) +
+                     "), " + std::to_string(c.iterations) + " Newton steps, " + c.status
+               : std::string("the estimate is consistent as it stands"))
+       << "; least pseudo-inertia eigenvalue";
+    for (double l : c.least_eigenvalue) os << " " << io::format_number(l, 3);
+    os << " kg m^2\n";
+  }
+  for (const auto& w : written) os << "  wrote " << w << "\n";
 }
 
 namespace {

@@ -199,8 +199,12 @@ int main(int argc, char** argv) {
   idc->add_option("--margin", id_args.margin,
                   "samples dropped at each end (default: fs / (2 cutoff), 1 without a filter)")
       ->check(CLI::NonNegativeNumber);
+  idc->add_flag("--consistent", id_args.consistent,
+                "also the physically consistent parameters nearest the estimate (pseudo-inertias "
+                "positive semi-definite, friction >= 0), the scenario's model as the prior");
   idc->add_option("--out", id_args.common.out,
-                  "directory for identified_parameters.csv (default: none written)");
+                  "directory for identified_parameters.csv (and, with --consistent, "
+                  "consistent_standard_parameters.csv; default: none written)");
   idc->add_flag("--json", id_args.common.json, "print one JSON object on stdout");
   idc->add_option("--set", id_args.common.sets,
                   "override a scenario value: key.path=value (repeatable)");

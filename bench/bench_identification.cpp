@@ -4,7 +4,8 @@
 // torques from rnea + friction): filter, differences, the base regressor stacked and the
 // weighted least squares, as `rtmanip identify` runs it on one core. The identification
 // issue's target: under 2 s. And one evaluation of the excitation design's objective (the
-// base regressor's condition number at 200 instants of a period) on the Panda.
+// base regressor's condition number at 200 instants of a period) on the Panda, and the
+// physically consistent parameters behind a noisy estimate.
 #include <benchmark/benchmark.h>
 
 #include <stdexcept>
@@ -15,6 +16,7 @@
 #include "rtmanip/models/serial_arm_description.hpp"
 #include "rtmanip/solvers/excitation.hpp"
 #include "rtmanip/solvers/identification.hpp"
+#include "rtmanip/solvers/physical_consistency.hpp"
 
 #ifndef RTMANIP_SOURCE_DIR
 #error "RTMANIP_SOURCE_DIR must name the source tree (bench/CMakeLists.txt defines it)"
@@ -61,5 +63,26 @@ void BM_ExcitationObjectivePanda(benchmark::State& st) {
 BENCHMARK(BM_ExcitationObjectivePanda)->Unit(benchmark::kMillisecond);
 
 }  // namespace
+
+// The physically consistent parameters behind a noisy estimate (the one of
+// tests/solvers/test_physical_consistency.cpp: 10 s at 100 Hz, 0.5 N m of torque noise).
+void BM_PhysicallyConsistentPanda(benchmark::State& st) {
+  solvers::JointRecord r = test::sum_of_sines(panda(), 10.0, 1e-2, 0.5);
+  test::add_torque_noise(r, 0.5, 11);
+  solvers::IdentificationOptions o;
+  o.cutoff_hz = 0;
+  o.margin = 0;
+  const solvers::Identification id = solvers::identify(panda(), r, o);
+  const Eigen::VectorXd prior = standard_parameters(panda());
+  int steps = 0;
+  for (auto _ : st) {
+    const solvers::ConsistentParameters c =
+        solvers::physically_consistent(id.base, prior, id.fit.estimate, id.fit.std_dev);
+    steps = c.iterations;
+    benchmark::DoNotOptimize(c.standard.data());
+  }
+  st.counters["newton_steps"] = steps;
+}
+BENCHMARK(BM_PhysicallyConsistentPanda)->Unit(benchmark::kMillisecond);
 
 BENCHMARK_MAIN();

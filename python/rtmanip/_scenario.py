@@ -86,19 +86,21 @@ class Scenario:
                                    max_iterations, solver))
 
     def identify(self, data, cutoff_hz: float = 10.0, weighted: bool = True,
-                 margin: int = -1, held: bool = False):
+                 margin: int = -1, held: bool = False, consistent: bool = False):
         """`rtmanip identify --json`: the scenario's arm's base parameters estimated from the
         record ``data`` (a CSV path: a run's timeseries, or any CSV with its t_s, q and tau
         columns; docs/identification.md). Returns a pandas DataFrame indexed by the base
         parameters' names with columns model (the scenario model's value), estimate and
         std_dev; ``attrs`` holds the rest of the report (samples, condition, joint_sigma,
         residual_rms, ...). ``held``: the torque is a command held over each sample, as in
-        a run's CSV (else a measured torque). Raises ScenarioError for a bad record, naming
-        its line."""
+        a run's CSV (else a measured torque). ``consistent``: also the physically consistent
+        parameters nearest the estimate (a column ``consistent``; ``attrs["consistent"]``
+        holds how far they moved and the standard parameters behind them). Raises
+        ScenarioError for a bad record, naming its line."""
         import pandas as pd
         r = json.loads(_core.identify(self.text, self.file, self.overrides, os.fspath(data),
                                       float(cutoff_hz), bool(weighted), int(margin),
-                                      bool(held)))
+                                      bool(held), bool(consistent)))
         params = r.pop("parameters")
         df = pd.DataFrame(params).set_index("name")
         df.attrs.update(r)
@@ -198,11 +200,12 @@ def ik(path, pose, frame: str | None = None, position_only: bool = False,
 
 
 def identify(path, data, cutoff_hz: float = 10.0, weighted: bool = True, margin: int = -1,
-             held: bool = False, set=None):
+             held: bool = False, consistent: bool = False, set=None):
     """`rtmanip identify`: :meth:`Scenario.identify` of the scenario file ``path`` (or a
     Scenario)."""
     sc = path if isinstance(path, Scenario) else load(path, set=set)
-    return sc.identify(data, cutoff_hz=cutoff_hz, weighted=weighted, margin=margin, held=held)
+    return sc.identify(data, cutoff_hz=cutoff_hz, weighted=weighted, margin=margin, held=held,
+                       consistent=consistent)
 
 
 def model(type: str, **params) -> "_core.Model":

@@ -916,7 +916,7 @@ std::string scenario_ik(const std::string& text, const std::string& file, const 
 /// arm and the record `data` (a CSV path).
 std::string scenario_identify(const std::string& text, const std::string& file, const Overrides& o,
                               const std::string& data, double cutoff_hz, bool weighted, int margin,
-                              bool held) {
+                              bool held, bool consistent) {
   const io::Scenario sc = load(text, file, o);
   (void)cli::prepare_closed_loop(sc, cli::Options{});  // throws ScenarioError
   cli::finish_scenario(sc, nullptr);
@@ -928,6 +928,7 @@ std::string scenario_identify(const std::string& text, const std::string& file, 
   req.weighted = weighted;
   req.margin = margin;
   req.torque_held = held;
+  req.consistent = consistent;
   return cli::identify_json(cli::identify_arm(sc, model, req)).dump();
 }
 
@@ -995,6 +996,7 @@ void bind_runs(nb::module_& m) {
 
   m.def("identify", &scenario_identify, "text"_a, "file"_a, "overrides"_a, "data"_a,
         "cutoff_hz"_a = 10.0, "weighted"_a = true, "margin"_a = -1, "held"_a = false,
+        "consistent"_a = false,
         "rtmanip identify --json's object for the scenario's arm and a recorded CSV");
   m.def("arm_figure", &scenario_arm_figure, "text"_a, "file"_a, "overrides"_a, "q"_a,
         "The scenario's arm as a stick figure at the joint vectors q (row after row): (point "

@@ -3,8 +3,9 @@ Panda tracking an excitation that `rtmanip excite` designed (a small budget here
 DataFrame holds the command line's `rtmanip identify --json` numbers for the same CSV, one
 row per base parameter, and the estimate is the scenario model's base parameters within the
 first-order bound the C++ test states (2 kappa (6.2e-6 + 1.6e-6) of the reported condition
-kappa: the filter's loss and the central differences' error at the series' 0.5 Hz); a CSV
-without a joint's column raises ScenarioError naming it."""
+kappa: the filter's loss and the central differences' error at the series' 0.5 Hz); with
+consistent=True the physically consistent parameters are the command line's --consistent
+ones; a CSV without a joint's column raises ScenarioError naming it."""
 from __future__ import annotations
 
 import json
@@ -46,6 +47,18 @@ def test_identify_gives_the_command_lines_numbers(cli, tmp_path):
 
     err = np.linalg.norm(df["estimate"] - df["model"]) / np.linalg.norm(df["model"])
     assert err < 2.0 * df.attrs["condition"] * (6.2e-6 + 1.6e-6)
+
+    # consistent=True: the command line's --consistent numbers, 91 standard parameters behind.
+    dc = rtmanip.identify(scenario, record, held=True, consistent=True)
+    code, out, err = cli("identify", scenario, "--data", str(record), "--held", "--consistent",
+                         "--json")
+    assert code == 0, err
+    j = json.loads(out)
+    np.testing.assert_allclose(dc["consistent"].to_numpy(),
+                               [p["consistent"] for p in j["parameters"]], rtol=1e-14, atol=0)
+    c = dc.attrs["consistent"]
+    assert len(c["standard_parameters"]) == 91
+    assert min(c["least_eigenvalue"]) >= -1e-12
 
 
 def test_a_record_without_a_joints_column_is_refused(tmp_path):

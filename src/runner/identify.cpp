@@ -9,6 +9,7 @@
 #include "rtmanip/io/format.hpp"
 #include "rtmanip/io/output.hpp"
 #include "rtmanip/solvers/identification.hpp"
+#include "rtmanip/solvers/physical_consistency.hpp"
 
 namespace rtmanip::cli {
 
@@ -118,17 +119,55 @@ IdentifyReport identify_arm(const io::Scenario& sc, const PreparedModel& model,
     rep.joint_sigma = copy(id.fit.joint_sigma);
     rep.residual_rms = id.fit.residual_rms;
     rep.condition = id.fit.condition;
+    const Eigen::VectorXd prior = standard_parameters(arm.model());
+    rep.standard_names = solvers::standard_parameter_names(n_joints);
+    rep.standard_model = copy(prior);
+    if (!req.consistent) return;
+    const auto begin = std::chrono::steady_clock::now();
+    const solvers::ConsistentParameters c =
+        solvers::physically_consistent(id.base, prior, id.fit.estimate, id.fit.std_dev);
+    ConsistentReport cr;
+    cr.moved = c.moved;
+    cr.distance_sigma = c.distance_sigma;
+    cr.largest_move_sigma = c.largest_move_sigma;
+    cr.iterations = c.iterations;
+    cr.status = c.status;
+    cr.base = copy(c.base);
+    cr.standard = copy(c.standard);
+    cr.least_eigenvalue = copy(c.least_eigenvalue);
+    cr.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - begin).count();
+    rep.consistent = cr;
   });
   return rep;
 }
 
 nlohmann::json identify_json(const IdentifyReport& r) {
   nlohmann::json params = nlohmann::json::array();
-  for (std::size_t k = 0; k < r.names.size(); ++k)
-    params.push_back({{"name", r.names[k]},
-                      {"model", r.model_value[k]},
-                      {"estimate", r.estimate[k]},
-                      {"std_dev", r.std_dev[k]}});
+  for (std::size_t k = 0; k < r.names.size(); ++k) {
+    nlohmann::json p = {{"name", r.names[k]},
+                        {"model", r.model_value[k]},
+                        {"estimate", r.estimate[k]},
+                        {"std_dev", r.std_dev[k]}};
+    if (r.consistent) p["consistent"] = r.consistent->base[k];
+    params.push_back(p);
+  }
+  nlohmann::json consistent = nullptr;
+  if (r.consistent) {
+    const ConsistentReport& c = *r.consistent;
+    nlohmann::json standard = nlohmann::json::array();
+    for (std::size_t k = 0; k < r.standard_names.size(); ++k)
+      standard.push_back({{"name", r.standard_names[k]},
+                          {"model", r.standard_model[k]},
+                          {"consistent", c.standard[k]}});
+    consistent = {{"moved", c.moved},
+                  {"distance_sigma", c.distance_sigma},
+                  {"largest_move_sigma", c.largest_move_sigma},
+                  {"iterations", c.iterations},
+                  {"status", c.status},
+                  {"seconds", c.seconds},
+                  {"least_eigenvalue", c.least_eigenvalue},
+                  {"standard_parameters", standard}};
+  }
   return {{"data", r.data},
           {"joint_names", r.joints},
           {"samples", r.samples},
@@ -144,14 +183,28 @@ nlohmann::json identify_json(const IdentifyReport& r) {
           {"residual_rms", r.residual_rms},
           {"condition", r.condition},
           {"seconds", r.seconds},
-          {"parameters", params}};
+          {"parameters", params},
+          {"consistent", consistent}};
 }
 
 std::string identified_parameters_csv(const IdentifyReport& r) {
-  std::string out = "name,model,estimate,std_dev\n";
-  for (std::size_t k = 0; k < r.names.size(); ++k)
+  std::string out =
+      r.consistent ? "name,model,estimate,std_dev,consistent\n" : "name,model,estimate,std_dev\n";
+  for (std::size_t k = 0; k < r.names.size(); ++k) {
     out += r.names[k] + "," + io::format_number(r.model_value[k], 17) + "," +
-           io::format_number(r.estimate[k], 17) + "," + io::format_number(r.std_dev[k], 17) + "\n";
+           io::format_number(r.estimate[k], 17) + "," + io::format_number(r.std_dev[k], 17);
+    if (r.consistent) out += "," + io::format_number(r.consistent->base[k], 17);
+    out += "\n";
+  }
+  return out;
+}
+
+std::string consistent_standard_parameters_csv(const IdentifyReport& r) {
+  std::string out = "name,model,consistent\n";
+  if (!r.consistent) return out;
+  for (std::size_t k = 0; k < r.standard_names.size(); ++k)
+    out += r.standard_names[k] + "," + io::format_number(r.standard_model[k], 17) + "," +
+           io::format_number(r.consistent->standard[k], 17) + "\n";
   return out;
 }
 

@@ -4,6 +4,7 @@
 // a CSV with a column per joint for q and tau (and q' where recorded): the columns a run
 // writes, <joint>_<unit>, <joint>_dot_<unit>_s and the model's input columns, with the
 // time in t_s.
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -17,6 +18,21 @@ struct IdentifyRequest {
   bool weighted = true;      ///< weighted least squares (else ordinary)
   bool torque_held = false;  ///< tau is a command held over each sample (a run's CSV)
   int margin = -1;           ///< samples dropped at each end (-1: the default)
+  /// Also the physically consistent parameters behind the estimate
+  /// (rtmanip/solvers/physical_consistency.hpp), the scenario's model as the prior.
+  bool consistent = false;
+};
+
+/// The physically consistent parameters behind an estimate (IdentifyRequest::consistent).
+struct ConsistentReport {
+  bool moved = false;  ///< false: the estimate was consistent as it was
+  double distance_sigma = 0.0, largest_move_sigma = 0.0;
+  int iterations = 0;  ///< Newton steps
+  std::string status;
+  std::vector<double> base;              ///< per base parameter, K pi
+  std::vector<double> standard;          ///< pi, per standard parameter
+  std::vector<double> least_eigenvalue;  ///< of each link's pseudo-inertia
+  double seconds = 0.0;
 };
 
 struct IdentifyReport {
@@ -34,7 +50,10 @@ struct IdentifyReport {
   std::vector<double> model_value, estimate, std_dev;
   std::vector<double> joint_sigma;  ///< the residual's standard deviation per joint
   double residual_rms = 0.0, condition = 0.0;
-  double seconds = 0.0;  ///< the estimation's wall time (filter to fit)
+  double seconds = 0.0;                     ///< the estimation's wall time (filter to fit)
+  std::vector<std::string> standard_names;  ///< the regressor's columns
+  std::vector<double> standard_model;       ///< the scenario model's standard parameters
+  std::optional<ConsistentReport> consistent;
 };
 
 /// The scenario's arm identified from the request's record. Refuses (io::ScenarioError,
@@ -47,10 +66,18 @@ struct IdentifyReport {
 /// The report as `rtmanip identify --json` prints it (without the command's own keys):
 /// data, joint_names, samples, samples_used, sample_time_s, cutoff_hz, weighted,
 /// velocity_recorded, standard_parameters, base_parameters, joint_sigma, residual_rms,
-/// condition, seconds, and parameters [{name, model, estimate, std_dev}].
+/// condition, seconds, parameters [{name, model, estimate, std_dev[, consistent]}], and
+/// consistent: null, or {moved, distance_sigma, largest_move_sigma, iterations, status,
+/// seconds, least_eigenvalue, standard_parameters [{name, model, consistent}]}.
 [[nodiscard]] nlohmann::json identify_json(const IdentifyReport& report);
 
-/// The report's parameter table: name,model,estimate,std_dev, one row per base parameter.
+/// The report's parameter table: name,model,estimate,std_dev[,consistent], one row per base
+/// parameter.
 [[nodiscard]] std::string identified_parameters_csv(const IdentifyReport& report);
+
+/// The consistent standard parameters (report.consistent set): name,model,consistent, one row
+/// per standard parameter. Those the base set does not determine are the prior's, moved
+/// only as far as the base estimate needs.
+[[nodiscard]] std::string consistent_standard_parameters_csv(const IdentifyReport& report);
 
 }  // namespace rtmanip::cli

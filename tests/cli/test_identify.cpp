@@ -10,6 +10,9 @@
 //     2 kappa (6.2e-6 + 1.6e-6) on |estimate - model| / |model| (2-norms), with kappa the
 //     one the command reports;
 //   - --out writes the parameter table, one row per base parameter;
+//   - --consistent on a record with 1 N m of torque noise: the parameters it reports have
+//     every link's pseudo-inertia positive semi-definite and friction >= 0, and lie no
+//     farther from the estimate (in its standard deviations) than the model's own;
 //   - the refusals, each exit 2 with the file, line and column and nothing written: a
 //     missing joint column, time that goes back, a cell that is no number, a record at rest
 //     (the rank it excites), and a model that is no serial arm.
@@ -116,6 +119,48 @@ TEST_F(IdentifyCli, RecoversThePandasBaseParametersFromARecord) {
   EXPECT_EQ(line, "name,model,estimate,std_dev");
   while (std::getline(table, line)) ++lines;
   EXPECT_EQ(lines, 62);
+}
+
+TEST_F(IdentifyCli, ConsistentParametersBehindANoisyEstimate) {
+  // Torque noise of 1 N m on every joint leaves the weakly excited base parameters far enough
+  // from the truth that no physical arm has them; --consistent gives the nearest one that does.
+  rtmanip::solvers::JointRecord noisy = record_;
+  rtmanip::test::add_torque_noise(noisy, 1.0, 5);
+  write_csv("noisy.csv", noisy);
+  const auto r =
+      run_cli("identify panda.yaml --data noisy.csv --consistent --out out --json", dir_);
+  ASSERT_EQ(r.code, 0) << r.err;
+  const json j = json::parse(r.out);
+  const json& c = j.at("consistent");
+  ASSERT_TRUE(c.is_object());
+  EXPECT_TRUE(c.at("moved").get<bool>());
+  EXPECT_EQ(c.at("status").get<std::string>(), "converged");
+  for (const json& l : c.at("least_eigenvalue")) EXPECT_GE(l.get<double>(), -1e-12);
+  ASSERT_EQ(c.at("standard_parameters").size(), 91u);
+  for (std::size_t i = 70; i < 91; ++i)  // armature, viscous and Coulomb friction
+    EXPECT_GE(c.at("standard_parameters")[i].at("consistent").get<double>(), 0.0) << i;
+  // Nearest: no farther from the estimate than the scenario model's own base parameters.
+  double prior2 = 0, moved2 = 0;
+  for (const json& p : j.at("parameters")) {
+    const double s = p.at("std_dev").get<double>(), e = p.at("estimate").get<double>();
+    prior2 += std::pow((p.at("model").get<double>() - e) / s, 2);
+    moved2 += std::pow((p.at("consistent").get<double>() - e) / s, 2);
+  }
+  EXPECT_NEAR(std::sqrt(moved2), c.at("distance_sigma").get<double>(), 1e-9 * std::sqrt(moved2));
+  EXPECT_LE(std::sqrt(moved2), std::sqrt(prior2));
+  std::printf("moved %.4g standard deviations (the model: %.4g), %d Newton steps, %.3g s\n",
+              std::sqrt(moved2), std::sqrt(prior2), c.at("iterations").get<int>(),
+              c.at("seconds").get<double>());
+  std::ifstream table(dir_ / "out" / "identified_parameters.csv");
+  std::string line;
+  std::getline(table, line);
+  EXPECT_EQ(line, "name,model,estimate,std_dev,consistent");
+  std::ifstream standard(dir_ / "out" / "consistent_standard_parameters.csv");
+  std::getline(standard, line);
+  EXPECT_EQ(line, "name,model,consistent");
+  int lines = 0;
+  while (std::getline(standard, line)) ++lines;
+  EXPECT_EQ(lines, 91);
 }
 
 TEST_F(IdentifyCli, RefusesBadRecordsAtTheirLine) {

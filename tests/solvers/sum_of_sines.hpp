@@ -70,4 +70,12 @@ solvers::JointRecord sum_of_sines(const SerialArmModel<N>& model, double duratio
       });
 }
 
+/// Gaussian noise of standard deviation `sd` (N m) added to every torque, from `seed`.
+inline void add_torque_noise(solvers::JointRecord& r, double sd, unsigned seed) {
+  std::mt19937 gen(seed);
+  std::normal_distribution<double> noise(0.0, 1.0);
+  for (Eigen::Index k = 0; k < r.tau.rows(); ++k)
+    for (Eigen::Index j = 0; j < r.tau.cols(); ++j) r.tau(k, j) += sd * noise(gen);
+}
+
 }  // namespace rtmanip::test
