@@ -217,10 +217,9 @@ int ik(const IkArgs& a) {
 
 int identify(const IdentifyArgs& a) {
   const io::Scenario sc = load(a.common, "");
-  (void)cli::prepare_closed_loop(sc, a.common.options);  // throws ScenarioError
-  cli::finish_scenario(sc, nullptr);
-  const cli::PreparedModel model = cli::build_model(sc, a.common.options);
   if (!a.common.out.empty()) prepare_out(a.common.out);
+  cli::Options opt = a.common.options;
+  opt.integrator = a.common.integrator;
   cli::IdentifyRequest req;
   req.data = a.data;
   req.cutoff_hz = a.cutoff_hz;
@@ -228,7 +227,7 @@ int identify(const IdentifyArgs& a) {
   req.torque_held = a.held;
   req.margin = a.margin;
   req.consistent = a.consistent;
-  const cli::IdentifyReport r = cli::identify_arm(sc, model, req);
+  const cli::IdentifyReport r = cli::identify_scenario(sc, opt, req);
   std::vector<std::string> written;
   if (!a.common.out.empty()) {
     const std::filesystem::path file =
@@ -242,7 +241,7 @@ int identify(const IdentifyArgs& a) {
       written.push_back(standard.string());
     }
   }
-  print_identify(std::cout, sc, model.display, r, written, a.common.json);
+  print_identify(std::cout, sc, r, written, a.common.json);
   return kOk;
 }
 

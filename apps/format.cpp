@@ -100,17 +100,24 @@ void print_ik(std::ostream& os, const io::Scenario& sc, const std::string& model
      << " rad" << (r["at_limit"].get<bool>() ? ", a joint on its limit" : "") << "\n";
 }
 
-void print_identify(std::ostream& os, const io::Scenario& sc, const std::string& model,
-                    const cli::IdentifyReport& r, const std::vector<std::string>& written,
-                    bool as_json) {
+void print_identify(std::ostream& os, const io::Scenario& sc, const cli::IdentifyReport& r,
+                    const std::vector<std::string>& written, bool as_json) {
   if (as_json) {
-    json j = {{"command", "identify"}, {"scenario", sc.name}, {"file", sc.file}, {"model", model}};
+    json j = {
+        {"command", "identify"}, {"scenario", sc.name}, {"file", sc.file}, {"model", r.model}};
     j.update(cli::identify_json(r));
     j["written"] = written;
     print_json(os, j);
     return;
   }
-  os << "scenario " << sc.name << " (" << sc.file << "): " << model << "\n";
+  os << "scenario " << sc.name << " (" << sc.file << "): " << r.model << "\n";
+  if (r.simulation) {
+    const cli::SimulationReport& m = *r.simulation;
+    os << "  record simulated: the scenario's run, " << io::format_number(m.duration_s)
+       << " s, measured with q noise " << io::format_number(m.position_noise, 3) << ", step "
+       << io::format_number(m.position_step, 3) << ", torque noise "
+       << io::format_number(m.torque_noise, 3) << " N m (seed " << m.seed << ")\n";
+  }
   os << "  record " << r.data << ": " << r.samples << " samples at "
      << io::format_number(r.sample_time) << " s, " << r.samples_used << " used; "
      << (r.velocity_recorded ? "q' recorded" : "q' from q")
@@ -122,17 +129,24 @@ void print_identify(std::ostream& os, const io::Scenario& sc, const std::string&
      << io::format_number(r.residual_rms, 4) << " (per joint";
   for (double s : r.joint_sigma) os << " " << io::format_number(s, 3);
   os << "), " << io::format_number(r.seconds, 3) << " s\n";
+  os << "  residual correlation time per joint (samples):";
+  for (double t : r.correlation_time) os << " " << io::format_number(t, 3);
+  os << "\n";
   std::size_t width = 4;
   for (const auto& n : r.names) width = std::max(width, n.size());
   os << "  " << std::left << std::setw(static_cast<int>(width)) << "name" << std::right
      << std::setw(16) << "model" << std::setw(16) << "estimate" << std::setw(14) << "std dev"
-     << (r.consistent ? "      consistent" : "") << "\n";
+     << (r.consistent ? "      consistent" : "") << (r.simulation ? "   error / std dev" : "")
+     << "\n";
   for (std::size_t k = 0; k < r.names.size(); ++k) {
     os << "  " << std::left << std::setw(static_cast<int>(width)) << r.names[k] << std::right
        << std::setw(16) << io::format_number(r.model_value[k], 8) << std::setw(16)
        << io::format_number(r.estimate[k], 8) << std::setw(14)
        << io::format_number(r.std_dev[k], 3);
     if (r.consistent) os << std::setw(16) << io::format_number(r.consistent->base[k], 8);
+    if (r.simulation)
+      os << std::setw(18)
+         << io::format_number((r.estimate[k] - r.model_value[k]) / r.std_dev[k], 3);
     os << "\n";
   }
   if (r.consistent) {
@@ -146,6 +160,20 @@ void print_identify(std::ostream& os, const io::Scenario& sc, const std::string&
        << "; least pseudo-inertia eigenvalue";
     for (double l : c.least_eigenvalue) os << " " << io::format_number(l, 3);
     os << " kg m^2\n";
+  }
+  if (r.simulation && r.simulation->validated) {
+    const cli::SimulationReport& m = *r.simulation;
+    const auto joints = [&](const std::vector<double>& v) {
+      std::string t;
+      for (double x : v) t += " " + io::format_number(x, 3);
+      return t;
+    };
+    os << "  validation run (" << io::format_number(m.validation_duration_s) << " s, "
+       << m.validation_samples << " samples used): torque rms per joint, N m\n"
+       << "    estimate  " << joints(m.validation_rms) << "\n"
+       << "    model     " << joints(m.validation_rms_model) << " (the truth: the noise alone)\n";
+    if (!m.validation_rms_consistent.empty())
+      os << "    consistent" << joints(m.validation_rms_consistent) << "\n";
   }
   for (const auto& w : written) os << "  wrote " << w << "\n";
 }

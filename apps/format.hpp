@@ -63,10 +63,10 @@ void print_ik(std::ostream& os, const io::Scenario& sc, const std::string& model
               bool as_json);
 
 /// rtmanip identify: the record, the fit and the base parameters beside the scenario model's
-/// values (text or JSON); `written` lists the files written (the parameter tables).
-void print_identify(std::ostream& os, const io::Scenario& sc, const std::string& model,
-                    const cli::IdentifyReport& r, const std::vector<std::string>& written,
-                    bool as_json);
+/// values (text or JSON), and for a simulated record each one's error and the validation
+/// run; `written` lists the files written (the parameter tables).
+void print_identify(std::ostream& os, const io::Scenario& sc, const cli::IdentifyReport& r,
+                    const std::vector<std::string>& written, bool as_json);
 
 /// What `rtmanip list` prints: the registries' entries and the scenarios of the config
 /// directory, as the commands gathered them.

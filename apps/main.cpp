@@ -180,14 +180,16 @@ int main(int argc, char** argv) {
   IdentifyArgs id_args;
   id_args.common.out = "";
   auto* idc = app.add_subcommand(
-      "identify", "the arm's base parameters from a recorded run (least squares on the regressor)");
+      "identify",
+      "the arm's base parameters from a recorded or simulated run (least squares on the "
+      "regressor)");
   idc->add_option("scenario", id_args.common.scenario,
                   "scenario YAML file of the arm (path, or relative to the config directory)")
       ->required();
   idc->add_option("--data", id_args.data,
                   "the record: a run's timeseries CSV, or any CSV with t_s and the run's q and "
-                  "tau columns (q' used where present)")
-      ->required();
+                  "tau columns (q' used where present); default: the scenario's run, measured "
+                  "as its identify: block says");
   idc->add_option("--cutoff-hz", id_args.cutoff_hz,
                   "zero-phase low-pass of the record before differentiating (default 10; 0: none)")
       ->check(CLI::NonNegativeNumber);

@@ -85,20 +85,24 @@ class Scenario:
                                    [float(v) for v in pose], frame or "", position_only,
                                    max_iterations, solver))
 
-    def identify(self, data, cutoff_hz: float = 10.0, weighted: bool = True,
+    def identify(self, data=None, cutoff_hz: float = 10.0, weighted: bool = True,
                  margin: int = -1, held: bool = False, consistent: bool = False):
         """`rtmanip identify --json`: the scenario's arm's base parameters estimated from the
         record ``data`` (a CSV path: a run's timeseries, or any CSV with its t_s, q and tau
-        columns; docs/identification.md). Returns a pandas DataFrame indexed by the base
-        parameters' names with columns model (the scenario model's value), estimate and
-        std_dev; ``attrs`` holds the rest of the report (samples, condition, joint_sigma,
-        residual_rms, ...). ``held``: the torque is a command held over each sample, as in
-        a run's CSV (else a measured torque). ``consistent``: also the physically consistent
-        parameters nearest the estimate (a column ``consistent``; ``attrs["consistent"]``
-        holds how far they moved and the standard parameters behind them). Raises
-        ScenarioError for a bad record, naming its line."""
+        columns; docs/identification.md), or with ``data=None`` from the scenario's own run
+        measured as its identify: block says (noise, quantisation; the truth then known).
+        Returns a pandas DataFrame indexed by the base parameters' names with columns model
+        (the scenario model's value), estimate and std_dev (and, for a simulated record,
+        error and relative_error); ``attrs`` holds the rest of the report (samples,
+        condition, joint_sigma, residual_rms, simulation with its validation run, ...).
+        ``held``: the torque is a command held over each sample, as in a run's CSV (else a
+        measured torque; a simulated record always is). ``consistent``: also the physically
+        consistent parameters nearest the estimate (a column ``consistent``;
+        ``attrs["consistent"]`` holds how far they moved and the standard parameters behind
+        them). Raises ScenarioError for a bad record, naming its line."""
         import pandas as pd
-        r = json.loads(_core.identify(self.text, self.file, self.overrides, os.fspath(data),
+        data = "" if data is None else os.fspath(data)
+        r = json.loads(_core.identify(self.text, self.file, self.overrides, data,
                                       float(cutoff_hz), bool(weighted), int(margin),
                                       bool(held), bool(consistent)))
         params = r.pop("parameters")
@@ -199,7 +203,7 @@ def ik(path, pose, frame: str | None = None, position_only: bool = False,
                  solver=solver)
 
 
-def identify(path, data, cutoff_hz: float = 10.0, weighted: bool = True, margin: int = -1,
+def identify(path, data=None, cutoff_hz: float = 10.0, weighted: bool = True, margin: int = -1,
              held: bool = False, consistent: bool = False, set=None):
     """`rtmanip identify`: :meth:`Scenario.identify` of the scenario file ``path`` (or a
     Scenario)."""

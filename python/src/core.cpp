@@ -913,15 +913,13 @@ std::string scenario_ik(const std::string& text, const std::string& file, const 
 }
 
 /// identify: `rtmanip identify --json`'s object (runner/identify.hpp) for the scenario's
-/// arm and the record `data` (a CSV path).
+/// arm and the record `data` (a CSV path; "": the scenario's run, simulated as its
+/// identify: block says).
 std::string scenario_identify(const std::string& text, const std::string& file, const Overrides& o,
                               const std::string& data, double cutoff_hz, bool weighted, int margin,
                               bool held, bool consistent) {
   const io::Scenario sc = load(text, file, o);
-  (void)cli::prepare_closed_loop(sc, cli::Options{});  // throws ScenarioError
-  cli::finish_scenario(sc, nullptr);
   if (!(cutoff_hz >= 0.0)) throw io::ScenarioError("cutoff_hz", 0, "", "must be >= 0");
-  const cli::PreparedModel model = cli::build_model(sc, cli::Options{});
   cli::IdentifyRequest req;
   req.data = data;
   req.cutoff_hz = cutoff_hz;
@@ -929,7 +927,10 @@ std::string scenario_identify(const std::string& text, const std::string& file, 
   req.margin = margin;
   req.torque_held = held;
   req.consistent = consistent;
-  return cli::identify_json(cli::identify_arm(sc, model, req)).dump();
+  const cli::IdentifyReport r = cli::identify_scenario(sc, cli::Options{}, req);
+  nlohmann::json j = cli::identify_json(r);
+  j["model"] = r.model;
+  return j.dump();
 }
 
 /// arm_figure: the stick figure of the scenario's arm (runner/arm_figure.hpp) at the joint

@@ -5,7 +5,10 @@ row per base parameter, and the estimate is the scenario model's base parameters
 first-order bound the C++ test states (2 kappa (6.2e-6 + 1.6e-6) of the reported condition
 kappa: the filter's loss and the central differences' error at the series' 0.5 Hz); with
 consistent=True the physically consistent parameters are the command line's --consistent
-ones; a CSV without a joint's column raises ScenarioError naming it."""
+ones; a CSV without a joint's column raises ScenarioError naming it. Without data, the
+shipped panda_identification.yaml's simulated record gives the command line's numbers too
+(the same seed draws the same noise), with each parameter's error against the truth; a
+scenario with neither raises ScenarioError."""
 from __future__ import annotations
 
 import json
@@ -71,3 +74,20 @@ def test_a_record_without_a_joints_column_is_refused(tmp_path):
     write_csv(tmp_path / "r.csv", cols)
     with pytest.raises(rtmanip.ScenarioError, match="r.csv:1: panda_joint7_tau_Nm: no such column"):
         rtmanip.identify(scenario, tmp_path / "r.csv")
+
+
+def test_identify_without_a_record_simulates_the_scenario(cli):
+    scenario = str(CONFIG / "serial_arm/panda_identification.yaml")
+    code, out, err = cli("identify", scenario, "--json")
+    assert code == 0, err
+    want = json.loads(out)
+    df = rtmanip.identify(scenario)
+    assert len(df) == 62
+    assert df.attrs["data"] == "simulated"
+    assert df.attrs["model"] == want["model"]
+    assert df["estimate"].tolist() == [p["estimate"] for p in want["parameters"]]
+    assert np.array_equal(df["error"].to_numpy(), (df["estimate"] - df["model"]).to_numpy())
+    v = df.attrs["simulation"]["validation"]
+    assert v["torque_rms"] == want["simulation"]["validation"]["torque_rms"]
+    with pytest.raises(rtmanip.ScenarioError, match="has no identify: block"):
+        rtmanip.identify(str(CONFIG / "serial_arm/panda_excitation.yaml"))

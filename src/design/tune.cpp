@@ -20,29 +20,12 @@
 #include "rtmanip/solvers/optimize.hpp"
 #include "rtmanip/solvers/solver_error.hpp"
 #include "runner/divergence.hpp"
+#include "runner/splitmix.hpp"
 #include "runner/units.hpp"
 
 namespace rtmanip::cli {
 namespace tune_detail {
 namespace {
-
-/// splitmix64: a small, fully specified generator, so that the perturbed plants are the
-/// same on every platform for a given seed.
-class SplitMix {
- public:
-  explicit SplitMix(unsigned long seed) : s_(seed) {}
-  double uniform_pm1() {  // in [-1, 1)
-    s_ += 0x9e3779b97f4a7c15ULL;
-    unsigned long long z = s_;
-    z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ULL;
-    z = (z ^ (z >> 27)) * 0x94d049bb133111ebULL;
-    z ^= z >> 31;
-    return 2.0 * static_cast<double>(z >> 11) * (1.0 / 9007199254740992.0) - 1.0;
-  }
-
- private:
-  unsigned long long s_;
-};
 
 /// A metric of a run as one number: a number, or the largest |entry| of a list of numbers.
 /// Missing, null (a non-finite value) or of another type gives NaN; `kind` says which.

@@ -1,5 +1,7 @@
 #include "rtmanip/io/output.hpp"
 
+#include "rtmanip/io/scenario.hpp"
+
 #include <fcntl.h>
 #include <unistd.h>
 
@@ -325,7 +327,7 @@ std::string to_csv(const Table& table) {
 
 Table read_csv(const std::filesystem::path& path) {
   std::ifstream in(path);
-  if (!in) throw std::runtime_error("cannot read " + path.string());
+  if (!in) throw ScenarioError(path.string(), 0, "", "cannot be read");
   Table t;
   t.name = path.stem().string();
   std::string line;
@@ -346,16 +348,15 @@ Table read_csv(const std::filesystem::path& path) {
       continue;
     }
     if (cells.size() != t.columns.size())
-      throw std::runtime_error(path.string() + ":" + std::to_string(n) + ": expected " +
-                               std::to_string(t.columns.size()) + " values");
+      throw ScenarioError(path.string(), static_cast<int>(n), "",
+                          "expected " + std::to_string(t.columns.size()) + " values");
     std::vector<double> row;
     row.reserve(cells.size());
     for (const auto& c : cells) {
       char* end = nullptr;
       const double v = std::strtod(c.c_str(), &end);
       if (end == c.c_str() || *end != '\0')
-        throw std::runtime_error(path.string() + ":" + std::to_string(n) + ": '" + c +
-                                 "' is not a number");
+        throw ScenarioError(path.string(), static_cast<int>(n), "", "'" + c + "' is not a number");
       row.push_back(v);
     }
     t.rows.push_back(std::move(row));

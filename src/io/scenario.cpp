@@ -559,35 +559,55 @@ std::string scenario_yaml(const Scenario& scenario, const std::vector<Override>&
   return std::string(out.c_str()) + "\n";
 }
 
-std::optional<double> number_at(const Scenario& scenario, const std::string& path) {
+namespace {
+
+/// The node at a dotted path of the scenario's document with its overrides applied, or an
+/// undefined node.
+YAML::Node node_at(const Scenario& scenario, const std::string& path) {
   YAML::Node root;
   try {
     root = YAML::Load(scenario.source);
   } catch (const YAML::Exception&) {
-    return std::nullopt;
+    return YAML::Node(YAML::NodeType::Undefined);
   }
   ScenarioLoader::apply(root, scenario.file, scenario.overrides, nullptr);
   YAML::Node n = root;
   for (const std::string& seg : ScenarioLoader::split(path)) {
     if (n.IsSequence()) {
       if (!ScenarioLoader::is_index(seg) || seg.size() > 9 || std::stoul(seg) >= n.size())
-        return std::nullopt;
+        return YAML::Node(YAML::NodeType::Undefined);
       n.reset(n[std::stoul(seg)]);  // rebinds the handle (operator= would write through it)
     } else if (n.IsMap()) {
       const YAML::Node next = n[seg];
-      if (!next.IsDefined()) return std::nullopt;
+      if (!next.IsDefined()) return YAML::Node(YAML::NodeType::Undefined);
       n.reset(next);
     } else {
-      return std::nullopt;
+      return YAML::Node(YAML::NodeType::Undefined);
     }
   }
-  if (!n.IsScalar()) return std::nullopt;
+  return n;
+}
+
+}  // namespace
+
+std::optional<double> number_at(const Scenario& scenario, const std::string& path) {
+  const YAML::Node n = node_at(scenario, path);
+  if (!n.IsDefined() || !n.IsScalar()) return std::nullopt;
   try {
     const double v = n.as<double>();
     if (std::isfinite(v)) return v;
   } catch (const YAML::Exception&) {
   }
   return std::nullopt;
+}
+
+std::optional<std::string> yaml_at(const Scenario& scenario, const std::string& path) {
+  const YAML::Node n = node_at(scenario, path);
+  if (!n.IsDefined()) return std::nullopt;
+  YAML::Emitter out;
+  out << YAML::Flow << n;
+  if (!out.good()) return std::nullopt;
+  return std::string(out.c_str());
 }
 
 std::string override_number(double v) { return format_number(v, 17); }

@@ -1,9 +1,14 @@
 #pragma once
 // rtmanip identify and Python's rtmanip.identify: the base parameters of the scenario's
-// serial arm estimated from a recorded run (rtmanip/solvers/identification.hpp), read from
-// a CSV with a column per joint for q and tau (and q' where recorded): the columns a run
-// writes, <joint>_<unit>, <joint>_dot_<unit>_s and the model's input columns, with the
-// time in t_s.
+// serial arm estimated (rtmanip/solvers/identification.hpp) from a record, which is either
+//   - a CSV with a column per joint for q and tau (and q' where recorded): the columns a run
+//     writes, <joint>_<unit>, <joint>_dot_<unit>_s and the model's input columns, with the
+//     time in t_s; or
+//   - without one, the scenario's own run (its reference tracked by its controller on its
+//     model, the "true" arm) measured as its identify: block says: Gaussian noise on q and
+//     tau, q quantised to an encoder's step, q' not recorded. Then the truth is known: each
+//     estimate's error is reported, and the torque the estimate predicts along a validation
+//     run (identify.validation, not used for fitting) against the truth's.
 #include <optional>
 #include <string>
 #include <vector>
@@ -13,7 +18,7 @@
 namespace rtmanip::cli {
 
 struct IdentifyRequest {
-  std::string data;          ///< the CSV (a path as given)
+  std::string data;          ///< the CSV (a path as given); "": the scenario's run, simulated
   double cutoff_hz = 10.0;   ///< the zero-phase low-pass (0: none)
   bool weighted = true;      ///< weighted least squares (else ordinary)
   bool torque_held = false;  ///< tau is a command held over each sample (a run's CSV)
@@ -35,8 +40,22 @@ struct ConsistentReport {
   double seconds = 0.0;
 };
 
+/// How a simulated record was measured (the identify: block), and its validation run.
+struct SimulationReport {
+  double position_noise = 0.0, torque_noise = 0.0, position_step = 0.0;
+  unsigned long long seed = 1;
+  double duration_s = 0.0;
+  bool validated = false;  ///< an identify.validation run was given
+  double validation_duration_s = 0.0;
+  long validation_samples = 0;  ///< kept, after the margins
+  /// Per joint, the RMS torque error along the validation run of the estimate, of the
+  /// scenario's model (the truth: what the noise leaves) and of the consistent parameters.
+  std::vector<double> validation_rms, validation_rms_model, validation_rms_consistent;
+};
+
 struct IdentifyReport {
-  std::string data;
+  std::string data;   ///< the CSV, or "simulated"
+  std::string model;  ///< the model's display name
   std::vector<std::string> joints;
   long samples = 0, samples_used = 0;
   double sample_time = 0.0, cutoff_hz = 0.0;
@@ -48,31 +67,45 @@ struct IdentifyReport {
   /// (K pi), the estimate and its standard deviation.
   std::vector<std::string> names;
   std::vector<double> model_value, estimate, std_dev;
-  std::vector<double> joint_sigma;  ///< the residual's standard deviation per joint
+  std::vector<double> joint_sigma;       ///< the residual's standard deviation per joint
+  std::vector<double> correlation_time;  ///< the residual's, per joint, in samples (1: white)
   double residual_rms = 0.0, condition = 0.0;
   double seconds = 0.0;                     ///< the estimation's wall time (filter to fit)
   std::vector<std::string> standard_names;  ///< the regressor's columns
   std::vector<double> standard_model;       ///< the scenario model's standard parameters
   std::optional<ConsistentReport> consistent;
+  std::optional<SimulationReport> simulation;  ///< set for a simulated record
 };
 
-/// The scenario's arm identified from the request's record. Refuses (io::ScenarioError,
-/// exit 2) a model that is no torque-level serial arm, an unreadable CSV, a missing column
-/// (at the header's line), a time that is not increasing or uniform (at its line), and a
-/// record that excites fewer parameters than the base set (with the rank).
-[[nodiscard]] IdentifyReport identify_arm(const io::Scenario& scenario, const PreparedModel& model,
-                                          const IdentifyRequest& request);
+/// rtmanip identify on a loaded scenario: the whole scenario checked as for run (its
+/// identify: block included), its model built, the record read (request.data) or simulated
+/// (its identify: block), and the arm identified. Refuses (io::ScenarioError, exit 2) a
+/// model that is no torque-level serial arm, an unreadable CSV, a missing column (at the
+/// header's line), a time that is not increasing or uniform (at its line), a record that
+/// excites fewer parameters than the base set (with the rank), and no record at all (no
+/// data and no identify: block). A simulated run that diverges throws DivergedError.
+[[nodiscard]] IdentifyReport identify_scenario(const io::Scenario& scenario, const Options& options,
+                                               const IdentifyRequest& request);
+
+/// Reads and checks the scenario's identify: block (the check of the commands other than
+/// identify).
+void check_identify_block(const io::Scenario& scenario);
 
 /// The report as `rtmanip identify --json` prints it (without the command's own keys):
 /// data, joint_names, samples, samples_used, sample_time_s, cutoff_hz, weighted,
-/// velocity_recorded, standard_parameters, base_parameters, joint_sigma, residual_rms,
+/// velocity_recorded, standard_parameters, base_parameters, joint_sigma, correlation_time,
+/// residual_rms,
 /// condition, seconds, parameters [{name, model, estimate, std_dev[, consistent]}], and
 /// consistent: null, or {moved, distance_sigma, largest_move_sigma, iterations, status,
-/// seconds, least_eigenvalue, standard_parameters [{name, model, consistent}]}.
+/// seconds, least_eigenvalue, standard_parameters [{name, model, consistent}]}, and
+/// simulation: null, or {position_noise_rad, torque_noise_n_m, position_step_rad, seed,
+/// duration_s, validation: null or {duration_s, samples_used, torque_rms, torque_rms_model,
+/// torque_rms_consistent}}; a simulated record adds error (estimate - model) and
+/// relative_error (null where the model's value is 0) to each parameter.
 [[nodiscard]] nlohmann::json identify_json(const IdentifyReport& report);
 
-/// The report's parameter table: name,model,estimate,std_dev[,consistent], one row per base
-/// parameter.
+/// The report's parameter table: name,model,estimate,std_dev[,consistent][,error], one row
+/// per base parameter (error: of a simulated record, estimate - model).
 [[nodiscard]] std::string identified_parameters_csv(const IdentifyReport& report);
 
 /// The consistent standard parameters (report.consistent set): name,model,consistent, one row

@@ -192,11 +192,15 @@ void read_cartesian(const io::Params& r, bool path, ReferenceBlock::Cartesian& c
 }  // namespace
 
 ReferenceBlock read_reference(const io::Scenario& sc, const std::vector<double>& q0) {
+  return read_reference_block(sc.root.optional_child("reference"), q0);
+}
+
+ReferenceBlock read_reference_block(const std::optional<io::Params>& r,
+                                    const std::vector<double>& q0) {
   ReferenceBlock b;
   const std::size_t n = q0.size();
   b.from = q0;
   b.to = q0;
-  const auto r = sc.root.optional_child("reference");
   if (!r) return b;
   b.given = true;
   const std::string type =
@@ -231,7 +235,7 @@ ReferenceBlock read_reference(const io::Scenario& sc, const std::vector<double>&
       r->fail("type", "a table reference needs exactly one of file: or rows:");
     if (has_file) {
       std::filesystem::path p = r->text("file");
-      if (p.is_relative()) p = std::filesystem::path(sc.file).parent_path() / p;
+      if (p.is_relative()) p = std::filesystem::path(r->file()).parent_path() / p;
       read_table_file(*r, p.string(), n, b);
     } else {
       const std::vector<double> flat = r->numbers("rows");

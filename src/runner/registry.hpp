@@ -341,6 +341,9 @@ bool names_experiment(const io::Scenario& scenario, const std::string& name);
 /// Parses the reference: block for the model's joints (absent: hold the initial joint
 /// positions; `from` absent: the initial joint positions). `q0` are those positions.
 ReferenceBlock read_reference(const io::Scenario& scenario, const std::vector<double>& q0);
+/// The same for a reference block found elsewhere (identify.validation.reference), or none.
+ReferenceBlock read_reference_block(const std::optional<io::Params>& block,
+                                    const std::vector<double>& q0);
 
 }  // namespace rtmanip::cli
 

@@ -96,14 +96,18 @@ Eigen::MatrixXd central_difference(const Eigen::MatrixXd& x, double h, int order
 }
 
 LeastSquaresFit least_squares(const Eigen::MatrixXd& W, const Eigen::VectorXd& y, int joints,
-                              bool weighted) {
+                              bool weighted, int correlation_lags) {
   const Eigen::Index m = W.rows(), b = W.cols();
   if (m <= b)
     throw IdentificationError("the record gives " + std::to_string(m) + " equations for " +
                               std::to_string(b) + " base parameters; more samples are needed");
   LeastSquaresFit fit;
   fit.rows = m;
-  const auto solve = [&](const Eigen::MatrixXd& A, const Eigen::VectorXd& rhs) {
+  fit.correlation_time = Eigen::VectorXd::Ones(joints);
+  // rows: (W theta = rhs)'s residual variance of row i is s^2 times variance(i % joints)
+  // (step 7: the correlation time, 1 for a white residual).
+  const auto solve = [&](const Eigen::MatrixXd& A, const Eigen::VectorXd& rhs,
+                         const Eigen::VectorXd& variance) {
     Eigen::ColPivHouseholderQR<Eigen::MatrixXd> qr(A);
     qr.setThreshold(1e-10);
     if (qr.rank() < b)
@@ -115,7 +119,9 @@ LeastSquaresFit least_squares(const Eigen::MatrixXd& W, const Eigen::VectorXd& y
     const Eigen::MatrixXd Rinv =
         R.triangularView<Eigen::Upper>().solve(Eigen::MatrixXd::Identity(b, b));
     const Eigen::VectorXd rho = rhs - A * fit.estimate;
-    const double sigma2 = rho.squaredNorm() / static_cast<double>(m - b);
+    double sum = 0.0;
+    for (Eigen::Index i = 0; i < m; ++i) sum += rho(i) * rho(i) * variance(i % joints);
+    const double sigma2 = sum / static_cast<double>(m - b);
     const Eigen::VectorXd var_z = Rinv.rowwise().squaredNorm() * sigma2;
     fit.std_dev.resize(b);
     const Eigen::VectorXi perm = qr.colsPermutation().indices();
@@ -133,9 +139,30 @@ LeastSquaresFit least_squares(const Eigen::MatrixXd& W, const Eigen::VectorXd& y
     }
     return sig;
   };
-  solve(W, y);
+  const Eigen::VectorXd white = Eigen::VectorXd::Ones(joints);
+  solve(W, y, white);
   Eigen::VectorXd rho = y - W * fit.estimate;
   fit.joint_sigma = joint_sigmas(rho);
+  // Step 7: each joint's integrated correlation time, 1 + 2 sum_k (1 - k / (L + 1)) r(k) / r(0)
+  // over lags k = 1..L (Bartlett's window: the spectral density at 0, >= 0), floored at
+  // 1 / (L + 1).
+  const long samples = m / joints;
+  const long lags = std::min<long>(correlation_lags, samples - 1);
+  if (lags > 0) {
+    Eigen::VectorXd x(samples);
+    for (int j = 0; j < joints; ++j) {
+      for (long k = 0; k < samples; ++k) x(k) = rho(k * joints + j);
+      const double r0 = x.squaredNorm();
+      if (!(r0 > 0.0)) continue;
+      double sum = 0.0;
+      for (long lag = 1; lag <= lags; ++lag) {
+        const double r = x.head(samples - lag).dot(x.tail(samples - lag));
+        sum += (1.0 - static_cast<double>(lag) / static_cast<double>(lags + 1)) * r;
+      }
+      fit.correlation_time(j) = std::max(1.0 + 2.0 * sum / r0, 1.0 / static_cast<double>(lags + 1));
+    }
+  }
+  bool reweighted = false;
   if (weighted) {
     // Not reweighted where a joint's residual is zero to round-off: the fit is exact there.
     bool exact = false;
@@ -145,24 +172,39 @@ LeastSquaresFit least_squares(const Eigen::MatrixXd& W, const Eigen::VectorXd& y
       if (fit.joint_sigma(j) <= 1e-12 * std::max(scale, 1e-300)) exact = true;
     }
     if (!exact) {
+      // Each joint's rows weighted by its effective deviation sigma_j sqrt(tau_j).
       Eigen::MatrixXd Ww = W;
       Eigen::VectorXd yw = y;
       for (Eigen::Index i = 0; i < m; ++i) {
-        const double w = 1.0 / fit.joint_sigma(static_cast<int>(i % joints));
+        const int j = static_cast<int>(i % joints);
+        const double w = 1.0 / (fit.joint_sigma(j) * std::sqrt(fit.correlation_time(j)));
         Ww.row(i) *= w;
         yw(i) *= w;
       }
-      solve(Ww, yw);
+      solve(Ww, yw, fit.correlation_time);
       rho = y - W * fit.estimate;
+      reweighted = true;
     }
   }
+  if (!reweighted && lags > 0) solve(W, y, fit.correlation_time);  // the same estimate
   fit.residual_rms = std::sqrt(rho.squaredNorm() / static_cast<double>(m));
   return fit;
 }
 
+namespace {
+
+/// A record through steps 0 to 4: the base regressor W stacked at the samples kept, with
+/// the torques y it is to explain.
+struct StackedRecord {
+  Eigen::MatrixXd W;
+  Eigen::VectorXd y;
+  double sample_time = 0.0;
+  long margin = 0, samples_used = 0;
+};
+
 template <int N>
-Identification identify(const SerialArmModel<N, double>& model, const JointRecord& rec,
-                        const IdentificationOptions& o) {
+StackedRecord stack_record(const SerialArmModel<N, double>& model, const BaseParameterSet& base,
+                           const JointRecord& rec, const IdentificationOptions& o) {
   const Eigen::Index n = rec.t.size();
   const auto check_shape = [&](const Eigen::MatrixXd& x, const char* what, bool optional) {
     if (optional && x.size() == 0) return;
@@ -206,27 +248,22 @@ Identification identify(const SerialArmModel<N, double>& model, const JointRecor
   const Eigen::MatrixXd qdd = rec.qdd.size()  ? filtered(rec.qdd)
                               : rec.qd.size() ? central_difference(qd, h, 1)
                                               : central_difference(q, h, 2);
-  const long margin =
+  StackedRecord st;
+  st.sample_time = h;
+  st.margin =
       o.margin >= 0
           ? o.margin
           : (o.cutoff_hz > 0.0 ? static_cast<long>(std::ceil(0.5 / (h * o.cutoff_hz))) : 1L);
-  const long first = margin, last = static_cast<long>(n) - margin;  // [first, last)
-
-  Identification id;
-  id.sample_time = h;
-  id.base = base_parameters(model, o.base);
-  const std::vector<std::string> all = standard_parameter_names(N);
-  for (int c : id.base.columns) id.names.push_back(all[static_cast<std::size_t>(c)]);
-  id.model_value = id.base.map * standard_parameters(model);
-  id.samples_used = std::max(0L, last - first);
-  const auto b = static_cast<Eigen::Index>(id.base.rank);
-  if (id.samples_used * N <= b)
+  const long first = st.margin, last = static_cast<long>(n) - st.margin;  // [first, last)
+  st.samples_used = std::max(0L, last - first);
+  const auto b = static_cast<Eigen::Index>(base.rank);
+  if (st.samples_used * N <= b)
     throw IdentificationError(
-        "the record keeps " + std::to_string(id.samples_used) + " samples after dropping " +
-        std::to_string(margin) + " at each end: " + std::to_string(id.samples_used * N) +
+        "the record keeps " + std::to_string(st.samples_used) + " samples after dropping " +
+        std::to_string(st.margin) + " at each end: " + std::to_string(st.samples_used * N) +
         " equations for " + std::to_string(b) + " base parameters; more samples are needed");
-  Eigen::MatrixXd W(id.samples_used * N, b);
-  Eigen::VectorXd y(id.samples_used * N);
+  st.W.resize(st.samples_used * N, b);
+  st.y.resize(st.samples_used * N);
   SerialArmData<N, double> data;
   for (long k = first; k < last; ++k) {
     const Eigen::Index row = (k - first) * N;
@@ -234,16 +271,56 @@ Identification identify(const SerialArmModel<N, double>& model, const JointRecor
         model, data, Vector<double, N>(q.row(k).transpose()),
         Vector<double, N>(qd.row(k).transpose()), Vector<double, N>(qdd.row(k).transpose()));
     for (Eigen::Index c = 0; c < b; ++c)
-      W.block<N, 1>(row, c) = Y.col(id.base.columns[static_cast<std::size_t>(c)]);
-    y.segment<N>(row) = tau.row(k).transpose();
+      st.W.block<N, 1>(row, c) = Y.col(base.columns[static_cast<std::size_t>(c)]);
+    st.y.segment<N>(row) = tau.row(k).transpose();
   }
-  id.fit = least_squares(W, y, N, o.weighted);
+  return st;
+}
+
+}  // namespace
+
+template <int N>
+Identification identify(const SerialArmModel<N, double>& model, const JointRecord& rec,
+                        const IdentificationOptions& o) {
+  Identification id;
+  id.base = base_parameters(model, o.base);
+  const std::vector<std::string> all = standard_parameter_names(N);
+  for (int c : id.base.columns) id.names.push_back(all[static_cast<std::size_t>(c)]);
+  id.model_value = id.base.map * standard_parameters(model);
+  const StackedRecord st = stack_record(model, id.base, rec, o);
+  id.sample_time = st.sample_time;
+  id.samples_used = st.samples_used;
+  const long lags = o.correlation_lags >= 0 ? o.correlation_lags
+                    : o.cutoff_hz > 0.0
+                        ? static_cast<long>(std::ceil(4.0 / (st.sample_time * o.cutoff_hz)))
+                        : 0L;
+  id.fit = least_squares(st.W, st.y, N, o.weighted, static_cast<int>(lags));
   return id;
 }
 
-#define RTMANIP_IDENTIFY(N)                                                                 \
-  template Identification identify<N>(const SerialArmModel<N, double>&, const JointRecord&, \
-                                      const IdentificationOptions&);
+template <int N>
+PredictionError prediction_error(const SerialArmModel<N, double>& model,
+                                 const BaseParameterSet& base, const Eigen::VectorXd& theta,
+                                 const JointRecord& rec, const IdentificationOptions& o) {
+  if (theta.size() != static_cast<Eigen::Index>(base.rank))
+    throw IdentificationError("theta has " + std::to_string(theta.size()) + " values; " +
+                              std::to_string(base.rank) + " base parameters expected");
+  const StackedRecord st = stack_record(model, base, rec, o);
+  const Eigen::VectorXd rho = st.y - st.W * theta;
+  PredictionError e;
+  e.samples_used = st.samples_used;
+  e.rms = Eigen::VectorXd::Zero(N);
+  for (Eigen::Index i = 0; i < rho.size(); ++i) e.rms(i % N) += rho(i) * rho(i);
+  e.rms = (e.rms / static_cast<double>(st.samples_used)).cwiseSqrt();
+  return e;
+}
+
+#define RTMANIP_IDENTIFY(N)                                                                     \
+  template Identification identify<N>(const SerialArmModel<N, double>&, const JointRecord&,     \
+                                      const IdentificationOptions&);                            \
+  template PredictionError prediction_error<N>(const SerialArmModel<N, double>&,                \
+                                               const BaseParameterSet&, const Eigen::VectorXd&, \
+                                               const JointRecord&, const IdentificationOptions&);
 RTMANIP_IDENTIFY(1)
 RTMANIP_IDENTIFY(2)
 RTMANIP_IDENTIFY(3)

@@ -15,7 +15,10 @@
 //     farther from the estimate (in its standard deviations) than the model's own;
 //   - the refusals, each exit 2 with the file, line and column and nothing written: a
 //     missing joint column, time that goes back, a cell that is no number, a record at rest
-//     (the rank it excites), and a model that is no serial arm.
+//     (the rank it excites), and a model that is no serial arm;
+//   - without --data, the shipped Panda identification scenario: its run simulated and
+//     measured with noise, the errors against the truth, their coverage by the standard
+//     deviations and the validation run (below), and its identify: block's refusals.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -250,6 +253,116 @@ TEST_F(IdentifyCli, ExciteRunIdentifyOnThePanda) {
       e.at("condition").get<double>(), eh, bound, ep);
   EXPECT_LT(eh, bound);
   EXPECT_LT(30.0 * eh, ep);
+}
+
+// rtmanip identify without --data, on the shipped config/serial_arm/panda_identification.yaml:
+// its excitation run on the URDF's arm (the truth), measured as the identify: block says.
+//   - Without noise the errors are the filter's and the differences' alone: within the
+//     bound of the first test (the excitation's harmonics reach 0.5 Hz, as there), and each
+//     error is estimate - model.
+//   - With 1 N m of torque noise the standard deviations cover the errors: of the 62 base
+//     parameters at least 95 % lie within 3 (99.7 % expected; with independent errors the
+//     chance of 4 or more outside is 3e-5) and 45 % to 90 % within 1 (68.3 %; binomial
+//     mean 42.3 of 62, sd 3.7: the bounds are 3.8 sd away). Filtered at 10 Hz the noise
+//     reaching the residual has rms 1 N m sqrt(0.01666) = 0.129 N m (the integral of |H|^2
+//     over the band), and that is what the truth leaves on the validation run: within 20 %
+//     (the rms of 9900 samples correlated over about 60 scatters by about 5 %). The estimate
+//     predicts the validation run's torques within 30 % of that floor on every joint.
+//   - The shipped noise (0.1 N m, a 19-bit encoder's step on q) is covered as well.
+TEST_F(IdentifyCli, SimulatedExcitationIsIdentifiedAndValidated) {
+  const std::string scenario = config_file("serial_arm/panda_identification.yaml");
+  const std::string quiet_q =
+      " --set identify.noise.position_rad=0 --set identify.noise.position_step_rad=0";
+  const auto clean =
+      run_cli("identify " + scenario + " --json --set identify.noise.torque_n_m=0" + quiet_q, dir_);
+  ASSERT_EQ(clean.code, 0) << clean.err;
+  const json jc = json::parse(clean.out);
+  EXPECT_EQ(jc.at("data").get<std::string>(), "simulated");
+  EXPECT_EQ(jc.at("samples").get<long>(), 20001);
+  EXPECT_TRUE(jc.at("torque_held").get<bool>());
+  EXPECT_FALSE(jc.at("velocity_recorded").get<bool>());
+  EXPECT_EQ(jc.at("parameters").size(), 62u);
+  const double bound = 2.0 * jc.at("condition").get<double>() * (6.2e-6 + 1.6e-6);
+  EXPECT_LT(relative_error(jc), bound);
+  for (const json& p : jc.at("parameters"))
+    EXPECT_DOUBLE_EQ(p.at("error").get<double>(),
+                     p.at("estimate").get<double>() - p.at("model").get<double>());
+
+  const auto coverage = [](const json& j, double& in1, double& in3) {
+    int n1 = 0, n3 = 0, n = 0;
+    for (const json& p : j.at("parameters")) {
+      const double z = std::abs(p.at("error").get<double>()) / p.at("std_dev").get<double>();
+      n1 += z <= 1.0;
+      n3 += z <= 3.0;
+      ++n;
+    }
+    in1 = static_cast<double>(n1) / n;
+    in3 = static_cast<double>(n3) / n;
+  };
+  const auto noisy = run_cli(
+      "identify " + scenario + " --json --out sim --set identify.noise.torque_n_m=1" + quiet_q,
+      dir_);
+  ASSERT_EQ(noisy.code, 0) << noisy.err;
+  const json jn = json::parse(noisy.out);
+  double in1 = 0, in3 = 0;
+  coverage(jn, in1, in3);
+  std::printf("1 N m: %.3f within 1 sigma, %.3f within 3\n", in1, in3);
+  EXPECT_GE(in3, 0.95);
+  EXPECT_GT(in1, 0.45);
+  EXPECT_LT(in1, 0.90);
+  const json& v = jn.at("simulation").at("validation");
+  ASSERT_TRUE(v.is_object());
+  EXPECT_GT(v.at("samples_used").get<long>(), 9000);
+  const double floor = std::sqrt(0.01666);
+  for (int j = 0; j < 7; ++j) {
+    const double truth = v.at("torque_rms_model")[j].get<double>();
+    const double estimate = v.at("torque_rms")[j].get<double>();
+    std::printf("joint %d validation rms: truth %.4f (floor %.4f), estimate %.4f\n", j + 1, truth,
+                floor, estimate);
+    EXPECT_NEAR(truth, floor, 0.2 * floor);
+    EXPECT_LT(estimate, 1.3 * truth);
+  }
+  std::ifstream table(dir_ / "sim" / "identified_parameters.csv");
+  std::string header;
+  std::getline(table, header);
+  EXPECT_EQ(header, "name,model,estimate,std_dev,error");
+
+  const auto shipped = run_cli("identify " + scenario + " --json", dir_);
+  ASSERT_EQ(shipped.code, 0) << shipped.err;
+  const json js = json::parse(shipped.out);
+  EXPECT_DOUBLE_EQ(js.at("simulation").at("position_step_rad").get<double>(), 1.2e-5);
+  coverage(js, in1, in3);
+  std::printf("shipped noise: %.3f within 1 sigma, %.3f within 3\n", in1, in3);
+  EXPECT_GE(in3, 0.95);
+  EXPECT_GT(in1, 0.45);
+  EXPECT_LT(in1, 0.90);
+}
+
+TEST_F(IdentifyCli, SimulatedIdentificationRefusesBadBlocks) {
+  const std::string scenario = config_file("serial_arm/panda_identification.yaml");
+  const auto none = run_cli("identify panda.yaml --out out", dir_);
+  EXPECT_EQ(none.code, 2);
+  EXPECT_NE(none.err.find("has no identify: block and no record was given (--data)"),
+            std::string::npos)
+      << none.err;
+  const auto negative =
+      run_cli("identify " + scenario + " --out out --set identify.noise.torque_n_m=-1", dir_);
+  EXPECT_EQ(negative.code, 2);
+  EXPECT_NE(negative.err.find("identify.noise.torque_n_m"), std::string::npos) << negative.err;
+  const auto shape = run_cli(
+      "identify " + scenario + " --out out --set identify.validation.reference.type=spiral", dir_);
+  EXPECT_EQ(shape.code, 2);
+  EXPECT_NE(shape.err.find("identify.validation.reference.type"), std::string::npos) << shape.err;
+  const auto typo = run_cli("identify " + scenario + " --out out --set identify.sede=2", dir_);
+  EXPECT_EQ(typo.code, 2);
+  EXPECT_NE(typo.err.find("identify.sede: unknown key"), std::string::npos) << typo.err;
+  EXPECT_FALSE(fs::exists(dir_ / "out" / "identified_parameters.csv"));
+  // Other commands check the block and leave it alone.
+  const auto check = run_cli("run " + scenario + " --check", dir_);
+  EXPECT_EQ(check.code, 0) << check.err;
+  const auto check_bad =
+      run_cli("run " + scenario + " --check --set identify.validation.reference.type=spiral", dir_);
+  EXPECT_EQ(check_bad.code, 2) << check_bad.err;
 }
 
 TEST_F(IdentifyCli, ExciteRefusesWhatItCannotMeet) {

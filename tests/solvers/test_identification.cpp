@@ -141,18 +141,19 @@ TEST(Identify, NoiseFreeRecoversTheBaseParameters) {
   }
 }
 
+/// Over `seeds` noise draws on `clean`'s torques (scale (j + 1) N m on joint j), the share
+/// of base parameters within 1 and 3 of their standard deviations of the truth.
 template <int N>
-void expect_calibrated(const SerialArmModel<N>& model, int seeds, double& within1, double& within3,
-                       long& count) {
-  const JointRecord clean = sum_of_sines(model, 10.0, 1e-2, 1.0);
-  solvers::IdentificationOptions o = exact_options();
+void calibration(const SerialArmModel<N>& model, const JointRecord& clean,
+                 const solvers::IdentificationOptions& o, double scale, int seeds, double& within1,
+                 double& within3, long& count) {
   long in1 = 0, in3 = 0, all = 0;
   for (int s = 0; s < seeds; ++s) {
     std::mt19937 gen(1000 + static_cast<unsigned>(s));
     std::normal_distribution<double> noise(0.0, 1.0);
     JointRecord r = clean;
     for (Eigen::Index k = 0; k < r.tau.rows(); ++k)
-      for (int j = 0; j < N; ++j) r.tau(k, j) += 0.02 * (j + 1) * noise(gen);
+      for (int j = 0; j < N; ++j) r.tau(k, j) += scale * (j + 1) * noise(gen);
     const solvers::Identification id = solvers::identify(model, r, o);
     for (Eigen::Index p = 0; p < id.fit.estimate.size(); ++p) {
       const double z = std::abs(id.fit.estimate(p) - id.model_value(p)) / id.fit.std_dev(p);
@@ -164,6 +165,13 @@ void expect_calibrated(const SerialArmModel<N>& model, int seeds, double& within
   within1 = static_cast<double>(in1) / static_cast<double>(all);
   within3 = static_cast<double>(in3) / static_cast<double>(all);
   count = all;
+}
+
+template <int N>
+void expect_calibrated(const SerialArmModel<N>& model, int seeds, double& within1, double& within3,
+                       long& count) {
+  calibration(model, sum_of_sines(model, 10.0, 1e-2, 1.0), exact_options(), 0.02, seeds, within1,
+              within3, count);
 }
 
 TEST(Identify, StandardDeviationsCoverTheTruthWithNoise) {
@@ -181,6 +189,47 @@ TEST(Identify, StandardDeviationsCoverTheTruthWithNoise) {
   EXPECT_GE(w3, 0.99);
   EXPECT_GT(w1, 0.60);
   EXPECT_LT(w1, 0.76);
+}
+
+// Step 7. A record low-passed before it is differentiated (10 Hz at 1 kHz, q' and q'' from
+// q, as from an encoder) turns white torque noise into a residual correlated over about 60
+// samples (1 / the filter's noise power gain, the integral of |H|^2 over the band: 0.0167).
+// Taken as white, the deviations come out about sqrt(60) times too small: most estimates
+// lie outside 3 of them. With the residual's correlation time they cover the truth as the
+// unfiltered record's do (20 seeds, 220 values; the bounds as in the test above, whose
+// false-failure chance they share). The correlation time of one record is 54 to 56 on
+// average (the window's taper takes about a tenth off 60) and scatters by
+// sqrt(4 L / 3 n) = 23 % (Bartlett's window over L = 400 lags of n = 9900 samples): it must
+// lie within three of that, 20 to 100.
+// The noise, 1 and 2 N m, is well above what the filter itself leaves in this arm's
+// residual without noise (0.015 N m: its Coulomb friction of the filtered rate is not the
+// filtered Coulomb torque), which is correlated over only 7 to 11 samples.
+TEST(Identify, FilteredNoiseIsCorrelatedAndTheDeviationsAccountForIt) {
+  const SerialArmModel<2> arm = planar_two_link(9.81, 0.01, 0.2);
+  JointRecord clean = sum_of_sines(arm, 10.0, 1e-3, 1.0);
+  clean.qd.resize(0, 0);
+  clean.qdd.resize(0, 0);
+  solvers::IdentificationOptions o;
+  o.cutoff_hz = 10.0;
+  double w1 = 0, w3 = 0;
+  long n = 0;
+  calibration(arm, clean, o, 1.0, 20, w1, w3, n);
+  std::printf("filtered, correlation counted: %.3f within 1 sigma, %.4f within 3\n", w1, w3);
+  EXPECT_EQ(n, 220);
+  EXPECT_GE(w3, 0.97);
+  EXPECT_GT(w1, 0.55);
+  EXPECT_LT(w1, 0.80);
+  JointRecord noisy = clean;
+  add_torque_noise(noisy, 1.0, 3);
+  const solvers::Identification id = solvers::identify(arm, noisy, o);
+  for (int j = 0; j < 2; ++j) {
+    EXPECT_GT(id.fit.correlation_time(j), 20.0);
+    EXPECT_LT(id.fit.correlation_time(j), 100.0);
+  }
+  o.correlation_lags = 0;  // taken as white
+  calibration(arm, clean, o, 1.0, 20, w1, w3, n);
+  std::printf("filtered, taken as white: %.3f within 1 sigma, %.4f within 3\n", w1, w3);
+  EXPECT_LT(w3, 0.6);
 }
 
 TEST(Identify, WeightingFollowsTheJointsNoise) {

@@ -129,7 +129,8 @@ void install_cleanup_handlers();
 [[nodiscard]] std::string to_csv(const Table& table);
 
 /// Reads a CSV written by to_csv() or CsvStream (a header row, then numbers). Throws
-/// std::runtime_error naming the file and line on anything else.
+/// ScenarioError (io/scenario.hpp) with the file and line on anything else: a file that
+/// cannot be read, a row of another length, a cell that is no number.
 [[nodiscard]] Table read_csv(const std::filesystem::path& path);
 
 /// Writes one file atomically (temporary file, then rename).

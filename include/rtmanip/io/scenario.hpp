@@ -137,6 +137,10 @@ struct Scenario {
 /// scenario's document with its overrides applied; nullopt where there is none (the key is
 /// absent, its value is not a finite number). A sweep reads a relative error's nominal here.
 [[nodiscard]] std::optional<double> number_at(const Scenario& scenario, const std::string& path);
+/// The value at a dotted path, as YAML text (flow style) that an Override's value reads
+/// back to the same node; nullopt where there is none. A mapping found in one place of the
+/// scenario is moved to another this way (identify.validation.reference to reference).
+[[nodiscard]] std::optional<std::string> yaml_at(const Scenario& scenario, const std::string& path);
 
 /// A number as override text that reads back to the same double (17 digits).
 [[nodiscard]] std::string override_number(double v);

@@ -40,6 +40,20 @@
 //   6. The covariance of the estimate is sigma^2 (W^T W)^-1 with sigma^2 = |rho|^2 / (m - b)
 //      of the (weighted) rows W and residual rho, m rows; its diagonal's square roots are the
 //      standard deviations (from the QR's R: no normal equations are formed).
+//   7. Correlation. The low-pass of step 1 turns white measurement noise into a residual
+//      correlated over many samples (at 10 Hz and 1 kHz, about 60: the filter's noise-
+//      equivalent bandwidth), and step 6 would then give deviations about sqrt(60) times
+//      too small. So each joint's residual rho_j (of the first, ordinary fit) gives its
+//      integrated correlation time tau_j = 1 + 2 sum_k (1 - k / (L + 1)) r_j(k) / r_j(0),
+//      k = 1..L, with r_j(k) its autocorrelation at lag k (Bartlett's window: the residual's
+//      spectral density at zero frequency over its variance); L = 4 fs / cutoff_hz samples
+//      by default (eighteen of the filter's time constants sqrt(2) / (2 pi cutoff_hz); the
+//      window's taper still takes about a tenth off: filtered white noise, whose tau is
+//      60 at 10 Hz and 1 kHz, reads 54 to 56), 0 without a filter (tau = 1). The weights of step 5 become 1 / (sigma_j sqrt(tau_j))
+//      and step 6's sigma^2 is sum_i tau_j(i) rho_i^2 / (m - b): the covariance of a least
+//      squares on rows whose noise is correlated over a time short against the regressor's
+//      own variation (the excitation's 0.5 Hz against the filter's 10 Hz). For ordinary
+//      least squares with joints of different sigma_j tau_j it is an approximation.
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -69,28 +83,31 @@ struct JointRecord {
 };
 
 struct IdentificationOptions {
-  double cutoff_hz = 10.0;   ///< the zero-phase low-pass (0: none)
-  bool weighted = true;      ///< per-joint weighted least squares (else ordinary)
-  bool torque_held = false;  ///< tau is a command held over each sample (step 0)
-  int margin = -1;           ///< samples dropped at each end (-1: see step 3)
+  double cutoff_hz = 10.0;    ///< the zero-phase low-pass (0: none)
+  bool weighted = true;       ///< per-joint weighted least squares (else ordinary)
+  bool torque_held = false;   ///< tau is a command held over each sample (step 0)
+  int margin = -1;            ///< samples dropped at each end (-1: see step 3)
+  int correlation_lags = -1;  ///< L of step 7 (-1: 4 fs / cutoff_hz, 0 without a filter)
   BaseParameterOptions base;
 };
 
 /// A (weighted) least-squares fit of W theta = y, rows joint by joint in each sample.
 struct LeastSquaresFit {
-  Eigen::VectorXd estimate;     ///< theta
-  Eigen::VectorXd std_dev;      ///< of theta (step 6)
-  Eigen::VectorXd joint_sigma;  ///< sigma_j of the unweighted residual, per joint
-  double residual_rms = 0.0;    ///< of the unweighted residual tau - W theta
+  Eigen::VectorXd estimate;          ///< theta
+  Eigen::VectorXd std_dev;           ///< of theta (step 6)
+  Eigen::VectorXd joint_sigma;       ///< sigma_j of the unweighted residual, per joint
+  Eigen::VectorXd correlation_time;  ///< tau_j of step 7, in samples (1: white)
+  double residual_rms = 0.0;         ///< of the unweighted residual tau - W theta
   long rows = 0;
   /// The condition number of the (weighted) stacked regressor (its singular values' ratio).
   double condition = 0.0;
 };
 
-/// Solves W theta = y (steps 4 to 6), W's rows ordered sample by sample over `joints`
-/// joints. Throws IdentificationError when W's rank is below its column count.
+/// Solves W theta = y (steps 4 to 7), W's rows ordered sample by sample over `joints`
+/// joints, the residual's correlation summed over `correlation_lags` lags (0: taken as
+/// white). Throws IdentificationError when W's rank is below its column count.
 [[nodiscard]] LeastSquaresFit least_squares(const Eigen::MatrixXd& W, const Eigen::VectorXd& y,
-                                            int joints, bool weighted);
+                                            int joints, bool weighted, int correlation_lags = 0);
 
 /// Step 1: each column of x through the zero-phase low-pass.
 [[nodiscard]] Eigen::MatrixXd zero_phase_lowpass(const Eigen::MatrixXd& x, double sample_time,
@@ -119,5 +136,22 @@ template <int N>
 [[nodiscard]] Identification identify(const SerialArmModel<N, double>& model,
                                       const JointRecord& record,
                                       const IdentificationOptions& options = {});
+
+struct PredictionError {
+  Eigen::VectorXd rms;  ///< per joint, of tau - Y_b theta
+  long samples_used = 0;
+};
+
+/// How well base parameters theta (of `base`, the base set of `model`'s regressor) predict
+/// the torques of another record (a validation run): the record filtered, differentiated
+/// and trimmed as identify() does (steps 0 to 3), and per joint the RMS of tau - Y_b theta
+/// over the samples kept. Throws IdentificationError as identify() does, and for a theta
+/// of another size.
+template <int N>
+[[nodiscard]] PredictionError prediction_error(const SerialArmModel<N, double>& model,
+                                               const BaseParameterSet& base,
+                                               const Eigen::VectorXd& theta,
+                                               const JointRecord& record,
+                                               const IdentificationOptions& options = {});
 
 }  // namespace rtmanip::solvers
