@@ -119,8 +119,8 @@ void print_identify(std::ostream& os, const io::Scenario& sc, const cli::Identif
        << io::format_number(m.torque_noise, 3) << " N m (seed " << m.seed << ")\n";
   }
   os << "  record " << r.data << ": " << r.samples << " samples at "
-     << io::format_number(r.sample_time) << " s, " << r.samples_used << " used; "
-     << (r.velocity_recorded ? "q' recorded" : "q' from q")
+     << io::format_number(r.sample_time) << " s, " << r.samples_used << " used (every "
+     << r.decimation << "); " << (r.velocity_recorded ? "q' recorded" : "q' from q")
      << (r.torque_held ? ", torque held over each sample" : "") << ", low-pass "
      << (r.cutoff_hz > 0 ? io::format_number(r.cutoff_hz) + " Hz (zero phase)" : "none") << "\n";
   os << "  " << (r.weighted ? "weighted" : "ordinary") << " least squares: " << r.names.size()
@@ -129,7 +129,7 @@ void print_identify(std::ostream& os, const io::Scenario& sc, const cli::Identif
      << io::format_number(r.residual_rms, 4) << " (per joint";
   for (double s : r.joint_sigma) os << " " << io::format_number(s, 3);
   os << "), " << io::format_number(r.seconds, 3) << " s\n";
-  os << "  residual correlation time per joint (samples):";
+  os << "  residual correlation time per joint (rows):";
   for (double t : r.correlation_time) os << " " << io::format_number(t, 3);
   os << "\n";
   std::size_t width = 4;

@@ -1,8 +1,11 @@
 """Parameter sweeps: the samples of `rtmanip sweep` (grid, random) and one engine that runs
-them on a C++ thread pool (the default), a local process pool, or a Dask cluster."""
+them on a C++ thread pool (the default), a local process pool, or a Dask cluster; a sample
+is a run (`rtmanip run`) or an identification (`rtmanip identify` without a record: a noise
+study)."""
 from __future__ import annotations
 
 import itertools
+import json
 import math
 import os
 import sys
@@ -120,6 +123,51 @@ def run_payload(payload, sample):
         return [], f"{type(e).__name__}: {e}"
 
 
+def identify_metrics(r: dict) -> list[tuple[str, float]]:
+    """One `rtmanip identify --json` report as sweep metrics: the fit (condition,
+    residual_rms, samples_used, seconds, std_dev_norm: the 2-norm of the standard
+    deviations) and, for a simulated record, the errors against the truth (error_norm and
+    relative_error, 2-norms; max_error_sigma; within_1_sigma, within_3_sigma: the share of
+    base parameters that close) and the validation run's torque rms per joint
+    (validation_rms.j, validation_rms_model.j)."""
+    params = r["parameters"]
+    std = [p["std_dev"] for p in params]
+    m = [("condition", r["condition"]), ("residual_rms", r["residual_rms"]),
+         ("samples_used", float(r["samples_used"])), ("seconds", r["seconds"]),
+         ("std_dev_norm", math.sqrt(sum(x * x for x in std)))]
+    if r.get("simulation") is not None:
+        err = [p["error"] for p in params]
+        z = [abs(e) / s for e, s in zip(err, std)]
+        norm = math.sqrt(sum(e * e for e in err))
+        m += [("error_norm", norm),
+              ("relative_error", norm / math.sqrt(sum(p["model"] ** 2 for p in params))),
+              ("max_error_sigma", max(z)),
+              ("within_1_sigma", sum(x <= 1.0 for x in z) / len(z)),
+              ("within_3_sigma", sum(x <= 3.0 for x in z) / len(z))]
+        v = r["simulation"]["validation"]
+        if v is not None:
+            m += [(f"validation_rms.{j}", x) for j, x in enumerate(v["torque_rms"])]
+            m += [(f"validation_rms_model.{j}", x) for j, x in enumerate(v["torque_rms_model"])]
+    return m
+
+
+def identify_payload(payload, sample):
+    """One identification on a worker (the scenario's run simulated, as `rtmanip identify`
+    without --data); returns ([(metric, value)], error) as run_payload does."""
+    _, text, file, overrides, o = payload
+    try:
+        r = json.loads(_core.identify(text, file, overrides + sample, "", o["cutoff_hz"],
+                                      o["weighted"], o["margin"], False, o["consistent"]))
+        return identify_metrics(r), None
+    except Exception as e:  # noqa: BLE001 - a failed sample is a row, not a lost sweep
+        return [], f"{type(e).__name__}: {e}"
+
+
+def _one(payload):
+    """The function that runs one sample of this payload."""
+    return identify_payload if payload[0] == "identify" else run_payload
+
+
 class _Bar:
     def __init__(self, total: int, enabled: bool):
         self.total, self.start, self.enabled = total, time.monotonic(), enabled and sys.stderr.isatty()
@@ -138,7 +186,9 @@ class _Bar:
 
 
 def sweep(scenario: Scenario, samples, client=None, progress: bool = True, jobs: int | None = None,
-          pool: str = "threads", integrator: str | None = None) -> "pandas.DataFrame":
+          pool: str = "threads", integrator: str | None = None, command: str = "run",
+          cutoff_hz: float = 10.0, weighted: bool = True, margin: int = -1,
+          consistent: bool = False) -> "pandas.DataFrame":
     """Runs the scenario once per sample (a list of override dicts, or a DataFrame whose
     columns are keys) and returns one row per sample: sample, the overrides, every metric
     (nested ones flattened as `final_error.0`), error (None when the run succeeded).
@@ -152,16 +202,36 @@ def sweep(scenario: Scenario, samples, client=None, progress: bool = True, jobs:
     (the other samples of a lost Dask task or a broken process pool run again).
 
     The same sample gives bit-identical metrics whichever way it runs, and the same as
-    `rtmanip run --set ... --json`."""
+    `rtmanip run --set ... --json`.
+
+    command="identify": each sample is `rtmanip identify` without a record (the scenario's
+    run simulated and measured as its identify: block says, e.g. a noise study over
+    identify.noise.torque_n_m and duration_s), with cutoff_hz, weighted, margin and
+    consistent as Scenario.identify takes them; the metrics are identify_metrics'. Its
+    pool="threads" runs the samples one after another (the identification holds the GIL)."""
+    if command not in ("run", "identify"):
+        raise ValueError("command: run or identify")
     keys, dicts = _sample_dicts(samples)
     integ = integrator if integrator is not None else scenario.integrator
     texts = [_texts(s) for s in dicts]
-    payload = (scenario.text, scenario.file, scenario.overrides, integ)
+    if command == "identify":
+        if not cutoff_hz >= 0.0:
+            raise ValueError("cutoff_hz must be >= 0")
+        options = {"cutoff_hz": float(cutoff_hz), "weighted": bool(weighted), "margin": int(margin),
+                   "consistent": bool(consistent)}
+        payload = ("identify", scenario.text, scenario.file, scenario.overrides, options)
+    else:
+        payload = (scenario.text, scenario.file, scenario.overrides, integ)
     _check_keys(scenario, keys, dicts, integ)
     bar = _Bar(len(dicts), progress)
     jobs = jobs or os.cpu_count() or 1
     if client is not None:
         rows = _dask(client, payload, texts, bar)
+    elif command == "identify" and pool == "threads":
+        rows = []
+        for i, t in enumerate(texts):
+            rows.append(identify_payload(payload, t))
+            bar(i + 1, sum(1 for _, e in rows if e))
     elif pool == "threads":
         rows = _core.sweep(scenario.text, scenario.file, scenario.overrides, texts, integ, int(jobs),
                            bar if bar.enabled else None)
@@ -203,7 +273,7 @@ def _processes(payload, texts, jobs, bar):
     while pending:
         lost, broken = [], None
         with ProcessPoolExecutor(max_workers=min(workers, len(pending)), mp_context=ctx) as ex:
-            futs = {ex.submit(run_payload, payload, texts[i]): i for i in pending}
+            futs = {ex.submit(_one(payload), payload, texts[i]): i for i in pending}
             for f in as_completed(futs):
                 i = futs[f]
                 try:
@@ -233,7 +303,8 @@ def _processes(payload, texts, jobs, bar):
 
 def run_chunk(payload, samples):
     """Consecutive samples in one Dask task (fewer, larger tasks: less scheduling per run)."""
-    return [run_payload(payload, s) for s in samples]
+    one = _one(payload)
+    return [one(payload, s) for s in samples]
 
 
 def _dask(client, payload, texts, bar):
@@ -265,7 +336,7 @@ def _dask(client, payload, texts, bar):
             # scenario sent along (the scattered copy may have gone with the worker): only
             # a sample whose own task fails again is an error row.
             for t in chunks[i]:
-                one = client.submit(run_payload, payload, t, pure=False)
+                one = client.submit(_one(payload), payload, t, pure=False)
                 try:
                     rows.append(one.result())
                 except Exception as e:  # noqa: BLE001 - a lost sample is a row, not a lost sweep

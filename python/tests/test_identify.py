@@ -8,7 +8,14 @@ consistent=True the physically consistent parameters are the command line's --co
 ones; a CSV without a joint's column raises ScenarioError naming it. Without data, the
 shipped panda_identification.yaml's simulated record gives the command line's numbers too
 (the same seed draws the same noise), with each parameter's error against the truth; a
-scenario with neither raises ScenarioError."""
+scenario with neither raises ScenarioError. A noise study (torque noise x record length)
+on a Dask LocalCluster gives the serial sweep's rows, and its numbers follow the
+statistics: ordinary least squares is linear in the torques, so the same draws at twice
+the noise give twice the error and twice the standard deviations (to the bias the filter
+leaves, below 1 %); the first 10 s of the 20 s excitation is one whole period of it, so
+half the record gives standard deviations sqrt(2) times larger (within 15 %: on the 166
+rows per joint of 10 s the residual's sigma_j scatters by 5.5 % and its correlation time,
+over 3 lags, by sqrt(4 L / 3 n) = 16 %, half that in the deviations)."""
 from __future__ import annotations
 
 import json
@@ -17,7 +24,7 @@ import numpy as np
 import pytest
 
 import rtmanip
-from conftest import CONFIG
+from conftest import CONFIG, require_module
 
 
 def write_csv(path, columns: dict) -> None:
@@ -91,3 +98,28 @@ def test_identify_without_a_record_simulates_the_scenario(cli):
     assert v["torque_rms"] == want["simulation"]["validation"]["torque_rms"]
     with pytest.raises(rtmanip.ScenarioError, match="has no identify: block"):
         rtmanip.identify(str(CONFIG / "serial_arm/panda_excitation.yaml"))
+
+
+def test_a_noise_study_on_dask():
+    distributed = require_module("distributed")
+    pd = require_module("pandas")
+    sc = rtmanip.load(str(CONFIG / "serial_arm/panda_identification.yaml"),
+                      set={"identify.noise.position_rad": 0.0, "identify.noise.position_step_rad": 0.0})
+    samples = rtmanip.grid({"identify.noise.torque_n_m": [0.5, 1.0], "duration_s": [10.0, 20.0]})
+    serial = rtmanip.sweep(sc, samples, command="identify", weighted=False, progress=False)
+    with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True, host="127.0.0.1",
+                                  dashboard_address=None) as cluster, distributed.Client(cluster) as client:
+        on_dask = rtmanip.sweep(sc, samples, command="identify", client=client, weighted=False,
+                                progress=False)
+    pd.testing.assert_frame_equal(serial.drop(columns="seconds"), on_dask.drop(columns="seconds"),
+                                  check_exact=True)
+    assert serial["error"].isna().all()
+    row = {(r["identify.noise.torque_n_m"], r["duration_s"]): r for _, r in serial.iterrows()}
+    for T in (10.0, 20.0):
+        assert row[1.0, T]["error_norm"] == pytest.approx(2 * row[0.5, T]["error_norm"], rel=0.01)
+        assert row[1.0, T]["std_dev_norm"] == pytest.approx(2 * row[0.5, T]["std_dev_norm"], rel=0.01)
+    for s in (0.5, 1.0):
+        ratio = row[s, 10.0]["std_dev_norm"] / row[s, 20.0]["std_dev_norm"]
+        assert ratio == pytest.approx(np.sqrt(2.0), rel=0.15)
+        assert row[s, 20.0]["within_3_sigma"] >= 0.95
+    assert {f"validation_rms.{j}" for j in range(7)} <= set(serial.columns)

@@ -211,6 +211,7 @@ IdentifyReport identify_scenario(const io::Scenario& sc, const Options& opt,
     }
     rep.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     rep.samples_used = id.samples_used;
+    rep.decimation = id.decimation;
     rep.sample_time = id.sample_time;
     rep.standard_parameters = static_cast<int>(id.base.map.cols());
     rep.names = id.names;
@@ -327,6 +328,7 @@ nlohmann::json identify_json(const IdentifyReport& r) {
           {"joint_names", r.joints},
           {"samples", r.samples},
           {"samples_used", r.samples_used},
+          {"decimation", r.decimation},
           {"sample_time_s", r.sample_time},
           {"cutoff_hz", r.cutoff_hz},
           {"weighted", r.weighted},

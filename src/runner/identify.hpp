@@ -57,7 +57,8 @@ struct IdentifyReport {
   std::string data;   ///< the CSV, or "simulated"
   std::string model;  ///< the model's display name
   std::vector<std::string> joints;
-  long samples = 0, samples_used = 0;
+  long samples = 0, samples_used = 0;  ///< the record's, and the rows fitted
+  long decimation = 1;                 ///< every how many samples a row
   double sample_time = 0.0, cutoff_hz = 0.0;
   bool weighted = true;
   bool torque_held = false;
@@ -92,7 +93,7 @@ struct IdentifyReport {
 void check_identify_block(const io::Scenario& scenario);
 
 /// The report as `rtmanip identify --json` prints it (without the command's own keys):
-/// data, joint_names, samples, samples_used, sample_time_s, cutoff_hz, weighted,
+/// data, joint_names, samples, samples_used, decimation, sample_time_s, cutoff_hz, weighted,
 /// velocity_recorded, standard_parameters, base_parameters, joint_sigma, correlation_time,
 /// residual_rms,
 /// condition, seconds, parameters [{name, model, estimate, std_dev[, consistent]}], and

@@ -199,7 +199,7 @@ struct StackedRecord {
   Eigen::MatrixXd W;
   Eigen::VectorXd y;
   double sample_time = 0.0;
-  long margin = 0, samples_used = 0;
+  long margin = 0, decimation = 1, samples_used = 0;
 };
 
 template <int N>
@@ -255,18 +255,22 @@ StackedRecord stack_record(const SerialArmModel<N, double>& model, const BasePar
           ? o.margin
           : (o.cutoff_hz > 0.0 ? static_cast<long>(std::ceil(0.5 / (h * o.cutoff_hz))) : 1L);
   const long first = st.margin, last = static_cast<long>(n) - st.margin;  // [first, last)
-  st.samples_used = std::max(0L, last - first);
+  st.decimation = o.decimation > 0    ? o.decimation
+                  : o.cutoff_hz > 0.0 ? std::max(1L, std::lround(0.6 / (h * o.cutoff_hz)))
+                                      : 1L;
+  st.samples_used = last > first ? (last - first - 1) / st.decimation + 1 : 0;
   const auto b = static_cast<Eigen::Index>(base.rank);
   if (st.samples_used * N <= b)
-    throw IdentificationError(
-        "the record keeps " + std::to_string(st.samples_used) + " samples after dropping " +
-        std::to_string(st.margin) + " at each end: " + std::to_string(st.samples_used * N) +
-        " equations for " + std::to_string(b) + " base parameters; more samples are needed");
+    throw IdentificationError("the record keeps " + std::to_string(st.samples_used) +
+                              " samples after dropping " + std::to_string(st.margin) +
+                              " at each end and keeping every " + std::to_string(st.decimation) +
+                              ": " + std::to_string(st.samples_used * N) + " equations for " +
+                              std::to_string(b) + " base parameters; more samples are needed");
   st.W.resize(st.samples_used * N, b);
   st.y.resize(st.samples_used * N);
   SerialArmData<N, double> data;
-  for (long k = first; k < last; ++k) {
-    const Eigen::Index row = (k - first) * N;
+  for (long k = first, i = 0; k < last; k += st.decimation, ++i) {
+    const Eigen::Index row = i * N;
     const Matrix<double, N, kRegressorColumns<N>> Y = joint_torque_regressor(
         model, data, Vector<double, N>(q.row(k).transpose()),
         Vector<double, N>(qd.row(k).transpose()), Vector<double, N>(qdd.row(k).transpose()));
@@ -290,10 +294,8 @@ Identification identify(const SerialArmModel<N, double>& model, const JointRecor
   const StackedRecord st = stack_record(model, id.base, rec, o);
   id.sample_time = st.sample_time;
   id.samples_used = st.samples_used;
-  const long lags = o.correlation_lags >= 0 ? o.correlation_lags
-                    : o.cutoff_hz > 0.0
-                        ? static_cast<long>(std::ceil(4.0 / (st.sample_time * o.cutoff_hz)))
-                        : 0L;
+  id.decimation = st.decimation;
+  const long lags = o.correlation_lags >= 0 ? o.correlation_lags : o.cutoff_hz > 0.0 ? 3L : 0L;
   id.fit = least_squares(st.W, st.y, N, o.weighted, static_cast<int>(lags));
   return id;
 }

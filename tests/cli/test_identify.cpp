@@ -101,7 +101,9 @@ TEST_F(IdentifyCli, RecoversThePandasBaseParametersFromARecord) {
   EXPECT_EQ(j.at("base_parameters").get<int>(), 62);
   EXPECT_EQ(j.at("standard_parameters").get<int>(), 91);
   EXPECT_EQ(j.at("samples").get<long>(), 10001);
-  EXPECT_EQ(j.at("samples_used").get<long>(), 10001 - 2 * 50);  // fs / (2 fc) at each end
+  // fs / (2 fc) dropped at each end, then every round(0.6 fs / fc)-th kept
+  EXPECT_EQ(j.at("samples_used").get<long>(), (10001 - 2 * 50 - 1) / 60 + 1);
+  EXPECT_EQ(j.at("decimation").get<long>(), 60);
   EXPECT_TRUE(j.at("velocity_recorded").get<bool>());
   double err2 = 0, norm2 = 0;
   for (const json& p : j.at("parameters")) {
@@ -266,7 +268,7 @@ TEST_F(IdentifyCli, ExciteRunIdentifyOnThePanda) {
 //     mean 42.3 of 62, sd 3.7: the bounds are 3.8 sd away). Filtered at 10 Hz the noise
 //     reaching the residual has rms 1 N m sqrt(0.01666) = 0.129 N m (the integral of |H|^2
 //     over the band), and that is what the truth leaves on the validation run: within 20 %
-//     (the rms of 9900 samples correlated over about 60 scatters by about 5 %). The estimate
+//     (the rms of its 166 nearly independent rows scatters by 5.5 %). The estimate
 //     predicts the validation run's torques within 30 % of that floor on every joint.
 //   - The shipped noise (0.1 N m, a 19-bit encoder's step on q) is covered as well.
 TEST_F(IdentifyCli, SimulatedExcitationIsIdentifiedAndValidated) {
@@ -312,7 +314,7 @@ TEST_F(IdentifyCli, SimulatedExcitationIsIdentifiedAndValidated) {
   EXPECT_LT(in1, 0.90);
   const json& v = jn.at("simulation").at("validation");
   ASSERT_TRUE(v.is_object());
-  EXPECT_GT(v.at("samples_used").get<long>(), 9000);
+  EXPECT_EQ(v.at("samples_used").get<long>(), (10001 - 2 * 50 - 1) / 60 + 1);
   const double floor = std::sqrt(0.01666);
   for (int j = 0; j < 7; ++j) {
     const double truth = v.at("torque_rms_model")[j].get<double>();

@@ -191,20 +191,20 @@ TEST(Identify, StandardDeviationsCoverTheTruthWithNoise) {
   EXPECT_LT(w1, 0.76);
 }
 
-// Step 7. A record low-passed before it is differentiated (10 Hz at 1 kHz, q' and q'' from
-// q, as from an encoder) turns white torque noise into a residual correlated over about 60
-// samples (1 / the filter's noise power gain, the integral of |H|^2 over the band: 0.0167).
-// Taken as white, the deviations come out about sqrt(60) times too small: most estimates
-// lie outside 3 of them. With the residual's correlation time they cover the truth as the
-// unfiltered record's do (20 seeds, 220 values; the bounds as in the test above, whose
-// false-failure chance they share). The correlation time of one record is 54 to 56 on
-// average (the window's taper takes about a tenth off 60) and scatters by
-// sqrt(4 L / 3 n) = 23 % (Bartlett's window over L = 400 lags of n = 9900 samples): it must
-// lie within three of that, 20 to 100.
+// Steps 3 and 7. A record low-passed before it is differentiated (10 Hz at 1 kHz, q' and q''
+// from q, as from an encoder) turns white torque noise into a residual correlated over about
+// 60 samples (1 / the filter's noise power gain, the integral of |H|^2 over the band:
+// 0.0167). Every sample taken as an independent row, the deviations come out about
+// sqrt(60) times too small: most estimates lie outside 3 of them. Kept every
+// round(0.6 fs / fc) = 60 samples, where the noise's autocorrelation is 0.038, the rows are
+// nearly independent and the deviations cover the truth as the unfiltered record's do
+// (20 seeds, 220 values; the bounds as in the test above, whose false-failure chance they
+// share). What correlation is left, over 3 lags of 166 rows, reads 1 give or take
+// sqrt(4 L / 3 n) = 0.16: it must lie within three of that, 0.5 to 1.5.
 // The noise, 1 and 2 N m, is well above what the filter itself leaves in this arm's
 // residual without noise (0.015 N m: its Coulomb friction of the filtered rate is not the
-// filtered Coulomb torque), which is correlated over only 7 to 11 samples.
-TEST(Identify, FilteredNoiseIsCorrelatedAndTheDeviationsAccountForIt) {
+// filtered Coulomb torque).
+TEST(Identify, FilteredNoiseIsDecimatedToIndependentRows) {
   const SerialArmModel<2> arm = planar_two_link(9.81, 0.01, 0.2);
   JointRecord clean = sum_of_sines(arm, 10.0, 1e-3, 1.0);
   clean.qd.resize(0, 0);
@@ -214,7 +214,7 @@ TEST(Identify, FilteredNoiseIsCorrelatedAndTheDeviationsAccountForIt) {
   double w1 = 0, w3 = 0;
   long n = 0;
   calibration(arm, clean, o, 1.0, 20, w1, w3, n);
-  std::printf("filtered, correlation counted: %.3f within 1 sigma, %.4f within 3\n", w1, w3);
+  std::printf("every 60th sample: %.3f within 1 sigma, %.4f within 3\n", w1, w3);
   EXPECT_EQ(n, 220);
   EXPECT_GE(w3, 0.97);
   EXPECT_GT(w1, 0.55);
@@ -222,13 +222,16 @@ TEST(Identify, FilteredNoiseIsCorrelatedAndTheDeviationsAccountForIt) {
   JointRecord noisy = clean;
   add_torque_noise(noisy, 1.0, 3);
   const solvers::Identification id = solvers::identify(arm, noisy, o);
+  EXPECT_EQ(id.decimation, 60);
+  EXPECT_EQ(id.samples_used, 166);  // (10001 - 2 * 50 - 1) / 60 + 1
   for (int j = 0; j < 2; ++j) {
-    EXPECT_GT(id.fit.correlation_time(j), 20.0);
-    EXPECT_LT(id.fit.correlation_time(j), 100.0);
+    EXPECT_GT(id.fit.correlation_time(j), 0.5);
+    EXPECT_LT(id.fit.correlation_time(j), 1.5);
   }
-  o.correlation_lags = 0;  // taken as white
+  o.decimation = 1;  // every sample, taken as independent
+  o.correlation_lags = 0;
   calibration(arm, clean, o, 1.0, 20, w1, w3, n);
-  std::printf("filtered, taken as white: %.3f within 1 sigma, %.4f within 3\n", w1, w3);
+  std::printf("every sample, as independent: %.3f within 1 sigma, %.4f within 3\n", w1, w3);
   EXPECT_LT(w3, 0.6);
 }
 

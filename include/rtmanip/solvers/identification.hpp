@@ -28,7 +28,15 @@
 //      filtered recorded q', or else q''_k = (q_k+1 - 2 q_k + q_k-1) / h^2 (errors, relative
 //      to the derivative, (w h)^2 / 6 and (w h)^2 / 12 for a sinusoid of frequency w).
 //   3. Drop `margin` samples at each end (by default fs / (2 cutoff_hz), and 1 without a
-//      filter, where the central differences have no neighbour).
+//      filter, where the central differences have no neighbour), and keep every
+//      `decimation`-th sample of the rest (Gautier's decimation; by default
+//      round(0.6 fs / cutoff_hz), and 1 without a filter). The low-pass turns white
+//      measurement noise into noise correlated over many samples: at 10 Hz and 1 kHz its
+//      autocorrelation is 0.94 at lag 10, 0.16 at 50, 0.038 at 60 (0.6 fs / fc) and within
+//      +-0.05 beyond. The rows kept carry nearly independent noise, so that steps 5 and 6,
+//      which take the rows as independent, hold; the regressor, slow against the filter, is
+//      as well determined by them (its variance is that of all rows within the noise's
+//      correlation).
 //   4. Stack the base regressor Y_b (the base set of the model's regressor,
 //      solvers/base_parameters.hpp) at the samples kept, rows sample by sample, and solve
 //      Y_b pi_b = tau by least squares (Householder QR, with column pivoting to check the
@@ -40,20 +48,18 @@
 //   6. The covariance of the estimate is sigma^2 (W^T W)^-1 with sigma^2 = |rho|^2 / (m - b)
 //      of the (weighted) rows W and residual rho, m rows; its diagonal's square roots are the
 //      standard deviations (from the QR's R: no normal equations are formed).
-//   7. Correlation. The low-pass of step 1 turns white measurement noise into a residual
-//      correlated over many samples (at 10 Hz and 1 kHz, about 60: the filter's noise-
-//      equivalent bandwidth), and step 6 would then give deviations about sqrt(60) times
-//      too small. So each joint's residual rho_j (of the first, ordinary fit) gives its
-//      integrated correlation time tau_j = 1 + 2 sum_k (1 - k / (L + 1)) r_j(k) / r_j(0),
-//      k = 1..L, with r_j(k) its autocorrelation at lag k (Bartlett's window: the residual's
-//      spectral density at zero frequency over its variance); L = 4 fs / cutoff_hz samples
-//      by default (eighteen of the filter's time constants sqrt(2) / (2 pi cutoff_hz); the
-//      window's taper still takes about a tenth off: filtered white noise, whose tau is
-//      60 at 10 Hz and 1 kHz, reads 54 to 56), 0 without a filter (tau = 1). The weights of step 5 become 1 / (sigma_j sqrt(tau_j))
-//      and step 6's sigma^2 is sum_i tau_j(i) rho_i^2 / (m - b): the covariance of a least
+//   7. What correlation is left. Each joint's residual rho_j (of the first, ordinary fit, at
+//      the rows kept) gives its integrated correlation time
+//      tau_j = 1 + 2 sum_k (1 - k / (L + 1)) r_j(k) / r_j(0), k = 1..L, r_j(k) its
+//      autocorrelation at lag k (Bartlett's window: the residual's spectral density at zero
+//      frequency over its variance, >= 0), floored at 1 / (L + 1); L = 3 rows with a filter,
+//      0 without (tau = 1). The weights of step 5 become 1 / (sigma_j sqrt(tau_j)) and
+//      step 6's sigma^2 is sum_i tau_j(i) rho_i^2 / (m - b): the covariance of a least
 //      squares on rows whose noise is correlated over a time short against the regressor's
-//      own variation (the excitation's 0.5 Hz against the filter's 10 Hz). For ordinary
-//      least squares with joints of different sigma_j tau_j it is an approximation.
+//      own variation. (Taken without decimation, over 4 fs / fc lags of every sample, the
+//      same estimate reads low: the fit absorbs the noise at the regressor's own
+//      frequencies, which a window that wide averages in, and on the Panda's excitation it
+//      found 48 of the filtered noise's 60 on a 20 s record and 36 on 10 s.)
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -87,7 +93,8 @@ struct IdentificationOptions {
   bool weighted = true;       ///< per-joint weighted least squares (else ordinary)
   bool torque_held = false;   ///< tau is a command held over each sample (step 0)
   int margin = -1;            ///< samples dropped at each end (-1: see step 3)
-  int correlation_lags = -1;  ///< L of step 7 (-1: 4 fs / cutoff_hz, 0 without a filter)
+  int decimation = -1;        ///< every how many samples a row (-1: see step 3)
+  int correlation_lags = -1;  ///< L of step 7, in rows (-1: 3 with a filter, 0 without)
   BaseParameterOptions base;
 };
 
@@ -96,7 +103,7 @@ struct LeastSquaresFit {
   Eigen::VectorXd estimate;          ///< theta
   Eigen::VectorXd std_dev;           ///< of theta (step 6)
   Eigen::VectorXd joint_sigma;       ///< sigma_j of the unweighted residual, per joint
-  Eigen::VectorXd correlation_time;  ///< tau_j of step 7, in samples (1: white)
+  Eigen::VectorXd correlation_time;  ///< tau_j of step 7, in rows (1: white)
   double residual_rms = 0.0;         ///< of the unweighted residual tau - W theta
   long rows = 0;
   /// The condition number of the (weighted) stacked regressor (its singular values' ratio).
@@ -124,7 +131,8 @@ struct Identification {
   Eigen::VectorXd model_value;     ///< K pi of the model given (its URDF's values)
   LeastSquaresFit fit;             ///< the base parameters identified
   double sample_time = 0.0;
-  long samples_used = 0;
+  long samples_used = 0;  ///< the rows: samples kept after the margins and the decimation
+  long decimation = 1;
 };
 
 /// The base parameters of `model`'s structure (its joints, placements, gravity, friction
@@ -143,9 +151,9 @@ struct PredictionError {
 };
 
 /// How well base parameters theta (of `base`, the base set of `model`'s regressor) predict
-/// the torques of another record (a validation run): the record filtered, differentiated
-/// and trimmed as identify() does (steps 0 to 3), and per joint the RMS of tau - Y_b theta
-/// over the samples kept. Throws IdentificationError as identify() does, and for a theta
+/// the torques of another record (a validation run): the record filtered, differentiated,
+/// trimmed and decimated as identify() does (steps 0 to 3), and per joint the RMS of
+/// tau - Y_b theta over the samples kept. Throws IdentificationError as identify() does, and for a theta
 /// of another size.
 template <int N>
 [[nodiscard]] PredictionError prediction_error(const SerialArmModel<N, double>& model,
