@@ -239,6 +239,11 @@ int identify(const IdentifyArgs& a) {
           std::filesystem::path(a.common.out) / "consistent_standard_parameters.csv";
       io::write_file_atomic(standard, cli::consistent_standard_parameters_csv(r));
       written.push_back(standard.string());
+      if (!r.consistent->urdf.empty()) {
+        const std::filesystem::path urdf = std::filesystem::path(a.common.out) / "identified.urdf";
+        io::write_file_atomic(urdf, r.consistent->urdf);
+        written.push_back(urdf.string());
+      }
     }
   }
   print_identify(std::cout, sc, r, written, a.common.json);

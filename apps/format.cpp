@@ -160,6 +160,7 @@ void print_identify(std::ostream& os, const io::Scenario& sc, const cli::Identif
        << "; least pseudo-inertia eigenvalue";
     for (double l : c.least_eigenvalue) os << " " << io::format_number(l, 3);
     os << " kg m^2\n";
+    if (!c.urdf_note.empty()) os << "  " << c.urdf_note << "\n";
   }
   if (r.simulation && r.simulation->validated) {
     const cli::SimulationReport& m = *r.simulation;

@@ -206,7 +206,8 @@ int main(int argc, char** argv) {
                 "positive semi-definite, friction >= 0), the scenario's model as the prior");
   idc->add_option("--out", id_args.common.out,
                   "directory for identified_parameters.csv (and, with --consistent, "
-                  "consistent_standard_parameters.csv; default: none written)");
+                  "consistent_standard_parameters.csv and identified.urdf; default: none "
+                  "written)");
   idc->add_flag("--json", id_args.common.json, "print one JSON object on stdout");
   idc->add_option("--set", id_args.common.sets,
                   "override a scenario value: key.path=value (repeatable)");

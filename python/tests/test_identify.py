@@ -4,8 +4,9 @@ DataFrame holds the command line's `rtmanip identify --json` numbers for the sam
 row per base parameter, and the estimate is the scenario model's base parameters within the
 first-order bound the C++ test states (2 kappa (6.2e-6 + 1.6e-6) of the reported condition
 kappa: the filter's loss and the central differences' error at the series' 0.5 Hz); with
-consistent=True the physically consistent parameters are the command line's --consistent
-ones; a CSV without a joint's column raises ScenarioError naming it. Without data, the
+consistent=True the physically consistent parameters and the identified URDF are the
+command line's --consistent ones; a CSV without a joint's column raises ScenarioError
+naming it. Without data, the
 shipped panda_identification.yaml's simulated record gives the command line's numbers too
 (the same seed draws the same noise), with each parameter's error against the truth; a
 scenario with neither raises ScenarioError. A noise study (torque noise x record length)
@@ -69,6 +70,9 @@ def test_identify_gives_the_command_lines_numbers(cli, tmp_path):
     c = dc.attrs["consistent"]
     assert len(c["standard_parameters"]) == 91
     assert min(c["least_eigenvalue"]) >= -1e-12
+    # The identified URDF's text, the command line's (which --out writes as identified.urdf).
+    assert c["urdf_note"] == "" and c["urdf"] == j["consistent"]["urdf"]
+    assert c["urdf"].startswith("<?xml") and "<robot name=" in c["urdf"]
 
 
 def test_a_record_without_a_joints_column_is_refused(tmp_path):

@@ -566,6 +566,116 @@ SerialArmDescription load_urdf(const std::filesystem::path& file, const UrdfOpti
   return parse_urdf(ss.str(), file.string(), options);
 }
 
+namespace {
+
+std::string xml_escaped(const std::string& text) {
+  std::string out;
+  for (const char c : text) {
+    switch (c) {
+      case '&': out += "&amp;"; break;
+      case '<': out += "&lt;"; break;
+      case '>': out += "&gt;"; break;
+      case '"': out += "&quot;"; break;
+      default: out += c;
+    }
+  }
+  return out;
+}
+
+std::string exact(double v) { return format_number(v + 0.0, 17); }  // -0 written as 0
+
+std::string triple(const Eigen::Vector3d& v) {
+  return exact(v(0)) + " " + exact(v(1)) + " " + exact(v(2));
+}
+
+std::string origin(const Placement<double>& p) {
+  return "<origin xyz=\"" + triple(p.p) + "\" rpy=\"" + triple(rpy_of(p.R)) + "\"/>";
+}
+
+bool is_identity(const Placement<double>& p) { return p.p.isZero(0.0) && p.R.isIdentity(0.0); }
+
+}  // namespace
+
+std::string to_urdf(const SerialArmDescription& d, const std::string& comment) {
+  if (d.joints.empty()) throw std::invalid_argument("the arm has no joint");
+  std::ostringstream out;
+  out << "<?xml version=\"1.0\"?>\n";
+  std::string note = comment;
+  bool armature = false;
+  for (const auto& j : d.joints) armature = armature || j.joint.armature != 0.0;
+  if (armature) {
+    if (!note.empty()) note += "\n";
+    note +=
+        "armature (reflected rotor inertia, kg m^2 or kg; no URDF element holds it),\n"
+        "per joint, for a scenario's model.armature (or controller.model.armature): [";
+    for (std::size_t i = 0; i < d.joints.size(); ++i)
+      note += (i ? ", " : "") + exact(d.joints[i].joint.armature);
+    note += "]";
+  }
+  if (note.find("--") != std::string::npos)
+    throw std::invalid_argument("an XML comment cannot hold \"--\"");
+  if (!note.empty()) out << "<!--\n" << note << "\n-->\n";
+  const std::string base = d.base_link.empty() ? "base_link" : d.base_link;
+  out << "<robot name=\"" << xml_escaped(d.name.empty() ? "arm" : d.name) << "\">\n";
+  out << "  <link name=\"" << xml_escaped(base) << "\"/>\n";
+  std::string parent = base;
+  for (const auto& jd : d.joints) {
+    const SerialArmJoint<double>& j = jd.joint;
+    const JointLimits<double>& l = j.limits;
+    const bool limited = std::isfinite(l.lower) && std::isfinite(l.upper);
+    const bool prismatic = j.type == JointType::prismatic;
+    if (prismatic && !limited)
+      throw std::invalid_argument("joint '" + jd.name +
+                                  "': a prismatic joint without position limits");
+    const bool rated = std::isfinite(l.effort) && std::isfinite(l.velocity);
+    if (limited && !rated)
+      throw std::invalid_argument("joint '" + jd.name +
+                                  "': position limits without an effort and a velocity limit");
+    const char* type = prismatic ? "prismatic" : limited ? "revolute" : "continuous";
+    out << "  <joint name=\"" << xml_escaped(jd.name) << "\" type=\"" << type << "\">\n"
+        << "    <parent link=\"" << xml_escaped(parent) << "\"/>\n"
+        << "    <child link=\"" << xml_escaped(jd.link) << "\"/>\n"
+        << "    " << origin(j.placement) << "\n"
+        << "    <axis xyz=\"" << triple(j.axis) << "\"/>\n";
+    if (rated) {
+      out << "    <limit effort=\"" << exact(l.effort) << "\" velocity=\"" << exact(l.velocity)
+          << "\"";
+      if (limited) out << " lower=\"" << exact(l.lower) << "\" upper=\"" << exact(l.upper) << "\"";
+      out << "/>\n";
+    }
+    if (j.friction.viscous != 0.0 || j.friction.coulomb != 0.0)
+      out << "    <dynamics damping=\"" << exact(j.friction.viscous) << "\" friction=\""
+          << exact(j.friction.coulomb) << "\"/>\n";
+    out << "  </joint>\n";
+    const LinkInertia<double>& b = j.link;
+    out << "  <link name=\"" << xml_escaped(jd.link) << "\">\n";
+    if (b.mass != 0.0 || !b.inertia.isZero(0.0)) {
+      const Eigen::Matrix3d& I = b.inertia;
+      out << "    <inertial>\n"
+          << "      <origin xyz=\"" << triple(b.com) << "\" rpy=\"0 0 0\"/>\n"
+          << "      <mass value=\"" << exact(b.mass) << "\"/>\n"
+          << "      <inertia ixx=\"" << exact(I(0, 0)) << "\" ixy=\"" << exact(I(0, 1))
+          << "\" ixz=\"" << exact(I(0, 2)) << "\" iyy=\"" << exact(I(1, 1)) << "\" iyz=\""
+          << exact(I(1, 2)) << "\" izz=\"" << exact(I(2, 2)) << "\"/>\n"
+          << "    </inertial>\n";
+    }
+    out << "  </link>\n";
+    parent = jd.link;
+  }
+  if (!is_identity(d.tip) || (!d.tip_link.empty() && d.tip_link != parent)) {
+    const std::string tip =
+        d.tip_link.empty() || d.tip_link == parent ? parent + "_tip" : d.tip_link;
+    out << "  <joint name=\"" << xml_escaped(tip) << "_joint\" type=\"fixed\">\n"
+        << "    <parent link=\"" << xml_escaped(parent) << "\"/>\n"
+        << "    <child link=\"" << xml_escaped(tip) << "\"/>\n"
+        << "    " << origin(d.tip) << "\n"
+        << "  </joint>\n"
+        << "  <link name=\"" << xml_escaped(tip) << "\"/>\n";
+  }
+  out << "</robot>\n";
+  return out.str();
+}
+
 SerialArmDescription load_urdf(const std::filesystem::path& directory,
                                const std::filesystem::path& file, const UrdfOptions& options) {
   return load_urdf(file.is_absolute() ? file : directory / file, options);

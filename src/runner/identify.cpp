@@ -9,6 +9,9 @@
 #include "rigid_body.hpp"
 #include "splitmix.hpp"
 #include "rtmanip/io/format.hpp"
+#include "rtmanip/io/urdf.hpp"
+#include "rtmanip/models/serial_arm_description.hpp"
+#include "rtmanip/models/serial_arm_regressor.hpp"
 #include "rtmanip/io/output.hpp"
 #include "rtmanip/io/scenario.hpp"
 #include "rtmanip/solvers/identification.hpp"
@@ -142,6 +145,37 @@ std::vector<double> copy(const Eigen::VectorXd& v) {
   return std::vector<double>(v.data(), v.data() + v.size());
 }
 
+/// The URDF of the scenario's arm carrying the standard parameters pi, or why none.
+template <int N>
+void identified_urdf(const SerialArmModel<N>& arm, const PreparedModel& model,
+                     const Eigen::VectorXd& pi, const std::string& name, const std::string& source,
+                     ConsistentReport& out) {
+  const Vector<double, kRegressorColumns<N>> p = pi;
+  const auto built = make_serial_arm_model(spec_with_standard_parameters(arm, p));
+  if (!built.ok) {
+    out.urdf_note = std::string("the consistent parameters make no valid arm: ") + built.error;
+    return;
+  }
+  SerialArmDescription d;
+  d.name = name;
+  d.base_link = model.base_link;
+  d.tip_link = model.tip_link;
+  d.joints.resize(static_cast<std::size_t>(N));
+  for (std::size_t i = 0; i < d.joints.size(); ++i) {
+    d.joints[i].name = model.joint_names[i];
+    d.joints[i].link = model.link_names[i];
+  }
+  try {
+    out.urdf = io::to_urdf(with_spec(std::move(d), built.model.spec()),
+                           "Identified by rtmanip identify from " + source +
+                               ": the scenario's arm with the physically consistent\n"
+                               "parameters nearest the estimate, one inertial per moving "
+                               "body (merged bodies included).");
+  } catch (const std::invalid_argument& e) {
+    out.urdf_note = std::string("no URDF: ") + e.what();
+  }
+}
+
 }  // namespace
 
 void check_identify_block(const io::Scenario& sc) {
@@ -238,6 +272,8 @@ IdentifyReport identify_scenario(const io::Scenario& sc, const Options& opt,
       cr.base = copy(c.base);
       cr.standard = copy(c.standard);
       cr.least_eigenvalue = copy(c.least_eigenvalue);
+      identified_urdf(arm.model(), model, c.standard, sc.name + "_identified",
+                      simulated ? sc.file + " (its run, simulated)" : req.data, cr);
       cr.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - begin).count();
       rep.consistent = cr;
     }
@@ -305,7 +341,9 @@ nlohmann::json identify_json(const IdentifyReport& r) {
                   {"status", c.status},
                   {"seconds", c.seconds},
                   {"least_eigenvalue", c.least_eigenvalue},
-                  {"standard_parameters", standard}};
+                  {"standard_parameters", standard},
+                  {"urdf", c.urdf.empty() ? nlohmann::json(nullptr) : nlohmann::json(c.urdf)},
+                  {"urdf_note", c.urdf_note}};
   }
   nlohmann::json simulation = nullptr;
   if (r.simulation) {

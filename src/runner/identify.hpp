@@ -38,6 +38,10 @@ struct ConsistentReport {
   std::vector<double> standard;          ///< pi, per standard parameter
   std::vector<double> least_eigenvalue;  ///< of each link's pseudo-inertia
   double seconds = 0.0;
+  /// The arm with these parameters as a URDF (io::to_urdf: the scenario model's joints,
+  /// limits and tip, one inertial per moving body, the friction in <dynamics>, the
+  /// armature in its opening comment), or empty with urdf_note saying why.
+  std::string urdf, urdf_note;
 };
 
 /// How a simulated record was measured (the identify: block), and its validation run.
@@ -98,7 +102,8 @@ void check_identify_block(const io::Scenario& scenario);
 /// residual_rms,
 /// condition, seconds, parameters [{name, model, estimate, std_dev[, consistent]}], and
 /// consistent: null, or {moved, distance_sigma, largest_move_sigma, iterations, status,
-/// seconds, least_eigenvalue, standard_parameters [{name, model, consistent}]}, and
+/// seconds, least_eigenvalue, standard_parameters [{name, model, consistent}], urdf (the
+/// identified arm's URDF text, or null), urdf_note (why not, or "")}, and
 /// simulation: null, or {position_noise_rad, torque_noise_n_m, position_step_rad, seed,
 /// duration_s, validation: null or {duration_s, samples_used, torque_rms, torque_rms_model,
 /// torque_rms_consistent}}; a simulated record adds error (estimate - model) and

@@ -214,6 +214,7 @@ struct PreparedModel {
   /// joint moves, in joint order, and the tip's link (models with a task frame only).
   std::vector<std::string> link_names;
   std::string tip_link;
+  std::string base_link;              ///< the link the chain starts from (serial arms)
   std::string input_kind = "torque";  ///< torque | voltage
   std::any extra;  ///< model-specific data its report needs (src/entries/models/<type>.hpp)
   /// The model's report on every run (empty: it adds nothing).

@@ -12,7 +12,11 @@
 //   - --out writes the parameter table, one row per base parameter;
 //   - --consistent on a record with 1 N m of torque noise: the parameters it reports have
 //     every link's pseudo-inertia positive semi-definite and friction >= 0, and lie no
-//     farther from the estimate (in its standard deviations) than the model's own;
+//     farther from the estimate (in its standard deviations) than the model's own; the
+//     identified.urdf it writes reads back to them and loads as a scenario's model;
+//   - controller.model: computed torque on another URDF's model than the plant's; the same
+//     file gives the same run, a heavier link 7 with armature the steady error
+//     K_p M' e = g - g';
 //   - the refusals, each exit 2 with the file, line and column and nothing written: a
 //     missing joint column, time that goes back, a cell that is no number, a record at rest
 //     (the rank it excites), and a model that is no serial arm;
@@ -21,11 +25,14 @@
 //     deviations and the validation run (below), and its identify: block's refusals.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <iterator>
 #include <nlohmann/json.hpp>
+#include <sstream>
 #include <string>
 #include <vector>
 
@@ -33,6 +40,7 @@
 #include "../solvers/sum_of_sines.hpp"
 #include "cli_run.hpp"
 #include "temp_dir.hpp"
+#include "rtmanip/models/serial_arm_regressor.hpp"
 
 namespace {
 
@@ -166,6 +174,103 @@ TEST_F(IdentifyCli, ConsistentParametersBehindANoisyEstimate) {
   int lines = 0;
   while (std::getline(standard, line)) ++lines;
   EXPECT_EQ(lines, 91);
+
+  // identified.urdf: the scenario's arm with these parameters. Read back by the loader, its
+  // links' and friction's standard parameters are the reported ones (17 digits: rounding of
+  // the centre-of-mass form only), and the armature, which URDF cannot hold, is in its
+  // opening comment; it is a model a scenario can name.
+  const fs::path urdf = dir_ / "out" / "identified.urdf";
+  ASSERT_TRUE(fs::exists(urdf));
+  EXPECT_TRUE(c.at("urdf").is_string());
+  EXPECT_EQ(c.at("urdf_note").get<std::string>(), "");
+  const rtmanip::SerialArmModel<7> back =
+      rtmanip::test::checked(rtmanip::make_serial_arm_model<7>(rtmanip::io::load_urdf(urdf)));
+  const auto pi = rtmanip::standard_parameters(back);
+  double largest = 0.0;
+  for (const json& p : c.at("standard_parameters"))
+    largest = std::max(largest, std::abs(p.at("consistent").get<double>()));
+  for (int i = 0; i < 91; ++i) {
+    const double want =
+        c.at("standard_parameters")[static_cast<std::size_t>(i)].at("consistent").get<double>();
+    if (i >= 70 && i < 77)
+      EXPECT_EQ(pi(i), 0.0) << i;  // the armature: not a URDF quantity
+    else
+      EXPECT_NEAR(pi(i), want, 1e-13 * largest) << i;
+  }
+  std::ifstream urdf_in(urdf);
+  const std::string text((std::istreambuf_iterator<char>(urdf_in)), {});
+  // The comment's armature list, read back: the reported values (17 digits: exactly).
+  const std::string list = "controller.model.armature): [";
+  const auto at = text.find(list);
+  ASSERT_NE(at, std::string::npos);
+  std::istringstream armature(text.substr(at + list.size(), text.find(']', at) - at - list.size()));
+  for (std::size_t i = 70; i < 77; ++i) {
+    double a = 0.0;
+    armature >> a;
+    if (i < 76) armature.ignore(1, ',');
+    EXPECT_EQ(a, c.at("standard_parameters")[i].at("consistent").get<double>()) << i;
+  }
+  std::ofstream(dir_ / "identified.yaml")
+      << "name: identified\nsample_time_s: 0.001\nduration_s: 0.1\nmodel:\n"
+         "  type: serial_arm\n  urdf: out/identified.urdf\n";
+  const auto dyn = run_cli("dynamics identified.yaml --json", dir_);
+  EXPECT_EQ(dyn.code, 0) << dyn.err;
+}
+
+TEST_F(IdentifyCli, TheControllersModelIsAnotherUrdf) {
+  // Computed torque holding the Panda at its ready pose (K_p = 400, K_d = 40, 3 s), with
+  // controller.model naming the model it computes with. The same file gives the same run,
+  // to the last bit. A model whose link 7 is 1 kg heavier than the plant's, with 0.1 kg m^2
+  // of armature on every joint, leaves a steady error: at rest the plant needs g(q), the
+  // law gives M'(q) K_p e + g'(q), so K_p M'(q) e = g(q) - g'(q) at the final q = q_d - e,
+  // with M' (armature included) and g' the heavier model's.
+  const std::string panda = rtmanip::test::arm_file("panda.urdf");
+  std::ifstream in(panda);
+  std::string text((std::istreambuf_iterator<char>(in)), {});
+  const std::string mass = "<mass value=\"0.735522\"/>";
+  ASSERT_NE(text.find(mass), std::string::npos);
+  text.replace(text.find(mass), mass.size(), "<mass value=\"1.735522\"/>");
+  std::ofstream(dir_ / "heavy.urdf") << text;
+  std::ofstream(dir_ / "hold.yaml")
+      << "name: hold\nsample_time_s: 0.001\nduration_s: 3.0\nmodel:\n  type: serial_arm\n"
+         "  urdf: "
+      << panda << "\n  initial_q: [0.0, -0.785, 0.0, -2.356, 0.0, 1.571, 0.785]\n"
+      << "controller: {type: computed_torque, kp: 400.0, kd: 40.0}\n";
+  const auto final_error = [&](const std::string& set) {
+    const auto r = run_cli("run hold.yaml --json --out out" + set, dir_);
+    EXPECT_EQ(r.code, 0) << r.err;
+    return json::parse(r.out).at("metrics").at("final_error").get<std::vector<double>>();
+  };
+  const std::vector<double> exact = final_error("");
+  for (double e : exact) EXPECT_LT(std::abs(e), 1e-12);
+  EXPECT_EQ(final_error(" --set controller.model.urdf=" + panda), exact);
+  const std::vector<double> e =
+      final_error(" --set controller.model.urdf=heavy.urdf --set controller.model.armature=0.1");
+  using Vec7 = rtmanip::Vector<double, 7>;
+  const Vec7 ev = Eigen::Map<const Vec7>(e.data());
+  const Vec7 q = Vec7(0.0, -0.785, 0.0, -2.356, 0.0, 1.571, 0.785) - ev;
+  const rtmanip::SerialArmModel<7> plant = rtmanip::test::panda_from_urdf();
+  const rtmanip::SerialArmModel<7> heavy =
+      rtmanip::test::checked(
+          rtmanip::make_serial_arm_model<7>(rtmanip::io::load_urdf(dir_ / "heavy.urdf")))
+          .with_armature(Vec7::Constant(0.1));
+  rtmanip::SerialArmData<7> d;
+  const Vec7 g = rtmanip::gravity(plant, d, q);
+  const Vec7 g_heavy = rtmanip::gravity(heavy, d, q);
+  const Vec7 lhs = 400.0 * (rtmanip::crba(heavy, d, q) * ev);
+  EXPECT_GT(ev.cwiseAbs().maxCoeff(), 1e-3);  // the wrong model shows
+  EXPECT_LT((lhs - (g - g_heavy)).cwiseAbs().maxCoeff(), 1e-6 * (g - g_heavy).norm())
+      << "e = " << ev.transpose();
+  // Another arm, and a file that is not there: refused at the key.
+  const auto ur5 = run_cli(
+      "run hold.yaml --out out --set controller.model.urdf=" + rtmanip::test::arm_file("ur5.urdf"),
+      dir_);
+  EXPECT_EQ(ur5.code, 2);
+  EXPECT_NE(ur5.err.find("controller.model.urdf"), std::string::npos) << ur5.err;
+  const auto missing = run_cli("run hold.yaml --out out --set controller.model.urdf=no.urdf", dir_);
+  EXPECT_EQ(missing.code, 2);
+  EXPECT_NE(missing.err.find("controller.model.urdf"), std::string::npos) << missing.err;
+  EXPECT_NE(missing.err.find("no.urdf"), std::string::npos) << missing.err;
 }
 
 TEST_F(IdentifyCli, RefusesBadRecordsAtTheirLine) {

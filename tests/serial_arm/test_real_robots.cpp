@@ -7,7 +7,8 @@
 // per arm M, g, C qdot + g, RNEA, ABA, the tip pose, the tip Jacobian, J' qdot (the tip's
 // classical acceleration at qddot = 0, getFrameClassicalAcceleration) and the links' columns
 // of the joint torque regressor (computeJointTorqueRegressor: ten per link, in the link's
-// joint frame about its origin, models/serial_arm_regressor.hpp).
+// joint frame about its origin, models/serial_arm_regressor.hpp). Each arm again as
+// io::to_urdf writes it and the loader reads it back: the same values.
 //
 // Tolerance: 1e-10 of the largest entry of each quantity. Both sides evaluate the same
 // rigid-body model in double precision by different recursions (Pinocchio in joint frames,
@@ -100,8 +101,8 @@ SerialArmDescription check_description(const std::string& name) {
 }
 
 template <int N>
-void check_dynamics(const std::string& name) {
-  const SerialArmDescription desc = check_description(name);
+void compare_dynamics(const std::string& name, const SerialArmDescription& desc,
+                      const std::string& label) {
   ASSERT_EQ(desc.dof(), N);
   const auto built = make_serial_arm_model<N>(desc);
   ASSERT_TRUE(built.ok) << built.error;
@@ -146,17 +147,47 @@ void check_dynamics(const std::string& name) {
                                  rel(bias_acc, vec(s.at("tip_bias_acceleration"))),
                                  rel(Y, mat(s.at("regressor")))};
     for (int k = 0; k < kCompared; ++k) {
-      EXPECT_LT(d[k], kTolerance) << name << " " << names[k] << " at q = " << q.transpose();
+      EXPECT_LT(d[k], kTolerance) << label << " " << names[k] << " at q = " << q.transpose();
       worst[k] = std::max(worst[k], d[k]);
     }
   }
-  std::string line = name + ": largest relative difference from Pinocchio:";
+  std::string line = label + ": largest relative difference from Pinocchio:";
   for (int k = 0; k < kCompared; ++k) {
     char buf[48];
     std::snprintf(buf, sizeof buf, " %s %.1e", names[k], worst[k]);
     line += buf;
   }
   std::printf("%s\n", line.c_str());
+}
+
+/// The arm as loaded, and as io::to_urdf writes it and the loader reads it back (one
+/// inertial per moving body, the merged and locked bodies in it): both against the fixture.
+template <int N>
+void check_dynamics(const std::string& name) {
+  const SerialArmDescription desc = check_description(name);
+  compare_dynamics<N>(name, desc, name);
+  const std::string text = io::to_urdf(desc);
+  io::UrdfOptions opt;
+  opt.tip_link = desc.tip_link;  // as for the file as shipped
+  const SerialArmDescription back = io::parse_urdf(text, name + " written", opt);
+  EXPECT_EQ(back.joint_names(), desc.joint_names());
+  EXPECT_EQ(back.tip_link, desc.tip_link);
+  EXPECT_EQ(back.base_link, desc.base_link);
+  EXPECT_EQ(back.merged_links, desc.tip_link == desc.joints.back().link ? 0 : 1);
+  EXPECT_TRUE(back.locked_joints.empty());
+  for (std::size_t i = 0; i < desc.joints.size(); ++i) {
+    const SerialArmJoint<double>& a = desc.joints[i].joint;
+    const SerialArmJoint<double>& b = back.joints[i].joint;
+    EXPECT_EQ(b.type, a.type) << name << " " << i;
+    EXPECT_EQ(b.link.mass, a.link.mass) << name << " " << i;  // 17 digits: exact
+    EXPECT_EQ(b.friction.viscous, a.friction.viscous) << name << " " << i;
+    EXPECT_EQ(b.friction.coulomb, a.friction.coulomb) << name << " " << i;
+    EXPECT_EQ(b.limits.lower, a.limits.lower) << name << " " << i;
+    EXPECT_EQ(b.limits.upper, a.limits.upper) << name << " " << i;
+    EXPECT_EQ(b.limits.effort, a.limits.effort) << name << " " << i;
+    EXPECT_EQ(b.limits.velocity, a.limits.velocity) << name << " " << i;
+  }
+  compare_dynamics<N>(name, back, name + " (written by to_urdf and read back)");
 }
 
 TEST(RealRobots, Ur5WithItsFrameMarkers) {

@@ -8,6 +8,8 @@
 //     their sum;
 //   - each column is the torque of its parameter alone: a model whose only mass is one
 //     link's point mass m at its origin gives m times that link's m column;
+//   - spec_with_standard_parameters inverts standard_parameters: the model's own pi gives
+//     the same dynamics back, and the pi of a changed arm gives that arm's pi;
 //   - no allocation; float.
 // The columns against Pinocchio's computeJointTorqueRegressor on the published arms are in
 // test_real_robots.cpp.
@@ -69,6 +71,40 @@ TEST(Regressor, DoesNotDependOnTheParameters) {
     const Vector<double, 5> tau = rnea(b, data, q, qd, qdd) + joint_friction(b, qd);
     EXPECT_LT((Ypi - tau).cwiseAbs().maxCoeff(), 1e-12 * tau.cwiseAbs().maxCoeff());
   }
+}
+
+TEST(Regressor, SpecWithStandardParametersInvertsThem) {
+  const SerialArmModel<5> a = mixed_arm();
+  const SerialArmModel<5> same(spec_with_standard_parameters(a, standard_parameters(a)));
+  SerialArmData<5> da, ds;
+  Random<5> rnd;
+  for (int k = 0; k < 10; ++k) {
+    const Vector<double, 5> q = rnd(2.0), qd = rnd(1.5), qdd = rnd(3.0);
+    const Vector<double, 5> tau = rnea(a, da, q, qd, qdd);
+    EXPECT_LT((rnea(same, ds, q, qd, qdd) - tau).cwiseAbs().maxCoeff(),
+              1e-13 * tau.cwiseAbs().maxCoeff());
+    forward_kinematics(a, da, q);
+    forward_kinematics(same, ds, q);
+    // The joints and the tip untouched (the axes normalised again: rounding only).
+    EXPECT_LT((ds.tip_frame.p - da.tip_frame.p).cwiseAbs().maxCoeff(), 1e-14);
+  }
+  // Another arm's parameters (masses, centres of mass, tensors, armature and friction
+  // changed) put on a's joints: standard_parameters reads them back.
+  SerialArmSpec<5> spec = a.spec();
+  for (std::size_t i = 0; i < spec.joints.size(); ++i) {
+    auto& j = spec.joints[i];
+    const double s = 0.7 + 0.15 * static_cast<double>(i);
+    j.link.mass *= s;
+    j.link.com += Eigen::Vector3d(0.02, -0.01, 0.03) * s;
+    j.link.inertia *= s;
+    j.armature = 0.01 * s;
+    j.friction.viscous = 0.2 * s;
+    j.friction.coulomb = 0.4 * s;
+  }
+  const Vector<double, kRegressorColumns<5>> pi = standard_parameters(SerialArmModel<5>(spec));
+  const Vector<double, kRegressorColumns<5>> back =
+      standard_parameters(SerialArmModel<5>(spec_with_standard_parameters(a, pi)));
+  EXPECT_LT((back - pi).cwiseAbs().maxCoeff(), 1e-14 * pi.cwiseAbs().maxCoeff());
 }
 
 TEST(Regressor, AColumnIsTheTorqueOfItsParameterAlone) {

@@ -2,7 +2,8 @@
 // acceleration J' q' (models/serial_arm_kinematics.hpp) and inverse kinematics
 // (models/serial_arm_inverse_kinematics.hpp), against what they must be:
 //   - exp and log of SO(3) invert each other at every angle (near 0 and near pi too), and
-//     give the axis rotations of the URDF conventions;
+//     give the axis rotations of the URDF conventions; roll, pitch and yaw read back the
+//     rotation they come from (at the gimbal-lock pitches too);
 //   - J_r^-1 and the pose error's rate map match central differences;
 //   - J' q' is the rate of J(q(t)) q' along q(t) = q + t q' (central differences, the
 //     mixed arm with prismatic joints and odd axes, UR5, Panda), and the planar two-link
@@ -87,6 +88,28 @@ TEST(Rotation, ExpGivesTheAxisRotations) {
   EXPECT_LT((rotation_exp(Vec3(0, 0, kPi / 2)) - rotation_about_z(kPi / 2)).norm(), 1e-15);
   EXPECT_LT((rotation_log(rotation_about_z(2.5)) - Vec3(0, 0, 2.5)).norm(), 1e-14);
   EXPECT_EQ(rotation_log(Mat3(Mat3::Identity())), Vec3::Zero());
+}
+
+TEST(Rotation, RollPitchYawOfARotationGiveItBack) {
+  // Random rotations (exp of random vectors up to pi), and the two gimbal-lock pitches,
+  // where only yaw -+ roll is defined: rotation_rpy(rpy_of(R)) = R either way.
+  std::mt19937 gen(11);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  for (int k = 0; k < 200; ++k) {
+    const Vec3 w = Vec3(u(gen), u(gen), u(gen)).normalized() * kPi * std::abs(u(gen));
+    const Mat3 R = rotation_exp(w);
+    const Vec3 rpy = rpy_of(R);
+    EXPECT_LT((rotation_rpy(rpy(0), rpy(1), rpy(2)) - R).cwiseAbs().maxCoeff(), 1e-14);
+    EXPECT_LE(std::abs(rpy(1)), kPi / 2);
+  }
+  const Vec3 a = rpy_of(rotation_rpy(0.2, -0.3, 0.5));  // inside the range: the same angles
+  EXPECT_LT((a - Vec3(0.2, -0.3, 0.5)).cwiseAbs().maxCoeff(), 1e-15);
+  for (const double pitch : {kPi / 2, -kPi / 2}) {
+    const Mat3 R = rotation_rpy(0.4, pitch, 1.1);
+    const Vec3 rpy = rpy_of(R);
+    EXPECT_EQ(rpy(0), 0.0);
+    EXPECT_LT((rotation_rpy(rpy(0), rpy(1), rpy(2)) - R).cwiseAbs().maxCoeff(), 1e-15);
+  }
 }
 
 TEST(Rotation, InverseRightJacobianMatchesCentralDifferences) {

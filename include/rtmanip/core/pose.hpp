@@ -5,6 +5,7 @@
 //   Placement<S>                 a pose: rotation R and position p, x_parent = R x_child + p
 //   TaskFrame<S, N>              a frame of an N-joint arm at q: its pose and Jacobian
 //   rotation_about_x/_y/_z, rotation_rpy, placement_xyz_rpy   (URDF's roll-pitch-yaw)
+//   rpy_of(R)                    roll, pitch, yaw with rotation_rpy(roll, pitch, yaw) = R
 //   skew(w)                      [w]x, the cross-product matrix: [w]x v = w x v
 //   rotation_exp(w)              exp([w]x) (Rodrigues): the rotation by |w| about w / |w|
 //   rotation_log(R)              the rotation vector w, |w| <= pi, with exp([w]x) = R
@@ -29,6 +30,7 @@
 // symmetric part where sin(angle) is small (the angle within about 0.14 rad of pi).
 #include <algorithm>
 #include <cmath>
+#include <limits>
 
 #include "rtmanip/core/types.hpp"
 
@@ -82,6 +84,19 @@ template <class S>
 template <class S>
 [[nodiscard]] SquareMatrix<S, 3> rotation_rpy(S roll, S pitch, S yaw) noexcept {
   return rotation_about_z(yaw) * rotation_about_y(pitch) * rotation_about_x(roll);
+}
+/// The roll, pitch and yaw of a rotation, R = R_z(yaw) R_y(pitch) R_x(roll), pitch in
+/// [-pi/2, pi/2]. At pitch = +-pi/2 only yaw -+ roll is defined: roll is then 0.
+template <class S>
+[[nodiscard]] Vector<S, 3> rpy_of(const SquareMatrix<S, 3>& R) noexcept {
+  using std::atan2;
+  using std::sqrt;
+  const S cp = sqrt(R(0, 0) * R(0, 0) + R(1, 0) * R(1, 0));
+  const S pitch = atan2(-R(2, 0), cp);
+  if (cp > S(64) * std::numeric_limits<S>::epsilon())
+    return Vector<S, 3>(atan2(R(2, 1), R(2, 2)), pitch, atan2(R(1, 0), R(0, 0)));
+  // cos(pitch) = 0: R(0, 1) = -sin(yaw -+ roll), R(1, 1) = cos(yaw -+ roll).
+  return Vector<S, 3>(S(0), pitch, atan2(-R(0, 1), R(1, 1)));
 }
 /// The placement of a URDF <origin xyz rpy>.
 template <class S>

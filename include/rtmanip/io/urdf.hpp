@@ -94,6 +94,19 @@ struct UrdfOptions {
 [[nodiscard]] SerialArmDescription load_urdf(const std::filesystem::path& file,
                                              const UrdfOptions& options = {});
 
+/// The URDF of a description, which parse_urdf() reads back to the same arm: a base link,
+/// then per joint its <joint> (origin, axis, <limit>, <dynamics damping friction>) and the
+/// link it moves, with one <inertial> (its mass, centre of mass and tensor about it: the
+/// merged bodies and locked subtrees of the description are in it), then a fixed joint to
+/// a massless tip link where the tip is not the last link's frame. Numbers have 17
+/// significant digits, so they read back exactly. A revolute joint without position
+/// limits is written as continuous. `comment` (lines without "--") opens the file, and a
+/// joint's armature, which URDF has no element for, is given in it. Throws
+/// std::invalid_argument for what URDF cannot hold: a prismatic joint without position
+/// limits, or a limited joint without an effort or a velocity limit.
+[[nodiscard]] std::string to_urdf(const SerialArmDescription& description,
+                                  const std::string& comment = {});
+
 /// Reads `file` relative to `directory` (an absolute `file` is used as is), e.g. the
 /// directory of the scenario that names it.
 [[nodiscard]] SerialArmDescription load_urdf(const std::filesystem::path& directory,

@@ -120,6 +120,20 @@ template <int N, class S = double>
   return out;
 }
 
+/// The inverse of make_serial_arm_model: `desc`'s names (arm, links, joints) and drives
+/// with the joints, gravity and tip of `spec` (e.g. an identified model's,
+/// spec_with_standard_parameters of models/serial_arm_regressor.hpp). `desc` has N joints.
+template <int N>
+[[nodiscard]] SerialArmDescription with_spec(SerialArmDescription desc,
+                                             const SerialArmSpec<N, double>& spec) {
+  desc.joints.resize(static_cast<std::size_t>(N));
+  for (std::size_t i = 0; i < static_cast<std::size_t>(N); ++i)
+    desc.joints[i].joint = spec.joints[i];
+  desc.gravity = spec.gravity;
+  desc.tip = spec.tip;
+  return desc;
+}
+
 /// The drives of a description: every joint must have one.
 template <int N, class S = double>
 [[nodiscard]] SerialArmDrivesFromDescription<N, S> make_serial_arm_drives(

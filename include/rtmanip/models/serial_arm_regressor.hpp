@@ -8,6 +8,7 @@
 //   joint_torque_regressor(model, data, q, qd, qdd)   Y, N x 13 N
 //   standard_parameters(model)                 pi of the model, 13 N
 //   kLinkParameterNames                        the ten per-link names, in column order
+//   spec_with_standard_parameters(model, pi)   the model's spec carrying pi (its inverse)
 //
 // Columns: first ten per link, in chain order, in the frame of the link the joint moves
 // (its URDF frame, the joint on its origin) with the inertia about that frame's origin:
@@ -61,6 +62,35 @@ template <int N, class S>
   pi.template segment<N>(11 * N) = model.viscous_friction();
   pi.template segment<N>(12 * N) = model.coulomb_friction();
   return pi;
+}
+
+/// The inverse of standard_parameters(): the model's spec with each link's mass, centre of
+/// mass and tensor about it, and each joint's armature and friction, taken from pi (the
+/// joints, placements, limits and Coulomb widths kept). A link of mass 0 keeps its first
+/// moments out (c = 0, the tensor about the origin). Build it with make_serial_arm_model,
+/// which checks that pi is physically valid (a projection of
+/// solvers/physical_consistency.hpp is).
+template <int N, class S>
+[[nodiscard]] SerialArmSpec<N, S> spec_with_standard_parameters(
+    const SerialArmModel<N, S>& model, const Vector<S, kRegressorColumns<N>>& pi) noexcept {
+  SerialArmSpec<N, S> spec = model.spec();
+  for (int j = 0; j < N; ++j) {
+    SerialArmJoint<S>& joint = spec.joints[static_cast<std::size_t>(j)];
+    const auto p = pi.template segment<10>(10 * j);
+    LinkInertia<S>& link = joint.link;
+    link.mass = p(0);
+    link.com = link.mass > S(0) ? Vector<S, 3>(p.template segment<3>(1) / link.mass)
+                                : Vector<S, 3>::Zero();
+    SquareMatrix<S, 3> Io;
+    Io << p(4), p(5), p(7), p(5), p(6), p(8), p(7), p(8), p(9);
+    const Vector<S, 3>& c = link.com;  // about c: I_o - m ([c]^T [c])
+    link.inertia =
+        Io - link.mass * (c.squaredNorm() * SquareMatrix<S, 3>::Identity() - c * c.transpose());
+    joint.armature = pi(10 * N + j);
+    joint.friction.viscous = pi(11 * N + j);
+    joint.friction.coulomb = pi(12 * N + j);
+  }
+  return spec;
 }
 
 namespace detail {

@@ -1,7 +1,9 @@
 #pragma once
 // Shared by the controller entries: the capability check over the plant variant, the
-// reference maps, and the sample_checks: block every controller accepts.
+// reference maps, the sample_checks: block every controller accepts, and the controller's
+// own model of the arm (controller.model).
 #include <memory>
+#include <optional>
 #include <stdexcept>
 #include <type_traits>
 #include <variant>
@@ -116,6 +118,45 @@ Vector<double, N> per_joint(const io::Params& c, std::string_view key, double fa
   Vector<double, N> out;
   for (int i = 0; i < N; ++i) out(i) = v[static_cast<std::size_t>(i)];
   return out;
+}
+
+/// controller.model: {urdf, armature}: the controller's own model of the arm (its estimate,
+/// e.g. the identified.urdf of rtmanip identify --consistent and the armature in its
+/// comment) in place of the plant: the scenario's model: block with its urdf replaced by
+/// this file (relative to the scenario file) and, where given, its armature (per joint, a
+/// number broadcasts),
+/// built by the same model entry. Absent: the plant itself. Refused at its key where the
+/// model has no model.urdf, the file does not load, or it builds another arm (another
+/// number of joints, drives).
+template <class P>
+P read_controller_model(const RunSpec& spec, const P& plant) {
+  const io::Params& c = spec.scenario.controller;
+  if (!c.has("model")) return plant;
+  const io::Params m = c.child("model");
+  const std::string file = m.text("urdf");
+  std::vector<io::Override> over{{"model.urdf", nlohmann::json(file).dump()}};
+  if (m.has("armature")) {
+    const Vector<double, P::kInputs> a = per_joint<P::kInputs>(m, "armature", 0.0);
+    over.push_back({"model.armature",
+                    nlohmann::json(std::vector<double>(a.data(), a.data() + a.size())).dump()});
+  }
+  if (!spec.scenario.model.has("urdf"))
+    m.fail("urdf", "replaces the model's urdf, and " + spec.model().type + " has none here");
+  std::optional<PreparedModel> estimate;
+  try {
+    estimate = build_model(io::reload(spec.scenario, over), spec.options);
+  } catch (const io::ScenarioError& e) {
+    // The URDF's own file:line and reason, without the replaced key's location.
+    const std::string what = e.what();
+    const std::string at = e.key() + ": ";
+    const auto k = what.find(at);
+    m.fail(e.key() == "model.armature" ? "armature" : "urdf",
+           k == std::string::npos ? what : what.substr(k + at.size()));
+  }
+  const P* p = std::get_if<P>(&estimate->plant);
+  if (p == nullptr)
+    m.fail("urdf", "builds " + estimate->display + ", not the scenario's " + spec.model().display);
+  return *p;
 }
 
 }  // namespace rtmanip::cli

@@ -3,7 +3,8 @@
 // with the model's own mass matrix and bias torque, on any model that offers them, plus its
 // joint friction where it offers one (friction_compensation, default on when the model has
 // friction). Gains per joint (a number broadcasts): kp (1/s^2), kd (1/s); u_max limits the
-// command (0: none).
+// command (0: none). model: {urdf, armature}: the controller's model is another URDF's (an
+// identified or a wrong one) on the plant's joints (common.hpp).
 #include "entries/controllers/common.hpp"
 #include "rtmanip/control/computed_torque.hpp"
 
@@ -23,9 +24,10 @@ std::unique_ptr<Job> prepare_job(const RunSpec& spec) {
     g.kp = per_joint<NJ>(c, "kp", 0.0);
     g.kd = per_joint<NJ>(c, "kd", 0.0);
     g.u_max = per_joint<NJ>(c, "u_max", 0.0);
-    g.friction_compensation = read_friction_compensation(spec, plant);
+    const P estimate = read_controller_model(spec, plant);
+    g.friction_compensation = read_friction_compensation(spec, estimate);
     if (const Validation v = g.validate(); !v.ok) c.fail(v.key, v.message);
-    ComputedTorqueController<double, NJ, P> ctl(g, spec.loop.sample_time, plant);
+    ComputedTorqueController<double, NJ, P> ctl(g, spec.loop.sample_time, estimate);
     ctl.set_sample_checks(read_sample_checks(c));
     return make_job([spec, plant, ctl](io::OutputSet& out) mutable {
       return run_closed_loop(spec, plant, ctl, JointState{}, ValueRateAcceleration<NJ>{}, out);

@@ -227,6 +227,7 @@ void build(const io::Scenario& sc, const SerialArmDescription& desc, PreparedMod
   const Vec q0 = read_vector<N>(m, "initial_q", Vec::Zero());
   const Vec qd0 = read_vector<N>(m, "initial_qdot", Vec::Zero());
   out.tip_link = desc.tip_link;
+  out.base_link = desc.base_link;
   for (const auto& j : desc.joints) {
     const std::string u = unit(j, "rad", "m");
     out.link_names.push_back(j.link);
