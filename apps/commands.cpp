@@ -227,6 +227,7 @@ int identify(const IdentifyArgs& a) {
   req.torque_held = a.held;
   req.margin = a.margin;
   req.consistent = a.consistent;
+  req.validation = a.validation;
   const cli::IdentifyReport r = cli::identify_scenario(sc, opt, req);
   std::vector<std::string> written;
   if (!a.common.out.empty()) {

@@ -70,6 +70,7 @@ struct IdentifyArgs {
   bool held = false;      ///< the torque is a command held over each sample
   int margin = -1;
   bool consistent = false;  ///< also the physically consistent parameters
+  std::string validation;   ///< a recorded CSV scored, not fitted (with data)
 };
 
 /// rtmanip identify: the whole scenario is checked as for run, then its arm's base

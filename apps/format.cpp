@@ -162,19 +162,21 @@ void print_identify(std::ostream& os, const io::Scenario& sc, const cli::Identif
     os << " kg m^2\n";
     if (!c.urdf_note.empty()) os << "  " << c.urdf_note << "\n";
   }
-  if (r.simulation && r.simulation->validated) {
-    const cli::SimulationReport& m = *r.simulation;
+  if (r.validation) {
+    const cli::ValidationReport& m = *r.validation;
     const auto joints = [&](const std::vector<double>& v) {
       std::string t;
       for (double x : v) t += " " + io::format_number(x, 3);
       return t;
     };
-    os << "  validation run (" << io::format_number(m.validation_duration_s) << " s, "
-       << m.validation_samples << " samples used): torque rms per joint, N m\n"
-       << "    estimate  " << joints(m.validation_rms) << "\n"
-       << "    model     " << joints(m.validation_rms_model) << " (the truth: the noise alone)\n";
-    if (!m.validation_rms_consistent.empty())
-      os << "    consistent" << joints(m.validation_rms_consistent) << "\n";
+    const bool simulated = r.simulation.has_value();
+    os << "  validation " << (simulated ? "run" : "record " + m.data) << " ("
+       << io::format_number(m.duration_s) << " s, " << m.samples_used
+       << " samples used): torque rms per joint, N m\n"
+       << "    estimate  " << joints(m.rms) << "\n"
+       << "    model     " << joints(m.rms_model)
+       << (simulated ? " (the truth: the noise alone)\n" : " (the scenario's)\n");
+    if (!m.rms_consistent.empty()) os << "    consistent" << joints(m.rms_consistent) << "\n";
   }
   for (const auto& w : written) os << "  wrote " << w << "\n";
 }

@@ -190,6 +190,10 @@ int main(int argc, char** argv) {
                   "the record: a run's timeseries CSV, or any CSV with t_s and the run's q and "
                   "tau columns (q' used where present); default: the scenario's run, measured "
                   "as its identify: block says");
+  idc->add_option("--validation", id_args.validation,
+                  "a second record with the same columns, not fitted: the torque rms per joint "
+                  "that the estimate, the scenario's model (and the consistent parameters) "
+                  "predict along it (with --data)");
   idc->add_option("--cutoff-hz", id_args.cutoff_hz,
                   "zero-phase low-pass of the record before differentiating (default 10; 0: none)")
       ->check(CLI::NonNegativeNumber);

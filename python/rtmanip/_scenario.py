@@ -86,7 +86,7 @@ class Scenario:
                                    max_iterations, solver))
 
     def identify(self, data=None, cutoff_hz: float = 10.0, weighted: bool = True,
-                 margin: int = -1, held: bool = False, consistent: bool = False):
+                 margin: int = -1, held: bool = False, consistent: bool = False, validation=None):
         """`rtmanip identify --json`: the scenario's arm's base parameters estimated from the
         record ``data`` (a CSV path: a run's timeseries, or any CSV with its t_s, q and tau
         columns; docs/identification.md), or with ``data=None`` from the scenario's own run
@@ -99,12 +99,16 @@ class Scenario:
         measured torque; a simulated record always is). ``consistent``: also the physically
         consistent parameters nearest the estimate (a column ``consistent``;
         ``attrs["consistent"]`` holds how far they moved and the standard parameters behind
-        them). Raises ScenarioError for a bad record, naming its line."""
+        them). ``validation``: a second recorded CSV (with ``data``), not fitted:
+        ``attrs["validation"]`` gives the torque rms per joint each parameter set predicts
+        along it (a simulated record takes its identify.validation block instead). Raises
+        ScenarioError for a bad record, naming its line."""
         import pandas as pd
         data = "" if data is None else os.fspath(data)
+        validation = "" if validation is None else os.fspath(validation)
         r = json.loads(_core.identify(self.text, self.file, self.overrides, data,
                                       float(cutoff_hz), bool(weighted), int(margin),
-                                      bool(held), bool(consistent)))
+                                      bool(held), bool(consistent), validation))
         params = r.pop("parameters")
         df = pd.DataFrame(params).set_index("name")
         df.attrs.update(r)
@@ -204,12 +208,12 @@ def ik(path, pose, frame: str | None = None, position_only: bool = False,
 
 
 def identify(path, data=None, cutoff_hz: float = 10.0, weighted: bool = True, margin: int = -1,
-             held: bool = False, consistent: bool = False, set=None):
+             held: bool = False, consistent: bool = False, validation=None, set=None):
     """`rtmanip identify`: :meth:`Scenario.identify` of the scenario file ``path`` (or a
     Scenario)."""
     sc = path if isinstance(path, Scenario) else load(path, set=set)
     return sc.identify(data, cutoff_hz=cutoff_hz, weighted=weighted, margin=margin, held=held,
-                       consistent=consistent)
+                       consistent=consistent, validation=validation)
 
 
 def model(type: str, **params) -> "_core.Model":

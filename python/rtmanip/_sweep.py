@@ -144,7 +144,7 @@ def identify_metrics(r: dict) -> list[tuple[str, float]]:
               ("max_error_sigma", max(z)),
               ("within_1_sigma", sum(x <= 1.0 for x in z) / len(z)),
               ("within_3_sigma", sum(x <= 3.0 for x in z) / len(z))]
-        v = r["simulation"]["validation"]
+        v = r["validation"]
         if v is not None:
             m += [(f"validation_rms.{j}", x) for j, x in enumerate(v["torque_rms"])]
             m += [(f"validation_rms_model.{j}", x) for j, x in enumerate(v["torque_rms_model"])]

@@ -917,7 +917,7 @@ std::string scenario_ik(const std::string& text, const std::string& file, const 
 /// identify: block says).
 std::string scenario_identify(const std::string& text, const std::string& file, const Overrides& o,
                               const std::string& data, double cutoff_hz, bool weighted, int margin,
-                              bool held, bool consistent) {
+                              bool held, bool consistent, const std::string& validation) {
   const io::Scenario sc = load(text, file, o);
   if (!(cutoff_hz >= 0.0)) throw io::ScenarioError("cutoff_hz", 0, "", "must be >= 0");
   cli::IdentifyRequest req;
@@ -927,6 +927,7 @@ std::string scenario_identify(const std::string& text, const std::string& file, 
   req.margin = margin;
   req.torque_held = held;
   req.consistent = consistent;
+  req.validation = validation;
   const cli::IdentifyReport r = cli::identify_scenario(sc, cli::Options{}, req);
   nlohmann::json j = cli::identify_json(r);
   j["model"] = r.model;
@@ -997,7 +998,7 @@ void bind_runs(nb::module_& m) {
 
   m.def("identify", &scenario_identify, "text"_a, "file"_a, "overrides"_a, "data"_a,
         "cutoff_hz"_a = 10.0, "weighted"_a = true, "margin"_a = -1, "held"_a = false,
-        "consistent"_a = false,
+        "consistent"_a = false, "validation"_a = "",
         "rtmanip identify --json's object for the scenario's arm and a recorded CSV");
   m.def("arm_figure", &scenario_arm_figure, "text"_a, "file"_a, "overrides"_a, "q"_a,
         "The scenario's arm as a stick figure at the joint vectors q (row after row): (point "

@@ -98,8 +98,8 @@ def test_identify_without_a_record_simulates_the_scenario(cli):
     assert df.attrs["model"] == want["model"]
     assert df["estimate"].tolist() == [p["estimate"] for p in want["parameters"]]
     assert np.array_equal(df["error"].to_numpy(), (df["estimate"] - df["model"]).to_numpy())
-    v = df.attrs["simulation"]["validation"]
-    assert v["torque_rms"] == want["simulation"]["validation"]["torque_rms"]
+    v = df.attrs["validation"]
+    assert v["torque_rms"] == want["validation"]["torque_rms"] and v["data"] == "simulated"
     with pytest.raises(rtmanip.ScenarioError, match="has no identify: block"):
         rtmanip.identify(str(CONFIG / "serial_arm/panda_excitation.yaml"))
 

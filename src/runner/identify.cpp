@@ -198,6 +198,10 @@ IdentifyReport identify_scenario(const io::Scenario& sc, const Options& opt,
     sc.model.fail("type", "identification needs a record of the joint torques; " + model.type +
                               "'s input is a " + model.input_kind);
   const bool simulated = req.data.empty();
+  if (simulated && !req.validation.empty())
+    throw io::ScenarioError("--validation", 0, "",
+                            "scores a fit to a recorded --data; a simulated record is validated by "
+                            "the scenario's identify.validation block");
   if (simulated && !spec)
     sc.root.fail("",
                  "has no identify: block and no record was given (--data): give one of "
@@ -277,35 +281,50 @@ IdentifyReport identify_scenario(const io::Scenario& sc, const Options& opt,
       cr.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - begin).count();
       rep.consistent = cr;
     }
-    if (!simulated || !spec->validation) return;
-    // The validation run: the same arm, controller and measurement, the validation
-    // reference, fresh noise (the generator runs on).
-    SimulationReport& s = *rep.simulation;
-    s.validated = true;
-    s.validation_duration_s = spec->validation_duration_s;
-    const auto reference = io::yaml_at(sc, "identify.validation.reference");
-    const io::Scenario vsc =
-        io::reload(sc, {{"name", sc.name + "_validation"},
-                        {"duration_s", io::override_number(spec->validation_duration_s)},
-                        {"reference", reference.value_or("{}")}});
-    const solvers::JointRecord vrec = simulated_record(vsc, opt, model, *spec, rng);
+    // The validation record: of a simulated fit the same arm, controller and measurement
+    // along the validation reference with fresh noise (the generator runs on); of a
+    // recorded one the --validation CSV.
+    solvers::JointRecord vrec;
+    ValidationReport v;
+    if (simulated && spec->validation) {
+      v.data = "simulated";
+      v.duration_s = spec->validation_duration_s;
+      const auto reference = io::yaml_at(sc, "identify.validation.reference");
+      const io::Scenario vsc =
+          io::reload(sc, {{"name", sc.name + "_validation"},
+                          {"duration_s", io::override_number(spec->validation_duration_s)},
+                          {"reference", reference.value_or("{}")}});
+      vrec = simulated_record(vsc, opt, model, *spec, rng);
+    } else if (!req.validation.empty()) {
+      v.data = req.validation;
+      bool recorded = false;
+      vrec = joint_record(io::read_csv(req.validation), model, req.validation, &recorded);
+      v.duration_s = vrec.t.size() > 0 ? vrec.t(vrec.t.size() - 1) - vrec.t(0) : 0.0;
+    } else {
+      return;
+    }
     try {
       const auto error = [&](const Eigen::VectorXd& theta) {
         return solvers::prediction_error(arm.model(), id.base, theta, vrec, o);
       };
       const solvers::PredictionError fit = error(id.fit.estimate);
-      s.validation_samples = fit.samples_used;
-      s.validation_rms = copy(fit.rms);
-      s.validation_rms_model = copy(error(id.model_value).rms);
+      v.samples_used = fit.samples_used;
+      v.rms = copy(fit.rms);
+      v.rms_model = copy(error(id.model_value).rms);
       if (rep.consistent) {
         const std::vector<double>& c = rep.consistent->base;
-        s.validation_rms_consistent = copy(
+        v.rms_consistent = copy(
             error(Eigen::Map<const Eigen::VectorXd>(c.data(), static_cast<Eigen::Index>(c.size())))
                 .rms);
       }
     } catch (const solvers::IdentificationError& e) {
-      sc.root.child("identify").fail("validation", std::string("the validation run: ") + e.what());
+      if (simulated)
+        sc.root.child("identify")
+            .fail("validation", std::string("the validation run: ") + e.what());
+      const long line = e.sample() >= 0 ? e.sample() + 2 : 0;
+      throw io::ScenarioError(req.validation, static_cast<int>(line), "", e.what());
     }
+    rep.validation = v;
   });
   return rep;
 }
@@ -348,19 +367,21 @@ nlohmann::json identify_json(const IdentifyReport& r) {
   nlohmann::json simulation = nullptr;
   if (r.simulation) {
     const SimulationReport& m = *r.simulation;
-    nlohmann::json validation = nullptr;
-    if (m.validated)
-      validation = {{"duration_s", m.validation_duration_s},
-                    {"samples_used", m.validation_samples},
-                    {"torque_rms", m.validation_rms},
-                    {"torque_rms_model", m.validation_rms_model},
-                    {"torque_rms_consistent", m.validation_rms_consistent}};
     simulation = {{"position_noise_rad", m.position_noise},
                   {"torque_noise_n_m", m.torque_noise},
                   {"position_step_rad", m.position_step},
                   {"seed", m.seed},
-                  {"duration_s", m.duration_s},
-                  {"validation", validation}};
+                  {"duration_s", m.duration_s}};
+  }
+  nlohmann::json validation = nullptr;
+  if (r.validation) {
+    const ValidationReport& v = *r.validation;
+    validation = {{"data", v.data},
+                  {"duration_s", v.duration_s},
+                  {"samples_used", v.samples_used},
+                  {"torque_rms", v.rms},
+                  {"torque_rms_model", v.rms_model},
+                  {"torque_rms_consistent", v.rms_consistent}};
   }
   return {{"data", r.data},
           {"joint_names", r.joints},
@@ -381,7 +402,8 @@ nlohmann::json identify_json(const IdentifyReport& r) {
           {"seconds", r.seconds},
           {"parameters", params},
           {"consistent", consistent},
-          {"simulation", simulation}};
+          {"simulation", simulation},
+          {"validation", validation}};
 }
 
 std::string identified_parameters_csv(const IdentifyReport& r) {

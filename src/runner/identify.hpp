@@ -26,6 +26,9 @@ struct IdentifyRequest {
   /// Also the physically consistent parameters behind the estimate
   /// (rtmanip/solvers/physical_consistency.hpp), the scenario's model as the prior.
   bool consistent = false;
+  /// A second recorded CSV (the same columns as `data`), not fitted: the torques each
+  /// parameter set predicts along it are scored (with `data` only).
+  std::string validation;
 };
 
 /// The physically consistent parameters behind an estimate (IdentifyRequest::consistent).
@@ -44,17 +47,22 @@ struct ConsistentReport {
   std::string urdf, urdf_note;
 };
 
-/// How a simulated record was measured (the identify: block), and its validation run.
+/// How a simulated record was measured (the identify: block).
 struct SimulationReport {
   double position_noise = 0.0, torque_noise = 0.0, position_step = 0.0;
   unsigned long long seed = 1;
   double duration_s = 0.0;
-  bool validated = false;  ///< an identify.validation run was given
-  double validation_duration_s = 0.0;
-  long validation_samples = 0;  ///< kept, after the margins
-  /// Per joint, the RMS torque error along the validation run of the estimate, of the
-  /// scenario's model (the truth: what the noise leaves) and of the consistent parameters.
-  std::vector<double> validation_rms, validation_rms_model, validation_rms_consistent;
+};
+
+/// The torques predicted along a validation record, not used for fitting: the simulated
+/// run of identify.validation, or a recorded CSV (IdentifyRequest::validation).
+struct ValidationReport {
+  std::string data;  ///< "simulated", or the CSV
+  double duration_s = 0.0;
+  long samples_used = 0;  ///< kept, after the margins
+  /// Per joint, the RMS torque error of the estimate, of the scenario's model (of a
+  /// simulated record the truth: what the noise leaves) and of the consistent parameters.
+  std::vector<double> rms, rms_model, rms_consistent;
 };
 
 struct IdentifyReport {
@@ -80,6 +88,7 @@ struct IdentifyReport {
   std::vector<double> standard_model;       ///< the scenario model's standard parameters
   std::optional<ConsistentReport> consistent;
   std::optional<SimulationReport> simulation;  ///< set for a simulated record
+  std::optional<ValidationReport> validation;
 };
 
 /// rtmanip identify on a loaded scenario: the whole scenario checked as for run (its
@@ -105,8 +114,8 @@ void check_identify_block(const io::Scenario& scenario);
 /// seconds, least_eigenvalue, standard_parameters [{name, model, consistent}], urdf (the
 /// identified arm's URDF text, or null), urdf_note (why not, or "")}, and
 /// simulation: null, or {position_noise_rad, torque_noise_n_m, position_step_rad, seed,
-/// duration_s, validation: null or {duration_s, samples_used, torque_rms, torque_rms_model,
-/// torque_rms_consistent}}; a simulated record adds error (estimate - model) and
+/// duration_s}, and validation: null or {data, duration_s, samples_used, torque_rms,
+/// torque_rms_model, torque_rms_consistent}; a simulated record adds error (estimate - model) and
 /// relative_error (null where the model's value is 0) to each parameter.
 [[nodiscard]] nlohmann::json identify_json(const IdentifyReport& report);
 

@@ -13,7 +13,10 @@
 //   - --consistent on a record with 1 N m of torque noise: the parameters it reports have
 //     every link's pseudo-inertia positive semi-definite and friction >= 0, and lie no
 //     farther from the estimate (in its standard deviations) than the model's own; the
-//     identified.urdf it writes reads back to them and loads as a scenario's model;
+//     identified.urdf it writes reads back to them and loads as a scenario's model; a
+//     noise-free --validation record is predicted by the model to the filter's error and
+//     worse by the noisy estimate; --validation without --data and a validation CSV
+//     without a column are refused;
 //   - controller.model: computed torque on another URDF's model than the plant's; the same
 //     file gives the same run, a heavier link 7 with armature the steady error
 //     K_p M' e = g - g';
@@ -140,10 +143,37 @@ TEST_F(IdentifyCli, ConsistentParametersBehindANoisyEstimate) {
   rtmanip::solvers::JointRecord noisy = record_;
   rtmanip::test::add_torque_noise(noisy, 1.0, 5);
   write_csv("noisy.csv", noisy);
-  const auto r =
-      run_cli("identify panda.yaml --data noisy.csv --consistent --out out --json", dir_);
+  // A second record, noise-free and of a smaller amplitude, to validate on (not fitted).
+  write_csv("valid.csv",
+            rtmanip::test::sum_of_sines(rtmanip::test::panda_from_urdf(), 6.0, 1e-3, 0.3));
+  const auto r = run_cli(
+      "identify panda.yaml --data noisy.csv --validation valid.csv --consistent --out out --json",
+      dir_);
   ASSERT_EQ(r.code, 0) << r.err;
   const json j = json::parse(r.out);
+  // The validation record: the scenario's model is its truth, so it predicts the torques
+  // but for the filter's and the differences' errors (below 1e-3 N m at these torques); the
+  // noisy estimate and its consistent projection do worse.
+  const json& v = j.at("validation");
+  ASSERT_TRUE(v.is_object());
+  EXPECT_EQ(v.at("data").get<std::string>(), "valid.csv");
+  EXPECT_EQ(v.at("samples_used").get<long>(), (6001 - 2 * 50 - 1) / 60 + 1);
+  EXPECT_NEAR(v.at("duration_s").get<double>(), 6.0, 1e-9);
+  for (std::size_t k = 0; k < 7; ++k) {
+    const double model = v.at("torque_rms_model")[k].get<double>();
+    EXPECT_LT(model, 1e-3) << k;
+    EXPECT_GT(v.at("torque_rms")[k].get<double>(), model) << k;
+    EXPECT_GT(v.at("torque_rms_consistent")[k].get<double>(), model) << k;
+  }
+  // --validation scores a recorded fit only; a validation CSV without a joint's column is
+  // refused at its header.
+  const auto alone = run_cli("identify panda.yaml --validation valid.csv", dir_);
+  EXPECT_EQ(alone.code, 2);
+  EXPECT_NE(alone.err.find("--validation"), std::string::npos) << alone.err;
+  write_csv("valid_bad.csv", record_, "panda_joint4_tau_Nm");
+  const auto bad = run_cli("identify panda.yaml --data noisy.csv --validation valid_bad.csv", dir_);
+  EXPECT_EQ(bad.code, 2);
+  EXPECT_NE(bad.err.find("valid_bad.csv:1"), std::string::npos) << bad.err;
   const json& c = j.at("consistent");
   ASSERT_TRUE(c.is_object());
   EXPECT_TRUE(c.at("moved").get<bool>());
@@ -417,8 +447,9 @@ TEST_F(IdentifyCli, SimulatedExcitationIsIdentifiedAndValidated) {
   EXPECT_GE(in3, 0.95);
   EXPECT_GT(in1, 0.45);
   EXPECT_LT(in1, 0.90);
-  const json& v = jn.at("simulation").at("validation");
+  const json& v = jn.at("validation");
   ASSERT_TRUE(v.is_object());
+  EXPECT_EQ(v.at("data").get<std::string>(), "simulated");
   EXPECT_EQ(v.at("samples_used").get<long>(), (10001 - 2 * 50 - 1) / 60 + 1);
   const double floor = std::sqrt(0.01666);
   for (int j = 0; j < 7; ++j) {
